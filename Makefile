@@ -1,0 +1,58 @@
+# wallclimb: the two set-up commands are `make demo` and `make test`; each creates .venv if missing.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+TEST_STAMP := $(VENV)/.installed-test
+export MUJOCO_GL ?= egl
+
+.PHONY: demo test lint format bench clean images
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e .
+	touch $@
+
+$(TEST_STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $@ $(STAMP)
+
+# `make demo`: 30 s of the default strategy with video, then the five paper strategies compared.
+demo: $(STAMP)
+	$(VENV)/bin/wallclimb run --strategy crosswise --duration 30 --out out/demo --force
+	$(VENV)/bin/wallclimb compare --duration 30 --out out/compare --force
+	@echo ""
+	@echo "demo outputs:"
+	@echo "  out/demo/climb.mp4        video of the climb (H.264, 640x480, 30 fps)"
+	@echo "  out/demo/climb.png        COM height over the effectors' state timeline"
+	@echo "  out/demo/trajectory.npz   the run, sample by sample (docs/trajectory-format.md)"
+	@echo "  out/demo/summary.json     the run's numbers"
+	@echo "  out/compare/compare.md    table of the five paper strategies (also compare.csv)"
+	@echo "  out/compare/compare.png   their COM heights over time"
+	@echo "  out/compare/<strategy>/   each strategy's summary, trajectory and plot"
+
+# `make images`: regenerate the README's images in docs/images/ (a video frame and the plots).
+images: $(STAMP)
+	$(PY) scripts/make_readme_images.py --duration 30
+
+test: $(TEST_STAMP) lint
+	$(PY) -m pytest -n 2 tests
+
+lint: $(TEST_STAMP)
+	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff format --check src tests benchmarks
+	$(VENV)/bin/mypy
+
+format: $(TEST_STAMP)
+	$(VENV)/bin/ruff format src tests benchmarks
+	$(VENV)/bin/ruff check --fix src tests benchmarks
+
+bench: $(STAMP)
+	$(VENV)/bin/wallclimb bench --timestep 1e-4
+	$(VENV)/bin/wallclimb bench
+
+clean:
+	rm -rf out build *.egg-info

@@ -1,0 +1,78 @@
+"""``wallclimb`` command line: ``run``, ``compare``, ``replay``, ``model``, ``strategies``, ``bench``.
+
+Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 3 the simulation diverged,
+130 / 143 interrupted by SIGINT / SIGTERM (outputs up to that moment are written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import signal
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from wallclimb.errors import WallclimbError
+
+EXIT_OK = 0
+EXIT_USAGE = 2
+EXIT_DIVERGED = 3
+EXIT_SIGINT = 130
+EXIT_SIGTERM = 143
+
+
+_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-(?:inf|nan)$", re.IGNORECASE)
+
+
+def one_line(message: object) -> str:
+    """``message`` as a single line (newlines and other control characters escaped)."""
+    text = str(message)
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports errors as one line and exit status 2."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # So that "--timestep -1e-3" reports "out of range" instead of "expected one argument".
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"wallclimb: error: {one_line(message)}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand."""
+    from wallclimb.cli import bench, compare, model, replay, run, strategies
+
+    parser = _Parser(prog="wallclimb", description="Physics-based vertical wall climbing on MuJoCo.")
+    from wallclimb import __version__
+
+    parser.add_argument("--version", action="version", version=f"wallclimb {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for module in (run, compare, replay, model, strategies, bench):
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except WallclimbError as exc:
+        print(f"wallclimb: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"wallclimb: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + int(signum)
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,35 @@
+"""``wallclimb model``: write the scene as MJCF files that MuJoCo's own viewer opens."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from wallclimb.cli.options import add_body_options
+from wallclimb.control.pd import reference_scaled_gains, size_scaled_reference_gains
+from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.model.builder import SceneSpec, build_scene
+from wallclimb.outputs.run_dir import prepare_output_dir
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``model``."""
+    p = sub.add_parser("model", help="write climber.xml + scene.xml", description="Write the climber scene as MJCF.")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
+    add_body_options(p)
+    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+    p.set_defaults(handler=handle)
+
+
+def handle(args: argparse.Namespace) -> int:
+    """Build the scene with its PD gains and write both files."""
+    spec = SceneSpec(body=BodyDimensions(args.height_m, args.mass_kg))
+    gains = reference_scaled_gains(build_scene(spec).model, *size_scaled_reference_gains(spec.body))
+    scene = build_scene(spec, gains=gains)
+    out = prepare_output_dir(args.out, force=args.force)
+    climber, scene_file = scene.write(out)
+    print(
+        f"wrote {climber}\nwrote {scene_file}\nopen it with: python -m mujoco.viewer --mjcf={scene_file}  (load key 'start')"
+    )
+    return 0

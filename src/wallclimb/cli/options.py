@@ -1,0 +1,73 @@
+"""Shared command-line options and their validation (one clear line on bad input)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+
+from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, HEIGHT_RANGE_M, MASS_RANGE_KG
+from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M
+from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S, MAX_TIMESTEP_S
+
+
+def _number(name: str, low: float, high: float, low_open: bool, unit: str) -> Callable[[str], float]:
+    """An argparse ``type`` accepting a finite number in the range (messages name the value and the range)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+        ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+        if not ok:
+            lo = f"> {low:g}" if low_open else f">= {low:g}"
+            raise argparse.ArgumentTypeError(f"{text} is out of range; allowed: {lo} and <= {high:g} {unit}")
+        return value
+
+    return parse
+
+
+duration_type = _number("--duration", 0.0, MAX_DURATION_S, True, "s")
+timestep_type = _number("--timestep", 0.0, MAX_TIMESTEP_S, True, "s")
+height_type = _number("--height-m", HEIGHT_RANGE_M[0], HEIGHT_RANGE_M[1], False, "m")
+control_rate_type = _number("--control-rate-hz", 0.0, 1e5, True, "Hz")
+mass_type = _number("--mass-kg", MASS_RANGE_KG[0], MASS_RANGE_KG[1], False, "kg")
+wall_height_type = _number("--wall-height-m", WALL_HEIGHT_RANGE_M[0], WALL_HEIGHT_RANGE_M[1], False, "m")
+
+
+def add_body_options(p: argparse.ArgumentParser) -> None:
+    """``--height-m`` and ``--mass-kg``."""
+    p.add_argument(
+        "--height-m",
+        type=height_type,
+        default=DEFAULT_HEIGHT_M,
+        metavar="H",
+        help=f"climber height, {HEIGHT_RANGE_M[0]:g}-{HEIGHT_RANGE_M[1]:g} m (default {DEFAULT_HEIGHT_M:g})",
+    )
+    p.add_argument(
+        "--mass-kg",
+        type=mass_type,
+        default=DEFAULT_MASS_KG,
+        metavar="M",
+        help=f"climber mass, {MASS_RANGE_KG[0]:g}-{MASS_RANGE_KG[1]:g} kg (default {DEFAULT_MASS_KG:g})",
+    )
+
+
+def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) -> None:
+    """``--duration``, ``--timestep`` and the body options."""
+    p.add_argument(
+        "--duration",
+        type=duration_type,
+        default=default_duration,
+        metavar="S",
+        help=f"simulated seconds (default {default_duration:g})",
+    )
+    p.add_argument(
+        "--timestep",
+        type=timestep_type,
+        default=DEFAULT_TIMESTEP_S,
+        metavar="DT",
+        help=f"physics step, 0 < DT <= {MAX_TIMESTEP_S:g} s (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)",
+    )
+    add_body_options(p)

@@ -1,0 +1,223 @@
+"""``wallclimb run``: simulate one strategy and write its outputs."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from wallclimb.cli.options import add_sim_options, control_rate_type, wall_height_type
+from wallclimb.cli.video_options import add_video_options, video_options_from
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
+from wallclimb.outputs.atomic import write_text_atomic
+from wallclimb.outputs.run_dir import prepare_output_dir
+from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+DEFAULT_STRATEGY = "crosswise"
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``run``."""
+    p = sub.add_parser("run", help="simulate one climbing strategy", description="Simulate one climbing strategy.")
+    p.add_argument(
+        "--strategy",
+        default=DEFAULT_STRATEGY,
+        metavar="NAME|FILE",
+        help=f"built-in strategy name or a .toml file (default {DEFAULT_STRATEGY})",
+    )
+    add_sim_options(p)
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
+    p.add_argument("--no-video", action="store_true", help="skip climb.mp4")
+    add_video_options(p, speed=True)
+    p.add_argument(
+        "--wall-height-m",
+        type=wall_height_type,
+        default=WallSpec().height_m,
+        metavar="H",
+        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m); "
+        "the run stops when a hand grips near the top",
+    )
+    p.add_argument(
+        "--control-rate-hz",
+        type=control_rate_type,
+        default=DEFAULT_CONTROL_RATE_HZ,
+        metavar="HZ",
+        help="rate of state machines, strategy and feed-forward torques (default %(default)g Hz, at most "
+        "one tick per physics step; PD runs every step)",
+    )
+    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+    p.set_defaults(handler=handle)
+
+
+def build_config(args: argparse.Namespace) -> tuple[SimulationConfig, str]:
+    """Config and strategy source text from parsed arguments (raises WallclimbError on bad input)."""
+    strategy = load_strategy(args.strategy)
+    config = SimulationConfig(
+        strategy=strategy,
+        duration_s=args.duration,
+        timestep_s=args.timestep,
+        body=BodyDimensions(args.height_m, args.mass_kg),
+        wall=WallSpec(height_m=args.wall_height_m),
+        control_rate_hz=args.control_rate_hz,
+    )
+    return config, str(args.strategy)
+
+
+class Interrupted(KeyboardInterrupt):
+    """Raised by :class:`SignalStop` when a signal must abort what is running now."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class SignalStop:
+    """Context manager: SIGINT / SIGTERM stop the run cleanly; remembers which signal came.
+
+    While a simulation is attached (:attr:`sim`), the first signal asks it to stop after the current
+    control tick, so that the outputs up to that moment are written; a second signal raises
+    :class:`Interrupted`. A signal before a simulation is attached is remembered and stops it as soon
+    as it is attached. Once :meth:`detach` is called (the simulation is over, its outputs written, and
+    only derived files such as the plot and video remain), the first signal is remembered, so that a
+    cooperative writer can stop (``cancel=lambda: stop.signum is not None``), and if that has not
+    ended the command within ``grace_s`` seconds, :class:`Interrupted` is raised (via ``SIGALRM``).
+    """
+
+    def __init__(self, sim: ClimbSimulation | None = None, grace_s: float = 1.0) -> None:
+        self.sim = sim
+        self.signum: int | None = None
+        self.grace_s = grace_s
+        self._detached = False
+        self._old: dict[int, Any] = {}
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if self.signum is not None:  # a second signal: stop now
+            raise Interrupted(signum)
+        self.signum = signum
+        if self.sim is not None:
+            self.sim.request_stop("interrupted")
+        elif self._detached:
+            signal.setitimer(signal.ITIMER_REAL, self.grace_s)
+
+    def _deadline(self, signum: int, frame: FrameType | None) -> None:
+        raise Interrupted(self.signum or signal.SIGINT)
+
+    def attach(self, sim: ClimbSimulation) -> None:
+        """Route signals to ``sim`` (stopping it at once if a signal already came)."""
+        self.sim = sim
+        if self.signum is not None:
+            sim.request_stop("interrupted")
+
+    def detach(self) -> None:
+        """The simulation is over: a signal from now on gives the derived files ``grace_s`` to stop."""
+        self.sim = None
+        self._detached = True
+
+    def __enter__(self) -> SignalStop:
+        for s in (signal.SIGINT, signal.SIGTERM):
+            self._old[s] = signal.signal(s, self._handle)
+        self._old[signal.SIGALRM] = signal.signal(signal.SIGALRM, self._deadline)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+    @property
+    def exit_code(self) -> int | None:
+        """128 + signal number when a signal stopped the run."""
+        return None if self.signum is None else 128 + self.signum
+
+
+class MujocoWarnings:
+    """Context manager: collect MuJoCo's warnings instead of printing them and writing ``MUJOCO_LOG.TXT``.
+
+    MuJoCo's default warning handler prints to the terminal and appends to ``MUJOCO_LOG.TXT`` in the
+    current directory, a file wallclimb did not ask for; the CLI reports the warnings itself, one line
+    each, after the run.
+    """
+
+    def __init__(self, keep: int = 20) -> None:
+        self.messages: list[str] = []
+        self.count = 0
+        self._keep = keep
+        self._old: Any = None
+
+    def _handle(self, message: str) -> None:
+        self.count += 1
+        if len(self.messages) < self._keep:
+            self.messages.append(" ".join(str(message).split()))
+
+    def __enter__(self) -> MujocoWarnings:
+        import mujoco
+
+        self._old = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        import mujoco
+
+        mujoco.set_mju_user_warning(self._old)
+
+    def distinct(self) -> list[str]:
+        """The collected messages without repeats, in order."""
+        return list(dict.fromkeys(self.messages))
+
+
+def handle(args: argparse.Namespace) -> int:
+    """Run the simulation and write ``summary.json``, ``trajectory.npz``, ``climb.png``, ``climb.mp4``.
+
+    ``trajectory.npz`` and ``summary.json`` are written first (also after a signal or a divergence),
+    then the derived files; every file is written atomically.
+    """
+    from wallclimb.cli.main import EXIT_DIVERGED
+    from wallclimb.outputs.progress import make_progress
+    from wallclimb.outputs.report import print_report, write_run_artifacts
+    from wallclimb.outputs.run_dir import RUN_OUTPUTS
+
+    with SignalStop() as stop, MujocoWarnings() as warnings:
+        config, source = build_config(args)
+        out = prepare_output_dir(args.out, force=args.force, outputs=RUN_OUTPUTS)
+        sim = ClimbSimulation(config, strategy_source=source)
+        progress = make_progress(sys.stderr, config.duration_s)
+        stop.attach(sim)
+        summary = sim.run(out_dir=out, progress=progress.update)
+        progress.close()
+        write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+        stop.detach()
+        files = write_run_artifacts(
+            sim,
+            summary,
+            out,
+            video=not args.no_video and stop.signum is None,
+            video_options=video_options_from(args),
+            cancel=lambda: stop.signum is not None,  # a signal while rendering: drop the video, keep the rest
+        )
+    files.insert(0, out / "summary.json")
+    print_report(summary, files, sys.stdout)
+    for message in warnings.distinct()[:5]:
+        print(f"wallclimb: warning: MuJoCo: {message}", file=sys.stderr)
+    if stop.exit_code is not None:
+        name = signal.Signals(stop.signum).name if stop.signum else "signal"
+        print(
+            f"wallclimb: interrupted by {name} at t={summary['duration_s']:.3f} s; outputs up to then are in {out}",
+            file=sys.stderr,
+        )
+        return stop.exit_code
+    if summary["diverged"]:
+        print(
+            f"wallclimb: error: the simulation diverged at t={summary['duration_s']:.3f} s; "
+            f"outputs up to then are in {out}",
+            file=sys.stderr,
+        )
+        return EXIT_DIVERGED
+    return 0

@@ -1,0 +1,120 @@
+"""One end effector's finite state machine (paper Sec. IV, Fig. 4 and Fig. 5).
+
+::
+
+    Holding/Fixed --move (rule, or move_after s after Holding began)--> Holding/Moving
+    Holding/Moving --pose metric < reach_tolerance, or move_limit s--> Holding/Fixed
+    Holding/* --swing (rule)--> Swinging
+    Swinging --pose metric < reach_tolerance--> Reached
+    Swinging --give_up s--> Gave-Up
+    Reached, Gave-Up --real contact with the wall--> Holding/Fixed
+
+An action (``swing``, ``move``) requested when the state does not allow it stays pending until it
+does. The machine is pure logic: what it observes of the body comes from a :class:`LimbSensor`, and
+the controller turns its states into grips, targets and torques.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.climbing.strategy import LimbTiming
+
+S = EndEffectorState
+_NO_EVENTS: list[str] = []
+
+
+class LimbSensor(Protocol):
+    """What a state machine needs to know about its limb, evaluated only when needed."""
+
+    def pose_error(self, kind: str) -> float:
+        """Pose metric (rad) between the current limb pose and the ``swing`` or ``hold`` pose."""
+        ...
+
+    def touching_wall(self) -> bool:
+        """Whether the effector is in real contact with the wall."""
+        ...
+
+
+class EndEffectorStateMachine:
+    """States and timers of one end effector."""
+
+    def __init__(self, name: str, timing: LimbTiming, t_s: float = 0.0) -> None:
+        self.name = name
+        self.timing = timing
+        self.state = S.FIXED
+        self.entered_s = t_s
+        """When the current state was entered."""
+        self.holding_since_s = t_s
+        """When Holding was last entered."""
+        self._moved = False
+        self._auto_move_s = None if timing.move_after is None else t_s + timing.move_after
+        """When Fixed turns Moving by itself (``move_after`` after Holding began), if ever."""
+        self.pending: set[str] = set()
+        """Requested actions not yet possible."""
+        self.swings = 0
+        self.give_ups = 0
+        self.reach_started_s: float | None = None
+        self.longest_reach_s = 0.0
+        """Longest time spent in Reached / Gave-Up before holding again."""
+
+    def request(self, action: str) -> None:
+        """Ask for ``swing`` or ``move``; applied at the next :meth:`update` that allows it."""
+        self.pending.add(action)
+
+    def _enter(self, state: EndEffectorState, t_s: float, events: list[str]) -> None:
+        self.state = state
+        self.entered_s = t_s
+        events.append(state.event_name)
+
+    def update(self, t_s: float, sensor: LimbSensor) -> list[str]:
+        """Advance by one control tick; return the names of the events fired (possibly none).
+
+        The returned list is new when events fired; when none did it is a shared empty list that
+        the caller must not modify.
+        """
+        state = self.state
+        if state is S.FIXED and not self.pending and (self._moved or self._auto_move_s is None or t_s < self._auto_move_s):
+            return _NO_EVENTS  # the common case: holding still, nothing to do
+        events: list[str] = []
+        timing = self.timing
+        if state.is_holding:
+            if "swing" in self.pending:
+                self.pending.discard("swing")
+                self.swings += 1
+                self._enter(S.SWINGING, t_s, events)
+            elif state == S.FIXED:
+                auto = (
+                    timing.move_after is not None
+                    and not self._moved
+                    and t_s - self.holding_since_s >= timing.move_after
+                )
+                if "move" in self.pending or auto:
+                    self.pending.discard("move")
+                    self._moved = True
+                    self._enter(S.MOVING, t_s, events)
+            elif t_s - self.entered_s >= timing.move_limit or sensor.pose_error("hold") < timing.reach_tolerance:
+                self._enter(S.FIXED, t_s, events)
+        elif state == S.SWINGING:
+            if sensor.pose_error("swing") < timing.reach_tolerance:
+                self.reach_started_s = t_s
+                self._enter(S.REACHED, t_s, events)
+            elif t_s - self.entered_s >= timing.give_up:
+                self.give_ups += 1
+                self.reach_started_s = t_s
+                self._enter(S.GAVE_UP, t_s, events)
+        elif sensor.touching_wall():  # Reached or Gave-Up
+            if self.reach_started_s is not None:
+                self.longest_reach_s = max(self.longest_reach_s, t_s - self.reach_started_s)
+            self.reach_started_s = None
+            self.holding_since_s = t_s
+            self._moved = False
+            self._auto_move_s = None if timing.move_after is None else t_s + timing.move_after
+            events.append("holding")
+            self._enter(S.FIXED, t_s, events)
+        return events
+
+    def current_reach_s(self, t_s: float) -> float:
+        """Time spent so far in the current Reached / Gave-Up episode (0 if none)."""
+        return 0.0 if self.reach_started_s is None else t_s - self.reach_started_s

@@ -1,0 +1,49 @@
+"""Gravity compensation by Jacobian transpose (paper Sec. V-C).
+
+Gravity acts on every body part as :math:`m_b g` at its centre of mass. Emulating the counter force
+:math:`-m_b g` by Jacobian transpose (Eq. 2) over the DOFs that move the part, and summing over the
+parts, gives the torque of DOF :math:`i` (axis :math:`a_i` through :math:`q_i`):
+
+.. math:: \\tau^{g}_i = \\sum_b a_i \\cdot \\big((c_b - q_i) \\times (-m_b g)\\big)
+          = a_i \\cdot \\big((c_i - q_i) \\times (-M_i\\, g)\\big)
+
+with :math:`M_i`, :math:`c_i` the mass and centre of mass of everything the DOF moves. For all DOFs
+at once, :math:`\\sum_b J_b^T m_b = M J_c^T` (:math:`J_c` the whole-body COM Jacobian), so the hot
+path is one MuJoCo call, ``mj_jacSubtreeCom``: :math:`\\tau^g = M\\, |g|\\, J_{c,z}^T`, restricted to the
+joint DOFs and mapped to the actuators. With the limb's parent held still this cancels gravity on
+the limb exactly. The grips' support of the trunk is :mod:`wallclimb.control.support`.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from wallclimb.control.jacobian import DofFrames
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
+
+
+class GravityCompensation:
+    """Per-actuator gravity-compensation torques :math:`\\tau^g`."""
+
+    def __init__(self, climber: ClimberModel) -> None:
+        self._c = climber
+        self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
+        self._jac = np.zeros((3, climber.model.nv))
+        self.limb_torque = np.zeros(climber.nu)
+
+    def limb_torques(self, data: mujoco.MjData, frames: DofFrames | None = None) -> np.ndarray:
+        """:math:`\\tau^g`, shape (nu,), from MuJoCo's COM Jacobian (``frames`` is not needed)."""
+        c = self._c
+        mujoco.mj_jacSubtreeCom(c.model, data, self._jac, c.root_body)
+        np.matmul(c.dof_to_actuator, self._jac[2, 6:], out=self.limb_torque)
+        self.limb_torque *= self._weight_n
+        return self.limb_torque
+
+    def limb_torques_reference(self, data: mujoco.MjData, frames: DofFrames) -> np.ndarray:
+        """:math:`\\tau^g` from the per-DOF formula above (slower; the hot path's cross-check)."""
+        c = self._c
+        lever = data.subtree_com[c.dof_body] - frames.anchor_world
+        # a . (r x (M * 9.81 z)) = 9.81 M (a_x r_y - a_y r_x)
+        t = frames.axis_world[:, 0] * lever[:, 1] - frames.axis_world[:, 1] * lever[:, 0]
+        return t * c.dof_subtree_mass_kg * GRAVITY_MPS2

@@ -1,0 +1,160 @@
+"""PD control (paper Sec. V-A, Eq. 1) with the paper's reference-scaled gains (Sec. VI).
+
+.. math:: \\tau = k_p (q_d - q) + k_d (\\dot q_d - \\dot q), \\qquad \\dot q_d = 0
+
+The shoulder is the reference joint with :math:`k_p = 200`, :math:`k_d = 20` (for the 1.75 m /
+70 kg reference adult; other sizes scale them by dynamic similarity, see
+:func:`size_scaled_reference_gains`); every other DOF's gains are those times the ratio of its
+*joint mass* to the shoulder's. A joint's mass is the mass it moves:
+its child body's subtree mass (MuJoCo's ``body_subtreemass``), e.g. upper arm + forearm + hand for a
+shoulder. The three DOFs of a ball joint share its gains.
+
+Eq. 1 runs inside every physics step: each DOF has a MuJoCo ``general`` actuator with gain
+:math:`k_p` and affine bias :math:`(0, -k_p, -k_d)`, so its force is :math:`k_p(u - q) - k_d \\dot q`
+clamped to the joint's strength. A feed-forward torque :math:`\\tau_{ff}` (gravity compensation,
+Jacobian-transpose forces) enters through the control, :math:`u = q_d + \\tau_{ff} / k_p`, so that
+the strength limit bounds the *total* joint torque.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import mujoco
+import numpy as np
+
+from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, BodyDimensions
+from wallclimb.model.climber import ClimberModel
+from wallclimb.model.skeleton import HINGES
+
+PoseTarget = tuple[np.ndarray, np.ndarray, list[int], list[np.ndarray]]
+"""(actuators, hinge angles, ball indices, ball quaternions) from :meth:`PdTargets.pose`."""
+
+REFERENCE_KP = 200.0
+"""Shoulder proportional gain, N m / rad."""
+REFERENCE_KD = 20.0
+"""Shoulder derivative gain, N m s / rad."""
+REFERENCE_JOINT = "right_shoulder"
+
+
+def joint_masses_kg(model: mujoco.MjModel) -> dict[str, float]:
+    """Mass moved by each DOF (its child body's subtree mass), keyed by DOF name."""
+    out = {}
+    for h in HINGES:
+        body = model.jnt_bodyid[model.joint(h.joint).id]
+        out[h.name] = float(model.body_subtreemass[body])
+    return out
+
+
+def size_scaled_reference_gains(body: BodyDimensions) -> tuple[float, float]:
+    """The shoulder's (kp, kd) for a climber of another size than the 1.75 m / 70 kg reference.
+
+    Dynamic similarity under gravity: torques scale with :math:`m g h` and times with
+    :math:`\\sqrt{h / g}`, so :math:`k_p \\propto m h` and :math:`k_d \\propto m h^{3/2}` (the same
+    :math:`m h` scaling as the strength table). The reference adult gets exactly 200 and 20.
+    """
+    m = body.mass_kg / DEFAULT_MASS_KG
+    h = body.height_m / DEFAULT_HEIGHT_M
+    return REFERENCE_KP * m * h, REFERENCE_KD * m * h**1.5
+
+
+def reference_scaled_gains(
+    model: mujoco.MjModel, kp_ref: float = REFERENCE_KP, kd_ref: float = REFERENCE_KD
+) -> dict[str, tuple[float, float]]:
+    """``{dof: (kp, kd)}``: the reference gains times joint mass / shoulder mass."""
+    masses = joint_masses_kg(model)
+    ref = masses[f"{REFERENCE_JOINT}_flex"]
+    return {name: (kp_ref * m / ref, kd_ref * m / ref) for name, m in masses.items()}
+
+
+def apply_gains(model: mujoco.MjModel, gains: dict[str, tuple[float, float]]) -> None:
+    """Write PD gains into the compiled model's actuators (gain and affine bias)."""
+    for name, (kp, kd) in gains.items():
+        a = model.actuator(name).id
+        model.actuator_gainprm[a, 0] = kp
+        model.actuator_biasprm[a, 0:3] = (0.0, -kp, -kd)
+
+
+class PdTargets:
+    """PD targets of every DOF, and the actuator controls that track them.
+
+    A hinge's target is an angle. A ball joint's target is an orientation :math:`q_d`; its three
+    actuators get the geodesic error :math:`e = \\log(q^{-1} q_d)` (child frame, ``mju_subQuat``)
+    projected on their gear axes, :math:`u_k = L_k + g_k \\cdot e`, so the actuator force
+    :math:`k_p (u_k - L_k) - k_d \\omega_k = k_p\\, g_k \\cdot e - k_d\\, \\omega_k` is a proper rotational PD
+    about the error axis even at large angles, where the rotation-vector components :math:`L_k`
+    that MuJoCo reports are far from independent angles. Feed-forward torques enter as
+    :math:`u \\mathrel{+}= \\tau_{ff} / k_p`.
+    """
+
+    def __init__(self, climber: ClimberModel, data: mujoco.MjData) -> None:
+        m = climber.model
+        self.kp = m.actuator_gainprm[:, 0].copy()
+        if np.any(self.kp <= 0):
+            raise ValueError("every actuator needs kp > 0 (call apply_gains first)")
+        self._inv_kp = 1.0 / self.kp
+        self._data = data
+        self.angle = np.zeros(climber.nu)
+        """Hinge targets, rad (entries of ball-joint actuators are unused)."""
+        balls = climber.ball_joints
+        self.quat = np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (len(balls), 1))
+        """Ball-joint target orientations (w, x, y, z), relative to the parent body."""
+        self._ball_qadr = [b.qposadr for b in balls]
+        self._ball_qpos = [data.qpos[b.qposadr : b.qposadr + 4] for b in balls]
+        self._ball_acts = np.concatenate([b.actuators for b in balls])
+        self._ball_gear = np.array([b.gear for b in balls])
+        # Block-diagonal gear matrix: (3 * balls, 3 * balls) @ stacked errors -> the actuators' errors.
+        self._gear_block = np.zeros((3 * len(balls), 3 * len(balls)))
+        for k, b in enumerate(balls):
+            self._gear_block[3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = b.gear
+        self._ball_ff = np.zeros(3 * len(balls))
+        self._ball_len = np.zeros(3 * len(balls))
+        self._err = np.zeros((len(balls), 3))
+        self._ball_index = {int(a): k for k, b in enumerate(balls) for a in b.actuators}
+        self._is_ball = np.zeros(climber.nu, dtype=bool)
+        self._is_ball[self._ball_acts] = True
+
+    def balls_of(self, actuators: np.ndarray) -> list[int]:
+        """Indices of the ball joints driven by any of ``actuators``."""
+        return sorted({self._ball_index[int(a)] for a in actuators if int(a) in self._ball_index})
+
+    def capture(self, actuators: np.ndarray) -> None:
+        """Hold the current pose of the joints of ``actuators``."""
+        d = self._data
+        self.angle[actuators] = d.actuator_length[actuators]
+        for k in self.balls_of(actuators):
+            self.quat[k] = self._ball_qpos[k]
+
+    def pose(self, model: mujoco.MjModel, actuators: np.ndarray, angles_rad: Mapping[str, float]) -> PoseTarget:
+        """Precomputed targets of ``actuators`` for a pose ``{dof name: rad}`` (for :meth:`apply`)."""
+        from wallclimb.model.pose import set_pose
+
+        qpos = model.qpos0.copy()
+        set_pose(model, qpos, angles_rad)
+        angles = np.array([angles_rad.get(model.actuator(int(a)).name, 0.0) for a in actuators])
+        balls = self.balls_of(actuators)
+        quats = [qpos[self._ball_qadr[k] : self._ball_qadr[k] + 4].copy() for k in balls]
+        return actuators, angles, balls, quats
+
+    def apply(self, target: PoseTarget) -> None:
+        """Set the targets returned by :meth:`pose`."""
+        actuators, angles, balls, quats = target
+        self.angle[actuators] = angles
+        for k, q in zip(balls, quats, strict=True):
+            self.quat[k] = q
+
+    def compose(self, feedforward: np.ndarray, out: np.ndarray) -> None:
+        """Write the actuators' controls ``out`` (``data.ctrl``) from the targets and feed-forward."""
+        d = self._data
+        acts = self._ball_acts
+        np.multiply(feedforward, self._inv_kp, out=out)
+        np.take(out, acts, out=self._ball_ff)
+        out += self.angle
+        err = self._err
+        quat = self.quat
+        for k, q in enumerate(self._ball_qpos):
+            mujoco.mju_subQuat(err[k], quat[k], q)
+        np.take(d.actuator_length, acts, out=self._ball_len)
+        self._ball_len += self._ball_ff
+        self._ball_len += self._gear_block @ err.ravel()
+        out[acts] = self._ball_len

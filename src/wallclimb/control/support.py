@@ -1,0 +1,273 @@
+"""Grip support: the holding limbs carry the trunk and keep it facing the wall (extends paper Sec. V-C).
+
+The paper compensates gravity limb by limb. A climber's trunk, though, is a floating root held up
+only through its grips, so the limbs that hold must also carry it. We ask the grips for the forces
+:math:`f_e` (wall on effector, world frame) that would give the whole body a desired wrench about
+its centre of mass :math:`c`:
+
+.. math::
+
+    \\sum_e f_e = M g_{up} + F_p, \\qquad \\sum_e (p_e - c) \\times f_e = T_p
+
+i.e. carry the full weight :math:`M g_{up}` plus a posture correction: :math:`F_p` keeps the centre
+of mass at its start distance from the wall and over its start line (the climb goes straight up), :math:`T_p` keeps the torso upright and facing the wall,
+
+.. math::
+
+    F_{p,x} = -k_x (c_x - x^*) - d_x \\dot c_x, \\quad F_{p,y} = -k_y (c_y - y^*) - d_y \\dot c_y,
+    \\quad T_p = k_r\\, e_R - d_r\\, \\omega_{torso}
+
+with :math:`e_R = \\tfrac12 \\sum_i R_i \\times \\hat e_i` the small-angle rotation from the torso's
+frame :math:`R` to the wall-facing frame. We take the weighted least-norm solution
+:math:`f = W A^T (A W A^T + \\epsilon I)^{-1} b` (one point per hand grip, two per foot grip, toe and heel;
+feet weighted :attr:`SupportGains.leg_weight` times the hands: legs are stronger) and emulate the *reaction* through every DOF between the root and
+each grip (Eq. 2):
+
+.. math:: \\tau^s = -\\sum_e J_e^T f_e
+
+These are joint torques only: nothing is applied to the root. With one or two grips the equations
+hold only in the least-squares sense (no moment about the line through two grips), and the wall's
+contact carries the rest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from wallclimb.control.jacobian import DofFrames
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
+
+_REGULARISATION = 1e-6
+
+
+@dataclass(frozen=True)
+class SupportGains:
+    """Posture gains of the grip support (per kg of body mass, so any size behaves alike)."""
+
+    leg_weight: float = 3.0
+    """How much more of the load a holding foot is asked to carry than a holding hand."""
+    wall_distance_kp: float = 20.0
+    """:math:`k_x` per kg, N/m/kg: keeps the centre of mass at its start distance from the wall."""
+    wall_distance_kd: float = 6.0
+    """:math:`d_x` per kg, N s/m/kg."""
+    lateral_kp: float = 10.0
+    """:math:`k_y` per kg, N/m/kg: keeps the centre of mass over its start line (the climb goes up)."""
+    lateral_kd: float = 6.0
+    """:math:`d_y` per kg, N s/m/kg."""
+    orientation_kp: float = 12.0
+    """:math:`k_r` per kg, N m/rad/kg: keeps the torso upright and facing the wall."""
+    orientation_kd: float = 2.4
+    """:math:`d_r` per kg, N m s/rad/kg."""
+
+
+class _Layout:
+    """The part of the grip-force solve that depends only on the gripping points and their weights.
+
+    About the weighted grip centroid :math:`\\bar p = \\sum w p / \\sum w` the normal equations of
+    :math:`f = W A^T (A W A^T)^{-1} b` decouple: with :math:`r_e = p_e - \\bar p`,
+    :math:`\\delta = \\bar p - c`,
+
+    .. math:: y_f = b_f / \\textstyle\\sum w, \\quad
+              \\Big(\\sum_e w_e (|r_e|^2 I - r_e r_e^T) + \\epsilon I\\Big)\\, y_m = b_m - \\delta \\times b_f,
+              \\quad f_e = w_e (y_f + y_m \\times r_e)
+
+    The 3x3 matrix and its inverse are computed once per set of grips; a tick costs a few dozen
+    float operations (at most six points: plain floats beat numpy's per-call overhead).
+    """
+
+    def __init__(self, points: list[list[float]], weights: list[float], groups: list[tuple[int, int, int, int]]):
+        self.points = points
+        self.weights = weights
+        self.groups = groups
+        sw = sum(weights)
+        self.sw = sw
+        px = sum(w * p[0] for w, p in zip(weights, points, strict=True)) / sw
+        py = sum(w * p[1] for w, p in zip(weights, points, strict=True)) / sw
+        pz = sum(w * p[2] for w, p in zip(weights, points, strict=True)) / sw
+        self.centroid = (px, py, pz)
+        self.rel = [(p[0] - px, p[1] - py, p[2] - pz) for p in points]
+        qxx = qyy = qzz = _REGULARISATION
+        qxy = qxz = qyz = 0.0
+        for w, (x, y, z) in zip(weights, self.rel, strict=True):
+            qxx += w * (y * y + z * z)
+            qyy += w * (x * x + z * z)
+            qzz += w * (x * x + y * y)
+            qxy -= w * x * y
+            qxz -= w * x * z
+            qyz -= w * y * z
+        # Symmetric 3x3 inverse by cofactors.
+        c00 = qyy * qzz - qyz * qyz
+        c01 = qxz * qyz - qxy * qzz
+        c02 = qxy * qyz - qxz * qyy
+        c11 = qxx * qzz - qxz * qxz
+        c12 = qxy * qxz - qxx * qyz
+        c22 = qxx * qyy - qxy * qxy
+        det = qxx * c00 + qxy * c01 + qxz * c02
+        self.inverse = tuple(v / det for v in (c00, c01, c02, c11, c12, c22))
+
+    def forces(self, com: list[float], b: list[float]) -> list[tuple[float, float, float]]:
+        """:math:`f_e` for the whole-body COM ``com`` and desired wrench ``b``."""
+        px, py, pz = self.centroid
+        dx, dy, dz = px - com[0], py - com[1], pz - com[2]
+        fx, fy, fz = b[0], b[1], b[2]
+        m0 = b[3] - (dy * fz - dz * fy)
+        m1 = b[4] - (dz * fx - dx * fz)
+        m2 = b[5] - (dx * fy - dy * fx)
+        i00, i01, i02, i11, i12, i22 = self.inverse
+        yx = i00 * m0 + i01 * m1 + i02 * m2
+        yy = i01 * m0 + i11 * m1 + i12 * m2
+        yz = i02 * m0 + i12 * m1 + i22 * m2
+        sw = self.sw
+        gx, gy, gz = fx / sw, fy / sw, fz / sw
+        return [
+            (w * (yy * z - yz * y + gx), w * (yz * x - yx * z + gy), w * (yx * y - yy * x + gz))
+            for w, (x, y, z) in zip(self.weights, self.rel, strict=True)
+        ]
+
+
+class GripSupport:
+    """Computes :math:`f_e` and :math:`\\tau^s` for the holding effectors."""
+
+    def __init__(self, climber: ClimberModel, gains: SupportGains | None = None, wall_distance_m: float = 0.3) -> None:
+        self._c = climber
+        self.gains = gains or SupportGains()
+        mass = climber.total_mass_kg
+        self._weight_n = GRAVITY_MPS2 * mass
+        self._kx = self.gains.wall_distance_kp * mass
+        self._dx = self.gains.wall_distance_kd * mass
+        self._ky = self.gains.lateral_kp * mass
+        self._dy = self.gains.lateral_kd * mass
+        self._kr = self.gains.orientation_kp * mass
+        self._dr = self.gains.orientation_kd * mass
+        self.wall_distance_m = wall_distance_m
+        """:math:`-x^*`: desired distance of the centre of mass in front of the wall."""
+        self.line_y_m = 0.0
+        """:math:`y^*`: the vertical line the centre of mass is kept over."""
+        self.torque = np.zeros(climber.nu)
+        self.grip_force = np.zeros((len(climber.effectors), 3))
+        leg = np.array([e.name.endswith("foot") for e in climber.effectors])
+        # Gripping points per effector: (world grip site, body, weight); a foot's weight is split over
+        # its toe and heel.
+        self._points: list[list[tuple[int, int, float]]] = []
+        for e, is_leg in zip(climber.effectors, leg, strict=True):
+            weight = (self.gains.leg_weight if is_leg else 1.0) / len(e.grip_world_sites)
+            self._points.append([(site, e.body, weight) for site in e.grip_world_sites])
+        self._layouts: dict[tuple[bool, ...], _Layout | None] = {}
+        self._grip_force_rows = [self.grip_force[i] for i in range(len(climber.effectors))]
+        self._reaction = np.zeros(3)
+        self._couple = np.zeros(3)
+        self._point = np.zeros(3)
+        self._qfrc = np.zeros(climber.model.nv)
+        self._zero3 = np.zeros(3)
+
+    def desired_wrench(self, data: mujoco.MjData) -> list[float]:
+        """``b = [force; moment about the COM]`` the grips should exert on the body (N, N m)."""
+        c = self._c
+        mujoco.mj_subtreeVel(c.model, data)  # whole-body COM velocity
+        com_x, com_y, _ = data.subtree_com[c.root_body].tolist()
+        vx, vy, _ = data.subtree_linvel[c.root_body].tolist()
+        R = data.xmat[c.torso_body].tolist()  # row-major 3x3
+        w = data.cvel[c.torso_body].tolist()  # [angular; linear], world frame
+        kr, dr = self._kr, self._dr
+        # e_R = -vee(skew(R)): the small rotation that brings the torso back to the wall-facing frame.
+        return [
+            -self._kx * (com_x + self.wall_distance_m) - self._dx * vx,
+            -self._ky * (com_y - self.line_y_m) - self._dy * vy,
+            self._weight_n,
+            -0.5 * kr * (R[7] - R[5]) - dr * w[0],
+            -0.5 * kr * (R[2] - R[6]) - dr * w[1],
+            -0.5 * kr * (R[3] - R[1]) - dr * w[2],
+        ]
+
+    def invalidate(self) -> None:
+        """Forget the cached grip layouts (call whenever a grip is taken or released)."""
+        self._layouts.clear()
+
+    def _layout(self, holding: tuple[bool, ...]) -> _Layout | None:
+        """The gripping points of a holding pattern and everything of the solve that depends only on them."""
+        cached = self._layouts.get(holding)
+        if cached is None and any(holding):
+            site_pos = self._c.model.site_pos
+            points: list[list[float]] = []
+            weights: list[float] = []
+            groups: list[tuple[int, int, int, int]] = []
+            for i, held in enumerate(holding):
+                if held:
+                    groups.append((i, self._points[i][0][1], len(points), len(self._points[i])))
+                    for grip_site, _, w in self._points[i]:
+                        points.append(site_pos[grip_site].tolist())
+                        weights.append(w)
+            cached = _Layout(points, weights, groups)
+            self._layouts[holding] = cached
+        return cached
+
+    def solve_grip_forces(
+        self, points: list[list[float]], com: list[float], weights: list[float], b: list[float]
+    ) -> list[tuple[float, float, float]]:
+        """Weighted least-norm :math:`f` with :math:`A f = b`, one force per gripping point (see :class:`_Layout`)."""
+        return _Layout(points, weights, []).forces(com, b)
+
+    def torques(self, data: mujoco.MjData, frames: DofFrames | None, holding: np.ndarray) -> np.ndarray:
+        """:math:`\\tau^s` for the effectors flagged in ``holding`` (bool per effector), shape (nu,).
+
+        The grip forces act at the grip points (the world grip sites). Their reactions :math:`-f` are
+        turned into joint torques by MuJoCo's own Jacobian transpose (``mj_applyFT``, i.e. Eq. 2
+        over every DOF between the root and the grip), one call per effector: a foot's two points as
+        their summed force at the toe plus the couple of the heel's.
+        """
+        layout = self._layout(tuple(bool(h) for h in holding))
+        self.grip_force[:] = 0.0
+        if layout is None:
+            self.torque[:] = 0.0
+            return self.torque
+        c = self._c
+        forces = layout.forces(data.subtree_com[c.root_body].tolist(), self.desired_wrench(data))
+        points = layout.points
+        qfrc = self._qfrc
+        qfrc[:] = 0.0
+        reaction, couple, point = self._reaction, self._couple, self._point
+        grip_force = self._grip_force_rows
+        for i, body, first, count in layout.groups:
+            px, py, pz = points[first]
+            fx, fy, fz = forces[first]
+            tx = ty = tz = 0.0
+            for k in range(first + 1, first + count):
+                rx, ry, rz = points[k][0] - px, points[k][1] - py, points[k][2] - pz
+                gx, gy, gz = forces[k]
+                fx, fy, fz = fx + gx, fy + gy, fz + gz
+                tx, ty, tz = tx + ry * gz - rz * gy, ty + rz * gx - rx * gz, tz + rx * gy - ry * gx
+            row = grip_force[i]
+            row[0], row[1], row[2] = fx, fy, fz
+            reaction[0], reaction[1], reaction[2] = -fx, -fy, -fz
+            couple[0], couple[1], couple[2] = -tx, -ty, -tz
+            point[0], point[1], point[2] = px, py, pz
+            mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
+        np.matmul(c.dof_to_actuator, qfrc[6:], out=self.torque)
+        return self.torque
+        c = self._c
+        points = data.site_xpos[sites].tolist()
+        forces = self.solve_grip_forces(
+            points, data.subtree_com[c.root_body].tolist(), weights, self.desired_wrench(data)
+        )
+        qfrc = self._qfrc
+        qfrc[:] = 0.0
+        reaction, couple, point = self._reaction, self._couple, self._point
+        for i, body, first, count in groups:
+            px, py, pz = points[first]
+            fx, fy, fz = forces[first]
+            tx = ty = tz = 0.0
+            for k in range(first + 1, first + count):
+                rx, ry, rz = points[k][0] - px, points[k][1] - py, points[k][2] - pz
+                gx, gy, gz = forces[k]
+                fx, fy, fz = fx + gx, fy + gy, fz + gz
+                tx, ty, tz = tx + ry * gz - rz * gy, ty + rz * gx - rx * gz, tz + rx * gy - ry * gx
+            self.grip_force[i] = (fx, fy, fz)
+            reaction[0], reaction[1], reaction[2] = -fx, -fy, -fz
+            couple[0], couple[1], couple[2] = -tx, -ty, -tz
+            point[0], point[1], point[2] = px, py, pz
+            mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
+        np.matmul(c.dof_to_actuator, qfrc[6:], out=self.torque)
+        return self.torque

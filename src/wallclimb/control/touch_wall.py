@@ -1,0 +1,79 @@
+"""Try-to-touch-wall control (paper Sec. V-D, Eq. 3).
+
+In Reached and Gave-Up the effector is driven to the closest point of the wall, the projection
+:math:`p_w` of its current position :math:`p_e` on the wall face :math:`x = 0` (clamped to the face's
+extent, so near an edge it is the nearest point of the face), by a virtual PD force
+
+.. math:: F_v = k_p (p_w - p_e) - k_d \\dot p_e
+
+emulated through the limb's Jacobian-transpose chain (Eq. 2). The paper leaves the gains free ("tuned
+to the desired speed of the end effector towards the wall"); ours are per kilogram of limb mass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from wallclimb.control.jacobian import DofFrames
+from wallclimb.model.climber import ClimberModel, EffectorIndex
+
+WALL_PLANE_X_M = 0.0
+"""The wall's climbing face."""
+
+
+@dataclass(frozen=True)
+class TouchWallGains:
+    """Gains of Eq. 3, per kilogram of the limb's mass."""
+
+    kp_per_kg: float = 150.0
+    """N/m per kg."""
+    kd_per_kg: float = 12.0
+    """N s/m per kg."""
+
+
+class TouchWallControl:
+    """Eq. 3 force and its Jacobian-transpose torques for one effector at a time."""
+
+    def __init__(self, climber: ClimberModel, gains: TouchWallGains | None = None) -> None:
+        self._c = climber
+        gains = gains or TouchWallGains()
+        m = climber.model
+        self._kp = {}
+        self._kd = {}
+        for e in climber.effectors:
+            limb_mass = float(m.body_subtreemass[e.limb_bodies[0]])
+            self._kp[e.name] = gains.kp_per_kg * limb_mass
+            self._kd[e.name] = gains.kd_per_kg * limb_mass
+        wall = climber.wall_geom
+        half = m.geom_size[wall]
+        centre = m.geom_pos[wall]
+        margin = 0.05
+        self._y_range = (centre[1] - half[1] + margin, centre[1] + half[1] - margin)
+        self._z_range = (centre[2] - half[2] + margin, centre[2] + half[2] - margin)
+        self._vel = np.zeros(6)
+        self._qfrc = np.zeros(m.nv)
+        self._zero3 = np.zeros(3)
+
+    def force(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray:
+        """:math:`F_v` of Eq. 3 (world frame, N)."""
+        p = data.site_xpos[effector.site]
+        mujoco.mj_objectVelocity(self._c.model, data, mujoco.mjtObj.mjOBJ_SITE, effector.site, self._vel, 0)
+        target = p.copy()
+        target[0] = WALL_PLANE_X_M
+        target[1] = min(max(target[1], self._y_range[0]), self._y_range[1])
+        target[2] = min(max(target[2], self._z_range[0]), self._z_range[1])
+        return self._kp[effector.name] * (target - p) - self._kd[effector.name] * self._vel[3:6]
+
+    def torques(self, data: mujoco.MjData, frames: DofFrames | None, effector: EffectorIndex) -> np.ndarray:
+        """Joint torques of the effector's JT chain, shape (len(chain),).
+
+        :math:`J^T F_v` by MuJoCo's ``mj_applyFT`` (Eq. 2), kept on the chain's DOFs only.
+        """
+        p = data.site_xpos[effector.site]
+        qfrc = self._qfrc
+        qfrc[:] = 0.0
+        mujoco.mj_applyFT(self._c.model, data, self.force(data, effector), self._zero3, p, effector.body, qfrc)
+        return self._c.dof_to_actuator[effector.chain] @ qfrc[6:]

@@ -1,0 +1,23 @@
+"""Exception hierarchy: every error wallclimb raises on purpose derives from :class:`WallclimbError`."""
+
+from __future__ import annotations
+
+
+class WallclimbError(Exception):
+    """Root of wallclimb's exceptions. The CLI turns any of these into one line and exit status 2."""
+
+
+class InvalidParameterError(WallclimbError, ValueError):
+    """A numeric parameter (height, mass, time step, duration, ...) is outside its allowed range."""
+
+
+class StrategyError(WallclimbError):
+    """A strategy file or strategy object is malformed."""
+
+
+class OutputDirectoryError(WallclimbError):
+    """The requested output directory cannot be used (not ours, not writable, ...)."""
+
+
+class TrajectoryFileError(WallclimbError):
+    """A trajectory file is missing, unreadable or not a wallclimb trajectory."""

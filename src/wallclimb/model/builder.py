@@ -1,0 +1,97 @@
+"""Build the climber scene for a body size and wall: MJCF text, compiled model, start keyframe."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from wallclimb.model import anthropometry as A
+from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.model.keyframe import grip_targets, solve_start_pose
+from wallclimb.model.mjcf import StartLayout, WallSpec, climber_xml, grip_pairs, scene_xml
+from wallclimb.model.skeleton import EFFECTORS
+
+CLIMBER_FILE = "climber.xml"
+SCENE_FILE = "scene.xml"
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """Everything that determines the compiled scene."""
+
+    body: BodyDimensions = field(default_factory=BodyDimensions)
+    """Height and mass of the climber."""
+    wall: WallSpec = field(default_factory=WallSpec)
+    """The wall."""
+    layout: StartLayout = field(default_factory=StartLayout)
+    """Where the start pose puts the figure."""
+    timestep_s: float = 1e-3
+    """Physics time step written into the model."""
+
+
+@dataclass(frozen=True)
+class BuiltScene:
+    """The two MJCF files' text and the model compiled from them."""
+
+    spec: SceneSpec
+    climber_xml: str
+    scene_xml: str
+    model: mujoco.MjModel
+    start_qpos: np.ndarray
+    """``qpos`` of the ``start`` keyframe."""
+    grip_points: dict[str, np.ndarray]
+    """World position of each effector site in the start pose."""
+
+    def write(self, directory: Path) -> tuple[Path, Path]:
+        """Write ``climber.xml`` and ``scene.xml`` into ``directory``; return their paths."""
+        from wallclimb.outputs.atomic import write_text_atomic  # local: outputs is a leaf module
+
+        directory.mkdir(parents=True, exist_ok=True)
+        climber = directory / CLIMBER_FILE
+        scene = directory / SCENE_FILE
+        write_text_atomic(climber, self.climber_xml)
+        write_text_atomic(scene, self.scene_xml)
+        return climber, scene
+
+
+def compile_scene(climber: str, scene: str) -> mujoco.MjModel:
+    """Compile ``scene.xml`` text that includes ``climber.xml`` text."""
+    return mujoco.MjModel.from_xml_string(scene, assets={CLIMBER_FILE: climber.encode()})
+
+
+def build_scene(
+    spec: SceneSpec | None = None,
+    gains: Mapping[str, tuple[float, float]] | None = None,
+) -> BuiltScene:
+    """Generate, solve and compile the scene.
+
+    Args:
+        spec: Body, wall, start layout and time step; defaults to the 1.75 m / 70 kg adult.
+        gains: Optional ``{hinge: (kp, kd)}`` written into the actuators (for exported files).
+    """
+    spec = spec or SceneSpec()
+    dims = spec.body
+    L = dims.length
+    root = np.array([L(spec.layout.pelvis_x), 0.0, L(spec.layout.pelvis_z)])
+    # Pass 1: the figure alone, to solve the start pose against MuJoCo's own kinematics.
+    first = climber_xml(dims, root_pos=root)
+    probe = compile_scene(first, scene_xml(spec.wall, timestep_s=spec.timestep_s))
+    radius = {e: float(probe.geom_size[probe.geom(e).id, 0]) for e in EFFECTORS}
+    targets = grip_targets(dims, spec.layout, radius)
+    qpos = solve_start_pose(probe, root, targets)
+    data = mujoco.MjData(probe)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(probe, data)
+    world = {w: data.site(b).xpos.copy() for b, w in grip_pairs()}
+    # Pass 2: grip sites at the start grips, keyframe written.
+    climber = climber_xml(dims, gains=gains, root_pos=root, grip_points=world, grips_active=True)
+    scene = scene_xml(spec.wall, keyframe_qpos=qpos, timestep_s=spec.timestep_s)
+    model = compile_scene(climber, scene)
+    return BuiltScene(spec, climber, scene, model, qpos, targets)
+
+
+__all__ = ["A", "BuiltScene", "SceneSpec", "build_scene", "compile_scene"]

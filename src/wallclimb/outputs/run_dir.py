@@ -1,0 +1,69 @@
+"""Output directories that wallclimb owns.
+
+A directory wallclimb writes into gets a marker file :data:`MARKER`. ``--out`` into an existing
+non-empty directory without the marker is refused unless ``force`` is given. Even with ``force``,
+a file in such a directory that has the name of an output is never replaced (the run is refused).
+wallclimb only ever replaces the files it writes itself and never deletes anything else; every
+file is written atomically (:mod:`wallclimb.outputs.atomic`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable
+from pathlib import Path
+
+from wallclimb.errors import OutputDirectoryError
+from wallclimb.outputs.atomic import write_text_atomic
+
+MARKER = ".wallclimb-output"
+
+
+RUN_OUTPUTS: tuple[str, ...] = ("summary.json", "trajectory.npz", "climb.png", "climb.mp4")
+"""The files ``wallclimb run`` writes (``--force`` never lets them replace a file wallclimb did not write)."""
+
+
+def is_ours(path: Path) -> bool:
+    """Whether ``path`` is a directory that carries wallclimb's marker file."""
+    return (Path(path) / MARKER).is_file()
+
+
+def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] = ()) -> Path:
+    """Create ``path`` or check that wallclimb may write into it; return it.
+
+    Args:
+        path: The ``--out`` directory.
+        force: Allow an existing non-empty directory that wallclimb did not create.
+        outputs: Names of the files the command will write. In a directory wallclimb did not create,
+            an existing file of one of these names is never replaced, even with ``force``.
+
+    Raises:
+        OutputDirectoryError: ``path`` is a file, a foreign non-empty directory (without ``force``),
+            holds a foreign file that would be replaced, or cannot be created or written.
+    """
+    path = Path(path)
+    try:
+        if path.exists() and not path.is_dir():
+            raise OutputDirectoryError(f"--out {path}: exists and is not a directory; give a directory")
+        if path.is_dir() and not is_ours(path):
+            entries = sorted(p.name for p in path.iterdir() if p.name != MARKER)
+            if entries and not force:
+                raise OutputDirectoryError(
+                    f"--out {path}: directory is not empty and was not created by wallclimb; "
+                    "choose another directory or pass --force (wallclimb never deletes files it did not write)"
+                )
+            clash = [name for name in outputs if (path / name).exists()]
+            if clash:
+                raise OutputDirectoryError(
+                    f"--out {path}: {', '.join(clash)} already exists and was not written by wallclimb; "
+                    "wallclimb never replaces files it did not write: move it away or choose another directory"
+                )
+        path.mkdir(parents=True, exist_ok=True)
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise OutputDirectoryError(f"--out {path}: directory is not writable")
+        if not is_ours(path):
+            write_text_atomic(path / MARKER, json.dumps({"written_by": "wallclimb"}) + "\n")
+    except OSError as exc:
+        raise OutputDirectoryError(f"--out {path}: cannot create or write ({exc.strerror or exc})") from None
+    return path

@@ -1,0 +1,81 @@
+"""Configuration of one climbing simulation, validated when built."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from wallclimb.climbing.strategy import Strategy
+from wallclimb.errors import InvalidParameterError
+from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.model.mjcf import WallSpec
+
+PAPER_TIMESTEP_S = 1e-4
+"""The paper's Bullet time step (Sec. VI); always available with ``--timestep 1e-4``."""
+DEFAULT_TIMESTEP_S = 2e-3
+"""Default physics step; docs/performance.md shows it climbs like the paper's step."""
+MAX_TIMESTEP_S = 0.01
+DEFAULT_CONTROL_RATE_HZ = 1000.0
+"""State machines, strategy and feed-forward torques run at this rate (PD runs every step)."""
+MAX_DURATION_S = 24 * 3600.0
+
+
+def _positive(name: str, value: float, unit: str, upper: float | None = None) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise InvalidParameterError(f"{name}={value!r} must be a finite number > 0 {unit}")
+    if upper is not None and value > upper:
+        raise InvalidParameterError(f"{name}={value!r} must be at most {upper:g} {unit}")
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """Everything one run depends on. Two equal configs give bit-identical trajectories."""
+
+    strategy: Strategy
+    """The climbing strategy (rules, timings, pose overrides)."""
+    duration_s: float = 60.0
+    """Simulated time to run, unless the climber falls or tops out first."""
+    timestep_s: float = DEFAULT_TIMESTEP_S
+    """Physics step, 0 < dt <= 0.01 s."""
+    control_rate_hz: float = DEFAULT_CONTROL_RATE_HZ
+    """Rate of the controller (rounded to a whole number of physics steps, at most one per step)."""
+    body: BodyDimensions = field(default_factory=BodyDimensions)
+    """Climber height and mass."""
+    wall: WallSpec = field(default_factory=WallSpec)
+    """The wall."""
+    record_rate_hz: float = 100.0
+    """Rate of the trajectory samples."""
+    fall_drop_m: float = 0.5
+    """A fall: the centre of mass more than this below the highest it had reached."""
+    stop_on_fall: bool = True
+    """End the run when the climber falls."""
+    top_margin_m: float = 0.6
+    """Topped out: a hand grips within this distance of the wall's top edge."""
+
+    def __post_init__(self) -> None:
+        _positive("duration_s", self.duration_s, "s", MAX_DURATION_S)
+        _positive("timestep_s", self.timestep_s, "s", MAX_TIMESTEP_S)
+        _positive("control_rate_hz", self.control_rate_hz, "Hz", 1e5)
+        _positive("record_rate_hz", self.record_rate_hz, "Hz", 1e4)
+        _positive("fall_drop_m", self.fall_drop_m, "m")
+        _positive("top_margin_m", self.top_margin_m, "m")
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control tick."""
+        return max(1, round(1.0 / (self.control_rate_hz * self.timestep_s)))
+
+    @property
+    def control_dt_s(self) -> float:
+        """Actual control period."""
+        return self.substeps * self.timestep_s
+
+    @property
+    def effective_control_rate_hz(self) -> float:
+        """Actual control rate after rounding to whole physics steps."""
+        return 1.0 / self.control_dt_s
+
+    @property
+    def ticks_per_record(self) -> int:
+        """Control ticks between two trajectory samples."""
+        return max(1, round(1.0 / (self.record_rate_hz * self.control_dt_s)))

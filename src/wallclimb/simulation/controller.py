@@ -1,0 +1,183 @@
+"""The climbing controller: four state machines, the strategy manager and the limb controllers.
+
+One control tick (at :attr:`ClimbController.control_dt_s`):
+
+1. advance each end effector's state machine and feed its events to the strategy manager, whose
+   due actions are handed back to the state machines;
+2. switch grips on state changes (hold on entering Holding, release on leaving it);
+3. set each limb's PD target from its state (Fixed: pose on entering Fixed; Moving: holding pose;
+   Swinging: swinging pose; Reached / Gave-Up: the current pose, i.e. damping only);
+4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
+   body, and the touch-wall Jacobian-transpose torques of Reached / Gave-Up effectors;
+5. write the actuators' controls. PD itself then runs inside every physics step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import mujoco
+import numpy as np
+
+from wallclimb.climbing.fsm import EndEffectorStateMachine
+from wallclimb.climbing.manager import StrategyManager
+from wallclimb.climbing.poses import LimbPoses, resolve_poses
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.climbing.strategy import Strategy
+from wallclimb.control.gravity import GravityCompensation
+from wallclimb.control.grips import Grips
+from wallclimb.control.pd import PdTargets, PoseTarget
+from wallclimb.control.support import GripSupport, SupportGains
+from wallclimb.control.pose_metric import PoseMetric, relative_orientations
+from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
+from wallclimb.model.climber import ClimberModel, EffectorIndex
+
+S = EndEffectorState
+POSE_KINDS = ("swing", "hold")
+
+
+class _LimbSensor:
+    """:class:`~wallclimb.climbing.fsm.LimbSensor` over live MuJoCo data."""
+
+    def __init__(
+        self, data: mujoco.MjData, climber: ClimberModel, effector: EffectorIndex, metrics: dict[str, PoseMetric]
+    ):
+        self._data = data
+        self._wall = climber.wall_geom
+        self._geom = effector.geom
+        self._metrics = metrics
+
+    def pose_error(self, kind: str) -> float:
+        return self._metrics[kind](self._data.xquat)
+
+    def touching_wall(self) -> bool:
+        d = self._data
+        if d.ncon == 0:
+            return False
+        g = d.contact.geom
+        return bool(
+            np.any(
+                ((g[:, 0] == self._geom) & (g[:, 1] == self._wall))
+                | ((g[:, 1] == self._geom) & (g[:, 0] == self._wall))
+            )
+        )
+
+
+class ClimbController:
+    """Runs the paper's controller on a :class:`ClimberModel` and its ``MjData``."""
+
+    def __init__(
+        self,
+        climber: ClimberModel,
+        data: mujoco.MjData,
+        strategy: Strategy,
+        poses: Mapping[str, LimbPoses] | None = None,
+        touch_gains: TouchWallGains | None = None,
+        support_gains: SupportGains | None = None,
+        trunk_target_rad: Mapping[str, float] | None = None,
+    ) -> None:
+        self.climber = climber
+        self.data = data
+        self.strategy = strategy
+        self.poses = dict(poses or resolve_poses(strategy.poses))
+        self.manager = StrategyManager(strategy)
+        self.fsms = [EndEffectorStateMachine(e.name, strategy.timing(e.name), data.time) for e in climber.effectors]
+        self.grips = Grips(climber)
+        self.gravity = GravityCompensation(climber)
+        self.touch = TouchWallControl(climber, touch_gains)
+        self.support = GripSupport(climber, support_gains)
+        self.pd = PdTargets(climber, data)
+        m = climber.model
+        base = data.qpos.copy()
+        self._pose_targets: list[dict[str, PoseTarget]] = []
+        self._metrics: list[dict[str, PoseMetric]] = []
+        for e in climber.effectors:
+            lp = self.poses[e.name]
+            self._pose_targets.append({k: self.pd.pose(m, e.chain, lp.pose(k)) for k in POSE_KINDS})
+            self._metrics.append({k: PoseMetric(e, relative_orientations(m, base, e, lp.pose(k))) for k in POSE_KINDS})
+        self._sensors = [
+            _LimbSensor(data, climber, e, mt) for e, mt in zip(climber.effectors, self._metrics, strict=True)
+        ]
+        trunk = [int(a) for a in range(climber.nu) if not any(a in e.chain for e in climber.effectors)]
+        self.pd.apply(self.pd.pose(m, np.array(trunk), dict(trunk_target_rad or {})))
+        self.feedforward = np.zeros(climber.nu)
+        self.holding = np.zeros(len(climber.effectors), dtype=bool)
+        self.state_codes = np.zeros(len(climber.effectors), dtype=np.int8)
+        self._reaching: list[int] = []
+        self.events: list[tuple[float, str, str]] = []
+        """Every (time, effector, event) so far."""
+        self._started = False
+
+    @property
+    def states(self) -> list[EndEffectorState]:
+        """Current state of each effector, in effector order."""
+        return [f.state for f in self.fsms]
+
+    def start(self) -> None:
+        """Grip all four effectors where they are, hold the current pose, fire ``start``."""
+        d = self.data
+        mujoco.mj_forward(self.climber.model, d)
+        self.support.wall_distance_m = -float(d.subtree_com[self.climber.root_body][0])
+        self.support.line_y_m = float(d.subtree_com[self.climber.root_body][1])
+        for i, e in enumerate(self.climber.effectors):
+            self.grips.hold(d, e)
+            self.holding[i] = True
+            self.pd.capture(e.chain)
+        self.support.invalidate()
+        self.manager.notify("start", d.time)
+        self.events.append((d.time, "", "start"))
+        self._started = True
+        self.tick()
+
+    def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
+        d = self.data
+        if state == S.FIXED:
+            if not self.holding[i]:
+                self.grips.hold(d, e)
+                self.holding[i] = True
+                self.support.invalidate()
+            self.pd.capture(e.chain)
+        elif state == S.MOVING:
+            self.pd.apply(self._pose_targets[i]["hold"])
+        elif state == S.SWINGING:
+            self.grips.release(d, e)
+            self.holding[i] = False
+            self.support.invalidate()
+            self.pd.apply(self._pose_targets[i]["swing"])
+
+    def tick(self) -> None:
+        """One control tick (see the module docstring)."""
+        d = self.data
+        t = d.time
+        manager = self.manager
+        fsms = self.fsms
+        if manager.has_armed:
+            for effector_name, action in manager.due_actions(t):
+                fsms[_EFFECTOR_INDEX[effector_name]].request(action)
+        changed = False
+        for i, fsm in enumerate(fsms):
+            events = fsm.update(t, self._sensors[i])
+            if events:
+                changed = True
+                e = self.climber.effectors[i]
+                self._on_enter(i, e, fsm.state)
+                self.state_codes[i] = int(fsm.state)
+                for ev in events:
+                    manager.notify(f"{e.name}:{ev}", t)
+                    self.events.append((t, e.name, ev))
+        if changed:
+            self._reaching = [i for i, f in enumerate(fsms) if f.state.is_reaching]
+            if manager.has_armed:
+                for effector_name, action in manager.due_actions(t):
+                    fsms[_EFFECTOR_INDEX[effector_name]].request(action)
+
+        ff = self.feedforward
+        np.add(self.gravity.limb_torques(d), self.support.torques(d, None, self.holding), out=ff)
+        for i in self._reaching:
+            e = self.climber.effectors[i]
+            self.pd.capture(e.chain)
+            ff[e.chain] += self.touch.torques(d, None, e)
+        self.pd.compose(ff, d.ctrl)
+
+
+_EFFECTOR_INDEX = {"right_hand": 0, "left_hand": 1, "right_foot": 2, "left_foot": 3}

@@ -1,0 +1,294 @@
+"""A climbing simulation: scene, controller, physics loop, metrics and recording.
+
+The loop advances ``substeps`` physics steps in C (``mj_step(..., nstep=n)``), then runs one control
+tick; PD runs inside every physics step. It stops at ``duration_s``, on a fall (if asked), when a
+hand grips near the top of the wall, on divergence (non-finite state or a MuJoCo instability
+warning), or when :meth:`ClimbSimulation.request_stop` is called (signals).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from wallclimb import __version__
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
+from wallclimb.model.builder import BuiltScene, SceneSpec, build_scene
+from wallclimb.model.climber import ClimberModel
+from wallclimb.model.skeleton import EFFECTORS, HINGES
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.controller import ClimbController
+from wallclimb.simulation.metrics import ClimbMetrics
+from wallclimb.simulation.recorder import FORMAT_VERSION, TrajectoryRecorder
+
+_INSTABILITY_WARNINGS = np.array(
+    [
+        int(w)
+        for w in (
+            mujoco.mjtWarning.mjWARN_BADQACC,
+            mujoco.mjtWarning.mjWARN_BADQPOS,
+            mujoco.mjtWarning.mjWARN_BADQVEL,
+            mujoco.mjtWarning.mjWARN_BADCTRL,
+        )
+    ]
+)
+
+
+@dataclass
+class Progress:
+    """What a progress display shows, passed to the progress callback."""
+
+    time_s: float
+    duration_s: float
+    real_time_factor: float
+    com_height_m: float
+    height_gain_m: float
+    states: list[str] = field(default_factory=list)
+
+
+class ClimbSimulation:
+    """One run of :class:`SimulationConfig`."""
+
+    def __init__(self, config: SimulationConfig, strategy_source: str = "") -> None:
+        self.config = config
+        self.strategy_source = strategy_source
+        self.scene: BuiltScene = build_scene(
+            SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
+        )
+        self.model = self.scene.model
+        self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
+        apply_gains(self.model, self.gains)
+        self.data = mujoco.MjData(self.model)
+        self._warning_number = self.data.warning.number  # live view of MuJoCo's warning counters
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
+        self.climber = ClimberModel(self.model)
+        self.controller = ClimbController(self.climber, self.data, config.strategy)
+        self.controller.start()
+        self.metrics = ClimbMetrics(self.climber, self.data, config.fall_drop_m)
+        self._stop_reason: str | None = None
+        self.diverged = False
+        self.diverged_at_s: float | None = None
+        """Time of the last finite state when the run diverged (MuJoCo then resets ``data``)."""
+        self.topped_out = False
+        self.ticks = 0
+        self.wall_time_s = 0.0
+        self._top_z = config.wall.height_m - config.top_margin_m
+
+    # ------------------------------------------------------------------ control
+    def request_stop(self, reason: str = "interrupted") -> None:
+        """Ask the loop to stop after the current tick (safe from a signal handler)."""
+        self._stop_reason = reason
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time reached (after a divergence: the time of the last finite state)."""
+        return self.diverged_at_s if self.diverged_at_s is not None else float(self.data.time)
+
+    @property
+    def interrupted(self) -> bool:
+        """Whether the run was stopped by :meth:`request_stop`."""
+        return self._stop_reason == "interrupted"
+
+    def step_tick(self) -> bool:
+        """Physics for one control period, then one control tick; ``False`` when the run must end."""
+        d = self.data
+        mujoco.mj_step(self.model, d, nstep=self.config.substeps)
+        if not math.isfinite(d.qacc.sum()) or self._warning_number[_INSTABILITY_WARNINGS].any():
+            self.diverged = True
+            self.diverged_at_s = self.ticks * self.config.control_dt_s
+            return False
+        self.controller.tick()
+        self.metrics.update(d)
+        self.ticks += 1
+        return True
+
+    def _check_top(self) -> bool:
+        c = self.controller
+        for i, e in enumerate(self.climber.effectors):
+            if e.name.endswith("hand") and c.holding[i] and c.grips.grip_point(e)[2] >= self._top_z:
+                return True
+        return False
+
+    # --------------------------------------------------------------------- run
+    def run(
+        self,
+        out_dir: Path | None = None,
+        progress: Callable[[Progress], None] | None = None,
+        progress_every_s: float = 0.25,
+        write_outputs: bool = True,
+    ) -> dict[str, Any]:
+        """Run to the end; write ``trajectory.npz`` into ``out_dir`` (if given); return the summary."""
+        cfg = self.config
+        n_ticks = int(round(cfg.duration_s / cfg.control_dt_s))
+        rec_every = cfg.ticks_per_record
+        recorder = (
+            TrajectoryRecorder(self._record_fields(), n_ticks // rec_every + 2, workdir=out_dir) if out_dir else None
+        )
+        d = self.data
+        start = time.perf_counter()
+        next_progress = start + progress_every_s
+        try:
+            if recorder:
+                self._record(recorder)
+            metrics = self.metrics
+            stop_on_fall = cfg.stop_on_fall
+            for tick in range(1, n_ticks + 1):
+                if self._stop_reason is not None or not self.step_tick():
+                    break
+                if stop_on_fall and metrics.fell:
+                    break
+                if tick % rec_every:
+                    continue
+                # Every recording period: the slower samples and checks.
+                metrics.sample(d)
+                if recorder:
+                    self._record(recorder)
+                if self._check_top():
+                    self.topped_out = True
+                    break
+                if progress is not None and time.perf_counter() >= next_progress:
+                    next_progress += progress_every_s
+                    progress(self._progress(start))
+            self.wall_time_s = time.perf_counter() - start
+            if recorder and recorder.rows and recorder.column("time_s")[-1] < d.time - 1e-12 and not self.diverged:
+                self._record(recorder)
+            summary = self.summary()
+            if out_dir is not None and recorder is not None and write_outputs:
+                recorder.save(Path(out_dir) / "trajectory.npz", self.metadata(summary), self._constants())
+            self.recorded = {k: recorder.column(k).copy() for k in ("time_s", "com_m", "state")} if recorder else {}
+            return summary
+        finally:
+            if recorder:
+                recorder.close()
+            if progress is not None:
+                progress(self._progress(start))
+
+    def _progress(self, start: float) -> Progress:
+        elapsed = max(time.perf_counter() - start, 1e-9)
+        return Progress(
+            time_s=self.time_s,
+            duration_s=self.config.duration_s,
+            real_time_factor=float(self.data.time) / elapsed,
+            com_height_m=self.metrics.com_z,
+            height_gain_m=self.metrics.height_gain_m,
+            states=[s.name.lower() for s in self.controller.states],
+        )
+
+    # ---------------------------------------------------------------- recording
+    def _record_fields(self) -> dict[str, tuple[tuple[int, ...], Any]]:
+        m = self.model
+        k = len(EFFECTORS)
+        return {
+            "time_s": ((), np.float64),
+            "qpos": ((m.nq,), np.float64),
+            "qvel": ((m.nv,), np.float64),
+            "com_m": ((3,), np.float64),
+            "state": ((k,), np.int8),
+            "holding": ((k,), np.bool_),
+            "grip_point_m": ((k, 3), np.float64),
+            "effector_pos_m": ((k, 3), np.float64),
+            "joint_torque_nm": ((m.nu,), np.float64),
+        }
+
+    def _record(self, rec: TrajectoryRecorder) -> None:
+        d = self.data
+        c = self.controller
+        grips = np.array(
+            [
+                c.grips.grip_point(e) if c.holding[i] else np.full(3, np.nan)
+                for i, e in enumerate(self.climber.effectors)
+            ]
+        )
+        rec.append(
+            time_s=d.time,
+            qpos=d.qpos,
+            qvel=d.qvel,
+            com_m=d.subtree_com[self.climber.root_body],
+            state=c.state_codes,
+            holding=c.holding,
+            grip_point_m=grips,
+            effector_pos_m=d.site_xpos[[e.site for e in self.climber.effectors]],
+            joint_torque_nm=d.actuator_force,
+        )
+
+    def _constants(self) -> dict[str, np.ndarray]:
+        return {
+            "effector_names": np.array(EFFECTORS),
+            "joint_names": np.array([h.name for h in HINGES]),
+            "state_names": np.array([s.name.lower() for s in EndEffectorState]),
+            "torque_limit_nm": self.model.actuator_forcerange[:, 1].copy(),
+            "scene_xml": np.array(self.scene.scene_xml),
+            "climber_xml": np.array(self.scene.climber_xml),
+        }
+
+    def metadata(self, summary: dict[str, Any]) -> dict[str, Any]:
+        """Everything needed to rebuild the scene and interpret the file."""
+        cfg = self.config
+        return {
+            "format_version": FORMAT_VERSION,
+            "wallclimb_version": __version__,
+            "mujoco_version": mujoco.__version__,
+            "strategy": cfg.strategy.name,
+            "strategy_source": self.strategy_source,
+            "height_m": cfg.body.height_m,
+            "mass_kg": cfg.body.mass_kg,
+            "wall_height_m": cfg.wall.height_m,
+            "wall_width_m": cfg.wall.width_m,
+            "wall_thickness_m": cfg.wall.thickness_m,
+            "wall_friction": cfg.wall.friction,
+            "timestep_s": cfg.timestep_s,
+            "control_rate_hz": cfg.effective_control_rate_hz,
+            "record_rate_hz": 1.0 / (cfg.ticks_per_record * cfg.control_dt_s),
+            "summary": summary,
+        }
+
+    # ------------------------------------------------------------------ summary
+    def summary(self) -> dict[str, Any]:
+        """The run's numbers (the content of ``summary.json``)."""
+        cfg = self.config
+        m = self.metrics
+        c = self.controller
+        t = self.time_s
+        limits = self.model.actuator_forcerange[:, 1]
+        names = [h.name for h in HINGES]
+        wall = max(self.wall_time_s, 1e-9)
+        max_reach = max(max(f.longest_reach_s, f.current_reach_s(t)) for f in c.fsms)
+        return {
+            "strategy": cfg.strategy.name,
+            "duration_s": t,
+            "requested_duration_s": cfg.duration_s,
+            "timestep_s": cfg.timestep_s,
+            "control_rate_hz": cfg.effective_control_rate_hz,
+            "height_m": cfg.body.height_m,
+            "mass_kg": cfg.body.mass_kg,
+            "wall_height_m": cfg.wall.height_m,
+            "start_com_height_m": m.start_com_z,
+            "height_gain_m": m.height_gain_m,
+            "max_height_gain_m": m.max_height_gain_m,
+            "climb_rate_mps": m.height_gain_m / t if t > 0 else 0.0,
+            "fell": m.fell,
+            "fall_time_s": m.fall_time_s,
+            "topped_out": self.topped_out,
+            "swings": {f.name: f.swings for f in c.fsms},
+            "give_ups": {f.name: f.give_ups for f in c.fsms},
+            "max_reach_time_s": max_reach,
+            "max_wall_penetration_m": m.max_wall_penetration_m,
+            "max_torso_yaw_deg": m.max_torso_yaw_deg,
+            "max_torso_roll_deg": m.max_torso_roll_deg,
+            "peak_torque_nm": dict(zip(names, map(float, m.peak_torque), strict=True)),
+            "torque_limit_nm": dict(zip(names, map(float, limits), strict=True)),
+            "peak_torque_fraction": float(np.max(m.peak_torque / limits)),
+            "torque_saturated_fraction": dict(zip(names, map(float, m.saturated_fraction), strict=True)),
+            "wall_time_s": self.wall_time_s,
+            "real_time_factor": t / wall,
+            "interrupted": self.interrupted,
+            "diverged": self.diverged,
+        }
