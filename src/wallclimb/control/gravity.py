@@ -30,15 +30,20 @@ class GravityCompensation:
         self._c = climber
         self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self._jac = np.zeros((3, climber.model.nv))
+        self._jac_z = self._jac[2]  # a view
+        self._qfrc = np.zeros(climber.model.nv)
         self.limb_torque = np.zeros(climber.nu)
+
+    def generalized(self, data: mujoco.MjData, qfrc: np.ndarray) -> np.ndarray:
+        """:math:`M |g| J_{c,z}^T` into ``qfrc`` (nv; the root's rows are never applied)."""
+        c = self._c
+        mujoco.mj_jacSubtreeCom(c.model, data, self._jac, c.root_body)
+        return np.multiply(self._jac_z, self._weight_n, out=qfrc)
 
     def limb_torques(self, data: mujoco.MjData, frames: DofFrames | None = None) -> np.ndarray:
         """:math:`\\tau^g`, shape (nu,), from MuJoCo's COM Jacobian (``frames`` is not needed)."""
-        c = self._c
-        mujoco.mj_jacSubtreeCom(c.model, data, self._jac, c.root_body)
-        np.matmul(c.dof_to_actuator, self._jac[2, 6:], out=self.limb_torque)
-        self.limb_torque *= self._weight_n
-        return self.limb_torque
+        qfrc = self.generalized(data, self._qfrc)
+        return np.matmul(self._c.dof_to_actuator, qfrc[6:], out=self.limb_torque)
 
     def limb_torques_reference(self, data: mujoco.MjData, frames: DofFrames) -> np.ndarray:
         """:math:`\\tau^g` from the per-DOF formula above (slower; the hot path's cross-check)."""

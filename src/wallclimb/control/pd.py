@@ -102,28 +102,52 @@ class PdTargets:
         self._ball_qadr = [b.qposadr for b in balls]
         self._ball_qpos = [data.qpos[b.qposadr : b.qposadr + 4] for b in balls]
         self._ball_acts = np.concatenate([b.actuators for b in balls])
-        self._ball_gear = np.array([b.gear for b in balls])
-        # Block-diagonal gear matrix: (3 * balls, 3 * balls) @ stacked errors -> the actuators' errors.
-        self._gear_block = np.zeros((3 * len(balls), 3 * len(balls)))
+        # (nu, 3 * balls): the gear rows of each ball joint placed at its actuators' rows.
+        self._ball_matrix = np.zeros((climber.nu, 3 * len(balls)))
         for k, b in enumerate(balls):
-            self._gear_block[3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = b.gear
-        self._ball_ff = np.zeros(3 * len(balls))
-        self._ball_len = np.zeros(3 * len(balls))
+            self._ball_matrix[b.actuators, 3 * k : 3 * k + 3] = b.gear
         self._err = np.zeros((len(balls), 3))
+        self._err_flat = self._err.reshape(-1)  # a view
+        self._length = data.actuator_length  # live view
+        self._tmp = np.zeros(climber.nu)
+        self._follow = np.zeros(climber.nu, dtype=bool)
+        self._length_mask = np.zeros(climber.nu)
+        self._angle_mask = np.zeros(climber.nu)
+        self.length_mask = self._length_mask
+        """1 for the actuators whose target is their current length (ball joints, following hinges)."""
+        self.angle_mask = self._angle_mask
+        """1 for the hinge actuators that track :attr:`angle`."""
+        self.ball_active = np.zeros(len(balls), dtype=np.uint8)
+        """1 for the ball joints that track :attr:`quat` (0: damping only)."""
+        self._balls_active: list[int] = []
         self._ball_index = {int(a): k for k, b in enumerate(balls) for a in b.actuators}
         self._is_ball = np.zeros(climber.nu, dtype=bool)
         self._is_ball[self._ball_acts] = True
+        self.follow(np.zeros(0, dtype=int), False)
 
     def balls_of(self, actuators: np.ndarray) -> list[int]:
         """Indices of the ball joints driven by any of ``actuators``."""
         return sorted({self._ball_index[int(a)] for a in actuators if int(a) in self._ball_index})
 
     def capture(self, actuators: np.ndarray) -> None:
-        """Hold the current pose of the joints of ``actuators``."""
-        d = self._data
-        self.angle[actuators] = d.actuator_length[actuators]
+        """Hold the current pose of the joints of ``actuators`` (and stop following, see :meth:`follow`)."""
+        self.follow(actuators, False)
+        self.angle[actuators] = self._length[actuators]
         for k in self.balls_of(actuators):
             self.quat[k] = self._ball_qpos[k]
+
+    def follow(self, actuators: np.ndarray, on: bool) -> None:
+        """Damping only for ``actuators``: their target follows the current pose (Reached / Gave-Up)."""
+        self._follow[actuators] = on
+        self._balls_active = [k for k in range(len(self._ball_qpos)) if not self._follow[self._ball_acts[3 * k]]]
+        self.ball_active[:] = 0
+        self.ball_active[self._balls_active] = 1
+        for k in range(len(self._ball_qpos)):
+            if self._follow[self._ball_acts[3 * k]]:
+                self._err[k] = 0.0
+        hinge_follow = self._follow & ~self._is_ball
+        self._length_mask[:] = (self._is_ball | hinge_follow).astype(float)
+        self._angle_mask[:] = (~(self._is_ball | hinge_follow)).astype(float)
 
     def pose(self, model: mujoco.MjModel, actuators: np.ndarray, angles_rad: Mapping[str, float]) -> PoseTarget:
         """Precomputed targets of ``actuators`` for a pose ``{dof name: rad}`` (for :meth:`apply`)."""
@@ -137,24 +161,31 @@ class PdTargets:
         return actuators, angles, balls, quats
 
     def apply(self, target: PoseTarget) -> None:
-        """Set the targets returned by :meth:`pose`."""
+        """Set the targets returned by :meth:`pose` (and stop following)."""
         actuators, angles, balls, quats = target
+        self.follow(actuators, False)
         self.angle[actuators] = angles
         for k, q in zip(balls, quats, strict=True):
             self.quat[k] = q
 
     def compose(self, feedforward: np.ndarray, out: np.ndarray) -> None:
-        """Write the actuators' controls ``out`` (``data.ctrl``) from the targets and feed-forward."""
-        d = self._data
-        acts = self._ball_acts
+        """Write the actuators' controls ``out`` (``data.ctrl``) from the targets and feed-forward.
+
+        .. math:: u = \\tau_{ff} / k_p + m_a \\odot q_d + m_L \\odot L + B\\, e
+
+        with :math:`m_a` selecting hinge targets, :math:`m_L` the ball actuators and following
+        hinges (whose target is their current length :math:`L`), and :math:`B e` the ball joints'
+        geodesic errors projected on their gears.
+        """
         np.multiply(feedforward, self._inv_kp, out=out)
-        np.take(out, acts, out=self._ball_ff)
-        out += self.angle
+        tmp = self._tmp
+        np.multiply(self.angle, self._angle_mask, out=tmp)
+        out += tmp
+        np.multiply(self._length, self._length_mask, out=tmp)
+        out += tmp
         err = self._err
         quat = self.quat
-        for k, q in enumerate(self._ball_qpos):
-            mujoco.mju_subQuat(err[k], quat[k], q)
-        np.take(d.actuator_length, acts, out=self._ball_len)
-        self._ball_len += self._ball_ff
-        self._ball_len += self._gear_block @ err.ravel()
-        out[acts] = self._ball_len
+        qpos = self._ball_qpos
+        for k in self._balls_active:
+            mujoco.mju_subQuat(err[k], quat[k], qpos[k])
+        out += self._ball_matrix @ self._err_flat

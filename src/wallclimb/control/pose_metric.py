@@ -78,6 +78,12 @@ class PoseMetric:
         self._bodies = effector.limb_bodies
         self._parent = effector.root_parent
         desired = np.asarray(desired_relative)
+        self.parent = int(effector.root_parent)
+        """Body the limb hangs from."""
+        self.parts = np.asarray(effector.limb_bodies, dtype=int)
+        """The limb's body parts."""
+        self.desired = desired.copy()
+        """Desired orientation (parent^-1 * part) of each part, (parts, 4)."""
         # (parts * 4, 4): row block b is D_b, so D @ q_p stacks D_b q_p.
         self._D = np.ascontiguousarray(np.einsum("kij,bj->bik", _LEFT_BASIS, desired).reshape(-1, 4))
         self._first = int(self._bodies[0])

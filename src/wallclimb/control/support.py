@@ -156,6 +156,8 @@ class GripSupport:
             weight = (self.gains.leg_weight if is_leg else 1.0) / len(e.grip_world_sites)
             self._points.append([(site, e.body, weight) for site in e.grip_world_sites])
         self._layouts: dict[tuple[bool, ...], _Layout | None] = {}
+        self._bound: mujoco.MjData | None = None
+        self._bound_views: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = ()  # type: ignore[assignment]
         self._grip_force_rows = [self.grip_force[i] for i in range(len(climber.effectors))]
         self._reaction = np.zeros(3)
         self._couple = np.zeros(3)
@@ -163,14 +165,28 @@ class GripSupport:
         self._qfrc = np.zeros(climber.model.nv)
         self._zero3 = np.zeros(3)
 
+    def _views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Live views of what the solve reads: COM, COM velocity, torso frame and velocity."""
+        if data is not self._bound:
+            c = self._c
+            self._bound = data
+            self._bound_views = (
+                data.subtree_com[c.root_body],
+                data.subtree_linvel[c.root_body],
+                data.xmat[c.torso_body],  # row-major 3x3
+                data.cvel[c.torso_body],  # [angular; linear], world frame
+            )
+        return self._bound_views
+
     def desired_wrench(self, data: mujoco.MjData) -> list[float]:
         """``b = [force; moment about the COM]`` the grips should exert on the body (N, N m)."""
         c = self._c
+        com, linvel, xmat, cvel = self._views(data)
         mujoco.mj_subtreeVel(c.model, data)  # whole-body COM velocity
-        com_x, com_y, _ = data.subtree_com[c.root_body].tolist()
-        vx, vy, _ = data.subtree_linvel[c.root_body].tolist()
-        R = data.xmat[c.torso_body].tolist()  # row-major 3x3
-        w = data.cvel[c.torso_body].tolist()  # [angular; linear], world frame
+        com_x, com_y, _ = com.tolist()
+        vx, vy, _ = linvel.tolist()
+        R = xmat.tolist()
+        w = cvel.tolist()
         kr, dr = self._kr, self._dr
         # e_R = -vee(skew(R)): the small rotation that brings the torso back to the wall-facing frame.
         return [
@@ -211,18 +227,44 @@ class GripSupport:
         return _Layout(points, weights, []).forces(com, b)
 
     def torques(self, data: mujoco.MjData, frames: DofFrames | None, holding: np.ndarray) -> np.ndarray:
-        """:math:`\\tau^s` for the effectors flagged in ``holding`` (bool per effector), shape (nu,).
+        """:math:`\\tau^s` for the effectors flagged in ``holding`` (bool per effector), shape (nu,)."""
+        qfrc = self._qfrc
+        qfrc[:] = 0.0
+        self.add_generalized(data, tuple(bool(h) for h in holding), qfrc)
+        return np.matmul(self._c.dof_to_actuator, qfrc[6:], out=self.torque)
+
+    def add_generalized(self, data: mujoco.MjData, holding: tuple[bool, ...], qfrc: np.ndarray) -> None:
+        """Add :math:`-\\sum_e J_e^T f_e` to the generalized force ``qfrc`` (nv).
 
         The grip forces act at the grip points (the world grip sites). Their reactions :math:`-f` are
-        turned into joint torques by MuJoCo's own Jacobian transpose (``mj_applyFT``, i.e. Eq. 2
-        over every DOF between the root and the grip), one call per effector: a foot's two points as
-        their summed force at the toe plus the couple of the heel's.
+        turned into generalized forces by MuJoCo's own Jacobian transpose (``mj_applyFT``, i.e.
+        Eq. 2 over every DOF between the root and the grip), one call per effector: a foot's two
+        points as their summed force at the toe plus the couple of the heel's.
         """
-        layout = self._layout(tuple(bool(h) for h in holding))
+        layout = self._layout(holding)
         self.grip_force[:] = 0.0
         if layout is None:
-            self.torque[:] = 0.0
-            return self.torque
+            return
+        c = self._c
+        forces = layout.forces(self._views(data)[0].tolist(), self.desired_wrench(data))
+        points = layout.points
+        reaction, couple, point = self._reaction, self._couple, self._point
+        grip_force = self._grip_force_rows
+        for i, body, first, count in layout.groups:
+            px, py, pz = points[first]
+            fx, fy, fz = forces[first]
+            tx = ty = tz = 0.0
+            for k in range(first + 1, first + count):
+                rx, ry, rz = points[k][0] - px, points[k][1] - py, points[k][2] - pz
+                gx, gy, gz = forces[k]
+                fx, fy, fz = fx + gx, fy + gy, fz + gz
+                tx, ty, tz = tx + ry * gz - rz * gy, ty + rz * gx - rx * gz, tz + rx * gy - ry * gx
+            row = grip_force[i]
+            row[0], row[1], row[2] = fx, fy, fz
+            reaction[0], reaction[1], reaction[2] = -fx, -fy, -fz
+            couple[0], couple[1], couple[2] = -tx, -ty, -tz
+            point[0], point[1], point[2] = px, py, pz
+            mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
         c = self._c
         forces = layout.forces(data.subtree_com[c.root_body].tolist(), self.desired_wrench(data))
         points = layout.points

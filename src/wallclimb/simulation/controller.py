@@ -26,6 +26,7 @@ from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import Strategy
 from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
+from wallclimb.control.hotpath import HotPath
 from wallclimb.control.pd import PdTargets, PoseTarget
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
@@ -37,30 +38,37 @@ POSE_KINDS = ("swing", "hold")
 
 
 class _LimbSensor:
-    """:class:`~wallclimb.climbing.fsm.LimbSensor` over live MuJoCo data."""
+    """:class:`~wallclimb.climbing.fsm.LimbSensor` over live MuJoCo data.
+
+    The controller fills :attr:`cached` with this tick's pose metric (computed for all limbs in one
+    vectorised pass) and :attr:`touching` with whether the effector's geom touches the wall.
+    """
 
     def __init__(
         self, data: mujoco.MjData, climber: ClimberModel, effector: EffectorIndex, metrics: dict[str, PoseMetric]
     ):
         self._data = data
-        self._wall = climber.wall_geom
-        self._geom = effector.geom
         self._metrics = metrics
+        self.cached: tuple[str, float] | None = None
+        self.touching = False
 
     def pose_error(self, kind: str) -> float:
+        cached = self.cached
+        if cached is not None and cached[0] == kind:
+            return cached[1]
         return self._metrics[kind](self._data.xquat)
 
     def touching_wall(self) -> bool:
-        d = self._data
-        if d.ncon == 0:
-            return False
-        g = d.contact.geom
-        return bool(
-            np.any(
-                ((g[:, 0] == self._geom) & (g[:, 1] == self._wall))
-                | ((g[:, 1] == self._geom) & (g[:, 0] == self._wall))
-            )
-        )
+        return self.touching
+
+
+def wall_contacts(data: mujoco.MjData, wall_geom: int) -> set[int]:
+    """Geoms in real contact with the wall now."""
+    if data.ncon == 0:
+        return set()
+    g = data.contact.geom
+    pairs = g[(g[:, 0] == wall_geom) | (g[:, 1] == wall_geom)]
+    return set((pairs.sum(axis=1) - wall_geom).tolist())
 
 
 class ClimbController:
@@ -100,10 +108,15 @@ class ClimbController:
         ]
         trunk = [int(a) for a in range(climber.nu) if not any(a in e.chain for e in climber.effectors)]
         self.pd.apply(self.pd.pose(m, np.array(trunk), dict(trunk_target_rad or {})))
-        self.feedforward = np.zeros(climber.nu)
+        self.hot = HotPath(
+            climber, data, self.pd, self.support, self.touch, [mt[k] for mt in self._metrics for k in POSE_KINDS]
+        )
+        self.feedforward = self.hot.feedforward
+        """This tick's feed-forward torque of every actuator (N m)."""
         self.holding = np.zeros(len(climber.effectors), dtype=bool)
         self.state_codes = np.zeros(len(climber.effectors), dtype=np.int8)
         self._reaching: list[int] = []
+        self._holding_key = tuple(bool(h) for h in self.holding)
         self.events: list[tuple[float, str, str]] = []
         """Every (time, effector, event) so far."""
         self._started = False
@@ -123,11 +136,16 @@ class ClimbController:
             self.grips.hold(d, e)
             self.holding[i] = True
             self.pd.capture(e.chain)
-        self.support.invalidate()
+        self._grips_changed()
         self.manager.notify("start", d.time)
         self.events.append((d.time, "", "start"))
         self._started = True
         self.tick()
+
+    def _grips_changed(self) -> None:
+        self._holding_key = tuple(bool(h) for h in self.holding)
+        self.support.invalidate()
+        self.hot.set_grips(self._holding_key)
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         d = self.data
@@ -135,15 +153,17 @@ class ClimbController:
             if not self.holding[i]:
                 self.grips.hold(d, e)
                 self.holding[i] = True
-                self.support.invalidate()
+                self._grips_changed()
             self.pd.capture(e.chain)
         elif state == S.MOVING:
             self.pd.apply(self._pose_targets[i]["hold"])
         elif state == S.SWINGING:
             self.grips.release(d, e)
             self.holding[i] = False
-            self.support.invalidate()
+            self._grips_changed()
             self.pd.apply(self._pose_targets[i]["swing"])
+        elif state.is_reaching:
+            self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb
 
     def tick(self) -> None:
         """One control tick (see the module docstring)."""
@@ -154,6 +174,21 @@ class ClimbController:
         if manager.has_armed:
             for effector_name, action in manager.due_actions(t):
                 fsms[_EFFECTOR_INDEX[effector_name]].request(action)
+        # This tick's observations, for the limbs whose state machine will look at them.
+        metrics: list[float] | None = None
+        for i, fsm in enumerate(fsms):
+            state = fsm.state
+            sensor = self._sensors[i]
+            sensor.cached = None
+            if state is S.SWINGING or state is S.MOVING:
+                if metrics is None:
+                    metrics = self.hot.pose_metrics()  # all eight at once, in C
+                k = 0 if state is S.SWINGING else 1
+                sensor.cached = (POSE_KINDS[k], metrics[2 * i + k])
+        if self._reaching:
+            touching = wall_contacts(d, self.climber.wall_geom)
+            for i in self._reaching:
+                self._sensors[i].touching = self.climber.effectors[i].geom in touching
         changed = False
         for i, fsm in enumerate(fsms):
             events = fsm.update(t, self._sensors[i])
@@ -167,17 +202,14 @@ class ClimbController:
                     self.events.append((t, e.name, ev))
         if changed:
             self._reaching = [i for i, f in enumerate(fsms) if f.state.is_reaching]
+            self.hot.set_reaching(self._reaching)
             if manager.has_armed:
                 for effector_name, action in manager.due_actions(t):
                     fsms[_EFFECTOR_INDEX[effector_name]].request(action)
 
-        ff = self.feedforward
-        np.add(self.gravity.limb_torques(d), self.support.torques(d, None, self.holding), out=ff)
-        for i in self._reaching:
-            e = self.climber.effectors[i]
-            self.pd.capture(e.chain)
-            ff[e.chain] += self.touch.torques(d, None, e)
-        self.pd.compose(ff, d.ctrl)
+        # Feed-forward torques (gravity compensation, grip support, touch-wall) and the PD controls,
+        # in one C call (control/hotpath.py; the Python classes are its reference).
+        self.hot.tick()
 
 
 _EFFECTOR_INDEX = {"right_hand": 0, "left_hand": 1, "right_foot": 2, "left_foot": 3}

@@ -68,6 +68,7 @@ class ClimbSimulation:
         apply_gains(self.model, self.gains)
         self.data = mujoco.MjData(self.model)
         self._warning_number = self.data.warning.number  # live view of MuJoCo's warning counters
+        self._qacc = self.data.qacc  # live view
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
         self.controller = ClimbController(self.climber, self.data, config.strategy)
@@ -101,7 +102,10 @@ class ClimbSimulation:
         """Physics for one control period, then one control tick; ``False`` when the run must end."""
         d = self.data
         mujoco.mj_step(self.model, d, nstep=self.config.substeps)
-        if not math.isfinite(d.qacc.sum()) or self._warning_number[_INSTABILITY_WARNINGS].any():
+        # Cheap first: any warning at all, or a non-finite acceleration (NaN propagates into the sum).
+        if (self._warning_number.any() and self._warning_number[_INSTABILITY_WARNINGS].any()) or not math.isfinite(
+            self._qacc.sum()
+        ):
             self.diverged = True
             self.diverged_at_s = self.ticks * self.config.control_dt_s
             return False

@@ -1,0 +1,222 @@
+/* wallclimb's per-tick feed-forward and PD controls, in C (called through ctypes).
+ *
+ * One call per control tick computes, from the live MjData arrays:
+ *   1. the world axis a_i of every actuated DOF (hinge axis or ball gear, in its child body frame);
+ *   2. gravity compensation, Sec. V-C:      tau_i  = a_i . ((c_i - q_i) x (M_i |g| z))
+ *   3. grip support (control/support.py):   f = least-norm grip forces for the desired wrench b,
+ *                                           tau_i -= a_i . ((p_k - q_i) x f_k) over each grip's path
+ *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += a_i . ((p - q_i) x F) over the limb chain
+ *   5. the actuator controls:               u = tau / kp + m_a q_d + m_L L + sum_b G_b log(q_b^-1 q_d,b)
+ * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
+ * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in control/*.py.
+ */
+#include <math.h>
+#include <string.h>
+
+#define WC_MAX_POINTS 8
+#define WC_MAX_EFFECTORS 4
+
+typedef struct {
+  int nu;     /* actuated DOFs */
+  int nball;  /* ball joints */
+  /* live MjData arrays */
+  const double* xmat;          /* nbody x 9 */
+  const double* xanchor;       /* njnt x 3 */
+  const double* subtree_com;   /* nbody x 3 */
+  const double* subtree_linvel;/* nbody x 3 (after mj_subtreeVel) */
+  const double* cvel;          /* nbody x 6 */
+  const double* qpos;
+  const double* actuator_length;
+  double* ctrl;
+  /* model constants */
+  const int* dof_body;         /* nu */
+  const int* dof_joint;        /* nu */
+  const double* dof_axis;      /* nu x 3, child-body frame */
+  const double* dof_mass;      /* nu, subtree mass */
+  const double* inv_kp;        /* nu */
+  const int* ball_qadr;        /* nball */
+  const int* ball_acts;        /* nball x 3 */
+  const double* ball_gear;     /* nball x 3 x 3, row k = gear of actuator k */
+  int root_body;
+  int torso_body;
+  double weight_n;             /* M |g| */
+  double gravity;              /* |g| */
+  /* posture gains (absolute), targets */
+  double kx, dx, ky, dy, kr, dr;
+  double wall_distance_m, line_y_m;
+  /* grips: the current layout (set by Python when grips change) */
+  int npoints;
+  const double* points;        /* npoints x 3, world */
+  const double* weights;       /* npoints */
+  const int* point_effector;   /* npoints: effector index */
+  const unsigned char* path_mask; /* neff x nu: DOF i moves effector e's body */
+  const double* centroid;      /* 3 */
+  const double* inverse;       /* 6: symmetric 3x3 inverse (xx, xy, xz, yy, yz, zz) */
+  double sum_weights;
+  /* touch-wall forces of reaching effectors (set by Python each tick) */
+  int ntouch;
+  const double* touch_points;  /* ntouch x 3 */
+  const double* touch_forces;  /* ntouch x 3 */
+  const unsigned char* touch_mask; /* ntouch x nu: the limb chain */
+  /* PD targets (owned by Python) */
+  const double* angle;         /* nu, hinge targets */
+  const double* angle_mask;    /* nu */
+  const double* length_mask;   /* nu */
+  const double* target_quat;   /* nball x 4 */
+  const unsigned char* ball_active; /* nball: 0 when the ball follows its current pose */
+  /* pose metrics (control/pose_metric.py): limb parts' orientation vs desired, relative to parent */
+  const double* xquat;         /* nbody x 4 */
+  int npose;
+  const int* pose_parent;      /* npose */
+  const int* pose_parts;       /* npose x 3 */
+  const double* pose_desired;  /* npose x 3 x 4: desired parent^-1 * part */
+  double* pose_out;            /* npose, radians */
+  /* outputs / work */
+  double* axis_world;          /* nu x 3 */
+  double* feedforward;         /* nu */
+  double* grip_force;          /* neff x 3 */
+  double* wrench;              /* 6 */
+} wc_hot;
+
+static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
+  for (int i = 0; i < h->nu; i++) {
+    if (!mask[i]) continue;
+    const double* a = h->axis_world + 3 * i;
+    const double* q = h->xanchor + 3 * h->dof_joint[i];
+    double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
+    double mx = ry * f[2] - rz * f[1], my = rz * f[0] - rx * f[2], mz = rx * f[1] - ry * f[0];
+    h->feedforward[i] += sign * (a[0] * mx + a[1] * my + a[2] * mz);
+  }
+}
+
+void wc_frames(wc_hot* h) {
+  for (int i = 0; i < h->nu; i++) {
+    const double* R = h->xmat + 9 * h->dof_body[i];
+    const double* l = h->dof_axis + 3 * i;
+    double* a = h->axis_world + 3 * i;
+    a[0] = R[0] * l[0] + R[1] * l[1] + R[2] * l[2];
+    a[1] = R[3] * l[0] + R[4] * l[1] + R[5] * l[2];
+    a[2] = R[6] * l[0] + R[7] * l[1] + R[8] * l[2];
+  }
+}
+
+void wc_gravity(wc_hot* h) {
+  for (int i = 0; i < h->nu; i++) {
+    const double* a = h->axis_world + 3 * i;
+    const double* c = h->subtree_com + 3 * h->dof_body[i];
+    const double* q = h->xanchor + 3 * h->dof_joint[i];
+    double rx = c[0] - q[0], ry = c[1] - q[1];
+    h->feedforward[i] = h->dof_mass[i] * h->gravity * (a[0] * ry - a[1] * rx);
+  }
+}
+
+void wc_wrench(wc_hot* h) {
+  const double* com = h->subtree_com + 3 * h->root_body;
+  const double* v = h->subtree_linvel + 3 * h->root_body;
+  const double* R = h->xmat + 9 * h->torso_body;
+  const double* w = h->cvel + 6 * h->torso_body;
+  double* b = h->wrench;
+  b[0] = -h->kx * (com[0] + h->wall_distance_m) - h->dx * v[0];
+  b[1] = -h->ky * (com[1] - h->line_y_m) - h->dy * v[1];
+  b[2] = h->weight_n;
+  b[3] = -0.5 * h->kr * (R[7] - R[5]) - h->dr * w[0];
+  b[4] = -0.5 * h->kr * (R[2] - R[6]) - h->dr * w[1];
+  b[5] = -0.5 * h->kr * (R[3] - R[1]) - h->dr * w[2];
+}
+
+void wc_support(wc_hot* h) {
+  memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
+  if (h->npoints <= 0) return;
+  const double* com = h->subtree_com + 3 * h->root_body;
+  const double* b = h->wrench;
+  const double* pb = h->centroid;
+  double dx = pb[0] - com[0], dy = pb[1] - com[1], dz = pb[2] - com[2];
+  double m0 = b[3] - (dy * b[2] - dz * b[1]);
+  double m1 = b[4] - (dz * b[0] - dx * b[2]);
+  double m2 = b[5] - (dx * b[1] - dy * b[0]);
+  const double* I = h->inverse;
+  double yx = I[0] * m0 + I[1] * m1 + I[2] * m2;
+  double yy = I[1] * m0 + I[3] * m1 + I[4] * m2;
+  double yz = I[2] * m0 + I[4] * m1 + I[5] * m2;
+  double gx = b[0] / h->sum_weights, gy = b[1] / h->sum_weights, gz = b[2] / h->sum_weights;
+  for (int k = 0; k < h->npoints; k++) {
+    const double* p = h->points + 3 * k;
+    double x = p[0] - pb[0], y = p[1] - pb[1], z = p[2] - pb[2], w = h->weights[k];
+    double f[3] = {w * (yy * z - yz * y + gx), w * (yz * x - yx * z + gy), w * (yx * y - yy * x + gz)};
+    int e = h->point_effector[k];
+    h->grip_force[3 * e] += f[0];
+    h->grip_force[3 * e + 1] += f[1];
+    h->grip_force[3 * e + 2] += f[2];
+    point_force(h, p, f, -1.0, h->path_mask + h->nu * e); /* the reaction, through the support path */
+  }
+}
+
+void wc_touch(wc_hot* h) {
+  for (int k = 0; k < h->ntouch; k++)
+    point_force(h, h->touch_points + 3 * k, h->touch_forces + 3 * k, 1.0, h->touch_mask + h->nu * k);
+}
+
+/* res such that qb * quat(res) = qa (MuJoCo's mju_subQuat). */
+static void sub_quat(double res[3], const double* qa, const double* qb) {
+  /* d = conj(qb) * qa */
+  double w = qb[0] * qa[0] + qb[1] * qa[1] + qb[2] * qa[2] + qb[3] * qa[3];
+  double x = qb[0] * qa[1] - qb[1] * qa[0] - qb[2] * qa[3] + qb[3] * qa[2];
+  double y = qb[0] * qa[2] + qb[1] * qa[3] - qb[2] * qa[0] - qb[3] * qa[1];
+  double z = qb[0] * qa[3] - qb[1] * qa[2] + qb[2] * qa[1] - qb[3] * qa[0];
+  double s = sqrt(x * x + y * y + z * z);
+  if (s < 1e-15) {
+    res[0] = res[1] = res[2] = 0.0;
+    return;
+  }
+  double angle = 2.0 * atan2(s, w);
+  if (angle > M_PI) angle -= 2.0 * M_PI;
+  double k = angle / s;
+  res[0] = x * k;
+  res[1] = y * k;
+  res[2] = z * k;
+}
+
+void wc_compose(wc_hot* h) {
+  for (int i = 0; i < h->nu; i++)
+    h->ctrl[i] = h->feedforward[i] * h->inv_kp[i] + h->angle[i] * h->angle_mask[i] +
+                 h->actuator_length[i] * h->length_mask[i];
+  for (int b = 0; b < h->nball; b++) {
+    if (!h->ball_active[b]) continue;
+    double e[3];
+    sub_quat(e, h->target_quat + 4 * b, h->qpos + h->ball_qadr[b]);
+    for (int k = 0; k < 3; k++) {
+      const double* g = h->ball_gear + 9 * b + 3 * k;
+      h->ctrl[h->ball_acts[3 * b + k]] += g[0] * e[0] + g[1] * e[1] + g[2] * e[2];
+    }
+  }
+}
+
+/* d = max over parts of 2 acos |<q_p^-1 q_b, desired_b>| = 2 acos |<q_b, q_p desired_b>|. */
+void wc_pose_metrics(wc_hot* h) {
+  for (int m = 0; m < h->npose; m++) {
+    const double* qp = h->xquat + 4 * h->pose_parent[m];
+    double smallest = 1.0;
+    for (int b = 0; b < 3; b++) {
+      const double* d = h->pose_desired + 12 * m + 4 * b;
+      const double* qb = h->xquat + 4 * h->pose_parts[3 * m + b];
+      /* r = qp * d */
+      double rw = qp[0] * d[0] - qp[1] * d[1] - qp[2] * d[2] - qp[3] * d[3];
+      double rx = qp[0] * d[1] + qp[1] * d[0] + qp[2] * d[3] - qp[3] * d[2];
+      double ry = qp[0] * d[2] - qp[1] * d[3] + qp[2] * d[0] + qp[3] * d[1];
+      double rz = qp[0] * d[3] + qp[1] * d[2] - qp[2] * d[1] + qp[3] * d[0];
+      double dot = fabs(qb[0] * rw + qb[1] * rx + qb[2] * ry + qb[3] * rz);
+      if (dot < smallest) smallest = dot;
+    }
+    h->pose_out[m] = 2.0 * acos(smallest);
+  }
+}
+
+/* The whole tick: frames, gravity, wrench, support, touch, controls. */
+void wc_tick(wc_hot* h) {
+  wc_frames(h);
+  wc_gravity(h);
+  wc_wrench(h);
+  wc_support(h);
+  wc_touch(h);
+  wc_compose(h);
+}

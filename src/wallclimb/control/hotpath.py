@@ -1,0 +1,261 @@
+"""The control tick's numeric hot path, in C (``_hotpath.c``, built at install, loaded with ctypes).
+
+One call per tick computes the DOF frames, gravity compensation (:mod:`gravity`), the grip support
+(:mod:`support`), the touch-wall torques (:mod:`touch_wall`) and the PD controls
+(:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's live arrays through pointers taken once.
+The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
+agree and, through them, MuJoCo's own Jacobians.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.machinery
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from wallclimb.control.pd import PdTargets
+from wallclimb.control.pose_metric import PoseMetric
+from wallclimb.control.support import GripSupport
+from wallclimb.control.touch_wall import TouchWallControl
+from wallclimb.errors import WallclimbError
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
+
+_P = ctypes.c_void_p
+_MAX_POINTS = 8
+
+
+class _Hot(ctypes.Structure):
+    _fields_ = [  # noqa: RUF012 - ctypes layout, mirrors wc_hot in _hotpath.c
+        ("nu", ctypes.c_int),
+        ("nball", ctypes.c_int),
+        ("xmat", _P),
+        ("xanchor", _P),
+        ("subtree_com", _P),
+        ("subtree_linvel", _P),
+        ("cvel", _P),
+        ("qpos", _P),
+        ("actuator_length", _P),
+        ("ctrl", _P),
+        ("dof_body", _P),
+        ("dof_joint", _P),
+        ("dof_axis", _P),
+        ("dof_mass", _P),
+        ("inv_kp", _P),
+        ("ball_qadr", _P),
+        ("ball_acts", _P),
+        ("ball_gear", _P),
+        ("root_body", ctypes.c_int),
+        ("torso_body", ctypes.c_int),
+        ("weight_n", ctypes.c_double),
+        ("gravity", ctypes.c_double),
+        ("kx", ctypes.c_double),
+        ("dx", ctypes.c_double),
+        ("ky", ctypes.c_double),
+        ("dy", ctypes.c_double),
+        ("kr", ctypes.c_double),
+        ("dr", ctypes.c_double),
+        ("wall_distance_m", ctypes.c_double),
+        ("line_y_m", ctypes.c_double),
+        ("npoints", ctypes.c_int),
+        ("points", _P),
+        ("weights", _P),
+        ("point_effector", _P),
+        ("path_mask", _P),
+        ("centroid", _P),
+        ("inverse", _P),
+        ("sum_weights", ctypes.c_double),
+        ("ntouch", ctypes.c_int),
+        ("touch_points", _P),
+        ("touch_forces", _P),
+        ("touch_mask", _P),
+        ("angle", _P),
+        ("angle_mask", _P),
+        ("length_mask", _P),
+        ("target_quat", _P),
+        ("ball_active", _P),
+        ("xquat", _P),
+        ("npose", ctypes.c_int),
+        ("pose_parent", _P),
+        ("pose_parts", _P),
+        ("pose_desired", _P),
+        ("pose_out", _P),
+        ("axis_world", _P),
+        ("feedforward", _P),
+        ("grip_force", _P),
+        ("wrench", _P),
+    ]
+
+
+def _library() -> ctypes.CDLL:
+    here = Path(__file__).parent
+    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+        path = here / f"_hotpath{suffix}"
+        if path.exists():
+            lib = ctypes.CDLL(str(path))
+            for fn in (lib.wc_tick, lib.wc_pose_metrics):
+                fn.argtypes = [ctypes.POINTER(_Hot)]
+                fn.restype = None
+            return lib
+    raise WallclimbError(f"wallclimb's compiled hot path is missing in {here}; reinstall with `pip install -e .`")
+
+
+_LIB: ctypes.CDLL | None = None
+
+
+def _ptr(a: np.ndarray) -> int:
+    if not a.flags.c_contiguous:
+        raise ValueError("hot-path arrays must be C-contiguous")
+    return int(a.ctypes.data)
+
+
+class HotPath:
+    """Binds the C tick to one controller's model, data, targets and support."""
+
+    def __init__(
+        self,
+        climber: ClimberModel,
+        data: mujoco.MjData,
+        pd: PdTargets,
+        support: GripSupport,
+        touch: TouchWallControl,
+        pose_metrics: list[PoseMetric] | None = None,
+    ) -> None:
+        global _LIB
+        if _LIB is None:
+            _LIB = _library()
+        self._lib = _LIB
+        self._c = climber
+        self._data = data
+        self._support = support
+        self._touch = touch
+        m = climber.model
+        nu = climber.nu
+        neff = len(climber.effectors)
+        keep: list[np.ndarray] = []  # every array the C side points into stays referenced here
+
+        def own(a: np.ndarray, dtype: type) -> int:
+            arr = np.ascontiguousarray(a, dtype=dtype)
+            keep.append(arr)
+            return _ptr(arr)
+
+        h = _Hot()
+        h.nu = nu
+        h.nball = len(climber.ball_joints)
+        for name in ("xmat", "xanchor", "subtree_com", "subtree_linvel", "cvel", "qpos", "actuator_length", "ctrl"):
+            setattr(h, name, _ptr(getattr(data, name)))
+        h.dof_body = own(climber.dof_body, np.int32)
+        h.dof_joint = own(climber.dof_joint, np.int32)
+        h.dof_axis = own(climber.dof_axis_local, np.float64)
+        h.dof_mass = own(climber.dof_subtree_mass_kg, np.float64)
+        h.inv_kp = own(1.0 / m.actuator_gainprm[:, 0], np.float64)
+        h.ball_qadr = own(np.array([b.qposadr for b in climber.ball_joints]), np.int32)
+        h.ball_acts = own(np.concatenate([b.actuators for b in climber.ball_joints]), np.int32)
+        h.ball_gear = own(np.array([b.gear for b in climber.ball_joints]), np.float64)
+        h.root_body = climber.root_body
+        h.torso_body = climber.torso_body
+        h.weight_n = climber.total_mass_kg * GRAVITY_MPS2
+        h.gravity = GRAVITY_MPS2
+        for name in ("kx", "dx", "ky", "dy", "kr", "dr"):
+            setattr(h, name, float(getattr(support, f"_{name}")))
+        path = np.zeros((neff, nu), dtype=np.uint8)
+        for k, e in enumerate(climber.effectors):
+            path[k, e.support_path] = 1
+        h.path_mask = own(path, np.uint8)
+        self._points = np.zeros((_MAX_POINTS, 3))
+        self._weights = np.zeros(_MAX_POINTS)
+        self._point_effector = np.zeros(_MAX_POINTS, dtype=np.int32)
+        self._centroid = np.zeros(3)
+        self._inverse = np.zeros(6)
+        self.touch_points = np.zeros((neff, 3))
+        self.touch_forces = np.zeros((neff, 3))
+        self._touch_mask = np.zeros((neff, nu), dtype=np.uint8)
+        self._chain_masks = []
+        for e in climber.effectors:
+            mask = np.zeros(nu, dtype=np.uint8)
+            mask[e.chain] = 1
+            self._chain_masks.append(mask)
+        for name, arr in (
+            ("points", self._points),
+            ("weights", self._weights),
+            ("point_effector", self._point_effector),
+            ("centroid", self._centroid),
+            ("inverse", self._inverse),
+            ("touch_points", self.touch_points),
+            ("touch_forces", self.touch_forces),
+            ("touch_mask", self._touch_mask),
+            ("angle", pd.angle),
+            ("angle_mask", pd.angle_mask),
+            ("length_mask", pd.length_mask),
+            ("target_quat", pd.quat),
+            ("ball_active", pd.ball_active),
+        ):
+            setattr(h, name, _ptr(arr))
+        self.axis_world = np.zeros((nu, 3))
+        self.feedforward = np.zeros(nu)
+        self.grip_force = np.zeros((neff, 3))
+        self.wrench = np.zeros(6)
+        for name in ("axis_world", "feedforward", "grip_force", "wrench"):
+            setattr(h, name, _ptr(getattr(self, name)))
+        metrics = pose_metrics or []
+        h.xquat = _ptr(data.xquat)
+        h.npose = len(metrics)
+        if metrics:
+            h.pose_parent = own(np.array([pm.parent for pm in metrics]), np.int32)
+            h.pose_parts = own(np.array([pm.parts for pm in metrics]), np.int32)
+            h.pose_desired = own(np.array([pm.desired for pm in metrics]), np.float64)
+        self.pose_out = np.zeros(max(1, len(metrics)))
+        h.pose_out = _ptr(self.pose_out)
+        self._keep = keep
+        self._h = h
+        self._ref = ctypes.byref(h)
+        self._reaching: list[int] = []
+
+    def set_grips(self, holding: tuple[bool, ...]) -> None:
+        """Take the grip layout of ``holding`` (call whenever a grip is taken or released)."""
+        s = self._support
+        layout = s._layout(holding)
+        h = self._h
+        h.wall_distance_m = s.wall_distance_m
+        h.line_y_m = s.line_y_m
+        if layout is None:
+            h.npoints = 0
+            return
+        n = len(layout.points)
+        self._points[:n] = layout.points
+        self._weights[:n] = layout.weights
+        for i, _, first, count in layout.groups:
+            self._point_effector[first : first + count] = i
+        self._centroid[:] = layout.centroid
+        i00, i01, i02, i11, i12, i22 = layout.inverse
+        self._inverse[:] = (i00, i01, i02, i11, i12, i22)
+        h.sum_weights = layout.sw
+        h.npoints = n
+
+    def set_reaching(self, reaching: list[int]) -> None:
+        """The effectors whose touch-wall force acts this tick (their chain masks)."""
+        self._reaching = list(reaching)
+        for k, i in enumerate(reaching):
+            self._touch_mask[k] = self._chain_masks[i]
+        self._h.ntouch = len(reaching)
+
+    def pose_metrics(self) -> list[float]:
+        """Every pose metric (in the order given), from the current ``data.xquat``."""
+        self._lib.wc_pose_metrics(self._ref)
+        return self.pose_out.tolist()
+
+    def tick(self) -> None:
+        """Feed-forward and controls for this tick, written into ``data.ctrl``."""
+        d = self._data
+        c = self._c
+        if self._reaching:
+            touch = self._touch
+            for k, i in enumerate(self._reaching):
+                e = c.effectors[i]
+                self.touch_points[k] = d.site_xpos[e.site]
+                self.touch_forces[k] = touch.force(d, e)
+        if self._h.npoints:
+            mujoco.mj_subtreeVel(c.model, d)  # the posture term needs the COM velocity
+        self._lib.wc_tick(self._ref)
