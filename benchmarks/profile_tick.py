@@ -32,7 +32,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timestep", type=float, default=DEFAULT_TIMESTEP_S)
     parser.add_argument("--strategy", default="crosswise")
     args = parser.parse_args(argv)
-    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy(args.strategy), duration_s=10, timestep_s=args.timestep))
+    sim = ClimbSimulation(
+        SimulationConfig(strategy=load_strategy(args.strategy), duration_s=10, timestep_s=args.timestep)
+    )
     while sim.data.time < 3.0:
         sim.step_tick()
     m, d, c = sim.model, sim.data, sim.controller
@@ -47,7 +49,10 @@ def main(argv: list[str] | None = None) -> int:
     copy_only = best_us(lambda: mujoco.mj_copyData(d, m, snapshot), 500)
     rows = [
         (f"physics: mj_step x {n}", best_us(physics, 500) - copy_only),
-        ("state machines + strategy (4 FSM updates)", best_us(lambda: [f.update(d.time, s) for f, s in zip(c.fsms, c._sensors, strict=True)])),
+        (
+            "state machines + strategy (4 FSM updates)",
+            best_us(lambda: [f.update(d.time, s) for f, s in zip(c.fsms, c._sensors, strict=True)]),
+        ),
         ("gravity compensation (mj_jacSubtreeCom)", best_us(lambda: c.gravity.limb_torques(d))),
         ("grip support (solve + mj_applyFT per grip point)", best_us(lambda: c.support.torques(d, None, c.holding))),
         ("PD targets -> ctrl (geodesic ball error)", best_us(lambda: c.pd.compose(c.feedforward, d.ctrl))),

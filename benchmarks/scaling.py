@@ -25,8 +25,19 @@ def run(duration_s: float, strategy: str) -> tuple[float, float, float, float]:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run"
         cmd = [
-            sys.executable, "-m", "wallclimb.cli.main", "run", "--strategy", strategy, "--duration", str(duration_s),
-            "--no-video", "--wall-height-m", "100", "--out", str(out),
+            sys.executable,
+            "-m",
+            "wallclimb.cli.main",
+            "run",
+            "--strategy",
+            strategy,
+            "--duration",
+            str(duration_s),
+            "--no-video",
+            "--wall-height-m",
+            "100",
+            "--out",
+            str(out),
         ]
         start = time.perf_counter()
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -44,7 +55,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--durations", default="15,30,60,120")
     parser.add_argument("--strategy", default="crosswise")
     args = parser.parse_args(argv)
-    print("| simulated (s) | loop wall time (s) | loop s per simulated s | process wall time (s) | peak RSS (MiB) | height gained (m) |")
+    print(
+        "| simulated (s) | loop wall time (s) | loop s per simulated s | process wall time (s) "
+        "| peak RSS (MiB) | height gained (m) |"
+    )
     print("|---|---|---|---|---|---|")
     for d in (float(x) for x in args.durations.split(",")):
         loop, total, rss, gain = run(d, args.strategy)

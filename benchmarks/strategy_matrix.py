@@ -79,16 +79,19 @@ def main(argv: list[str] | None = None) -> int:
         file=out,
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|", file=out)
-    for (strategy, h, m, _), s in zip(jobs, results, strict=True):
+    for (_, h, m, _), s in zip(jobs, results, strict=True):
         expected_fall = s["strategy"] == "all-at-once"
-        verdict = ("falls, as it should" if s["fell"] else "DOES NOT FALL") if expected_fall else (
-            "yes" if passes(s) else "NO"
+        verdict = (
+            ("falls, as it should" if s["fell"] else "DOES NOT FALL")
+            if expected_fall
+            else ("yes" if passes(s) else "NO")
         )
         print(
             f"| {h:g} m / {m:g} kg | {s['strategy']} | {s['height_gain_m']:.2f} | {s['duration_s']:.1f} | "
             f"{'yes' if s['fell'] else 'no'} | {'yes' if s['topped_out'] else 'no'} | {sum(s['swings'].values())} | "
             f"{sum(s['give_ups'].values())} | {s['max_reach_time_s']:.2f} | {100 * s['max_wall_penetration_m']:.1f} | "
-            f"{s['max_torso_yaw_deg']:.0f} / {s['max_torso_roll_deg']:.0f} | {s['peak_torque_fraction']:.2f} | {verdict} |",
+            f"{s['max_torso_yaw_deg']:.0f} / {s['max_torso_roll_deg']:.0f} | {s['peak_torque_fraction']:.2f} "
+            f"| {verdict} |",
             file=out,
         )
     return 0

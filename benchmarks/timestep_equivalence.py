@@ -25,7 +25,9 @@ CASES = ((1e-4, 10000.0), (1e-4, 1000.0), (1e-3, 1000.0), (2e-3, 1000.0))
 def run_case(job: tuple[str, float, float, float]) -> dict[str, Any]:
     """One run; returns its summary."""
     strategy, duration_s, dt, rate = job
-    config = SimulationConfig(strategy=load_strategy(strategy), duration_s=duration_s, timestep_s=dt, control_rate_hz=rate)
+    config = SimulationConfig(
+        strategy=load_strategy(strategy), duration_s=duration_s, timestep_s=dt, control_rate_hz=rate
+    )
     return ClimbSimulation(config).run()
 
 
@@ -41,7 +43,10 @@ def main(argv: list[str] | None = None) -> int:
         results = list(pool.map(run_case, jobs))
     ref = results[0]["height_gain_m"]
     print(f"{args.strategy}, {args.duration:g} s simulated\n")
-    print("| step (s) | controller (Hz) | height gained (m) | vs 1e-4 s / 10 kHz | swings | give-ups | fell | wall time (s) |")
+    print(
+        "| step (s) | controller (Hz) | height gained (m) | vs 1e-4 s / 10 kHz | swings | give-ups "
+        "| fell | wall time (s) |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for (_, _, dt, _), s in zip(jobs, results, strict=True):
         diff = 100.0 * (s["height_gain_m"] - ref) / ref

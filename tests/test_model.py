@@ -279,10 +279,13 @@ def test_model_command_writes_files_that_load(tmp_path: Path, capsys: pytest.Cap
     assert "scene.xml" in capsys.readouterr().out
     m = mujoco.MjModel.from_xml_path(str(out / "scene.xml"))
     np.testing.assert_allclose(m.body_mass.sum(), 55.0, rtol=1e-9)
-    # The exported actuators carry the PD gains (shoulder = reference kp 200, kd 20).
+    # The exported actuators carry the PD gains: the shoulder has the reference kp 200, kd 20 of the
+    # 1.75 m / 70 kg adult scaled by dynamic similarity, kp ~ m h and kd ~ m h^1.5.
+    kp = 200.0 * (55.0 / 70.0) * (1.6 / 1.75)
+    kd = 20.0 * (55.0 / 70.0) * (1.6 / 1.75) ** 1.5
     a = m.actuator("right_shoulder_flex").id
-    np.testing.assert_allclose(m.actuator_gainprm[a, 0], 200.0)
-    np.testing.assert_allclose(m.actuator_biasprm[a, :3], [0.0, -200.0, -20.0])
+    np.testing.assert_allclose(m.actuator_gainprm[a, 0], kp)
+    np.testing.assert_allclose(m.actuator_biasprm[a, :3], [0.0, -kp, -kd])
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("start").id)
     mujoco.mj_forward(m, d)

@@ -63,7 +63,9 @@ def test_strategy_the_paper_does_not_show_climbs() -> None:
 @pytest.mark.parametrize(("height_m", "mass_kg"), [(1.55, 50.0), (1.95, 100.0)])
 def test_other_body_sizes_climb(height_m: float, mass_kg: float) -> None:
     s = ClimbSimulation(
-        SimulationConfig(strategy=load_strategy("crosswise"), duration_s=DURATION_S, body=BodyDimensions(height_m, mass_kg))
+        SimulationConfig(
+            strategy=load_strategy("crosswise"), duration_s=DURATION_S, body=BodyDimensions(height_m, mass_kg)
+        )
     ).run()
     assert s["height_m"] == height_m and s["mass_kg"] == mass_kg
     _assert_good_climb(s, min_gain_m=0.4)
@@ -73,12 +75,22 @@ def test_python_api_strategy_equals_its_toml_file() -> None:
     """The same strategy built in code and loaded from TOML gives the same motion."""
     in_code = Strategy(
         name="crosswise",
-        description="Diagonal pairs swing together: left hand + right foot, then right hand + left foot (Fig. 7, Fig. 10).",
+        description=(
+            "Diagonal pairs swing together: left hand + right foot, then right hand + left foot (Fig. 7, Fig. 10)."
+        ),
         defaults=LimbTiming(give_up=1.5, move_after=0.2, move_limit=1.5, reach_tolerance=0.2),
         rules=(
             Rule(when=("start",), delay=0.5, then=("left_hand:swing", "right_foot:swing")),
-            Rule(when=("left_hand:holding", "right_foot:holding"), delay=0.5, then=("right_hand:swing", "left_foot:swing")),
-            Rule(when=("right_hand:holding", "left_foot:holding"), delay=0.5, then=("left_hand:swing", "right_foot:swing")),
+            Rule(
+                when=("left_hand:holding", "right_foot:holding"),
+                delay=0.5,
+                then=("right_hand:swing", "left_foot:swing"),
+            ),
+            Rule(
+                when=("right_hand:holding", "left_foot:holding"),
+                delay=0.5,
+                then=("left_hand:swing", "right_foot:swing"),
+            ),
         ),
     )
     a = ClimbSimulation(SimulationConfig(strategy=in_code, duration_s=3.0))

@@ -14,13 +14,28 @@ from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, DEFAULT_TIMESTE
 def add_parser(sub: Any) -> None:
     """Register ``bench``."""
     p = sub.add_parser("bench", help="measure simulation speed", description="Bare physics vs full simulation speed.")
-    p.add_argument("--timestep", type=timestep_type, default=DEFAULT_TIMESTEP_S, metavar="DT",
-                   help=f"physics step (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)")
+    p.add_argument(
+        "--timestep",
+        type=timestep_type,
+        default=DEFAULT_TIMESTEP_S,
+        metavar="DT",
+        help=f"physics step (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)",
+    )
     p.add_argument("--seconds", type=duration_type, default=5.0, metavar="S", help="simulated seconds per measurement")
-    p.add_argument("--control-rate-hz", type=control_rate_type, default=DEFAULT_CONTROL_RATE_HZ, metavar="HZ",
-                   help="controller rate (default %(default)g Hz; at most one tick per physics step)")
-    p.add_argument("--repeat", type=int, default=3, metavar="N",
-                   help="measure N times and report the fastest of each (default %(default)s)")
+    p.add_argument(
+        "--control-rate-hz",
+        type=control_rate_type,
+        default=DEFAULT_CONTROL_RATE_HZ,
+        metavar="HZ",
+        help="controller rate (default %(default)g Hz; at most one tick per physics step)",
+    )
+    p.add_argument(
+        "--repeat",
+        type=int,
+        default=3,
+        metavar="N",
+        help="measure N times and report the fastest of each (default %(default)s)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(handler=handle)
 

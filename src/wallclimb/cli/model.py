@@ -29,7 +29,6 @@ def handle(args: argparse.Namespace) -> int:
     scene = build_scene(spec, gains=gains)
     out = prepare_output_dir(args.out, force=args.force)
     climber, scene_file = scene.write(out)
-    print(
-        f"wrote {climber}\nwrote {scene_file}\nopen it with: python -m mujoco.viewer --mjcf={scene_file}  (load key 'start')"
-    )
+    print(f"wrote {climber}\nwrote {scene_file}")
+    print(f"open it with: python -m mujoco.viewer --mjcf={scene_file}  (then load the keyframe 'start')")
     return 0

@@ -75,7 +75,11 @@ class EndEffectorStateMachine:
         the caller must not modify.
         """
         state = self.state
-        if state is S.FIXED and not self.pending and (self._moved or self._auto_move_s is None or t_s < self._auto_move_s):
+        if (
+            state is S.FIXED
+            and not self.pending
+            and (self._moved or self._auto_move_s is None or t_s < self._auto_move_s)
+        ):
             return _NO_EVENTS  # the common case: holding still, nothing to do
         events: list[str] = []
         timing = self.timing

@@ -28,7 +28,7 @@ _MAX_POINTS = 8
 
 
 class _Hot(ctypes.Structure):
-    _fields_ = [  # noqa: RUF012 - ctypes layout, mirrors wc_hot in _hotpath.c
+    _fields_ = [
         ("nu", ctypes.c_int),
         ("nball", ctypes.c_int),
         ("xmat", _P),
@@ -137,7 +137,7 @@ class HotPath:
         keep: list[np.ndarray] = []  # every array the C side points into stays referenced here
 
         def own(a: np.ndarray, dtype: type) -> int:
-            arr = np.ascontiguousarray(a, dtype=dtype)
+            arr: np.ndarray = np.ascontiguousarray(a, dtype=dtype)
             keep.append(arr)
             return _ptr(arr)
 

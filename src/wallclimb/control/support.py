@@ -10,7 +10,8 @@ its centre of mass :math:`c`:
     \\sum_e f_e = M g_{up} + F_p, \\qquad \\sum_e (p_e - c) \\times f_e = T_p
 
 i.e. carry the full weight :math:`M g_{up}` plus a posture correction: :math:`F_p` keeps the centre
-of mass at its start distance from the wall and over its start line (the climb goes straight up), :math:`T_p` keeps the torso upright and facing the wall,
+of mass at its start distance from the wall and over its start line (the climb goes straight up),
+:math:`T_p` keeps the torso upright and facing the wall,
 
 .. math::
 
@@ -19,9 +20,9 @@ of mass at its start distance from the wall and over its start line (the climb g
 
 with :math:`e_R = \\tfrac12 \\sum_i R_i \\times \\hat e_i` the small-angle rotation from the torso's
 frame :math:`R` to the wall-facing frame. We take the weighted least-norm solution
-:math:`f = W A^T (A W A^T + \\epsilon I)^{-1} b` (one point per hand grip, two per foot grip, toe and heel;
-feet weighted :attr:`SupportGains.leg_weight` times the hands: legs are stronger) and emulate the *reaction* through every DOF between the root and
-each grip (Eq. 2):
+:math:`f = W A^T (A W A^T + \\epsilon I)^{-1} b` (one point per hand grip, two per foot grip,
+toe and heel; feet weighted :attr:`SupportGains.leg_weight` times the hands: legs are stronger)
+and emulate the *reaction* through every DOF between the root and each grip (Eq. 2):
 
 .. math:: \\tau^s = -\\sum_e J_e^T f_e
 
@@ -265,51 +266,3 @@ class GripSupport:
             couple[0], couple[1], couple[2] = -tx, -ty, -tz
             point[0], point[1], point[2] = px, py, pz
             mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
-        c = self._c
-        forces = layout.forces(data.subtree_com[c.root_body].tolist(), self.desired_wrench(data))
-        points = layout.points
-        qfrc = self._qfrc
-        qfrc[:] = 0.0
-        reaction, couple, point = self._reaction, self._couple, self._point
-        grip_force = self._grip_force_rows
-        for i, body, first, count in layout.groups:
-            px, py, pz = points[first]
-            fx, fy, fz = forces[first]
-            tx = ty = tz = 0.0
-            for k in range(first + 1, first + count):
-                rx, ry, rz = points[k][0] - px, points[k][1] - py, points[k][2] - pz
-                gx, gy, gz = forces[k]
-                fx, fy, fz = fx + gx, fy + gy, fz + gz
-                tx, ty, tz = tx + ry * gz - rz * gy, ty + rz * gx - rx * gz, tz + rx * gy - ry * gx
-            row = grip_force[i]
-            row[0], row[1], row[2] = fx, fy, fz
-            reaction[0], reaction[1], reaction[2] = -fx, -fy, -fz
-            couple[0], couple[1], couple[2] = -tx, -ty, -tz
-            point[0], point[1], point[2] = px, py, pz
-            mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
-        np.matmul(c.dof_to_actuator, qfrc[6:], out=self.torque)
-        return self.torque
-        c = self._c
-        points = data.site_xpos[sites].tolist()
-        forces = self.solve_grip_forces(
-            points, data.subtree_com[c.root_body].tolist(), weights, self.desired_wrench(data)
-        )
-        qfrc = self._qfrc
-        qfrc[:] = 0.0
-        reaction, couple, point = self._reaction, self._couple, self._point
-        for i, body, first, count in groups:
-            px, py, pz = points[first]
-            fx, fy, fz = forces[first]
-            tx = ty = tz = 0.0
-            for k in range(first + 1, first + count):
-                rx, ry, rz = points[k][0] - px, points[k][1] - py, points[k][2] - pz
-                gx, gy, gz = forces[k]
-                fx, fy, fz = fx + gx, fy + gy, fz + gz
-                tx, ty, tz = tx + ry * gz - rz * gy, ty + rz * gx - rx * gz, tz + rx * gy - ry * gx
-            self.grip_force[i] = (fx, fy, fz)
-            reaction[0], reaction[1], reaction[2] = -fx, -fy, -fz
-            couple[0], couple[1], couple[2] = -tx, -ty, -tz
-            point[0], point[1], point[2] = px, py, pz
-            mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
-        np.matmul(c.dof_to_actuator, qfrc[6:], out=self.torque)
-        return self.torque

@@ -87,7 +87,7 @@ class ClimberModel:
         self.dof_axis_local = np.array(axes)
         self.dof_subtree_mass_kg = model.body_subtreemass[self.dof_body].copy()
         qadr, vadr = [], []
-        for a, j in zip(self.actuator, self.dof_joint, strict=True):
+        for j in self.dof_joint:
             qadr.append(model.jnt_qposadr[j])
             vadr.append(model.jnt_dofadr[j])
         self.joint_qposadr = np.array(qadr)

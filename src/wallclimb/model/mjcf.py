@@ -1,10 +1,11 @@
 """MJCF text of the climber (``climber.xml``) and its scene (``scene.xml``), menagerie style.
 
-``climber.xml`` holds the figure: default classes, 15 bodies, 14 joints (6 ball, 8 hinge) with 26 DOF, one PD actuator per DOF,
-the end-effector sites and the grips: site-form ``connect`` equalities to world sites, one point
-per hand (the hand may rotate about it) and two per foot, toe and heel (a foot on a foothold bears
-on its sole, so it resists pitching but may roll about its long axis). ``scene.xml`` includes it and adds the wall, the floor, lights, the tracking camera
-and the ``start`` keyframe. The keyframe is solved numerically by :mod:`wallclimb.model.keyframe`.
+``climber.xml`` holds the figure: default classes, 15 bodies, 14 joints (6 ball, 8 hinge) with
+26 DOF, one PD actuator per DOF, the end-effector sites and the grips: site-form ``connect``
+equalities to world sites, one point per hand (the hand may rotate about it) and two per foot, toe
+and heel (a foot on a foothold bears on its sole, so it resists pitching but may roll about its
+long axis). ``scene.xml`` includes it and adds the wall, the floor, lights, the tracking camera and
+the ``start`` keyframe. The keyframe is solved numerically by :mod:`wallclimb.model.keyframe`.
 
 Geometry: the wall's climbing face is the plane :math:`x = 0`; the wall extends into :math:`x > 0`
 and the climber hangs in :math:`x < 0`, facing :math:`+x`.
@@ -160,7 +161,8 @@ def climber_xml(
     w.add('<site size="0.015" rgba="1 0.5 0 1" group="4"/>')
     w.open('<default class="collision">')
     w.add(
-        '<geom type="capsule" contype="1" conaffinity="2" condim="3" friction="1 0.005 0.0001" group="0" material="skin" density="0"/>'
+        '<geom type="capsule" contype="1" conaffinity="2" condim="3" friction="1 0.005 0.0001" group="0" '
+        'material="skin" density="0"/>'
     )
     w.close("default")
     w.open('<default class="visual">')
@@ -262,7 +264,9 @@ def climber_xml(
     w.open("<equality>")
     active = "true" if grips_active else "false"
     for body_site, world_site in grip_pairs():
-        w.add(f'<connect name="{world_site}" site1="{body_site}" site2="{world_site}" active="{active}" solref="0.01 1"/>')
+        w.add(
+            f'<connect name="{world_site}" site1="{body_site}" site2="{world_site}" active="{active}" solref="0.01 1"/>'
+        )
     w.close("equality")
 
     w.open("<actuator>")
@@ -307,17 +311,21 @@ def scene_xml(
     w.close("visual")
     w.open("<asset>")
     w.add(
-        '<texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.1 0.15 0.25" width="256" height="256"/>'
+        '<texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.1 0.15 0.25" '
+        'width="256" height="256"/>'
     )
     w.add(
-        '<texture name="floor" type="2d" builtin="checker" rgb1="0.35 0.4 0.35" rgb2="0.28 0.32 0.28" width="256" height="256" mark="edge" markrgb="0.2 0.2 0.2"/>'
+        '<texture name="floor" type="2d" builtin="checker" rgb1="0.35 0.4 0.35" rgb2="0.28 0.32 0.28" '
+        'width="256" height="256" mark="edge" markrgb="0.2 0.2 0.2"/>'
     )
     w.add('<material name="floor" texture="floor" texrepeat="8 8" reflectance="0.05"/>')
     w.add(
-        '<texture name="wall" type="2d" builtin="checker" rgb1="0.78 0.72 0.62" rgb2="0.68 0.62 0.52" width="256" height="256" mark="edge" markrgb="0.35 0.3 0.25"/>'
+        '<texture name="wall" type="2d" builtin="checker" rgb1="0.78 0.72 0.62" rgb2="0.68 0.62 0.52" '
+        'width="256" height="256" mark="edge" markrgb="0.35 0.3 0.25"/>'
     )
     w.add(
-        f'<material name="wall" texture="wall" texrepeat="{_f(wall.width_m / 0.5)} {_f(wall.height_m / 0.5)}" texuniform="false"/>'
+        f'<material name="wall" texture="wall" texrepeat="{_f(wall.width_m / 0.5)} {_f(wall.height_m / 0.5)}" '
+        'texuniform="false"/>'
     )
     w.close("asset")
     w.open("<worldbody>")

@@ -85,9 +85,7 @@ def run_bench(
     snapshots = []
     full_s = 0.0
     for _ in range(n_snapshots):
-        snapshots.append(
-            (d.qpos.copy(), d.qvel.copy(), d.ctrl.copy(), d.eq_active.copy(), m.site_pos.copy(), d.time)
-        )
+        snapshots.append((d.qpos.copy(), d.qvel.copy(), d.ctrl.copy(), d.eq_active.copy(), m.site_pos.copy(), d.time))
         t0 = time.perf_counter()
         for _ in range(ticks_per_snapshot):
             sim.step_tick()

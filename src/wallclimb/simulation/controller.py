@@ -28,8 +28,8 @@ from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
 from wallclimb.control.hotpath import HotPath
 from wallclimb.control.pd import PdTargets, PoseTarget
-from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
+from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 

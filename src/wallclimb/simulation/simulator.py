@@ -131,7 +131,7 @@ class ClimbSimulation:
     ) -> dict[str, Any]:
         """Run to the end; write ``trajectory.npz`` into ``out_dir`` (if given); return the summary."""
         cfg = self.config
-        n_ticks = int(round(cfg.duration_s / cfg.control_dt_s))
+        n_ticks = round(cfg.duration_s / cfg.control_dt_s)
         rec_every = cfg.ticks_per_record
         recorder = (
             TrajectoryRecorder(self._record_fields(), n_ticks // rec_every + 2, workdir=out_dir) if out_dir else None
