@@ -284,8 +284,9 @@ def test_model_command_writes_files_that_load(tmp_path: Path, capsys: pytest.Cap
     kp = 200.0 * (55.0 / 70.0) * (1.6 / 1.75)
     kd = 20.0 * (55.0 / 70.0) * (1.6 / 1.75) ** 1.5
     a = m.actuator("right_shoulder_flex").id
-    np.testing.assert_allclose(m.actuator_gainprm[a, 0], kp)
-    np.testing.assert_allclose(m.actuator_biasprm[a, :3], [0.0, -kp, -kd])
+    # (the MJCF text carries 6 significant digits)
+    np.testing.assert_allclose(m.actuator_gainprm[a, 0], kp, rtol=1e-5)
+    np.testing.assert_allclose(m.actuator_biasprm[a, :3], [0.0, -kp, -kd], rtol=1e-5)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("start").id)
     mujoco.mj_forward(m, d)
