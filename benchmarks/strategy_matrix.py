@@ -56,6 +56,11 @@ def passes(s: dict[str, Any]) -> bool:
     )
 
 
+def _most_saturated(s: dict[str, Any]) -> str:
+    joint, fraction = max(s["torque_saturated_fraction"].items(), key=lambda kv: kv[1])
+    return f"{joint} {100 * fraction:.0f} %"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the matrix and print the table."""
     parser = argparse.ArgumentParser(description=__doc__)
@@ -74,11 +79,19 @@ def main(argv: list[str] | None = None) -> int:
         file=out,
     )
     print(
-        "| climber | strategy | height gained (m) | simulated (s) | fell | topped out | swings | give-ups "
-        "| max reach (s) | max penetration (cm) | max torso yaw / roll (deg) | peak torque / limit | passes issue 3 |",
+        "*Peak torque / limit* is the largest ratio over the 26 joints of the peak torque to the "
+        "strength table (`model/skeleton.py`); torques are clamped there, so 1.00 means some joint "
+        "used its full strength at some moment. *Most time at a limit* is the joint that spent the "
+        "largest share of the run (sampled every 10 ms) at its strength limit.\n",
         file=out,
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|", file=out)
+    print(
+        "| climber | strategy | height gained (m) | simulated (s) | fell | topped out | swings | give-ups "
+        "| max reach (s) | max penetration (cm) | max torso yaw / roll (deg) | peak torque / limit "
+        "| most time at a limit | passes issue 3 |",
+        file=out,
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|", file=out)
     for (_, h, m, _), s in zip(jobs, results, strict=True):
         expected_fall = s["strategy"] == "all-at-once"
         verdict = (
@@ -91,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{'yes' if s['fell'] else 'no'} | {'yes' if s['topped_out'] else 'no'} | {sum(s['swings'].values())} | "
             f"{sum(s['give_ups'].values())} | {s['max_reach_time_s']:.2f} | {100 * s['max_wall_penetration_m']:.1f} | "
             f"{s['max_torso_yaw_deg']:.0f} / {s['max_torso_roll_deg']:.0f} | {s['peak_torque_fraction']:.2f} "
-            f"| {verdict} |",
+            f"| {_most_saturated(s)} | {verdict} |",
             file=out,
         )
     return 0

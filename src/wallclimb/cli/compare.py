@@ -218,7 +218,10 @@ def run_all(jobs: list[Job], workers: int, log: Any) -> tuple[dict[str, dict[str
 
     results: dict[str, dict[str, Any]] = {}
     start = time.perf_counter()
-    ctx = multiprocessing.get_context("spawn")
+    # fork where there is one: the workers start with everything already imported (no GL context or
+    # thread exists yet in this process), which is most of a short run's cost; spawn elsewhere.
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    ctx = multiprocessing.get_context(method)
     with _Stop() as stop:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
         try:
