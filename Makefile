@@ -23,7 +23,7 @@ $(TEST_STAMP): pyproject.toml src/wallclimb/control/_hotpath.c | $(PY)
 # `make demo`: 30 s of the default strategy with video, then the five paper strategies compared.
 demo: $(STAMP)
 	$(VENV)/bin/wallclimb run --strategy crosswise --duration 30 --out out/demo --force
-	$(VENV)/bin/wallclimb compare --duration 30 --out out/compare --force
+	$(VENV)/bin/wallclimb compare --duration 30 --out out/compare --plots --force
 	@echo ""
 	@echo "demo outputs:"
 	@echo "  out/demo/climb.mp4        video of the climb (H.264, 640x480, 30 fps)"

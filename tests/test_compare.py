@@ -24,7 +24,7 @@ DURATION_S = 1.5
 @pytest.fixture(scope="module")
 def compare_dir(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     out = tmp_path_factory.mktemp("compare") / "cmp"
-    done = ok("compare", "--strategies", ",".join(STRATEGIES), "--duration", DURATION_S, "--out", out)
+    done = ok("compare", "--strategies", ",".join(STRATEGIES), "--duration", DURATION_S, "--out", out, "--plots")
     return out, done.stdout
 
 

@@ -84,6 +84,11 @@ def add_parser(sub: Any) -> None:
         metavar="N",
         help="worker processes (default: one per CPU core, at most one per strategy)",
     )
+    p.add_argument(
+        "--plots",
+        action="store_true",
+        help="also draw each strategy's own climb.png (off by default: it costs each worker about a second)",
+    )
     p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
     p.set_defaults(handler=handle)
 
@@ -103,6 +108,8 @@ class Job:
     mass_kg: float
     wall_height_m: float
     control_rate_hz: float = DEFAULT_CONTROL_RATE_HZ
+    plot: bool = False
+    """Also draw the run's own ``climb.png``."""
 
 
 def _worker_init() -> None:
@@ -116,8 +123,6 @@ def run_job(job: Job) -> dict[str, Any]:
     from wallclimb.climbing.loader import load_strategy
     from wallclimb.model.anthropometry import BodyDimensions
     from wallclimb.outputs.atomic import write_text_atomic
-    from wallclimb.outputs.plots import PLOT_FILE, plot_climb
-    from wallclimb.outputs.trajectory import load_trajectory
     from wallclimb.simulation.config import SimulationConfig
     from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -134,7 +139,10 @@ def run_job(job: Job) -> dict[str, Any]:
         sim = ClimbSimulation(config, strategy_source=job.source)
         summary = sim.run(out_dir=out)
         traj_path = out / "trajectory.npz"
-        if traj_path.is_file():
+        if job.plot and traj_path.is_file():
+            from wallclimb.outputs.plots import PLOT_FILE, plot_climb  # matplotlib: only when asked
+            from wallclimb.outputs.trajectory import load_trajectory
+
             plot_climb(load_trajectory(traj_path), out / PLOT_FILE)
         write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
         return {"summary": summary}
@@ -174,6 +182,7 @@ def plan_jobs(args: argparse.Namespace, out: Path) -> list[Job]:
                 mass_kg=args.mass_kg,
                 wall_height_m=args.wall_height_m,
                 control_rate_hz=args.control_rate_hz,
+                plot=bool(getattr(args, "plots", False)),
             )
         )
     return jobs
@@ -256,10 +265,16 @@ def _log_result(log: Any, i: int, n: int, name: str, res: dict[str, Any], elapse
 
 def handle(args: argparse.Namespace) -> int:
     """Run the strategies and write the comparison."""
-    from wallclimb.outputs.comparison import COMPARE_CSV, COMPARE_MD, StrategyResult, write_comparison
-    from wallclimb.outputs.plots import COMPARE_PLOT_FILE, plot_compare
+    from wallclimb.outputs.comparison import (
+        COMPARE_CSV,
+        COMPARE_MD,
+        COMPARE_PLOT_FILE,
+        StrategyResult,
+        write_comparison,
+    )
     from wallclimb.outputs.run_dir import RUN_OUTPUTS, prepare_output_dir
     from wallclimb.outputs.trajectory import Trajectory, load_trajectory
+    from wallclimb.simulation import simulator  # noqa: F401 - imported once here, inherited by forked workers
 
     out = Path(args.out)
     jobs = plan_jobs(args, out)
@@ -294,8 +309,11 @@ def handle(args: argparse.Namespace) -> int:
         "wall": f"{args.wall_height_m:g} m",
         "processes": workers,
     }
+    from wallclimb.outputs.plots import plot_compare  # matplotlib, only now: the workers are done
+
     plot = plot_compare(trajs, out / COMPARE_PLOT_FILE, failed=failed)
-    per_run = [f"{j.name}/: summary.json, trajectory.npz, climb.png" for j in jobs if j.name in trajs]
+    per_run_files = "summary.json, trajectory.npz" + (", climb.png" if args.plots else "")
+    per_run = [f"{j.name}/: {per_run_files}" for j in jobs if j.name in trajs]
     md, csv_path = write_comparison(out, results, settings, [COMPARE_PLOT_FILE, *per_run])
     print(md.read_text(encoding="utf-8"), end="", file=sys.stdout)
     for f in (md, csv_path, plot):

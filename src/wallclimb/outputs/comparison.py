@@ -15,6 +15,8 @@ from wallclimb.outputs.palette import EFFECTOR_SHORT
 
 COMPARE_MD = "compare.md"
 COMPARE_CSV = "compare.csv"
+COMPARE_PLOT_FILE = "compare.png"
+"""The comparison plot (drawn by :func:`wallclimb.outputs.plots.plot_compare`)."""
 
 CSV_COLUMNS: tuple[str, ...] = (
     "strategy",

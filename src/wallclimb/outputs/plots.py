@@ -15,12 +15,12 @@ from matplotlib.patches import Patch
 
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.outputs.atomic import atomic_path
+from wallclimb.outputs.comparison import COMPARE_PLOT_FILE as COMPARE_PLOT_FILE  # re-exported
 from wallclimb.outputs.palette import EFFECTOR_SHORT, state_label, state_rgb
 from wallclimb.outputs.timeline import grips, state_runs
 from wallclimb.outputs.trajectory import Trajectory
 
 PLOT_FILE = "climb.png"
-COMPARE_PLOT_FILE = "compare.png"
 DPI = 100
 CLIMB_SIZE_PX = (1200, 750)
 """Width and height of ``climb.png``."""
