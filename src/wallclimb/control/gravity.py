@@ -44,11 +44,3 @@ class GravityCompensation:
         """:math:`\\tau^g`, shape (nu,), from MuJoCo's COM Jacobian (``frames`` is not needed)."""
         qfrc = self.generalized(data, self._qfrc)
         return np.matmul(self._c.dof_to_actuator, qfrc[6:], out=self.limb_torque)
-
-    def limb_torques_reference(self, data: mujoco.MjData, frames: DofFrames) -> np.ndarray:
-        """:math:`\\tau^g` from the per-DOF formula above (slower; the hot path's cross-check)."""
-        c = self._c
-        lever = data.subtree_com[c.dof_body] - frames.anchor_world
-        # a . (r x (M * 9.81 z)) = 9.81 M (a_x r_y - a_y r_x)
-        t = frames.axis_world[:, 0] * lever[:, 1] - frames.axis_world[:, 1] * lever[:, 0]
-        return t * c.dof_subtree_mass_kg * GRAVITY_MPS2

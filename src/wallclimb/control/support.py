@@ -221,12 +221,6 @@ class GripSupport:
             self._layouts[holding] = cached
         return cached
 
-    def solve_grip_forces(
-        self, points: list[list[float]], com: list[float], weights: list[float], b: list[float]
-    ) -> list[tuple[float, float, float]]:
-        """Weighted least-norm :math:`f` with :math:`A f = b`, one force per gripping point (see :class:`_Layout`)."""
-        return _Layout(points, weights, []).forces(com, b)
-
     def torques(self, data: mujoco.MjData, frames: DofFrames | None, holding: np.ndarray) -> np.ndarray:
         """:math:`\\tau^s` for the effectors flagged in ``holding`` (bool per effector), shape (nu,)."""
         qfrc = self._qfrc

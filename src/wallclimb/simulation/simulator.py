@@ -133,6 +133,8 @@ class ClimbSimulation:
         cfg = self.config
         n_ticks = round(cfg.duration_s / cfg.control_dt_s)
         rec_every = cfg.ticks_per_record
+        if out_dir is not None:
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
         recorder = (
             TrajectoryRecorder(self._record_fields(), n_ticks // rec_every + 2, workdir=out_dir) if out_dir else None
         )
