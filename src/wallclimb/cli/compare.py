@@ -235,6 +235,8 @@ def run_all(jobs: list[Job], workers: int, log: Any) -> tuple[dict[str, dict[str
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
         try:
             pending: dict[Future[dict[str, Any]], Job] = {pool.submit(run_job, j): j for j in jobs}
+            # The workers are forked now; load matplotlib for compare.png while they climb.
+            import wallclimb.outputs.plots  # noqa: F401
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in done:
