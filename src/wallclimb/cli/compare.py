@@ -237,6 +237,7 @@ def run_all(jobs: list[Job], workers: int, log: Any) -> tuple[dict[str, dict[str
             pending: dict[Future[dict[str, Any]], Job] = {pool.submit(run_job, j): j for j in jobs}
             # The workers are forked now; load matplotlib for compare.png while they climb.
             import wallclimb.outputs.plots  # noqa: F401
+
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in done:
