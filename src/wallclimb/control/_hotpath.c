@@ -13,7 +13,6 @@
 #include <math.h>
 #include <string.h>
 
-#define WC_MAX_POINTS 8
 #define WC_MAX_EFFECTORS 4
 
 typedef struct {

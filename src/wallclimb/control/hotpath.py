@@ -224,6 +224,8 @@ class HotPath:
             h.npoints = 0
             return
         n = len(layout.points)
+        if n > _MAX_POINTS:
+            raise ValueError(f"{n} gripping points exceed the hot path's buffer of {_MAX_POINTS}")
         self._points[:n] = layout.points
         self._weights[:n] = layout.weights
         for i, _, first, count in layout.groups:

@@ -40,8 +40,8 @@ POSE_KINDS = ("swing", "hold")
 class _LimbSensor:
     """:class:`~wallclimb.climbing.fsm.LimbSensor` over live MuJoCo data.
 
-    The controller fills :attr:`cached` with this tick's pose metric (computed for all limbs in one
-    vectorised pass) and :attr:`touching` with whether the effector's geom touches the wall.
+    The controller fills :attr:`cached` with this tick's pose metric (all eight computed in one call
+    into the C hot path) and :attr:`touching` with whether the effector's geom touches the wall.
     """
 
     def __init__(
@@ -119,7 +119,6 @@ class ClimbController:
         self._holding_key = tuple(bool(h) for h in self.holding)
         self.events: list[tuple[float, str, str]] = []
         """Every (time, effector, event) so far."""
-        self._started = False
 
     @property
     def states(self) -> list[EndEffectorState]:
@@ -139,7 +138,6 @@ class ClimbController:
         self._grips_changed()
         self.manager.notify("start", d.time)
         self.events.append((d.time, "", "start"))
-        self._started = True
         self.tick()
 
     def _grips_changed(self) -> None:
