@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 TEST_STAMP := $(VENV)/.installed-test
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint format bench clean images
+.PHONY: demo test lint format bench clean images system-deps
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -38,7 +38,12 @@ demo: $(STAMP)
 images: $(STAMP)
 	$(PY) scripts/make_readme_images.py --duration 30
 
-test: $(TEST_STAMP) lint
+# System packages the real-client tests drive (chromium, xvfb, blender, node): installed with apt when
+# missing and running as root; otherwise those tests skip and say why.
+system-deps:
+	@sh scripts/install-system-deps.sh
+
+test: $(TEST_STAMP) system-deps lint
 	$(PY) -m pytest -n 2 tests
 
 lint: $(TEST_STAMP)
