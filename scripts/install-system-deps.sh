@@ -7,7 +7,9 @@
 # `make test` runs this when it runs as root and a package is missing; elsewhere the tests that need
 # a package skip and print why. Safe to run again: it installs only what is missing.
 set -eu
-PACKAGES="chromium xvfb xauth blender nodejs npm"
+# command:Debian-package pairs; a command already on PATH (however it was installed) is not reinstalled.
+NEEDS="chromium:chromium xvfb-run:xvfb xauth:xauth blender:blender node:nodejs npm:npm"
+PACKAGES=$(for n in $NEEDS; do printf '%s ' "${n#*:}"; done)
 if ! command -v apt-get >/dev/null 2>&1; then
     echo "install-system-deps: no apt-get; install $PACKAGES with your package manager" >&2
     exit 0
@@ -17,8 +19,8 @@ if [ "$(id -u)" -ne 0 ]; then
     exit 0
 fi
 missing=""
-for p in $PACKAGES; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+for n in $NEEDS; do
+    command -v "${n%%:*}" >/dev/null 2>&1 || missing="$missing ${n#*:}"
 done
 if [ -z "$missing" ]; then
     exit 0
