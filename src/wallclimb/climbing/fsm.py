@@ -51,6 +51,8 @@ class EndEffectorStateMachine:
         self._moved = False
         self._auto_move_s = None if timing.move_after is None else t_s + timing.move_after
         """When Fixed turns Moving by itself (``move_after`` after Holding began), if ever."""
+        self._next_timing: LimbTiming | None = None
+        """Timings set by :meth:`set_timing`, taken at the next state change."""
         self.pending: set[str] = set()
         """Requested actions not yet possible."""
         self.swings = 0
@@ -59,11 +61,21 @@ class EndEffectorStateMachine:
         self.longest_reach_s = 0.0
         """Longest time spent in Reached / Gave-Up before holding again."""
 
+    def set_timing(self, timing: LimbTiming) -> None:
+        """New timings, taking effect at this limb's next state change (a live edit).
+
+        The current state keeps the timer it started with, so an edit never cuts a swing short or
+        ends a hold early; from the next state on, every timer uses ``timing``.
+        """
+        self._next_timing = timing
+
     def request(self, action: str) -> None:
         """Ask for ``swing`` or ``move``; applied at the next :meth:`update` that allows it."""
         self.pending.add(action)
 
     def _enter(self, state: EndEffectorState, t_s: float, events: list[str]) -> None:
+        if self._next_timing is not None:
+            self.timing, self._next_timing = self._next_timing, None
         self.state = state
         self.entered_s = t_s
         events.append(state.event_name)
@@ -114,9 +126,10 @@ class EndEffectorStateMachine:
             self.reach_started_s = None
             self.holding_since_s = t_s
             self._moved = False
-            self._auto_move_s = None if timing.move_after is None else t_s + timing.move_after
             events.append("holding")
             self._enter(S.FIXED, t_s, events)
+            move_after = self.timing.move_after  # after _enter: a live timing edit applies from here
+            self._auto_move_s = None if move_after is None else t_s + move_after
         return events
 
     def current_reach_s(self, t_s: float) -> float:

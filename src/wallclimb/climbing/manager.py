@@ -41,6 +41,14 @@ class StrategyManager:
         self.fired: list[tuple[float, int]] = []
         """(time, rule index) of every firing, for inspection and tests."""
 
+    def set_delay(self, rule_index: int, delay_s: float) -> None:
+        """Change rule ``rule_index``'s delay (a live edit): it applies at that rule's next firing.
+
+        A rule already armed fires ``delay_s`` after its latest event, so the new value is the one its
+        coming firing uses.
+        """
+        self._rules[rule_index].delay_s = float(delay_s)
+
     def notify(self, event: str, t_s: float) -> None:
         """Record that ``event`` (``start`` or ``<effector>:<state>``) happened at ``t_s``."""
         for rule in self._watchers.get(event, ()):

@@ -205,13 +205,19 @@ class HotPath:
         if metrics:
             h.pose_parent = own(np.array([pm.parent for pm in metrics]), np.int32)
             h.pose_parts = own(np.array([pm.parts for pm in metrics]), np.int32)
-            h.pose_desired = own(np.array([pm.desired for pm in metrics]), np.float64)
+            self._pose_desired = np.ascontiguousarray([pm.desired for pm in metrics], dtype=np.float64)
+            keep.append(self._pose_desired)
+            h.pose_desired = _ptr(self._pose_desired)
         self.pose_out = np.zeros(max(1, len(metrics)))
         h.pose_out = _ptr(self.pose_out)
         self._keep = keep
         self._h = h
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
+
+    def set_pose_metric(self, index: int, metric: PoseMetric) -> None:
+        """Replace pose metric ``index`` (same effector) by ``metric``, for a desired pose edited live."""
+        self._pose_desired[index] = metric.desired
 
     def set_grips(self, holding: tuple[bool, ...]) -> None:
         """Take the grip layout of ``holding`` (call whenever a grip is taken or released)."""

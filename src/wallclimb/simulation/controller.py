@@ -97,6 +97,7 @@ class ClimbController:
         self.pd = PdTargets(climber, data)
         m = climber.model
         base = data.qpos.copy()
+        self._base_qpos = base
         self._pose_targets: list[dict[str, PoseTarget]] = []
         self._metrics: list[dict[str, PoseMetric]] = []
         for e in climber.effectors:
@@ -119,6 +120,29 @@ class ClimbController:
         self._holding_key = tuple(bool(h) for h in self.holding)
         self.events: list[tuple[float, str, str]] = []
         """Every (time, effector, event) so far."""
+        self._next_pose: list[dict[str, Mapping[str, float]]] = [{} for _ in climber.effectors]
+        """Desired poses edited live, per effector and kind, taken at the next entry into their state."""
+
+    def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
+        """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
+
+        It takes effect at the limb's next entry into the state that tracks it (Swinging for
+        ``swing``, Holding/Moving for ``hold``), together with the pose metric of that state, so a
+        limb on its way to a pose is never retargeted halfway.
+        """
+        if kind not in POSE_KINDS:
+            raise ValueError(f"kind must be one of {POSE_KINDS}, got {kind!r}")
+        self._next_pose[_EFFECTOR_INDEX[effector]][kind] = dict(angles_rad)
+
+    def _take_pose(self, i: int, e: EffectorIndex, kind: str) -> None:
+        angles = self._next_pose[i].pop(kind, None)
+        if angles is None:
+            return
+        m = self.climber.model
+        self._pose_targets[i][kind] = self.pd.pose(m, e.chain, angles)
+        metric = PoseMetric(e, relative_orientations(m, self._base_qpos, e, angles))
+        self._metrics[i][kind] = metric
+        self.hot.set_pose_metric(2 * i + POSE_KINDS.index(kind), metric)
 
     @property
     def states(self) -> list[EndEffectorState]:
@@ -154,11 +178,15 @@ class ClimbController:
                 self._grips_changed()
             self.pd.capture(e.chain)
         elif state == S.MOVING:
+            if self._next_pose[i]:
+                self._take_pose(i, e, "hold")
             self.pd.apply(self._pose_targets[i]["hold"])
         elif state == S.SWINGING:
             self.grips.release(d, e)
             self.holding[i] = False
             self._grips_changed()
+            if self._next_pose[i]:
+                self._take_pose(i, e, "swing")
             self.pd.apply(self._pose_targets[i]["swing"])
         elif state.is_reaching:
             self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb

@@ -57,16 +57,30 @@ class Progress:
 class ClimbSimulation:
     """One run of :class:`SimulationConfig`."""
 
-    def __init__(self, config: SimulationConfig, strategy_source: str = "") -> None:
+    def __init__(
+        self,
+        config: SimulationConfig,
+        strategy_source: str = "",
+        scene: BuiltScene | None = None,
+        data: mujoco.MjData | None = None,
+    ) -> None:
+        """Build the scene (or reuse ``scene``, built for the same body, wall and step) and start.
+
+        ``data`` (of ``scene.model``) is reset to the start keyframe and reused, so that a viewer
+        showing it keeps showing the new run; the run is the same as with fresh data.
+        """
         self.config = config
         self.strategy_source = strategy_source
-        self.scene: BuiltScene = build_scene(
-            SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
-        )
+        spec = SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
+        if scene is not None and scene.spec != spec:
+            raise ValueError("the scene given was built for another body, wall or time step")
+        self.scene: BuiltScene = scene if scene is not None else build_scene(spec)
         self.model = self.scene.model
         self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
         apply_gains(self.model, self.gains)
-        self.data = mujoco.MjData(self.model)
+        if data is not None and data.model is not self.model:
+            raise ValueError("data must belong to the scene's model")
+        self.data = data if data is not None else mujoco.MjData(self.model)
         self._warning_number = self.data.warning.number  # live view of MuJoCo's warning counters
         self._qacc = self.data.qacc  # live view
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
@@ -82,6 +96,7 @@ class ClimbSimulation:
         self.ticks = 0
         self.wall_time_s = 0.0
         self._top_z = config.wall.height_m - config.top_margin_m
+        self._rec_every = config.ticks_per_record
 
     # ------------------------------------------------------------------ control
     def request_stop(self, reason: str = "interrupted") -> None:
@@ -114,6 +129,28 @@ class ClimbSimulation:
         self.ticks += 1
         return True
 
+    def advance(self, recorder: TrajectoryRecorder | None = None) -> bool:
+        """One tick of the run loop; ``False`` when the run must end.
+
+        Physics and control (:meth:`step_tick`), the fall check, and every recording period the
+        slower samples, a trajectory row into ``recorder`` and the top-of-wall check. :meth:`run` and
+        the live session (:mod:`wallclimb.simulation.live`) both climb through this method, so a live
+        climb replays exactly in a batch run.
+        """
+        if self._stop_reason is not None or not self.step_tick():
+            return False
+        if self.config.stop_on_fall and self.metrics.fell:
+            return False
+        if self.ticks % self._rec_every:
+            return True
+        self.metrics.sample(self.data)
+        if recorder is not None:
+            self._record(recorder)
+        if self._check_top():
+            self.topped_out = True
+            return False
+        return True
+
     def _check_top(self) -> bool:
         c = self.controller
         for i, e in enumerate(self.climber.effectors):
@@ -144,23 +181,11 @@ class ClimbSimulation:
         try:
             if recorder:
                 self._record(recorder)
-            metrics = self.metrics
-            stop_on_fall = cfg.stop_on_fall
+            advance = self.advance
             for tick in range(1, n_ticks + 1):
-                if self._stop_reason is not None or not self.step_tick():
+                if not advance(recorder):
                     break
-                if stop_on_fall and metrics.fell:
-                    break
-                if tick % rec_every:
-                    continue
-                # Every recording period: the slower samples and checks.
-                metrics.sample(d)
-                if recorder:
-                    self._record(recorder)
-                if self._check_top():
-                    self.topped_out = True
-                    break
-                if progress is not None and time.perf_counter() >= next_progress:
+                if progress is not None and tick % rec_every == 0 and time.perf_counter() >= next_progress:
                     next_progress += progress_every_s
                     progress(self._progress(start))
             self.wall_time_s = time.perf_counter() - start

@@ -1,0 +1,103 @@
+"""Options and set-up shared by the live front-ends, ``wallclimb studio`` and ``wallclimb view``."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import threading
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from wallclimb.cli.options import add_body_options, timestep_type
+from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S
+
+DEFAULT_STRATEGY = "crosswise"
+
+
+def add_live_options(p: argparse.ArgumentParser) -> None:
+    """``--strategy``, the body, ``--timestep``, ``--strategies-dir`` and ``--out``."""
+    p.add_argument(
+        "--strategy",
+        default=DEFAULT_STRATEGY,
+        metavar="NAME|FILE",
+        help=f"built-in strategy name or a .toml file to start with (default {DEFAULT_STRATEGY})",
+    )
+    add_body_options(p)
+    p.add_argument(
+        "--timestep",
+        type=timestep_type,
+        default=DEFAULT_TIMESTEP_S,
+        metavar="DT",
+        help=f"physics step (default {DEFAULT_TIMESTEP_S:g} s; the paper's 1e-4 also runs in real time)",
+    )
+    p.add_argument(
+        "--strategies-dir",
+        type=Path,
+        default=Path("strategies"),
+        metavar="DIR",
+        help="strategy files offered besides the built-ins, and where 'Save strategy' writes (default ./strategies)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("studio-runs"),
+        metavar="DIR",
+        help="where 'Record' (and Ctrl-C) write the run since the last reset (default ./studio-runs)",
+    )
+
+
+def session_from(args: argparse.Namespace) -> Any:
+    """The :class:`~wallclimb.simulation.live.LiveSession` the options describe (raises WallclimbError)."""
+    from wallclimb.climbing.loader import load_strategy
+    from wallclimb.errors import InvalidParameterError
+    from wallclimb.model.anthropometry import BodyDimensions
+    from wallclimb.simulation.config import SimulationConfig
+    from wallclimb.simulation.live import LiveSession
+
+    if args.strategies_dir.exists() and not args.strategies_dir.is_dir():
+        raise InvalidParameterError(f"--strategies-dir {args.strategies_dir}: not a folder")
+    if args.out.exists() and not args.out.is_dir():
+        raise InvalidParameterError(f"--out {args.out}: not a folder")
+    config = SimulationConfig(
+        strategy=load_strategy(args.strategy),
+        duration_s=MAX_DURATION_S,  # a live session has no end of its own
+        timestep_s=args.timestep,
+        body=BodyDimensions(args.height_m, args.mass_kg),
+    )
+    return LiveSession(config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out)
+
+
+class StopSignal:
+    """SIGINT / SIGTERM set an event instead of raising, so the front-end can save and stop cleanly."""
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        self.signum = signum
+        self.event.set()
+
+    def __enter__(self) -> StopSignal:
+        for s in (signal.SIGINT, signal.SIGTERM):
+            self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + (self.signum or signal.SIGINT)
+
+
+def save_on_exit(session: Any) -> str:
+    """Record the run since the last reset (nothing is lost on Ctrl-C); one line saying where."""
+    try:
+        folder = session.record().result(timeout=120.0)
+    except Exception as exc:
+        return f"wallclimb: could not record the last run: {exc}"
+    return f"wallclimb: recorded the run since the last reset in {folder}"

@@ -1,0 +1,234 @@
+"""The live session behind the studio and the viewer, driven directly (no front-end).
+
+Edits take effect when the issue says (a delay at the rule's next firing, a timing at the limb's next
+state change, a pose at the next entry into its state), a push is a 0.2 s force on the torso only,
+a recorded run is a trajectory `wallclimb replay` reads, and a saved strategy replays the session's
+climb from a reset bit for bit through `wallclimb run`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.errors import WallclimbError
+from wallclimb.outputs.trajectory import load_trajectory
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.live import PUSH_DURATION_S, LiveSession
+from wallclimb.simulation.simulator import ClimbSimulation
+
+S = EndEffectorState
+
+
+def _session(tmp_path: Path, strategy: str = "crosswise") -> LiveSession:
+    config = SimulationConfig(strategy=load_strategy(strategy), duration_s=3600.0)
+    return LiveSession(config, strategies_dir=tmp_path / "strategies", out_dir=tmp_path / "runs")
+
+
+def _tick_until(s: LiveSession, condition, limit: int = 5000) -> None:  # type: ignore[no-untyped-def]
+    for _ in range(limit):
+        if condition():
+            return
+        assert s.tick(1) == 1, "the climb ended before the condition held"
+    raise AssertionError("condition never held")
+
+
+def test_saved_strategy_replays_the_session_climb_exactly(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        s.set_rule_delay(1, 0.35)
+        s.set_timing("left_foot", "give_up", 1.1)
+        s.set_pose_angle("hands", "swing", "elbow_flex", 25.0)
+        s.tick(200)  # the edits act on the running climb too
+        s.reset()
+        assert s.snapshot.time_s == 0.0
+        ticks = 1200
+        assert s.tick(ticks) == ticks
+        saved = s.save_strategy("edited")
+        folder = s.record().result(timeout=60)
+    assert saved == tmp_path / "strategies" / "edited.toml"
+    duration = ticks * s._config.control_dt_s
+    out = tmp_path / "cli-run"
+    subprocess.run(
+        [sys.executable, "-m", "wallclimb.cli.main", "run", "--strategy", str(saved), "--duration", repr(duration),
+         "--no-video", "--out", str(out)],
+        check=True, capture_output=True, text=True,
+    )  # fmt: skip
+    studio = load_trajectory(folder / "trajectory.npz")
+    batch = load_trajectory(out / "trajectory.npz")
+    assert studio.time_s[-1] == batch.time_s[-1] == pytest.approx(duration)
+    assert studio.qpos.tobytes() == batch.qpos.tobytes()  # bit-identical climbs
+    # ... and the edits mattered: the built-in strategy climbs differently.
+    plain = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=duration))
+    plain.run()
+    assert not np.array_equal(plain.data.qpos, batch.qpos[-1])
+
+
+def test_rule_delay_edit_applies_at_the_rules_next_firing(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        c = s.sim.controller
+        s.set_rule_delay(1, 0.9)  # crosswise rule 2: when left_hand + right_foot hold, wait, swing the others
+        _tick_until(s, lambda: any(i == 1 for _, i in c.manager.fired))
+        fired_s = next(t for t, i in c.manager.fired if i == 1)
+        held = [t for t, e, ev in c.events if ev == "holding" and e in ("left_hand", "right_foot")]
+        assert fired_s - max(held) == pytest.approx(0.9, abs=s._config.control_dt_s + 1e-9)
+
+
+def test_timing_edit_waits_for_the_limbs_next_state_change(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        fsm = s.sim.controller.fsms[1]  # left_hand, which crosswise swings first
+        _tick_until(s, lambda: fsm.state is S.SWINGING)
+        before = fsm.timing
+        s.set_timing("left_hand", "give_up", 0.05)
+        s.tick(50)  # 0.1 s into the swing: the old give_up (1.5 s) still rules it
+        assert fsm.timing is before
+        assert fsm.give_ups == 0
+        _tick_until(s, lambda: fsm.state is not S.SWINGING)
+        assert fsm.timing.give_up == 0.05
+        assert s.strategy.timing("left_hand").give_up == 0.05
+
+
+def test_pose_edit_takes_effect_at_the_next_swing(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        c = s.sim.controller
+        fsm = c.fsms[1]
+        elbow = s.model.actuator("left_elbow_flex").id
+        _tick_until(s, lambda: fsm.state is S.SWINGING)
+        old_target = float(c.pd.angle[elbow])
+        s.set_pose_angle("hands", "swing", "elbow_flex", 60.0)
+        s.tick(20)
+        assert c.pd.angle[elbow] == old_target  # not retargeted halfway
+        _tick_until(s, lambda: fsm.state is not S.SWINGING)
+        _tick_until(s, lambda: fsm.state is S.SWINGING)
+        assert c.pd.angle[elbow] == pytest.approx(math.radians(60.0))
+
+
+def test_push_is_a_force_on_the_torso_for_its_duration_only(tmp_path: Path) -> None:
+    with _session(tmp_path) as pushed, _session(tmp_path / "twin") as twin:
+        for s in (pushed, twin):
+            s.tick(500)
+        torso = pushed.sim.climber.torso_body
+        pushed.push("back", 400.0)
+        dt = pushed._config.control_dt_s
+        pushed.tick(25)
+        twin.tick(25)
+        applied = pushed.data.xfrc_applied
+        np.testing.assert_array_equal(applied[torso], [-400.0, 0, 0, 0, 0, 0])
+        assert not np.delete(applied, torso, axis=0).any()  # no other body, never the root
+        assert pushed.snapshot.pushing
+        n = round(PUSH_DURATION_S / dt)
+        pushed.tick(n - 25)
+        twin.tick(n - 25)
+        assert not pushed.data.xfrc_applied.any()
+        assert not pushed.snapshot.pushing
+        com_pushed = pushed.data.subtree_com[0][0]
+        com_twin = twin.data.subtree_com[0][0]
+        assert com_pushed < com_twin - 0.005  # pushed away from the wall (which is at +x)
+
+
+def test_pause_step_and_real_time_pacing(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        s.start()
+        s.pause().result(timeout=10)
+        t0 = s.snapshot.time_s
+        time.sleep(0.3)
+        assert s.snapshot.time_s == t0
+        s.step().result(timeout=10)
+        assert s.snapshot.time_s == pytest.approx(t0 + s._config.control_dt_s)
+        s.set_speed(0.5).result(timeout=10)
+        s.resume().result(timeout=10)
+        wall0, sim0 = time.perf_counter(), s.snapshot.time_s
+        time.sleep(1.0)
+        wall, sim = time.perf_counter() - wall0, s.snapshot.time_s - sim0
+        assert 0 < sim <= 0.5 * wall + 0.05  # paced: never faster than asked (slower only on a loaded machine)
+        assert s.running
+
+
+def test_record_writes_a_run_that_replay_reads(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        s.tick(250)
+        s.push("left", 200.0)
+        s.tick(50)
+        folder = s.record().result(timeout=60)
+    assert folder.parent == tmp_path / "runs"
+    summary = json.loads((folder / "summary.json").read_text())
+    traj = load_trajectory(folder / "trajectory.npz")
+    assert (folder / "climb.png").stat().st_size > 0
+    assert load_strategy(folder / "strategy.toml") == s.strategy
+    assert traj.time_s[-1] == pytest.approx(300 * s._config.control_dt_s)
+    assert summary["duration_s"] == pytest.approx(traj.time_s[-1])
+    assert summary["studio"] == {"pushes": 1, "edited_live": False}
+    video = tmp_path / "replay.mp4"
+    done = subprocess.run(
+        [sys.executable, "-m", "wallclimb.cli.main", "replay", str(folder / "trajectory.npz"), "--out", str(video)],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert video.stat().st_size > 0
+
+
+def test_strategy_switch_restarts_from_the_start_pose(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        start_qpos = s.data.qpos.copy()
+        s.tick(300)
+        s.select_strategy("frog")
+        assert s.strategy.name == "frog"
+        assert s.snapshot.time_s == 0.0
+        np.testing.assert_array_equal(s.data.qpos, start_qpos)
+        assert s.sim.controller.strategy == load_strategy("frog")
+
+
+def test_catalogue_offers_the_folders_files(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        s.save_strategy("mine.toml")
+        assert "mine.toml" in s.catalogue.names()
+        s.select_strategy("mine.toml")
+        assert s.strategy.name == "mine"
+
+
+@pytest.mark.parametrize(
+    ("call", "args"),
+    [
+        ("set_timing", ("left_hand", "give_up", -1.0)),
+        ("set_timing", ("left_hand", "give_up", float("nan"))),
+        ("set_timing", ("left_hand", "reach_tolerance", 4.0)),
+        ("set_timing", ("left_paw", "give_up", 1.0)),
+        ("set_timing", ("left_hand", "give_upp", 1.0)),
+        ("set_rule_delay", (0, -0.5)),
+        ("set_rule_delay", (7, 0.5)),
+        ("set_pose_angle", ("hands", "swing", "elbow_flex", 200.0)),
+        ("set_pose_angle", ("hands", "swing", "knee_flex", 20.0)),
+        ("set_pose_angle", ("tails", "swing", "elbow_flex", 20.0)),
+        ("push", ("up", 100.0)),
+        ("push", ("back", 0.0)),
+        ("push", ("back", 1e9)),
+        ("set_speed", (0.0,)),
+        ("save_strategy", ("",)),
+        ("save_strategy", ("../outside",)),
+        ("save_strategy", ("/tmp/absolute",)),
+        ("save_strategy", ("sub/dir",)),
+        ("save_strategy", (".hidden",)),
+        ("select_strategy", ("no-such-strategy",)),
+    ],
+)
+def test_bad_input_is_refused_and_changes_nothing(tmp_path: Path, call: str, args: tuple[object, ...]) -> None:
+    with _session(tmp_path) as s:
+        s.tick(10)
+        before = s.strategy
+        timings = [f.timing for f in s.sim.controller.fsms]
+        with pytest.raises(WallclimbError) as info:
+            getattr(s, call)(*args)
+        assert "\n" not in str(info.value)
+        assert s.strategy == before
+        assert [f.timing for f in s.sim.controller.fsms] == timings
+        assert s.tick(5) == 5  # the session goes on
+    assert not (tmp_path / "outside.toml").exists()
+    assert not any((tmp_path / "strategies").glob("*")) if (tmp_path / "strategies").exists() else True
