@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 from wallclimb.errors import WallclimbError
 from wallclimb.model.skeleton import EFFECTORS
-from wallclimb.outputs.palette import EFFECTOR_SHORT, state_label
+from wallclimb.outputs.palette import EFFECTOR_SHORT, state_label, state_rgb
 from wallclimb.simulation.live import SPEEDS, LiveSession
 from wallclimb.studio.keys import _BACKSPACE, _EQUAL, _MINUS, _N, _PUSH_KEYS, _RIGHT, _SPACE, KEYS, PUSH_N
 
@@ -87,24 +87,30 @@ class DesktopView:
 
         s = self.session
         try:
-            handle = mujoco.viewer.launch_passive(s.model, s.data, key_callback=self._on_key)
+            handle = mujoco.viewer.launch_passive(
+                s.model, s.data, key_callback=self._on_key, show_left_ui=False, show_right_ui=False
+            )
         except Exception as exc:
             raise NoDisplayError(f"cannot open a window on display {os.environ.get('DISPLAY', '')!r}: {exc}") from None
         self.handle = handle
         actions = self._actions()
+        geoms = [e.geom for e in s.sim.climber.effectors]
+        s.model.geom_matid[geoms] = -1  # visual only: let geom_rgba show each effector's state, as in the video
         s.start()
         period = 1.0 / VIEW_HZ
         try:
             with handle:
                 handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
                 handle.cam.trackbodyid = s.sim.climber.root_body
-                handle.cam.distance = 3.5
-                handle.cam.azimuth = 200.0
-                handle.cam.elevation = -10.0
+                handle.cam.distance = 3.0  # from behind and a little to the right, as in the video
+                handle.cam.azimuth = 20.0
+                handle.cam.elevation = -12.0
                 while handle.is_running() and not stop():
                     start = time.perf_counter()
                     with s.lock:
                         s.data.xfrc_applied[:] = 0.0  # the mouse's force lasts while it drags; pushes re-apply
+                        for geom, code in zip(geoms, s.snapshot.states, strict=True):
+                            s.model.geom_rgba[geom, :3] = state_rgb(code)
                         handle.sync()
                     while not self._keys.empty():  # after sync: MuJoCo's own reset has already happened
                         action = actions.get(self._keys.get())
@@ -127,5 +133,5 @@ class DesktopView:
         keys = "\n".join(k for k, _ in KEYS), "\n".join(v for _, v in KEYS)
         return [
             (mujoco.mjtFontScale.mjFONTSCALE_150, mujoco.mjtGridPos.mjGRID_TOPLEFT, status, None),
-            (mujoco.mjtFontScale.mjFONTSCALE_100, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT, keys[0], keys[1]),
+            (mujoco.mjtFontScale.mjFONTSCALE_100, mujoco.mjtGridPos.mjGRID_BOTTOMRIGHT, keys[0], keys[1]),
         ]

@@ -9,7 +9,9 @@ messages, never the physics thread, which does not wait for any front-end.
 
 from __future__ import annotations
 
+import contextlib
 import errno
+import io
 import socket
 import threading
 import time
@@ -70,7 +72,8 @@ class Studio:
     def __init__(self, session: LiveSession, host: str = "127.0.0.1", port: int = 8080) -> None:
         check_port_free(host, port)
         self.session = session
-        self.server = viser.ViserServer(host=host, port=port, label="wallclimb studio", verbose=False)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's own banner; the CLI prints the URL itself
+            self.server = viser.ViserServer(host=host, port=port, label="wallclimb studio", verbose=False)
         if self.server.get_port() != port:  # lost a race for the port: viser took the next one
             self.server.stop()
             raise InvalidParameterError(f"--port {port}: already in use on {host}; choose another port")
@@ -106,7 +109,9 @@ class Studio:
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=5.0)
-        self.server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
+            time.sleep(0.1)  # viser's thread says "Server stopped" as it ends
 
     def _render_loop(self) -> None:
         period = 1.0 / SCENE_HZ
