@@ -128,6 +128,6 @@ def test_ctrl_c_records_the_run_and_exits_130(tmp_path: Path) -> None:
 
 def test_a_busy_port_is_one_line_and_exit_2(studio: dict[str, Any]) -> None:
     proc = wallclimb("studio", "--port", str(studio["port"]))
-    out, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=60)
     assert proc.returncode == 2
     assert err.count("\n") == 1 and "already in use" in err, err
