@@ -101,6 +101,24 @@ def test_a_user_climbs_pushes_edits_and_saves_in_the_browser(studio: dict[str, A
             name.fill("from-browser")
             page.get_by_role("button", name="Save strategy", exact=True).click()
             _message(page, "saved")
+
+            page.get_by_role("button", name="Record", exact=True).click()
+            _message(page, "recorded", timeout_s=60.0)
+
+            t_before = float(_field(page, "Simulated time").input_value().split()[0])
+            page.get_by_role("button", name="Reset", exact=True).click()
+            _message(page, "climbing again from the start")
+            # A second tab watches the same session; closing it abruptly leaves the climb running.
+            other = browser.new_page(viewport={"width": 800, "height": 600})
+            other.goto(studio["url"])
+            _field(other, "Simulated time").wait_for(timeout=60_000)
+            time.sleep(2.0)
+            seen = float(_field(other, "Simulated time").input_value().split()[0])
+            assert 0 < seen < t_before  # the climb started again, and the new tab sees it
+            other.close()
+            page.bring_to_front()  # a background tab is throttled by the browser, not by the studio
+            time.sleep(1.5)
+            assert float(_field(page, "Simulated time").input_value().split()[0]) > seen
         finally:
             browser.close()
     root = studio["root"]
@@ -108,7 +126,10 @@ def test_a_user_climbs_pushes_edits_and_saves_in_the_browser(studio: dict[str, A
     strategy = load_strategy(saved)
     assert strategy.rules[0].delay == 0.7
     assert strategy.rules[1:] == load_strategy("crosswise").rules[1:]
-    assert sorted(p.name for p in root.rglob("*.toml")) == ["from-browser.toml"]  # nothing else, nowhere else
+    tomls = sorted(p.relative_to(root).as_posix() for p in root.rglob("*.toml"))
+    runs = [p for p in (root / "runs").iterdir()]
+    assert len(runs) == 1 and (runs[0] / "trajectory.npz").is_file()
+    assert tomls == [f"runs/{runs[0].name}/strategy.toml", "strategies/from-browser.toml"]  # nothing elsewhere
     assert studio["proc"].poll() is None  # the studio never crashed
 
 

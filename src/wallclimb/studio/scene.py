@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import trimesh
 import viser
 from mjviser import ViserMujocoScene
-from mjviser.conversions import create_primitive_mesh
+from mjviser.conversions import merge_geoms
 
 from wallclimb.model.climber import ClimberModel
 from wallclimb.outputs.palette import rgb255, state_rgb
@@ -55,67 +56,72 @@ class StudioScene:
             shown.geom_rgba[geoms, 3] = 0.0  # mjviser skips these; they are drawn below in state colours
         self.mj = ViserMujocoScene(server, shown, num_envs=1)
         self._overlay = server.scene.add_frame("/wallclimb", show_axes=False)
-        self._effector_bodies = effector_bodies
-        self._limb_frames = [
-            server.scene.add_frame(f"/wallclimb/limb{k}", show_axes=False) for k in range(len(effector_bodies))
-        ]
-        self._limb_meshes: list[list[viser.MeshHandle]] = []
-        self._colours: list[tuple[int, int, int] | None] = [None] * len(effector_bodies)
+        self._effector_bodies = np.array(effector_bodies)
+        n = len(effector_bodies)
+        # One batched mesh per distinct limb shape (the two hands share one, the two feet another), so
+        # that a frame costs a few messages whatever the number of limbs; colours are per instance.
+        self._limbs: list[tuple[viser.BatchedMeshHandle, np.ndarray]] = []
+        shapes: list[tuple[np.ndarray, np.ndarray, list[int]]] = []
         for k, geoms in enumerate(self._effector_geoms):
-            handles = []
-            for g in geoms:
-                mesh = create_primitive_mesh(model, g)
-                local = np.eye(4)
-                rot = np.empty(9)
-                mujoco.mju_quat2Mat(rot, model.geom_quat[g])
-                local[:3, :3] = rot.reshape(3, 3)
-                local[:3, 3] = model.geom_pos[g]
-                mesh.apply_transform(local)
-                handles.append(
-                    server.scene.add_mesh_simple(
-                        f"/wallclimb/limb{k}/geom{g}",
-                        np.asarray(mesh.vertices, dtype=np.float32),
-                        np.asarray(mesh.faces, dtype=np.uint32),
-                        color=(128, 128, 128),
-                    )
-                )
-            self._limb_meshes.append(handles)
-        self._grips = [
-            server.scene.add_icosphere(
-                f"/wallclimb/grip{k}", radius=_GRIP_RADIUS_M, color=(255, 255, 255), visible=False
+            mesh = merge_geoms(model, geoms)  # in the body's frame
+            vertices = np.asarray(mesh.vertices, dtype=np.float32)
+            faces = np.asarray(mesh.faces, dtype=np.uint32)
+            for v, f, members in shapes:
+                if v.shape == vertices.shape and np.allclose(v, vertices, atol=1e-6) and np.array_equal(f, faces):
+                    members.append(k)
+                    break
+            else:
+                shapes.append((vertices, faces, [k]))
+        for i, (vertices, faces, members) in enumerate(shapes):
+            handle = server.scene.add_batched_meshes_simple(
+                f"/wallclimb/limbs{i}",
+                vertices,
+                faces,
+                batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(members), 1)),
+                batched_positions=np.zeros((len(members), 3)),
+                batched_colors=np.full((len(members), 3), 128, dtype=np.uint8),
+                lod="off",
             )
-            for k in range(len(effector_bodies))
-        ]
-        self._grip_colours: list[tuple[int, int, int] | None] = [None] * len(effector_bodies)
+            self._limbs.append((handle, np.array(members)))
+        sphere: trimesh.Trimesh = trimesh.creation.icosphere(subdivisions=2, radius=_GRIP_RADIUS_M)
+        self._grips = server.scene.add_batched_meshes_simple(
+            "/wallclimb/grips",
+            np.asarray(sphere.vertices, dtype=np.float32),
+            np.asarray(sphere.faces, dtype=np.uint32),
+            batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
+            batched_positions=np.zeros((n, 3)),
+            batched_scales=np.zeros(n),
+            batched_colors=np.full((n, 3), 255, dtype=np.uint8),
+            lod="off",
+        )
+        self._states: tuple[int, ...] = ()
+        self._holding: tuple[bool, ...] = ()
+        self._grip_positions = np.zeros((n, 3))
 
     def update(self, snap: LiveSnapshot) -> None:
         """Pose every body from ``snap`` and colour the limbs by state."""
         xmat = _quat_to_mat(snap.xquat)
         self.mj.update_from_arrays(snap.xpos[None], xmat[None])
-        offset = -snap.xpos[self._root]
         with self.server.atomic():
-            self._overlay.position = offset
-            for k, body in enumerate(self._effector_bodies):
-                frame = self._limb_frames[k]
-                frame.position = snap.xpos[body]
-                frame.wxyz = snap.xquat[body]
-                colour = rgb255(state_rgb(snap.states[k]))
-                if colour != self._colours[k]:
-                    self._colours[k] = colour
-                    for h in self._limb_meshes[k]:
-                        h.color = colour
-                grip = snap.grip_points[k]
-                handle = self._grips[k]
-                if grip is None:
-                    if handle.visible:
-                        handle.visible = False
-                else:
-                    handle.position = grip
-                    if not handle.visible:
-                        handle.visible = True
-                    if colour != self._grip_colours[k]:
-                        self._grip_colours[k] = colour
-                        handle.color = colour
+            self._overlay.position = -snap.xpos[self._root]
+            recolour = snap.states != self._states
+            colours = np.array([rgb255(state_rgb(c)) for c in snap.states], dtype=np.uint8)
+            for handle, members in self._limbs:
+                bodies = self._effector_bodies[members]
+                handle.batched_positions = snap.xpos[bodies]
+                handle.batched_wxyzs = snap.xquat[bodies]
+                if recolour:
+                    handle.batched_colors = colours[members]
+            holding = tuple(p is not None for p in snap.grip_points)
+            for k, p in enumerate(snap.grip_points):
+                if p is not None:
+                    self._grip_positions[k] = p
+            self._grips.batched_positions = self._grip_positions.astype(np.float32)
+            if holding != self._holding:
+                self._grips.batched_scales = np.array(holding, dtype=float)
+            if recolour:
+                self._grips.batched_colors = colours
+            self._states, self._holding = snap.states, holding
         self.server.flush()
 
 
