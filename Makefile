@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 TEST_STAMP := $(VENV)/.installed-test
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint format bench clean images system-deps
+.PHONY: demo test lint format bench clean images system-deps studio
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ demo: $(STAMP)
 	@echo "  out/compare/compare.md    table of the five paper strategies (also compare.csv)"
 	@echo "  out/compare/compare.png   their COM heights over time"
 	@echo "  out/compare/<strategy>/   each strategy's summary, trajectory and plot"
+
+# `make studio`: the live studio in the browser (http://127.0.0.1:8080), until Ctrl-C.
+studio: $(STAMP)
+	$(VENV)/bin/wallclimb studio
 
 # `make images`: regenerate the README's images in docs/images/ (a video frame and the plots).
 images: $(STAMP)

@@ -21,6 +21,7 @@ import pytest
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.errors import WallclimbError
+from wallclimb.outputs.report import plot_run
 from wallclimb.outputs.trajectory import load_trajectory
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.live import PUSH_DURATION_S, LiveSession
@@ -31,7 +32,7 @@ S = EndEffectorState
 
 def _session(tmp_path: Path, strategy: str = "crosswise") -> LiveSession:
     config = SimulationConfig(strategy=load_strategy(strategy), duration_s=3600.0)
-    return LiveSession(config, strategies_dir=tmp_path / "strategies", out_dir=tmp_path / "runs")
+    return LiveSession(config, strategies_dir=tmp_path / "strategies", out_dir=tmp_path / "runs", plot=plot_run)
 
 
 def _tick_until(s: LiveSession, condition, limit: int = 5000) -> None:  # type: ignore[no-untyped-def]

@@ -56,22 +56,31 @@ def _screenshot(display: str, path: Path) -> np.ndarray:
     return np.asarray(Image.open(path).convert("RGB"), dtype=float)
 
 
+def _skin(image: np.ndarray) -> float:
+    """Share of the window's pixels in the climber's skin colour (not the beige wall, not its red marks)."""
+    window = image[: SCREEN[1] * 2 // 3, : SCREEN[0] * 2 // 3]
+    r, g, b = window[..., 0], window[..., 1], window[..., 2]
+    return float(((r > 170) & (r - b > 70) & (g > 0.65 * r)).mean())
+
+
 @pytest.mark.slow
 def test_view_shows_the_climb_in_a_window_and_ctrl_c_records_it(display: str, tmp_path: Path) -> None:
     proc = wallclimb(
         "view", "--out", str(tmp_path / "runs"), "--strategies-dir", str(tmp_path), env={"DISPLAY": display}
     )
     try:
-        time.sleep(8.0)
-        assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
-        first = _screenshot(display, tmp_path / "view-a.png")
+        deadline = time.monotonic() + 90.0  # the window opens within seconds; a loaded machine is slower
+        while True:
+            assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
+            first = _screenshot(display, tmp_path / "view-a.png")
+            if _skin(first) > 0.005:
+                break
+            assert time.monotonic() < deadline, "no climber in the window"
+            time.sleep(1.0)
         time.sleep(1.5)
         second = _screenshot(display, tmp_path / "view-b.png")
         readme_image(tmp_path / "view-b.png", "view.png")
-        window = second[: SCREEN[1] * 2 // 3, : SCREEN[0] * 2 // 3]
-        r, g, b = window[..., 0], window[..., 1], window[..., 2]
-        skin = ((r > 170) & (r - b > 70) & (g > 0.65 * r)).mean()  # the skin material, not the wall or its marks
-        assert skin > 0.005, "no climber in the window"
+        assert _skin(second) > 0.005, "the climber left the window"
         assert (np.abs(second - first).max(axis=2) > 10).mean() > 0.001, "the window did not change"
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)

@@ -52,6 +52,7 @@ def session_from(args: argparse.Namespace) -> Any:
     from wallclimb.climbing.loader import load_strategy
     from wallclimb.errors import InvalidParameterError
     from wallclimb.model.anthropometry import BodyDimensions
+    from wallclimb.outputs.report import plot_run
     from wallclimb.simulation.config import SimulationConfig
     from wallclimb.simulation.live import LiveSession
 
@@ -65,7 +66,9 @@ def session_from(args: argparse.Namespace) -> Any:
         timestep_s=args.timestep,
         body=BodyDimensions(args.height_m, args.mass_kg),
     )
-    return LiveSession(config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out)
+    return LiveSession(
+        config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out, plot=plot_run
+    )
 
 
 class StopSignal:

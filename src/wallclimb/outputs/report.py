@@ -59,6 +59,12 @@ def write_run_artifacts(
     return files
 
 
+def plot_run(trajectory: Path) -> Path:
+    """``climb.png`` beside a ``trajectory.npz``, drawn from the file (what the live session records)."""
+    path = Path(trajectory)
+    return plot_climb(load_trajectory(path), path.parent / PLOT_FILE)
+
+
 def print_report(summary: dict[str, Any], files: list[Path], stream: IO[str]) -> None:
     """Height gained, climb rate, swings and give-ups per limb, where the files are."""
     s = summary

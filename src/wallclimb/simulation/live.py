@@ -136,9 +136,21 @@ class LiveSession:
         strategy_source: str = "",
         strategies_dir: Path | None = None,
         out_dir: Path | None = None,
+        plot: Callable[[Path], object] | None = None,
     ) -> None:
+        """A session of ``config``, started (paused in the start pose) but not yet running.
+
+        Args:
+            config: The climb; its strategy is the one edited live, its duration is not used.
+            strategy_source: What the strategy came from, for the recorded metadata.
+            strategies_dir: Folder of the strategy catalogue and of saved strategies (``./strategies``).
+            out_dir: Where :meth:`record` makes its folders (``./studio-runs``).
+            plot: Draws ``climb.png`` from a recorded ``trajectory.npz`` (the front-ends pass
+                ``wallclimb.outputs.report.plot_run``); ``None``: records have no plot.
+        """
         self.catalogue = StrategyCatalogue(Path("strategies") if strategies_dir is None else Path(strategies_dir))
         self.out_dir = Path("studio-runs") if out_dir is None else Path(out_dir)
+        self._plot = plot
         self.editor = StrategyEditor(config.strategy)
         self._edit_lock = threading.Lock()  # edits are validated on the callers' threads, one at a time
         self._config = config
@@ -361,9 +373,10 @@ class LiveSession:
     def record(self) -> Future[Path]:
         """Write the run since the last reset into a new folder under :attr:`out_dir`.
 
-        The folder gets ``trajectory.npz`` and ``summary.json`` (written by the physics thread
-        between two ticks) and ``climb.png`` (drawn on another thread from the file); the future is
-        done once all three exist. ``wallclimb replay DIR/trajectory.npz`` renders it.
+        The folder gets ``trajectory.npz``, ``summary.json`` and ``strategy.toml`` (the strategy the
+        run started with), written by the physics thread between two ticks, and ``climb.png``, drawn
+        on another thread from the file by the ``plot`` given to the session; the future is done
+        once all exist. ``wallclimb replay DIR/trajectory.npz`` renders it.
         """
         done: Future[Path] = Future()
 
@@ -383,10 +396,8 @@ class LiveSession:
         def plot(written: Future[Path]) -> None:
             try:
                 folder = written.result()
-                from wallclimb.outputs.plots import PLOT_FILE, plot_climb
-                from wallclimb.outputs.trajectory import load_trajectory
-
-                plot_climb(load_trajectory(folder / "trajectory.npz"), folder / PLOT_FILE)
+                if self._plot is not None:
+                    self._plot(folder / "trajectory.npz")
                 done.set_result(folder)
             except BaseException as exc:
                 done.set_exception(exc)
