@@ -201,3 +201,26 @@ def test_real_process_exit_status(tmp_path: Path, args: list[str]) -> None:
     assert proc.returncode == EXIT_USAGE, proc.stderr
     assert_one_error_line(proc.stderr)
     assert proc.stdout == ""
+
+
+# The live front-ends: (id, arguments, parts of the message). Each fails before any window or server.
+LIVE_ARGUMENTS: list[tuple[str, list[str], tuple[str, ...]]] = [
+    ("studio-port-zero", ["studio", "--port", "0"], ("--port", "allowed: 1 to 65535")),
+    ("studio-port-text", ["studio", "--port", "abc"], ("--port", "whole number")),
+    ("studio-host", ["studio", "--host", "no.such.host.invalid"], ("--host", "not an address of this machine")),
+    ("studio-strategy", ["studio", "--strategy", "missing.toml"], ("missing.toml: no such file",)),
+    ("studio-out-file", ["studio", "--out", "README.md"], ("--out README.md: not a folder",)),
+    ("studio-timestep", ["studio", "--timestep", "-1"], ("--timestep", "out of range")),
+    ("view-height", ["view", "--height-m", "3"], ("--height-m", "out of range")),
+]
+
+
+@pytest.mark.parametrize(("args", "parts"), [a[1:] for a in LIVE_ARGUMENTS], ids=[a[0] for a in LIVE_ARGUMENTS])
+def test_live_front_ends_bad_input(
+    args: list[str], parts: tuple[str, ...], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])  # README.md: a file, not a folder
+    monkeypatch.setenv("DISPLAY", ":0")  # `view` checks its arguments before it looks for a display
+    code, _, err = run_cli(args, capsys)
+    assert code == EXIT_USAGE
+    assert_one_error_line(err, *parts)
