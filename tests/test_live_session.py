@@ -24,7 +24,8 @@ from wallclimb.errors import WallclimbError
 from wallclimb.outputs.report import plot_run
 from wallclimb.outputs.trajectory import load_trajectory
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.live import PUSH_DURATION_S, LiveSession
+from wallclimb.simulation.live import LiveSession
+from wallclimb.simulation.push import PUSH_DURATION_S
 from wallclimb.simulation.simulator import ClimbSimulation
 
 S = EndEffectorState

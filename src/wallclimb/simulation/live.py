@@ -22,14 +22,12 @@ reset replays exactly what ``wallclimb run --strategy <the saved strategy>`` com
 
 from __future__ import annotations
 
-import collections
-import json
 import queue
 import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Future
-from dataclasses import dataclass, field
+from dataclasses import replace
 from pathlib import Path
 from typing import TypeVar
 
@@ -37,11 +35,13 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.strategy import Strategy
-from wallclimb.climbing.writer import dump_strategy
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.live_edits import StrategyCatalogue, StrategyEditor
+from wallclimb.simulation.live_record import new_record_folder, write_record
+from wallclimb.simulation.live_snapshot import HISTORY_S, ComHistory, LiveSnapshot, RateWindow
+from wallclimb.simulation.push import PUSH_DURATION_S, Push, push_force
 from wallclimb.simulation.recorder import TrajectoryRecorder
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -50,81 +50,10 @@ T = TypeVar("T")
 SPEEDS: tuple[float, ...] = (1.0, 0.5, 0.25, 0.1)
 """Slow-motion factors offered by the front-ends (any value in (0, :data:`MAX_SPEED`] is accepted)."""
 MAX_SPEED = 4.0
-PUSH_DURATION_S = 0.2
-"""Simulated time a push acts on the torso."""
-MAX_PUSH_N = 2000.0
-"""Largest push force accepted, N (about three body weights of the reference adult)."""
-PUSH_DIRECTIONS: dict[str, tuple[float, float, float]] = {
-    "back": (-1.0, 0.0, 0.0),
-    "left": (0.0, 1.0, 0.0),
-    "right": (0.0, -1.0, 0.0),
-    "down": (0.0, 0.0, -1.0),
-}
-"""World directions of a push, as the climber sees them (facing the wall at +x, z up, left = +y)."""
-HISTORY_S = 30.0
-"""Length of the centre-of-mass history kept for the live plot."""
 _BATCH_WALL_S = 0.01
 _MAX_LAG_S = 0.25
 _IDLE_WAIT_S = 0.05
 _RECORD_ROWS = 10**9  # the recorder is file-backed: this is only an upper bound, not memory
-
-
-@dataclass(frozen=True)
-class LiveSnapshot:
-    """What a front-end shows, copied out of the physics thread after each batch of ticks."""
-
-    time_s: float
-    """Simulated time since the last reset."""
-    xpos: np.ndarray
-    """Body positions (nbody, 3), world frame, m."""
-    xquat: np.ndarray
-    """Body orientations (nbody, 4), w x y z."""
-    states: tuple[int, ...]
-    """Each effector's :class:`~wallclimb.climbing.states.EndEffectorState` value, in effector order."""
-    grip_points: tuple[tuple[float, float, float] | None, ...]
-    """World point each effector holds (``None`` while it does not hold)."""
-    com_m: tuple[float, float, float]
-    height_gain_m: float
-    climb_rate_mps: float
-    real_time_factor: float
-    """Simulated seconds per wall second over the last second (the target is :attr:`speed`)."""
-    busy_fraction: float
-    """Share of the wall time the physics thread spent computing over the last second."""
-    speed: float
-    paused: bool
-    status: str
-    """``climbing``, ``paused``, ``fell``, ``topped out`` or ``diverged``."""
-    strategy: str
-    pushing: bool = False
-    frame: int = 0
-    """Increases with every snapshot published."""
-
-
-@dataclass
-class _Push:
-    body: int
-    force_n: np.ndarray
-    until_s: float
-
-
-@dataclass
-class _Rate:
-    """Real-time factor and busy fraction over a sliding window of about one second."""
-
-    samples: collections.deque[tuple[float, float, float]] = field(default_factory=lambda: collections.deque())
-
-    def add(self, wall_s: float, sim_s: float, busy_s: float) -> tuple[float, float]:
-        s = self.samples
-        s.append((wall_s, sim_s, busy_s))
-        while len(s) > 2 and wall_s - s[1][0] >= 1.0:
-            s.popleft()
-        if len(s) < 2:
-            return 0.0, 0.0
-        dw = max(s[-1][0] - s[0][0], 1e-9)
-        return (s[-1][1] - s[0][1]) / dw, (s[-1][2] - s[0][2]) / dw
-
-    def clear(self) -> None:
-        self.samples.clear()
 
 
 class LiveSession:
@@ -163,11 +92,10 @@ class LiveSession:
         self._closing = False
         self._paused = False
         self._speed = 1.0
-        self._push: _Push | None = None
-        self._rate = _Rate()
+        self._push: Push | None = None
+        self._rate = RateWindow()
         self._busy_s = 0.0
-        self._history: collections.deque[tuple[float, float]] = collections.deque()
-        self._history_lock = threading.Lock()
+        self._history = ComHistory()
         self._frame = 0
         self.error: str | None = None
         """The message of an unexpected error that stopped the physics thread, if any."""
@@ -305,22 +233,11 @@ class LiveSession:
         The one external force wallclimb ever applies: a user's deliberate perturbation
         (``data.xfrc_applied`` on the torso), never part of the controller.
         """
-        if direction not in PUSH_DIRECTIONS:
-            raise InvalidParameterError(
-                f"push direction {direction!r} is not known; allowed: {', '.join(PUSH_DIRECTIONS)}"
-            )
-        if (
-            isinstance(force_n, bool)
-            or not isinstance(force_n, (int, float))
-            or not np.isfinite(force_n)
-            or not 0 < force_n <= MAX_PUSH_N
-        ):
-            raise InvalidParameterError(f"push force {force_n!r} N must be a number > 0 and <= {MAX_PUSH_N:g} N")
-        force = float(force_n) * np.array(PUSH_DIRECTIONS[direction])
+        force = push_force(direction, force_n)
 
         def apply() -> None:
             body = self.sim.climber.torso_body
-            self._push = _Push(body, force, float(self.data.time) + PUSH_DURATION_S)
+            self._push = Push(body, force, float(self.data.time) + PUSH_DURATION_S)
             self._pushes += 1
             self._publish()
 
@@ -381,17 +298,10 @@ class LiveSession:
         done: Future[Path] = Future()
 
         def write() -> Path:
-            from wallclimb.outputs.atomic import write_text_atomic
-
-            folder = self._new_record_folder()
             sim = self.sim
             sim.wall_time_s = time.perf_counter() - self._run_started
-            summary = sim.summary()
-            summary["studio"] = {"pushes": self._pushes, "edited_live": self.editor.edited_since_reset}
-            self._recorder.save(folder / "trajectory.npz", sim.metadata(summary), sim._constants())
-            write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
-            write_text_atomic(folder / "strategy.toml", dump_strategy(sim.config.strategy))
-            return folder
+            studio = {"pushes": self._pushes, "edited_live": self.editor.edited_since_reset}
+            return write_record(new_record_folder(self.out_dir, self.strategy.name), sim, self._recorder, studio)
 
         def plot(written: Future[Path]) -> None:
             try:
@@ -406,18 +316,6 @@ class LiveSession:
         threading.Thread(target=plot, args=(written,), name="wallclimb-record-plot", daemon=True).start()
         return done
 
-    def _new_record_folder(self) -> Path:
-        stamp = time.strftime("%Y%m%d-%H%M%S")
-        safe = "".join(c if c.isalnum() or c in "-_" else "-" for c in self.strategy.name)[:40] or "climb"
-        for k in range(1000):
-            folder = self.out_dir / f"{stamp}-{safe}" if k == 0 else self.out_dir / f"{stamp}-{safe}-{k}"
-            try:
-                folder.mkdir(parents=True, exist_ok=False)
-                return folder
-            except FileExistsError:
-                continue
-        raise InvalidParameterError(f"{self.out_dir}: cannot create a new record folder")
-
     # ------------------------------------------------------------------ reading
     @property
     def snapshot(self) -> LiveSnapshot:
@@ -426,13 +324,7 @@ class LiveSession:
 
     def history(self, seconds: float = HISTORY_S) -> tuple[np.ndarray, np.ndarray]:
         """``(time_s, com_height_m)`` over the last ``seconds`` of simulated time."""
-        with self._history_lock:
-            rows = list(self._history)
-        if not rows:
-            return np.zeros(0), np.zeros(0)
-        arr = np.array(rows)
-        keep = arr[:, 0] >= arr[-1, 0] - seconds
-        return arr[keep, 0], arr[keep, 1]
+        return self._history.window(seconds)
 
     # ------------------------------------------------------------------ physics
     def tick(self, n: int = 1) -> int:
@@ -456,9 +348,7 @@ class LiveSession:
         self._pushes = 0
         self.editor.edited_since_reset = False
         self._run_started = time.perf_counter()
-        with self._history_lock:
-            self._history.clear()
-            self._history.append((0.0, self.sim.metrics.com_z))
+        self._history.restart(self.sim.metrics.com_z)
         self._rate.clear()
         self._publish()
 
@@ -467,18 +357,7 @@ class LiveSession:
         self._recorder.close()
         with self._edit_lock:
             strategy = self.editor.strategy
-        cfg = SimulationConfig(
-            strategy=strategy,
-            duration_s=self._config.duration_s,
-            timestep_s=self._config.timestep_s,
-            control_rate_hz=self._config.control_rate_hz,
-            body=self._config.body,
-            wall=self._config.wall,
-            record_rate_hz=self._config.record_rate_hz,
-            fall_drop_m=self._config.fall_drop_m,
-            stop_on_fall=self._config.stop_on_fall,
-            top_margin_m=self._config.top_margin_m,
-        )
+        cfg = replace(self._config, strategy=strategy)
         self.sim = ClimbSimulation(cfg, strategy_source=self.strategy_source, scene=old.scene, data=old.data)
         self._new_run()
 
@@ -501,10 +380,7 @@ class LiveSession:
                 d.xfrc_applied[push.body, :3] = 0.0
                 self._push = push = None
             if sim.ticks % every == 0:
-                with self._history_lock:
-                    self._history.append((float(d.time), sim.metrics.com_z))
-                    while self._history[-1][0] - self._history[0][0] > HISTORY_S:
-                        self._history.popleft()
+                self._history.add(float(d.time), sim.metrics.com_z)
             if not ok:
                 if push is not None:
                     d.xfrc_applied[push.body, :3] = 0.0

@@ -26,8 +26,10 @@ from wallclimb.climbing.strategy import TIMING_KEYS
 from wallclimb.errors import WallclimbError
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.outputs.palette import EFFECTOR_SHORT, rgb255, state_label, state_rgb
-from wallclimb.simulation.live import PUSH_DIRECTIONS, SPEEDS, LiveSession, LiveSnapshot
+from wallclimb.simulation.live import SPEEDS, LiveSession
 from wallclimb.simulation.live_edits import dof_range_deg
+from wallclimb.simulation.live_snapshot import LiveSnapshot
+from wallclimb.simulation.push import PUSH_DIRECTIONS
 
 POSE_FOLDERS: tuple[tuple[str, str], ...] = tuple((g, k) for g in ("hands", "feet") for k in POSE_KINDS)
 """The pose tables the panel edits: ``hands`` / ``feet`` x ``swing`` / ``hold``."""

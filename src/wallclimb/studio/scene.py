@@ -23,7 +23,7 @@ from mjviser.conversions import merge_geoms
 
 from wallclimb.model.climber import ClimberModel
 from wallclimb.outputs.palette import rgb255, state_rgb
-from wallclimb.simulation.live import LiveSnapshot
+from wallclimb.simulation.live_snapshot import LiveSnapshot
 
 _GRIP_RADIUS_M = 0.03
 _VISIBLE_GROUPS = 3  # geom groups 0-2 are drawn (mjviser's default), as in MuJoCo's viewer

@@ -86,7 +86,7 @@ class Studio:
         self.server.initial_camera.position = (-2.6, -1.3, 0.7)
         self.server.initial_camera.look_at = (0.0, 0.0, 0.25)
         self.server.scene.configure_environment_map(hdri=None, environment_intensity=0.0)
-        self.server.scene.add_light_ambient("/lights/ambient", intensity=0.9)
+        self.server.scene.add_light_ambient("/lights/ambient", intensity=0.6)
         self.server.scene.add_light_hemisphere("/lights/sky", sky_color=(255, 255, 250), ground_color=(120, 110, 100))
         self.server.scene.add_light_directional("/lights/sun", intensity=1.5, position=(-4.0, -3.0, 5.0))
         self.panel = StudioPanel(self.server, session)

@@ -1,0 +1,48 @@
+"""What ``Record`` writes: a new folder with the run since the last reset, as ``wallclimb run`` would.
+
+``trajectory.npz`` (the same format and metadata as a batch run, so ``wallclimb replay`` renders it),
+``summary.json`` (the run's figures plus ``studio``: pushes made, whether the strategy was edited live)
+and ``strategy.toml`` (the strategy the run started with). ``climb.png`` is drawn afterwards, off the
+physics thread, by the session's ``plot``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from wallclimb.climbing.writer import dump_strategy
+from wallclimb.errors import InvalidParameterError
+from wallclimb.outputs.atomic import write_text_atomic
+from wallclimb.simulation.recorder import TrajectoryRecorder
+from wallclimb.simulation.simulator import ClimbSimulation
+
+TRAJECTORY_FILE = "trajectory.npz"
+
+
+def new_record_folder(out_dir: Path, strategy_name: str) -> Path:
+    """A new, empty ``<out_dir>/<date>-<time>-<strategy>[-k]/`` (created with its parents)."""
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    safe = "".join(c if c.isalnum() or c in "-_" else "-" for c in strategy_name)[:40] or "climb"
+    for k in range(1000):
+        folder = out_dir / (f"{stamp}-{safe}" if k == 0 else f"{stamp}-{safe}-{k}")
+        try:
+            folder.mkdir(parents=True, exist_ok=False)
+            return folder
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise InvalidParameterError(f"{out_dir}: cannot create a record folder ({exc.strerror})") from None
+    raise InvalidParameterError(f"{out_dir}: cannot create a new record folder")
+
+
+def write_record(folder: Path, sim: ClimbSimulation, recorder: TrajectoryRecorder, studio: dict[str, Any]) -> Path:
+    """Write the run recorded so far into ``folder``; return it. Every file is written atomically."""
+    summary = sim.summary()
+    summary["studio"] = studio
+    recorder.save(folder / TRAJECTORY_FILE, sim.metadata(summary), sim._constants())
+    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    write_text_atomic(folder / "strategy.toml", dump_strategy(sim.config.strategy))
+    return folder
