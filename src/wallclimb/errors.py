@@ -21,3 +21,7 @@ class OutputDirectoryError(WallclimbError):
 
 class TrajectoryFileError(WallclimbError):
     """A trajectory file is missing, unreadable or not a wallclimb trajectory."""
+
+
+class ExportError(WallclimbError):
+    """A motion export cannot be written (a missing optional library, a trajectory it cannot express)."""

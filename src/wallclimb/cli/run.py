@@ -10,6 +10,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from wallclimb.cli.export import add_export_option
 from wallclimb.cli.options import add_sim_options, control_rate_type, wall_height_type
 from wallclimb.cli.video_options import add_video_options, video_options_from
 from wallclimb.climbing.loader import load_strategy
@@ -36,6 +37,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--no-video", action="store_true", help="skip climb.mp4")
     add_video_options(p, speed=True)
+    add_export_option(p)
     p.add_argument(
         "--wall-height-m",
         type=wall_height_type,
@@ -180,13 +182,14 @@ def handle(args: argparse.Namespace) -> int:
     then the derived files; every file is written atomically.
     """
     from wallclimb.cli.main import EXIT_DIVERGED
+    from wallclimb.outputs.export import RUN_EXPORT_FILES, write_run_exports
     from wallclimb.outputs.progress import make_progress
     from wallclimb.outputs.report import print_report, write_run_artifacts
     from wallclimb.outputs.run_dir import RUN_OUTPUTS
 
     with SignalStop() as stop, MujocoWarnings() as warnings:
         config, source = build_config(args)
-        out = prepare_output_dir(args.out, force=args.force, outputs=RUN_OUTPUTS)
+        out = prepare_output_dir(args.out, force=args.force, outputs=(*RUN_OUTPUTS, *RUN_EXPORT_FILES))
         sim = ClimbSimulation(config, strategy_source=source)
         progress = make_progress(sys.stderr, config.duration_s)
         stop.attach(sim)
@@ -202,6 +205,7 @@ def handle(args: argparse.Namespace) -> int:
             video_options=video_options_from(args),
             cancel=lambda: stop.signum is not None,  # a signal while rendering: drop the video, keep the rest
         )
+        files += write_run_exports(out, args.export if stop.signum is None else ())
     files.insert(0, out / "summary.json")
     print_report(summary, files, sys.stdout)
     for message in warnings.distinct()[:5]:
