@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,6 +11,14 @@ from wallclimb.errors import ExportError
 from wallclimb.outputs.export.motion import ExportOptions, Motion
 
 INSTALL_HINT = "pip install 'wallclimb[export]'"
+
+
+def _importable(module: str) -> bool:
+    try:
+        importlib.import_module(module)
+    except ImportError:
+        return False
+    return True
 
 
 @dataclass(frozen=True)
@@ -29,7 +37,7 @@ class ExportFormat:
 
     def check_available(self) -> None:
         """Raise :class:`ExportError` (one line, with the install command) if a needed library is missing."""
-        missing = [dist for module, dist in self.modules if importlib.util.find_spec(module) is None]
+        missing = [dist for module, dist in self.modules if not _importable(module)]
         if missing:
             raise ExportError(
                 f"--format {self.name} needs {', '.join(missing)}, which is not installed; "

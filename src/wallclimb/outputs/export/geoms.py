@@ -45,7 +45,18 @@ class Shape:
     quat: np.ndarray
     """Orientation in the body frame (w, x, y, z)."""
     rgba: np.ndarray
-    """Colour, linear 0-1."""
+    """Colour as MuJoCo draws it (display values 0-1, which OpenGL shows without conversion: sRGB)."""
+
+    @property
+    def linear_rgba(self) -> np.ndarray:
+        r"""The colour in linear light, as glTF's ``baseColorFactor`` and USD's ``displayColor`` expect.
+
+        The sRGB transfer function inverted per channel: :math:`c_\text{lin} = c / 12.92` for
+        :math:`c \le 0.04045`, else :math:`((c + 0.055) / 1.055)^{2.4}`; alpha unchanged.
+        """
+        c = np.clip(self.rgba[:3], 0.0, 1.0)
+        lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+        return np.append(lin, self.rgba[3])
 
     def mesh_arrays(self, model: Any) -> tuple[np.ndarray, np.ndarray]:
         """Vertices ``(V, 3)`` in the geom's own frame and triangles ``(T, 3)`` of a mesh geom."""

@@ -13,7 +13,7 @@ The node of body :math:`i` carries :math:`(p^\\text{loc}_i, q^\\text{loc}_i)` of
 :math:`M_i = C \\cdot [R(x\\text{quat}_i) \\mid x\\text{pos}_i]`, the body's MuJoCo pose seen in y-up
 axes. Animation samplers are ``LINEAR`` (glTF slerps rotations) with one key per exported frame at
 :math:`t_k - t_\\text{start}` seconds. Materials are unlit-looking PBR (metallic 0, roughness 0.8) with
-the geoms' colours. glTF lengths are metres by specification.
+the geoms' colours (converted to linear light, as glTF specifies). glTF lengths are metres by specification.
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ class _Builder:
             idx = self.accessor(f.astype(np.uint32).reshape(-1), g.SCALAR, g.ELEMENT_ARRAY_BUFFER)
             primitives.append(
                 g.Primitive(
-                    attributes=g.Attributes(POSITION=pos, NORMAL=nrm), indices=idx, material=self.material(s.rgba)
+                    attributes=g.Attributes(POSITION=pos, NORMAL=nrm), indices=idx, material=self.material(s.linear_rgba)
                 )
             )
         if not primitives:

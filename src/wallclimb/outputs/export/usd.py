@@ -80,7 +80,7 @@ def _define_shape(stage: Any, model: Any, path: str, shape: Shape, scale: float)
     prim.AddOrientOp(UsdGeom.XformOp.PrecisionDouble).Set(_quat(shape.quat))
     if stretch is not None:
         prim.AddScaleOp().Set(_vec(stretch))
-    prim.CreateDisplayColorAttr([_vec(shape.rgba[:3])])
+    prim.CreateDisplayColorAttr([_vec(shape.linear_rgba[:3])])
     if shape.rgba[3] < 1.0:
         prim.CreateDisplayOpacityAttr([float(shape.rgba[3])])
 
