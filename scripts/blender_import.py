@@ -31,8 +31,8 @@ import numpy
 if not hasattr(numpy, "bool"):  # glTF importer of Blender 3.4 on NumPy >= 1.24
     numpy.bool = bool  # type: ignore[attr-defined]
 
-import bpy  # noqa: E402
-from mathutils import Vector  # noqa: E402
+import bpy
+from mathutils import Vector
 
 
 def _open_without_u(file, mode="r", *args, **kwargs):
@@ -61,7 +61,7 @@ def import_bvh(path: str, root: str = "pelvis") -> dict:
     arm = next(o for o in bpy.data.objects if o.type == "ARMATURE")
     first, last = _frame_range()
     scene = bpy.context.scene
-    scene.frame_set(int(round(last)))
+    scene.frame_set(round(last))
     head = arm.matrix_world @ arm.pose.bones[root].head
     return {
         "bones": [b.name for b in arm.data.bones],
@@ -76,7 +76,7 @@ def import_glb(path: str, root: str = "pelvis") -> dict:
     _clear()
     bpy.ops.import_scene.gltf(filepath=path)
     first, last = _frame_range()
-    bpy.context.scene.frame_set(int(round(last)))
+    bpy.context.scene.frame_set(round(last))
     return {
         "objects": sorted(o.name for o in bpy.data.objects),
         "mesh_objects": sorted(o.name for o in bpy.data.objects if o.type == "MESH"),

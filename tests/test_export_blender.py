@@ -24,9 +24,9 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> dict:
         pytest.skip("blender not installed (scripts/install-system-deps.sh installs Debian's blender as root)")
     run_dir = climb_run(tmp_path_factory)
     out = tmp_path_factory.mktemp("blender") / "report.json"
+    files = ["--bvh", str(run_dir / "climb.bvh"), "--glb", str(run_dir / "climb.glb"), "--report", str(out)]
     done = subprocess.run(
-        [blender, "--background", "--factory-startup", "--python", str(SCRIPT), "--"]
-        + ["--bvh", str(run_dir / "climb.bvh"), "--glb", str(run_dir / "climb.glb"), "--report", str(out)],
+        [blender, "--background", "--factory-startup", "--python", str(SCRIPT), "--", *files],
         capture_output=True,
         text=True,
         timeout=300,
