@@ -90,7 +90,9 @@ class _Builder:
             idx = self.accessor(f.astype(np.uint32).reshape(-1), g.SCALAR, g.ELEMENT_ARRAY_BUFFER)
             primitives.append(
                 g.Primitive(
-                    attributes=g.Attributes(POSITION=pos, NORMAL=nrm), indices=idx, material=self.material(s.linear_rgba)
+                    attributes=g.Attributes(POSITION=pos, NORMAL=nrm),
+                    indices=idx,
+                    material=self.material(s.linear_rgba),
                 )
             )
         if not primitives:

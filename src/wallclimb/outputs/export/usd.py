@@ -93,7 +93,7 @@ def _identifier(name: str) -> str:
 
 def build_stage(motion: Motion, path: Path, options: ExportOptions) -> Any:
     """Create the ``Usd.Stage`` of ``motion`` at ``path`` (not yet saved)."""
-    from pxr import Usd, UsdGeom
+    from pxr import Sdf, Usd, UsdGeom
 
     model, scale = motion.model, options.scale
     stage = Usd.Stage.CreateNew(str(path))
@@ -103,6 +103,7 @@ def build_stage(motion: Motion, path: Path, options: ExportOptions) -> Any:
     stage.SetFramesPerSecond(motion.fps)
     stage.SetStartTimeCode(0)
     stage.SetEndTimeCode(motion.frames - 1)
+    layer = stage.GetRootLayer()
     world = UsdGeom.Xform.Define(stage, "/World")
     stage.SetDefaultPrim(world.GetPrim())
     world.GetPrim().SetMetadata(
@@ -123,13 +124,14 @@ def build_stage(motion: Motion, path: Path, options: ExportOptions) -> Any:
         translate = xform.AddTranslateOp()
         orient = xform.AddOrientOp(UsdGeom.XformOp.PrecisionDouble)
         moves = i == 0 or float(np.abs(loc_pos[:, i] - model.body_pos[body]).max()) > _MOVES_M
-        for k in range(motion.frames):
-            code = Usd.TimeCode(k)
-            orient.Set(_quat(loc_quat[k, i]), code)
-            if moves:
-                translate.Set(_vec(loc_pos[k, i] * scale), code)
-        if not moves:
-            translate.Set(_vec(loc_pos[0, i] * scale))
+        orient_path, translate_path = orient.GetAttr().GetPath(), translate.GetAttr().GetPath()
+        orient.Set(_quat(loc_quat[0, i]), Usd.TimeCode(0))  # authors the attributes' specs
+        translate.Set(_vec(loc_pos[0, i] * scale), Usd.TimeCode(0) if moves else Usd.TimeCode.Default())
+        with Sdf.ChangeBlock():  # the samples through Sdf, with one change notification: 3x faster
+            for k in range(1, motion.frames):
+                layer.SetTimeSample(orient_path, k, _quat(loc_quat[k, i]))
+                if moves:
+                    layer.SetTimeSample(translate_path, k, _vec(loc_pos[k, i] * scale))
         for s in body_shapes(model, body):
             _define_shape(stage, model, f"{prim_path}/{_identifier('geom_' + s.name)}", s, scale)
     return stage
