@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from _export_helpers import C, Truth, climb_run, truth_of
-from _outputs_helpers import ok
+from wallclimb.cli.main import main
 
 MM = 1e-3
 
@@ -41,7 +41,7 @@ def world_positions(path: Path) -> tuple[dict[str, np.ndarray], float, int]:
 def test_every_frame_at_50fps_lands_on_mujoco_body_origins(run_dir: Path, truth: Truth, tmp_path: Path) -> None:
     # 50 fps on a 100 Hz record: every frame is a recorded sample, compared with MuJoCo's own xpos.
     out = tmp_path / "climb50.bvh"
-    ok("export", run_dir / "trajectory.npz", "--out", out, "--fps", "50")
+    assert main(["export", *map(str, [run_dir / "trajectory.npz", "--out", out, "--fps", "50"])]) == 0
     pos, frame_time, frames = world_positions(out)
     assert frame_time == pytest.approx(1 / 50, abs=1e-7)
     assert frames == round(truth.traj.end_s * 50) + 1 == 501
@@ -119,7 +119,15 @@ def test_hierarchy_channels_end_sites_and_hinges(run_dir: Path, truth: Truth) ->
 
 def test_centimetres_keep_the_real_size(run_dir: Path, truth: Truth, tmp_path: Path) -> None:
     out = tmp_path / "climb_cm.bvh"
-    ok("export", run_dir / "trajectory.npz", "--out", out, "--units", "cm", "--start", "4", "--end", "6")
+    assert (
+        main(
+            [
+                "export",
+                *map(str, [run_dir / "trajectory.npz", "--out", out, "--units", "cm", "--start", "4", "--end", "6"]),
+            ]
+        )
+        == 0
+    )
     pos, _, frames = world_positions(out)
     assert frames == 61
     for k in (0, 30, 60):

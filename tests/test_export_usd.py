@@ -10,7 +10,7 @@ import pytest
 from pxr import Usd, UsdGeom
 
 from _export_helpers import Truth, angle_deg, climb_run, truth_of
-from _outputs_helpers import ok
+from wallclimb.cli.main import main
 
 MM = 1e-3
 
@@ -68,9 +68,61 @@ def test_run_export_opens_with_stage_metadata(run_dir: Path, truth: Truth) -> No
 
 def test_centimetres_and_a_time_range(run_dir: Path, truth: Truth, tmp_path: Path) -> None:
     out = tmp_path / "part.usda"
-    ok("export", run_dir / "trajectory.npz", "--out", out, "--fps", "25", "--start", "2", "--end", "8", "--units", "cm")
+    assert (
+        main(
+            [
+                "export",
+                *map(
+                    str,
+                    [
+                        run_dir / "trajectory.npz",
+                        "--out",
+                        out,
+                        "--fps",
+                        "25",
+                        "--start",
+                        "2",
+                        "--end",
+                        "8",
+                        "--units",
+                        "cm",
+                    ],
+                ),
+            ]
+        )
+        == 0
+    )
     stage = Usd.Stage.Open(str(out))
     assert UsdGeom.GetStageMetersPerUnit(stage) == pytest.approx(0.01)
     assert stage.GetTimeCodesPerSecond() == 25.0
     assert stage.GetEndTimeCode() == 150.0
     check_bodies(stage, truth, [0, 1, 75, 150], 2.0, 25.0, 100.0)
+
+
+def test_static_geoms_of_the_scene_are_exported(run_dir: Path, tmp_path: Path) -> None:
+    # Holds as a route would add them (a world geom, a static body's box, a mesh): prims at MuJoCo's geom_xpos.
+    import dataclasses
+
+    import mujoco
+
+    from test_export_gltf import HOLDS
+    from wallclimb.outputs.export import ExportOptions, export_trajectory
+    from wallclimb.outputs.trajectory import load_trajectory
+
+    traj = load_trajectory(run_dir / "trajectory.npz")
+    assert traj.scene_xml is not None and traj.climber_xml is not None
+    mesh = '<mesh name="pinch" vertex="0 0 0  0.05 0 0  0 0.05 0  0 0 0.05"/>'
+    xml = traj.scene_xml.replace("<worldbody>", "<worldbody>" + HOLDS, 1).replace("<asset>", "<asset>" + mesh, 1)
+    out = export_trajectory(
+        dataclasses.replace(traj, scene_xml=xml), tmp_path / "h.usda", "usd", ExportOptions(end_s=1)
+    )
+    model = mujoco.MjModel.from_xml_string(xml, assets={"climber.xml": traj.climber_xml.encode()})
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    stage = Usd.Stage.Open(str(out))
+    for name, kind in (("hold_jug", UsdGeom.Sphere), ("hold_crimp", UsdGeom.Cube), ("hold_pinch", UsdGeom.Mesh)):
+        prim = stage.GetPrimAtPath(f"/World/Scene/{name}")
+        assert prim.IsA(kind), name
+        m = np.array(UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(Usd.TimeCode.Default()))
+        np.testing.assert_allclose(m[3, :3], data.geom_xpos[model.geom(name).id], atol=1e-9)
+    assert len(UsdGeom.Mesh(stage.GetPrimAtPath("/World/Scene/hold_pinch")).GetFaceVertexCountsAttr().Get()) == 4

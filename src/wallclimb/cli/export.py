@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from wallclimb.errors import OutputDirectoryError
+from wallclimb.errors import ExportError, OutputDirectoryError
 from wallclimb.outputs.export.formats import FORMATS, ExportFormat, format_for_suffix, get_format
 from wallclimb.outputs.export.motion import FPS_RANGE, UNIT_SCALE
 
@@ -31,7 +32,7 @@ def seconds_type(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
-    if value != value or value in (float("inf"), float("-inf")):
+    if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"must be a finite number of seconds, got {text}")
     return value
 
@@ -46,7 +47,7 @@ def export_list_type(text: str) -> tuple[str, ...]:
             raise argparse.ArgumentTypeError(f"unknown format {name!r}; allowed: {', '.join(FORMATS)}")
         try:
             FORMATS[name].check_available()
-        except Exception as exc:
+        except ExportError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
     return names
 

@@ -32,13 +32,11 @@ import numpy as np
 
 from wallclimb.outputs.atomic import write_text_atomic
 from wallclimb.outputs.export.geoms import body_shapes, far_end, largest_shape
-from wallclimb.outputs.export.motion import ExportOptions, Motion, local_poses
+from wallclimb.outputs.export.motion import ExportOptions, Motion, local_poses, translating
 from wallclimb.outputs.export.rotations import Z_UP_TO_Y_UP, euler_zxy_deg, quat_to_mat
 
 ROTATION_CHANNELS = ("Zrotation", "Xrotation", "Yrotation")
 POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
-_MOVES_M = 1e-7
-"""A child origin that moves more than this in its parent's frame gets position channels."""
 
 
 def _fmt(v: np.ndarray) -> str:
@@ -54,7 +52,7 @@ def bvh_text(motion: Motion, options: ExportOptions) -> str:
     for i in range(n):
         children[motion.parent_index(i)].append(i)
     rest = np.array([model.body_pos[b] for b in motion.bodies])
-    moves = [i == 0 or float(np.abs(loc_pos[:, i] - rest[i]).max()) > _MOVES_M for i in range(n)]
+    moves = translating(motion, loc_pos)
 
     lines = ["HIERARCHY"]
 
@@ -74,7 +72,7 @@ def bvh_text(motion: Motion, options: ExportOptions) -> str:
         lines.append(f"{pad}}}")
 
     joint(0, 0)
-    order = [i for i in _depth_first(children)]
+    order = _depth_first(children)
     rot = c @ quat_to_mat(loc_quat) @ c.T  # (F, B, 3, 3) in BVH axes
     euler = euler_zxy_deg(rot)
     euler = np.degrees(np.unwrap(np.radians(euler), axis=0))  # no 360-degree jumps between frames

@@ -26,10 +26,8 @@ import numpy as np
 from wallclimb.outputs.atomic import write_with_atomic
 from wallclimb.outputs.export.geoms import Shape, body_shapes, static_shapes
 from wallclimb.outputs.export.meshes import shape_mesh
-from wallclimb.outputs.export.motion import ExportOptions, Motion, local_poses
+from wallclimb.outputs.export.motion import ExportOptions, Motion, local_poses, translating
 from wallclimb.outputs.export.rotations import Z_UP_TO_Y_UP_QUAT, quat_to_mat
-
-_MOVES_M = 1e-7
 
 
 def _xyzw(q: np.ndarray) -> list[float]:
@@ -136,10 +134,10 @@ def build_gltf(motion: Motion) -> Any:
     times = (motion.times_s - motion.times_s[0]).astype(np.float32)
     t_acc = b.accessor(times, g.SCALAR, bounds=True)
     samplers, channels = [], []
+    moves = translating(motion, loc_pos)
     for i, node in enumerate(body_nodes):
         targets = [("rotation", loc_quat[:, i][:, [1, 2, 3, 0]], g.VEC4)]
-        rest = model.body_pos[motion.bodies[i]]
-        if i == 0 or float(np.abs(loc_pos[:, i] - rest).max()) > _MOVES_M:
+        if moves[i]:
             targets.insert(0, ("translation", loc_pos[:, i], g.VEC3))
         for path, values, kind in targets:
             out = b.accessor(values.astype(np.float32), kind)

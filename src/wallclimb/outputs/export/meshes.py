@@ -26,28 +26,18 @@ def shape_mesh(model: Any, shape: Shape) -> tuple[np.ndarray, np.ndarray, np.nda
     Boxes, cylinders and meshes get one normal per face (their vertices are split per face so that
     edges stay sharp).
     """
+    if shape.kind == "mesh":  # the model's own triangles, one normal per face
+        vertices, faces = shape.mesh_arrays(model)
+        return _flat(vertices, faces)
     import trimesh
 
     r = shape.size
-    smooth = True
-    if shape.kind == "sphere":
-        mesh = trimesh.creation.uv_sphere(radius=r[0], count=[SEGMENTS, SEGMENTS])
-    elif shape.kind == "ellipsoid":
-        mesh = trimesh.creation.uv_sphere(radius=1.0, count=[SEGMENTS, SEGMENTS])
-        mesh.apply_scale(r[:3])
-    elif shape.kind == "capsule":
-        mesh = trimesh.creation.capsule(height=2.0 * r[1], radius=r[0], count=[SEGMENTS, SEGMENTS])
-    elif shape.kind == "cylinder":
-        mesh = trimesh.creation.cylinder(radius=r[0], height=2.0 * r[1], sections=SEGMENTS)
-        smooth = False
-    elif shape.kind == "box":
-        mesh = trimesh.creation.box(extents=2.0 * r[:3])
-        smooth = False
-    else:
-        vertices, faces = shape.mesh_arrays(model)
-        mesh = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
-        smooth = False
-    if smooth:
+    if shape.kind in ("sphere", "ellipsoid", "capsule"):
+        if shape.kind == "capsule":
+            mesh = trimesh.creation.capsule(height=2.0 * r[1], radius=r[0], count=[SEGMENTS, SEGMENTS])
+        else:
+            mesh = trimesh.creation.uv_sphere(radius=1.0, count=[SEGMENTS, SEGMENTS])
+            mesh.apply_scale(r[0] if shape.kind == "sphere" else r[:3])
         v = np.asarray(mesh.vertices, dtype=np.float64)
         if shape.kind == "ellipsoid":
             n = v / r[:3] ** 2
@@ -56,7 +46,17 @@ def shape_mesh(model: Any, shape: Shape) -> tuple[np.ndarray, np.ndarray, np.nda
         else:
             n = v
         return v, n / np.linalg.norm(n, axis=1, keepdims=True), np.asarray(mesh.faces)
-    tris = np.asarray(mesh.faces)
-    vertices = np.asarray(mesh.vertices)[tris.reshape(-1)]
-    normals = np.repeat(np.asarray(mesh.face_normals), 3, axis=0)
-    return vertices, normals, np.arange(len(vertices)).reshape(-1, 3)
+    if shape.kind == "cylinder":
+        mesh = trimesh.creation.cylinder(radius=r[0], height=2.0 * r[1], sections=SEGMENTS)
+    else:
+        mesh = trimesh.creation.box(extents=2.0 * r[:3])
+    return _flat(np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces))
+
+
+def _flat(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split vertices per triangle and give each the triangle's normal (sharp edges)."""
+    v = vertices[faces.reshape(-1)]
+    tri = v.reshape(-1, 3, 3)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    return v, np.repeat(n, 3, axis=0), np.arange(len(v)).reshape(-1, 3)

@@ -23,6 +23,8 @@ Units = Literal["m", "cm"]
 UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 100.0}
 """Length units an export can be written in, and the factor from metres."""
 FPS_RANGE = (1.0, 1000.0)
+MOVES_M = 1e-7
+"""A body whose origin moves more than this in its parent's frame gets animated translation too."""
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,7 @@ class Motion:
     xquat: np.ndarray
     """(F, B, 4) body orientations in the world, ``data.xquat`` (w, x, y, z)."""
     fps: float
+    """Frames per second."""
 
     @property
     def frames(self) -> int:
@@ -191,3 +194,13 @@ def local_poses(motion: Motion) -> tuple[np.ndarray, np.ndarray]:
         quat[:, i] = quat_mul(quat_conj(motion.xquat[:, p]), motion.xquat[:, i])
     quat /= np.linalg.norm(quat, axis=-1, keepdims=True)
     return pos, continuous_quats(quat)
+
+
+def translating(motion: Motion, loc_pos: np.ndarray) -> list[bool]:
+    """Per body: does its local translation change over the frames (the root always does)?
+
+    A ball or hinge joint at the body origin keeps the origin at ``body_pos`` in the parent's frame;
+    a free or slide joint (or an off-centre hinge) moves it, and then the exporters animate it.
+    """
+    rest = motion.model.body_pos[np.asarray(motion.bodies)]
+    return [i == 0 or float(np.abs(loc_pos[:, i] - rest[i]).max()) > MOVES_M for i in range(len(motion.bodies))]

@@ -26,9 +26,7 @@ import numpy as np
 from wallclimb.outputs.atomic import atomic_path
 from wallclimb.outputs.export.geoms import Shape, body_shapes, static_shapes
 from wallclimb.outputs.export.meshes import shape_mesh
-from wallclimb.outputs.export.motion import ExportOptions, Motion, local_poses
-
-_MOVES_M = 1e-7
+from wallclimb.outputs.export.motion import ExportOptions, Motion, local_poses, translating
 
 
 def _quat(q: np.ndarray) -> Any:
@@ -115,6 +113,7 @@ def build_stage(motion: Motion, path: Path, options: ExportOptions) -> Any:
         _define_shape(stage, model, f"/World/Scene/{_identifier(s.name)}", s, scale)
     UsdGeom.Scope.Define(stage, "/World/Climber")
     loc_pos, loc_quat = local_poses(motion)
+    translates = translating(motion, loc_pos)
     paths: list[str] = []
     for i, body in enumerate(motion.bodies):
         parent = motion.parent_index(i)
@@ -123,7 +122,7 @@ def build_stage(motion: Motion, path: Path, options: ExportOptions) -> Any:
         xform = UsdGeom.Xform.Define(stage, prim_path)
         translate = xform.AddTranslateOp()
         orient = xform.AddOrientOp(UsdGeom.XformOp.PrecisionDouble)
-        moves = i == 0 or float(np.abs(loc_pos[:, i] - model.body_pos[body]).max()) > _MOVES_M
+        moves = translates[i]
         orient_path, translate_path = orient.GetAttr().GetPath(), translate.GetAttr().GetPath()
         orient.Set(_quat(loc_quat[0, i]), Usd.TimeCode(0))  # authors the attributes' specs
         translate.Set(_vec(loc_pos[0, i] * scale), Usd.TimeCode(0) if moves else Usd.TimeCode.Default())
