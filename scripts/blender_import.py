@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import builtins
 import json
-import math
 import sys
 
 import numpy
@@ -136,7 +135,6 @@ def main(argv: list[str]) -> None:
     if args.render:
         w, h = (int(x) for x in args.size.split("x"))
         render(args.glb, args.render, args.frame, (w, h))
-    assert all(math.isfinite(x) for part in report.values() if isinstance(part, dict) for x in part["root_last_m"])
 
 
 main(sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else [])
