@@ -118,6 +118,7 @@ def test_meshes_are_the_model_geoms(run_dir: Path, truth: Truth) -> None:
         assert len(doc.meshes[by_name[body].mesh].primitives) == len(visible), body
     skin = np.array(model.mat_rgba[model.material("skin").id])
     mat = doc.materials[doc.meshes[by_name["torso"].mesh].primitives[0].material]
+    assert mat.name == "skin"  # named like the MuJoCo material
     linear = np.array(mat.pbrMetallicRoughness.baseColorFactor[:3])
     srgb = 1.055 * linear ** (1 / 2.4) - 0.055  # glTF colours are linear; MuJoCo's are display (sRGB) values
     np.testing.assert_allclose(srgb, skin[:3], atol=1e-3)

@@ -9,6 +9,7 @@ when its group is one MuJoCo's viewer shows by default (0-2).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,6 +45,8 @@ class Shape:
     """Position in the body frame."""
     quat: np.ndarray
     """Orientation in the body frame (w, x, y, z)."""
+    material: str
+    """Name of the geom's MuJoCo material, or ``""``."""
     rgba: np.ndarray
     """Colour as MuJoCo draws it (display values 0-1, which OpenGL shows without conversion: sRGB)."""
 
@@ -91,6 +94,7 @@ def _shape(model: Any, g: int) -> Shape:
         size=np.array(model.geom_size[g], dtype=np.float64),
         pos=np.array(model.geom_pos[g], dtype=np.float64),
         quat=np.array(model.geom_quat[g], dtype=np.float64),
+        material=model.material(int(model.geom_matid[g])).name if model.geom_matid[g] >= 0 else "",
         rgba=geom_rgba(model, g),
     )
 
@@ -119,7 +123,7 @@ def static_shapes(model: Any) -> list[Shape]:
         s = _shape(model, g)
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, data.geom_xmat[g])
-        out.append(Shape(s.geom_id, s.name, 0, s.kind, s.size, np.array(data.geom_xpos[g]), quat, s.rgba))
+        out.append(dataclasses.replace(s, body_id=0, pos=np.array(data.geom_xpos[g]), quat=quat))
     return out
 
 

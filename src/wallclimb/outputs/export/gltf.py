@@ -43,7 +43,7 @@ class _Builder:
         self.g = g
         self.blob = bytearray()
         self.doc = g.GLTF2(asset=g.Asset(version="2.0", generator="wallclimb"))
-        self._materials: dict[tuple[float, ...], int] = {}
+        self._materials: dict[tuple[str | float, ...], int] = {}
 
     def accessor(self, array: np.ndarray, kind: str, target: int | None = None, bounds: bool = False) -> int:
         g = self.g
@@ -62,15 +62,16 @@ class _Builder:
         self.doc.accessors.append(acc)
         return len(self.doc.accessors) - 1
 
-    def material(self, rgba: np.ndarray) -> int:
+    def material(self, shape: Shape) -> int:
+        """Index of the material of ``shape``'s colour: named like its MuJoCo material, else ``rgba<n>``."""
         g = self.g
-        key = tuple(round(float(x), 4) for x in rgba)
+        colour = tuple(round(float(x), 4) for x in shape.linear_rgba)
+        key: tuple[str | float, ...] = (shape.material, *colour)
         if key not in self._materials:
-            pbr = g.PbrMetallicRoughness(baseColorFactor=list(key), metallicFactor=0.0, roughnessFactor=0.8)
-            blend = g.BLEND if key[3] < 1.0 else g.OPAQUE
-            self.doc.materials.append(
-                g.Material(name=f"rgba{len(self._materials)}", pbrMetallicRoughness=pbr, alphaMode=blend)
-            )
+            pbr = g.PbrMetallicRoughness(baseColorFactor=list(colour), metallicFactor=0.0, roughnessFactor=0.8)
+            blend = g.BLEND if colour[3] < 1.0 else g.OPAQUE
+            name = shape.material or f"rgba{len(self._materials)}"
+            self.doc.materials.append(g.Material(name=name, pbrMetallicRoughness=pbr, alphaMode=blend))
             self._materials[key] = len(self.doc.materials) - 1
         return self._materials[key]
 
@@ -90,7 +91,7 @@ class _Builder:
                 g.Primitive(
                     attributes=g.Attributes(POSITION=pos, NORMAL=nrm),
                     indices=idx,
-                    material=self.material(s.linear_rgba),
+                    material=self.material(s),
                 )
             )
         if not primitives:
