@@ -1,0 +1,62 @@
+r"""Triangle meshes of geom shapes, in the geom's own frame (metres), through ``trimesh.creation``.
+
+A capsule of MuJoCo size :math:`(r, h)` is a cylinder of half-length :math:`h` along the geom's z
+axis capped by two hemispheres of radius :math:`r`; an ellipsoid of size :math:`(a, b, c)` is the
+unit sphere scaled by :math:`\operatorname{diag}(a, b, c)`; a box's size is its half-extents.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from wallclimb.outputs.export.geoms import Shape
+
+SEGMENTS = 16
+"""Segments around a round shape (and rings from pole to pole)."""
+
+
+def shape_mesh(model: Any, shape: Shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Vertices ``(V, 3)``, normals ``(V, 3)`` and triangles ``(T, 3)`` of ``shape`` in its own frame.
+
+    Round shapes get their exact surface normals: :math:`v / r` on a sphere,
+    :math:`\operatorname{diag}(a, b, c)^{-2} v` normalised on an ellipsoid, and on a capsule the
+    direction from the nearest point of its axis segment, :math:`v - \operatorname{clip}(v_z, -h, h)\,e_z`.
+    Boxes, cylinders and meshes get one normal per face (their vertices are split per face so that
+    edges stay sharp).
+    """
+    if shape.kind == "mesh":  # the model's own triangles, one normal per face
+        vertices, faces = shape.mesh_arrays(model)
+        return _flat(vertices, faces)
+    import trimesh
+
+    r = shape.size
+    if shape.kind in ("sphere", "ellipsoid", "capsule"):
+        if shape.kind == "capsule":
+            mesh = trimesh.creation.capsule(height=2.0 * r[1], radius=r[0], count=[SEGMENTS, SEGMENTS])
+        else:
+            mesh = trimesh.creation.uv_sphere(radius=1.0, count=[SEGMENTS, SEGMENTS])
+            mesh.apply_scale(r[0] if shape.kind == "sphere" else r[:3])
+        v = np.asarray(mesh.vertices, dtype=np.float64)
+        if shape.kind == "ellipsoid":
+            n = v / r[:3] ** 2
+        elif shape.kind == "capsule":
+            n = v - np.outer(np.clip(v[:, 2], -r[1], r[1]), [0.0, 0.0, 1.0])
+        else:
+            n = v
+        return v, n / np.linalg.norm(n, axis=1, keepdims=True), np.asarray(mesh.faces)
+    if shape.kind == "cylinder":
+        mesh = trimesh.creation.cylinder(radius=r[0], height=2.0 * r[1], sections=SEGMENTS)
+    else:
+        mesh = trimesh.creation.box(extents=2.0 * r[:3])
+    return _flat(np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces))
+
+
+def _flat(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split vertices per triangle and give each the triangle's normal (sharp edges)."""
+    v = vertices[faces.reshape(-1)]
+    tri = v.reshape(-1, 3, 3)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    return v, np.repeat(n, 3, axis=0), np.arange(len(v)).reshape(-1, 3)
