@@ -15,6 +15,10 @@ class StrategyError(WallclimbError):
     """A strategy file or strategy object is malformed."""
 
 
+class RouteError(WallclimbError):
+    """A route file or route object is malformed (holds, kinds, wall, start)."""
+
+
 class OutputDirectoryError(WallclimbError):
     """The requested output directory cannot be used (not ours, not writable, ...)."""
 

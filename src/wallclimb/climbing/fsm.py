@@ -119,6 +119,14 @@ class EndEffectorStateMachine:
             self._enter(S.FIXED, t_s, events)
         return events
 
+    def let_go(self, t_s: float) -> list[str]:
+        """The grip broke (route mode): Holding -> Gave-Up, which reaches again; return the events."""
+        events: list[str] = []
+        self.pending.discard("move")
+        self.reach_started_s = t_s
+        self._enter(S.GAVE_UP, t_s, events)
+        return events
+
     def current_reach_s(self, t_s: float) -> float:
         """Time spent so far in the current Reached / Gave-Up episode (0 if none)."""
         return 0.0 if self.reach_started_s is None else t_s - self.reach_started_s

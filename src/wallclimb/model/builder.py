@@ -31,6 +31,10 @@ class SceneSpec:
     """Where the start pose puts the figure."""
     timestep_s: float = 1e-3
     """Physics time step written into the model."""
+    holds_xml: str = ""
+    """MJCF geoms of a route's holds, added to the scene's worldbody."""
+    start_grips: Mapping[str, tuple[float, float, float]] | None = None
+    """World point on the wall face of each effector's start hold (route mode); ``None``: the layout's."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +86,11 @@ def build_scene(
     probe = compile_scene(first, scene_xml(spec.wall, timestep_s=spec.timestep_s))
     radius = {e: float(probe.geom_size[probe.geom(e).id, 0]) for e in EFFECTORS}
     targets = grip_targets(dims, spec.layout, radius)
+    if spec.start_grips is not None:  # route mode: the same posture moved onto the start holds
+        holds = {e: np.asarray(spec.start_grips[e], dtype=float) - np.array([radius[e], 0.0, 0.0]) for e in EFFECTORS}
+        shift = np.mean([holds[e] - targets[e] for e in EFFECTORS], axis=0)
+        root = root + np.array([0.0, shift[1], shift[2]])
+        targets = holds
     qpos = solve_start_pose(probe, root, targets)
     data = mujoco.MjData(probe)
     data.qpos[:] = qpos
@@ -89,7 +98,7 @@ def build_scene(
     world = {w: data.site(b).xpos.copy() for b, w in grip_pairs()}
     # Pass 2: grip sites at the start grips, keyframe written.
     climber = climber_xml(dims, gains=gains, root_pos=root, grip_points=world, grips_active=True)
-    scene = scene_xml(spec.wall, keyframe_qpos=qpos, timestep_s=spec.timestep_s)
+    scene = scene_xml(spec.wall, keyframe_qpos=qpos, timestep_s=spec.timestep_s, extra_worldbody=spec.holds_xml)
     model = compile_scene(climber, scene)
     return BuiltScene(spec, climber, scene, model, qpos, targets)
 

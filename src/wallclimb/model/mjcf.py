@@ -288,6 +288,7 @@ def scene_xml(
     climber_file: str = "climber.xml",
     keyframe_qpos: Iterable[float] | None = None,
     timestep_s: float = 1e-3,
+    extra_worldbody: str = "",
 ) -> str:
     """MJCF of the scene (``scene.xml``): includes ``climber_file`` and adds wall, floor, light, camera.
 
@@ -296,6 +297,7 @@ def scene_xml(
         climber_file: File name of the figure's MJCF, relative to the scene file.
         keyframe_qpos: ``qpos`` of the ``start`` keyframe, if known.
         timestep_s: Physics time step written into ``<option>``.
+        extra_worldbody: MJCF lines added to the worldbody after the wall (a route's holds).
     """
     half_w, half_t = 0.5 * wall.width_m, 0.5 * wall.thickness_m
     half_h = 0.5 * wall.height_m
@@ -344,6 +346,8 @@ def scene_xml(
             f'<geom name="mark_{z}m" type="box" pos="-0.001 {_f(-0.45 * half_w)} {z}" size="0.001 0.15 0.01" '
             'rgba="0.8 0.1 0.1 1" contype="0" conaffinity="0" group="1"/>'
         )
+    for line in extra_worldbody.splitlines():
+        w.add(line)
     w.add('<camera name="side" pos="-3.2 -2.6 2.0" xyaxes="0.63 -0.776 0 0.2 0.16 0.966" mode="fixed"/>')
     w.close("worldbody")
     if keyframe_qpos is not None:

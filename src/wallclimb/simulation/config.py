@@ -9,6 +9,7 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.mjcf import WallSpec
+from wallclimb.routes.route import WALL_ANGLE_RANGE_DEG, Route
 
 PAPER_TIMESTEP_S = 1e-4
 """The paper's Bullet time step (Sec. VI); always available with ``--timestep 1e-4``."""
@@ -50,7 +51,28 @@ class SimulationConfig:
     stop_on_fall: bool = True
     """End the run when the climber falls."""
     top_margin_m: float = 0.6
-    """Topped out: a hand grips within this distance of the wall's top edge."""
+    """Topped out: a hand grips within this distance of the wall's top edge (free wall)."""
+    route: Route | None = None
+    """A route of holds (route mode: target holds, capture radius, grip strength); ``None``: the free wall.
+    The route's ``[wall] height_m`` applies unless ``wall`` is given (differs from the default)."""
+    wall_angle_deg: float | None = None
+    """Wall tilt about its bottom edge (> 0 overhanging); ``None``: the route's, or 0."""
+
+    @property
+    def effective_wall(self) -> WallSpec:
+        """The wall the run uses (a route's height when ``wall`` was left at its default)."""
+        if self.route is not None and self.route.wall_height_m is not None and self.wall == WallSpec():
+            return WallSpec(height_m=self.route.wall_height_m)
+        return self.wall
+
+    @property
+    def effective_wall_angle_deg(self) -> float:
+        """The wall angle the run uses."""
+        if self.wall_angle_deg is not None:
+            return float(self.wall_angle_deg)
+        if self.route is not None and self.route.angle_deg is not None:
+            return float(self.route.angle_deg)
+        return 0.0
 
     def __post_init__(self) -> None:
         _positive("duration_s", self.duration_s, "s", MAX_DURATION_S)
@@ -59,6 +81,22 @@ class SimulationConfig:
         _positive("record_rate_hz", self.record_rate_hz, "Hz", 1e4)
         _positive("fall_drop_m", self.fall_drop_m, "m")
         _positive("top_margin_m", self.top_margin_m, "m")
+        a = self.wall_angle_deg
+        if a is not None and (
+            isinstance(a, bool)
+            or not isinstance(a, (int, float))
+            or not WALL_ANGLE_RANGE_DEG[0] <= a <= WALL_ANGLE_RANGE_DEG[1]
+        ):
+            raise InvalidParameterError(
+                f"wall_angle_deg={a!r} must be a number from {WALL_ANGLE_RANGE_DEG[0]:g} to "
+                f"{WALL_ANGLE_RANGE_DEG[1]:g} degrees"
+            )
+        if self.effective_wall_angle_deg != 0.0:
+            # The route geometry (holds, planner, grip strength) works in the wall's frame already; the
+            # wall geom, grip support, start pose and metrics still assume the plane x = 0.
+            raise InvalidParameterError(
+                f"wall_angle_deg={self.effective_wall_angle_deg:g}: only a vertical wall (0) is implemented so far"
+            )
 
     @property
     def substeps(self) -> int:

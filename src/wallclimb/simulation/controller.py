@@ -163,6 +163,12 @@ class ClimbController:
         elif state.is_reaching:
             self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb
 
+    def _observe_reaching(self) -> None:
+        """Whether each reaching effector has arrived: here, real contact with the wall."""
+        touching = wall_contacts(self.data, self.climber.wall_geom)
+        for i in self._reaching:
+            self._sensors[i].touching = self.climber.effectors[i].geom in touching
+
     def tick(self) -> None:
         """One control tick (see the module docstring)."""
         d = self.data
@@ -184,9 +190,7 @@ class ClimbController:
                 k = 0 if state is S.SWINGING else 1
                 sensor.cached = (POSE_KINDS[k], metrics[2 * i + k])
         if self._reaching:
-            touching = wall_contacts(d, self.climber.wall_geom)
-            for i in self._reaching:
-                self._sensors[i].touching = self.climber.effectors[i].geom in touching
+            self._observe_reaching()
         changed = False
         for i, fsm in enumerate(fsms):
             events = fsm.update(t, self._sensors[i])

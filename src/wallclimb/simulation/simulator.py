@@ -21,6 +21,7 @@ import numpy as np
 from wallclimb import __version__
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
+from wallclimb.errors import RouteError
 from wallclimb.model.builder import BuiltScene, SceneSpec, build_scene
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.skeleton import EFFECTORS, HINGES
@@ -28,6 +29,7 @@ from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import FORMAT_VERSION, TrajectoryRecorder
+from wallclimb.simulation.route_controller import RouteController
 
 _INSTABILITY_WARNINGS = np.array(
     [
@@ -60,9 +62,20 @@ class ClimbSimulation:
     def __init__(self, config: SimulationConfig, strategy_source: str = "") -> None:
         self.config = config
         self.strategy_source = strategy_source
-        self.scene: BuiltScene = build_scene(
-            SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
-        )
+        self.route_controller: RouteController | None = None
+        """The controller in route mode (``config.route``), else ``None``."""
+        if config.route is None:
+            self.scene: BuiltScene = build_scene(
+                SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
+            )
+        else:
+            from wallclimb.simulation.route_setup import route_scene
+
+            spec, setup = route_scene(config)
+            try:
+                self.scene = build_scene(spec)
+            except RuntimeError as exc:
+                raise RouteError(f"route {config.route.name!r}: the start holds are out of reach ({exc})") from None
         self.model = self.scene.model
         self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
         apply_gains(self.model, self.gains)
@@ -71,7 +84,10 @@ class ClimbSimulation:
         self._qacc = self.data.qacc  # live view
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
-        self.controller = ClimbController(self.climber, self.data, config.strategy)
+        if config.route is None:
+            self.controller = ClimbController(self.climber, self.data, config.strategy)
+        else:
+            self.controller = self.route_controller = RouteController(self.climber, self.data, config.strategy, setup)
         self.controller.start()
         self.metrics = ClimbMetrics(self.climber, self.data, config.fall_drop_m)
         self._stop_reason: str | None = None
@@ -81,7 +97,7 @@ class ClimbSimulation:
         self.topped_out = False
         self.ticks = 0
         self.wall_time_s = 0.0
-        self._top_z = config.wall.height_m - config.top_margin_m
+        self._top_z = config.effective_wall.height_m - config.top_margin_m
 
     # ------------------------------------------------------------------ control
     def request_stop(self, reason: str = "interrupted") -> None:
@@ -115,6 +131,8 @@ class ClimbSimulation:
         return True
 
     def _check_top(self) -> bool:
+        if self.route_controller is not None:
+            return self.route_controller.topped_out()
         c = self.controller
         for i, e in enumerate(self.climber.effectors):
             if e.name.endswith("hand") and c.holding[i] and c.grips.grip_point(e)[2] >= self._top_z:
@@ -202,7 +220,11 @@ class ClimbSimulation:
             "grip_point_m": ((k, 3), np.float64),
             "effector_pos_m": ((k, 3), np.float64),
             "joint_torque_nm": ((m.nu,), np.float64),
-        }
+        } | (
+            {"held_hold": ((k,), np.int16), "target_hold": ((k,), np.int16)}
+            if self.route_controller is not None
+            else {}
+        )
 
     def _record(self, rec: TrajectoryRecorder) -> None:
         d = self.data
@@ -213,7 +235,10 @@ class ClimbSimulation:
                 for i, e in enumerate(self.climber.effectors)
             ]
         )
+        route = self.route_controller
+        extra = {} if route is None else {"held_hold": route.held, "target_hold": route.target}
         rec.append(
+            **extra,
             time_s=d.time,
             qpos=d.qpos,
             qvel=d.qvel,
@@ -233,6 +258,23 @@ class ClimbSimulation:
             "torque_limit_nm": self.model.actuator_forcerange[:, 1].copy(),
             "scene_xml": np.array(self.scene.scene_xml),
             "climber_xml": np.array(self.scene.climber_xml),
+        } | (self._route_constants() if self.route_controller is not None else {})
+
+    def _route_constants(self) -> dict[str, np.ndarray]:
+        from wallclimb.routes.geometry import hold_kind_codes
+        from wallclimb.routes.route import HOLD_KINDS
+
+        rc = self.route_controller
+        assert rc is not None
+        route = rc.setup.route
+        return {
+            "hold_pos_m": rc.hold_points.copy(),
+            "hold_face_yz_m": rc.hold_yz.copy(),
+            "hold_kind": hold_kind_codes(route),
+            "hold_kind_names": np.array(HOLD_KINDS),
+            "hold_ids": np.array([h.id for h in route.holds]),
+            "hold_radius_m": rc.hold_radius_m.copy(),
+            "hold_pull_limit_n": rc.hold_pull_n.copy(),
         }
 
     def metadata(self, summary: dict[str, Any]) -> dict[str, Any]:
@@ -246,7 +288,9 @@ class ClimbSimulation:
             "strategy_source": self.strategy_source,
             "height_m": cfg.body.height_m,
             "mass_kg": cfg.body.mass_kg,
-            "wall_height_m": cfg.wall.height_m,
+            "wall_height_m": cfg.effective_wall.height_m,
+            "wall_angle_deg": cfg.effective_wall_angle_deg,
+            "route": None if cfg.route is None else cfg.route.name,
             "wall_width_m": cfg.wall.width_m,
             "wall_thickness_m": cfg.wall.thickness_m,
             "wall_friction": cfg.wall.friction,
@@ -275,7 +319,7 @@ class ClimbSimulation:
             "control_rate_hz": cfg.effective_control_rate_hz,
             "height_m": cfg.body.height_m,
             "mass_kg": cfg.body.mass_kg,
-            "wall_height_m": cfg.wall.height_m,
+            "wall_height_m": cfg.effective_wall.height_m,
             "start_com_height_m": m.start_com_z,
             "height_gain_m": m.height_gain_m,
             "max_height_gain_m": m.max_height_gain_m,
@@ -297,4 +341,8 @@ class ClimbSimulation:
             "real_time_factor": t / wall,
             "interrupted": self.interrupted,
             "diverged": self.diverged,
-        }
+        } | (
+            {"route": None, "wall_angle_deg": 0.0}
+            if self.route_controller is None
+            else self.route_controller.summary(t)
+        )

@@ -1,0 +1,54 @@
+"""Grip strength on a hold: how much a hand can pull, and why a foot cannot pull at all.
+
+The wall's force on a holding effector is its grip force plus its wall contact force
+(:mod:`wallclimb.control.grip_load`), :math:`F`. In the wall's frame (outward normal :math:`\\hat n`,
+up the face :math:`\\hat u`) split it into the normal part :math:`F_n = F \\cdot \\hat n` (> 0: the
+hold pushes the effector out, i.e. the effector presses on it; < 0: the hold pulls it in) and the
+part along the face :math:`F_t = F - F_n \\hat n`.
+
+- **Hand** on a hold of pull strength :math:`P = ` ``hand_pull_bw`` :math:`\\cdot m g` and friction
+  :math:`\\mu`: the hold carries a pull up to :math:`P`, and pressing on it adds friction:
+
+  .. math:: \\sqrt{|F_t|^2 + \\max(0, -F_n)^2} \\le P + \\mu \\max(0, F_n)
+
+- **Foot**: a foothold is a ledge. It pushes the foot out of the face and up along it, and holds
+  the rest by friction; it never pulls:
+
+  .. math:: F_n \\ge -\\epsilon, \\quad F_t \\cdot \\hat u \\ge -\\mu F_n^+ - \\epsilon, \\quad
+            |F_t \\cdot \\hat y| \\le \\mu (F_n^+ + (F_t \\cdot \\hat u)^+) + \\epsilon
+
+  with a tolerance :math:`\\epsilon` = :data:`FOOT_TOLERANCE_BW` :math:`m g` for the solver's noise.
+
+A grip whose condition fails for longer than :data:`HAND_BREAK_S` (hands) or :data:`FOOT_BREAK_S`
+(feet) breaks.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+HAND_BREAK_S = 0.1
+"""A hand's sustained over-load breaks its grip after this long."""
+FOOT_BREAK_S = 0.02
+"""A foot's sustained pull (or slip) breaks its hold after this long: a foot does not pull."""
+FOOT_TOLERANCE_BW = 0.02
+"""Force (body weights) below which a foot's pull or slip counts as the solver's noise."""
+
+
+def hand_excess(force_n: np.ndarray, normal: np.ndarray, pull_limit_n: float, friction: float) -> float:
+    """How far (N) a hand's load exceeds what the hold carries (<= 0: it holds)."""
+    fn = float(force_n @ normal)
+    ft = force_n - fn * normal
+    load = math.sqrt(float(ft @ ft) + max(0.0, -fn) ** 2)
+    return load - pull_limit_n - friction * max(0.0, fn)
+
+
+def foot_excess(force_n: np.ndarray, normal: np.ndarray, up: np.ndarray, friction: float, tolerance_n: float) -> float:
+    """How far (N) a foot's load is from what a ledge can do by pushing and friction (<= 0: it holds)."""
+    fn = float(force_n @ normal)
+    fu = float(force_n @ up)
+    lateral = abs(float(force_n[1]))  # the across-face axis is the world's y for any tilt
+    push = max(0.0, fn)
+    return max(-fn, -fu - friction * push, lateral - friction * (push + max(0.0, fu))) - tolerance_n

@@ -1,0 +1,44 @@
+"""Eq. 3 generalised to a target point: drive a reaching effector to its target hold.
+
+In route mode a reaching effector (Reached, Gave-Up) has a target point :math:`p^*`: its target
+hold's point on the face, moved out along the face normal by the effector's radius (where the
+effector's site is when it touches the hold). The virtual force of Eq. 3 becomes
+
+.. math:: F_v = k_p (p^* - p_e) - k_d \\dot p_e
+
+emulated through the limb's Jacobian-transpose chain (Eq. 2), with the same gains as the
+touch-wall control. An effector without a target falls back to the paper's nearest wall point.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
+from wallclimb.model.climber import ClimberModel, EffectorIndex
+
+
+class TouchTargetControl(TouchWallControl):
+    """:class:`TouchWallControl` with a per-effector target point (world, m)."""
+
+    def __init__(self, climber: ClimberModel, gains: TouchWallGains | None = None) -> None:
+        super().__init__(climber, gains)
+        self.targets: dict[str, np.ndarray] = {}
+        """Target point of each effector that has one."""
+
+    def set_target(self, effector: EffectorIndex, point_m: np.ndarray | None) -> None:
+        """Drive ``effector`` to ``point_m`` while it reaches (``None``: the nearest wall point)."""
+        if point_m is None:
+            self.targets.pop(effector.name, None)
+        else:
+            self.targets[effector.name] = np.asarray(point_m, dtype=float).copy()
+
+    def force(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray:
+        """:math:`F_v` towards the target point (world frame, N)."""
+        target = self.targets.get(effector.name)
+        if target is None:
+            return super().force(data, effector)
+        p = data.site_xpos[effector.site]
+        mujoco.mj_objectVelocity(self._c.model, data, mujoco.mjtObj.mjOBJ_SITE, effector.site, self._vel, 0)
+        return self._kp[effector.name] * (target - p) - self._kd[effector.name] * self._vel[3:6]

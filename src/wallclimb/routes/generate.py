@@ -1,0 +1,47 @@
+"""Generated routes: ``random:SEED`` (irregular, climbable) and the regular grid of ``ladder``.
+
+A random route has, on each side of the start line, a column of hand holds (jugs, one in five a
+crimp) and a column of foot holds, each column rising by a random 0.25-0.40 m step and wandering
+sideways by up to +-8 cm (hands) or +-6 cm (feet) around the layout of the 1.75 m climber's start
+pose (hands 0.27 m, feet 0.16 m from the line). Every step is shorter than any climber's reach
+(docs/routes.md), and the lowest holds sit where each body size's start pose can take them, which
+is what makes it climbable. The same seed always gives the same route (NumPy's PCG64 generator).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wallclimb.routes.route import Hold, Route
+
+ROUTE_HEIGHT_M = 6.0
+TOP_HOLD_MAX_M = 5.5
+"""The highest hand hold of a generated route lies at most this high (0.5 m below the top edge)."""
+
+
+def _column(rng: np.random.Generator, prefix: str, y_m: float, jitter_m: float, z0_m: float, kinds: str) -> list[Hold]:
+    out = []
+    z = z0_m
+    k = 0
+    while z <= TOP_HOLD_MAX_M:
+        y = y_m + float(rng.uniform(-jitter_m, jitter_m))
+        kind = "foot" if kinds == "foot" else ("crimp" if rng.random() < 0.2 and k > 2 else "jug")
+        out.append(Hold(id=f"{prefix}{k}", y_m=round(y, 3), z_m=round(z, 3), kind=kind))
+        z += float(rng.uniform(0.25, 0.40))
+        k += 1
+    return out
+
+
+def random_route(seed: int) -> Route:
+    """A climbable irregular route on a 6 m wall, the same for the same ``seed``."""
+    rng = np.random.default_rng(seed)
+    holds: list[Hold] = []
+    for side, s in (("r", -1.0), ("l", 1.0)):
+        holds += _column(rng, f"{side}h", s * 0.27, 0.08, 1.60 + float(rng.uniform(0.0, 0.15)), "hand")
+        holds += _column(rng, f"{side}f", s * 0.16, 0.06, 0.15 + float(rng.uniform(0.0, 0.1)), "foot")
+    return Route(
+        name=f"random:{seed}",
+        description=f"Generated irregular route (seed {seed}): hand and foot columns, steps of 0.25-0.40 m.",
+        holds=tuple(holds),
+        wall_height_m=ROUTE_HEIGHT_M,
+    )

@@ -1,0 +1,273 @@
+"""Route mode: the climbing controller on a route of holds, with contact-before-motion and grip strength.
+
+It is :class:`~wallclimb.simulation.controller.ClimbController` with four changes, all switched on by
+``SimulationConfig(route=...)`` (the free-wall path is untouched):
+
+1. **Target hold at swing start.** A limb's swing starts only when the planner
+   (:mod:`wallclimb.routes.planner`) finds a hold within reach; until then the swing stays pending, the
+   limb keeps holding, and the time it waits is reported (``stuck``).
+2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
+3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
+   site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
+4. **Grip strength** (:mod:`wallclimb.control.grip_strength`): every tick each holding effector's load is
+   judged; a sustained over-load breaks the grip and sends the limb to Gave-Up, which re-reaches for
+   the nearest usable hold. If a reach has not arrived after :data:`REREACH_S` it re-plans likewise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from wallclimb.climbing.fsm import EndEffectorStateMachine, LimbSensor
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.climbing.strategy import LimbTiming, Strategy
+from wallclimb.control.grip_load import GripLoad
+from wallclimb.control.grip_strength import FOOT_BREAK_S, FOOT_TOLERANCE_BW, HAND_BREAK_S, foot_excess, hand_excess
+from wallclimb.control.touch_target import TouchTargetControl
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
+from wallclimb.routes.geometry import WallFrame, hold_points
+from wallclimb.routes.planner import LimbGeometry, choose_hold
+from wallclimb.routes.route import Route
+from wallclimb.simulation.controller import ClimbController
+
+S = EndEffectorState
+REREACH_S = 1.5
+"""A reach that has not arrived after this long re-plans for the nearest usable hold."""
+
+
+@dataclass(frozen=True)
+class RouteSetup:
+    """A route placed on a wall, with the start hold of each effector."""
+
+    route: Route
+    frame: WallFrame
+    start: tuple[int, int, int, int]
+    """Index of each effector's start hold (effector order)."""
+
+
+class _GatedMachine(EndEffectorStateMachine):
+    """A state machine whose swing waits until ``gate(t)`` (the planner) finds a target hold."""
+
+    def __init__(self, name: str, timing: LimbTiming, t_s: float, gate: Callable[[float], bool]) -> None:
+        super().__init__(name, timing, t_s)
+        self._gate = gate
+
+    def update(self, t_s: float, sensor: LimbSensor) -> list[str]:
+        if "swing" in self.pending and self.state.is_holding and not self._gate(t_s):
+            self.pending.discard("swing")
+            try:
+                return super().update(t_s, sensor)
+            finally:
+                self.pending.add("swing")
+        return super().update(t_s, sensor)
+
+
+class RouteController(ClimbController):
+    """:class:`ClimbController` on a route (see the module docstring)."""
+
+    def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, setup: RouteSetup) -> None:
+        super().__init__(climber, data, strategy)
+        self.setup = setup
+        route, frame = setup.route, setup.frame
+        self.target_touch = TouchTargetControl(climber)
+        self.touch = self.target_touch
+        self.hot._touch = self.target_touch  # the hot path asks this one for each reaching effector's force
+        self.fsms = [
+            _GatedMachine(f.name, f.timing, data.time, partial(self._plan, i)) for i, f in enumerate(self.fsms)
+        ]
+        m = climber.model
+        self.hold_points = hold_points(route, frame)
+        self.hold_yz = np.array([[h.y_m, h.z_m] for h in route.holds])
+        kinds = [route.kinds[h.kind] for h in route.holds]
+        self.hold_radius_m = np.array([k.radius_m for k in kinds])
+        self.hold_friction = np.array([k.friction for k in kinds])
+        self.weight_n = climber.total_mass_kg * GRAVITY_MPS2
+        self.hold_pull_n = np.array([k.hand_pull_bw for k in kinds]) * self.weight_n
+        self._usable = [np.array([h.usable_by(e.name) for h in route.holds]) for e in climber.effectors]
+        self._effector_radius = np.array([float(m.geom_size[e.geom, 0]) for e in climber.effectors])
+        self._root_joint = [int(climber.dof_joint[e.chain[0]]) for e in climber.effectors]
+        self.reach_m = self._straight_reach(m)
+        """Distance from each limb's root joint to its effector site with the limb straight (m)."""
+        neff = len(climber.effectors)
+        self.held = np.array(setup.start, dtype=np.int16)
+        """Hold each effector holds (-1: none)."""
+        self.target = np.full(neff, -1, dtype=np.int16)
+        """Hold each effector reaches for (-1: none)."""
+        self.load = GripLoad(climber)
+        self._last_t = float(data.time)
+        self._over_s = np.zeros(neff)
+        self.max_overload_s = np.zeros(neff)
+        """Longest stretch each effector's load stayed over its hold's limit (s)."""
+        self.peak_grip_n = np.zeros(neff)
+        self.grip_breaks = [0] * neff
+        self.rereaches = [0] * neff
+        self.holds_used: set[int] = {int(j) for j in setup.start}
+        self._waiting_since: list[float | None] = [None] * neff
+        self.stuck_s = np.zeros(neff)
+        """Time each limb waited, holding, for a reachable hold to swing to (s)."""
+        self._planned_s = np.zeros(neff)
+
+    def _straight_reach(self, m: mujoco.MjModel) -> np.ndarray:
+        d = mujoco.MjData(m)  # qpos0: every joint at zero, the limbs straight
+        mujoco.mj_kinematics(m, d)
+        return np.array(
+            [
+                float(np.linalg.norm(d.site_xpos[e.site] - d.xanchor[j]))
+                for e, j in zip(self.climber.effectors, self._root_joint, strict=True)
+            ]
+        )
+
+    # ----------------------------------------------------------------- planning
+    def _plan(self, i: int, t_s: float, nearest: bool = False) -> bool:
+        """Choose effector ``i``'s target hold now; ``False`` (and count the wait) if none is in reach."""
+        d = self.data
+        e = self.climber.effectors[i]
+        frame = self.setup.frame
+        ry, rz, rout = frame.face(d.xanchor[self._root_joint[i]])
+        ey, ez, _ = frame.face(d.site_xpos[e.site])
+        free = np.ones(len(self.hold_yz), dtype=bool)
+        for k in range(len(self.held)):
+            if k != i:
+                for j in (self.held[k], self.target[k]):
+                    if j >= 0:
+                        free[j] = False
+        limb = LimbGeometry(
+            e.name, (ry, rz), rout, (ey, ez), float(self.reach_m[i]), float(d.xpos[self.climber.root_body][1])
+        )
+        j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+        if j is None:
+            if self._waiting_since[i] is None and not nearest:
+                self._waiting_since[i] = t_s
+            return False
+        since = self._waiting_since[i]
+        if since is not None:
+            self.stuck_s[i] += t_s - since
+            self._waiting_since[i] = None
+        self.target[i] = j
+        self._planned_s[i] = t_s
+        self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal)
+        return True
+
+    def _observe_reaching(self) -> None:
+        """A reaching effector has arrived when its site is within its target hold's capture radius."""
+        d = self.data
+        t = float(d.time)
+        for i in self._reaching:
+            j = self.target[i]
+            if t - self._planned_s[i] > REREACH_S and self._plan(i, t, nearest=True):
+                self.rereaches[i] += 1
+                j = self.target[i]
+            sensor = self._sensors[i]
+            if j < 0:
+                sensor.touching = False
+                continue
+            gap = (
+                d.site_xpos[self.climber.effectors[i].site] - self.target_touch.targets[self.climber.effectors[i].name]
+            )
+            sensor.touching = float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j]
+
+    def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
+        if state == S.FIXED and not self.holding[i]:
+            j = int(self.target[i])
+            self.held[i] = j
+            self.target[i] = -1
+            self.target_touch.set_target(e, None)
+            self._over_s[i] = 0.0
+            if j >= 0:
+                self.holds_used.add(j)
+        elif state == S.SWINGING:
+            self.held[i] = -1
+        super()._on_enter(i, e, state)
+
+    # ------------------------------------------------------------ grip strength
+    def tick(self) -> None:
+        """Judge every grip's load (breaking the over-loaded ones), then the ordinary tick."""
+        d = self.data
+        t = float(d.time)
+        dt = t - self._last_t
+        self._last_t = t
+        if self.holding.any():
+            self._judge_grips(t, dt)
+        super().tick()
+
+    def _judge_grips(self, t_s: float, dt_s: float) -> None:
+        self.load.update(self.data)
+        frame = self.setup.frame
+        normal, up = frame.normal, frame.up
+        tol = FOOT_TOLERANCE_BW * self.weight_n
+        for i, e in enumerate(self.climber.effectors):
+            if not self.holding[i]:
+                continue
+            grip = self.load.grip_n[i]
+            self.peak_grip_n[i] = max(self.peak_grip_n[i], float(np.sqrt(grip @ grip)))
+            j = int(self.held[i])
+            if j < 0:
+                continue
+            force = grip + self.load.contact_n[i]
+            if e.name.endswith("hand"):
+                excess = hand_excess(force, normal, float(self.hold_pull_n[j]), float(self.hold_friction[j]))
+                limit_s = HAND_BREAK_S
+            else:
+                excess = foot_excess(force, normal, up, float(self.hold_friction[j]), tol)
+                limit_s = FOOT_BREAK_S
+            if excess <= 0.0:
+                self._over_s[i] = 0.0
+                continue
+            self._over_s[i] += dt_s
+            self.max_overload_s[i] = max(self.max_overload_s[i], self._over_s[i])
+            if self._over_s[i] > limit_s:
+                self._break(i, e, t_s)
+
+    def _break(self, i: int, e: EffectorIndex, t_s: float) -> None:
+        """The grip of effector ``i`` breaks: let go, Gave-Up, re-reach for the nearest usable hold."""
+        self.grips.release(self.data, e)
+        self.holding[i] = False
+        self._grips_changed()
+        self.held[i] = -1
+        self._over_s[i] = 0.0
+        self.grip_breaks[i] += 1
+        fsm = self.fsms[i]
+        events = fsm.let_go(t_s)
+        if not self._plan(i, t_s, nearest=True):
+            self.target[i] = -1
+            self.target_touch.set_target(e, None)
+        self._on_enter(i, e, fsm.state)
+        self.state_codes[i] = int(fsm.state)
+        for ev in ["grip_broke", *events]:
+            self.manager.notify(f"{e.name}:{ev}", t_s)
+            self.events.append((t_s, e.name, ev))
+        self._reaching = [k for k, f in enumerate(self.fsms) if f.state.is_reaching]
+        self.hot.set_reaching(self._reaching)
+
+    # ---------------------------------------------------------------- results
+    def topped_out(self) -> bool:
+        """A hand holds the route's highest hand hold."""
+        top = self.setup.route.top_index
+        return any(self.held[i] == top for i, e in enumerate(self.climber.effectors) if e.name.endswith("hand"))
+
+    def stuck_now(self, t_s: float) -> list[str]:
+        """Limbs waiting now for a reachable hold."""
+        return [e.name for e, w in zip(self.climber.effectors, self._waiting_since, strict=True) if w is not None]
+
+    def summary(self, t_s: float) -> dict[str, Any]:
+        """Route-mode keys of ``summary.json``."""
+        names = [e.name for e in self.climber.effectors]
+        waiting = [0.0 if w is None else t_s - w for w in self._waiting_since]
+        return {
+            "route": self.setup.route.name,
+            "wall_angle_deg": self.setup.frame.angle_deg,
+            "holds_used": len(self.holds_used),
+            "grip_breaks": dict(zip(names, self.grip_breaks, strict=True)),
+            "rereaches": dict(zip(names, self.rereaches, strict=True)),
+            "peak_grip_force_bw": {n: float(f / self.weight_n) for n, f in zip(names, self.peak_grip_n, strict=True)},
+            "max_overload_s": dict(zip(names, map(float, self.max_overload_s), strict=True)),
+            "stuck": bool(self.stuck_now(t_s)),
+            "stuck_limbs": self.stuck_now(t_s),
+            "stuck_s": {n: float(s + w) for n, s, w in zip(names, self.stuck_s, waiting, strict=True)},
+        }
