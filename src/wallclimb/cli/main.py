@@ -1,4 +1,4 @@
-"""``wallclimb`` command line: ``run``, ``compare``, ``replay``, ``model``, ``strategies``, ``bench``.
+"""``wallclimb`` command line: ``run``, ``compare``, ``replay``, ``model``, ``strategies``, ``routes``, ``bench``.
 
 Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 3 the simulation diverged,
 130 / 143 interrupted by SIGINT / SIGTERM (outputs up to that moment are written).
@@ -45,14 +45,14 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
-    from wallclimb.cli import bench, compare, model, replay, run, strategies
+    from wallclimb.cli import bench, compare, model, replay, routes, run, strategies
 
     parser = _Parser(prog="wallclimb", description="Physics-based vertical wall climbing on MuJoCo.")
     from wallclimb import __version__
 
     parser.add_argument("--version", action="version", version=f"wallclimb {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in (run, compare, replay, model, strategies, bench):
+    for module in (run, compare, replay, model, strategies, routes, bench):
         module.add_parser(sub)
     return parser
 

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from wallclimb.cli.options import add_body_options
+from wallclimb.cli.options import add_body_options, add_route_options
 from wallclimb.control.pd import reference_scaled_gains, size_scaled_reference_gains
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.builder import SceneSpec, build_scene
@@ -18,6 +18,7 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser("model", help="write climber.xml + scene.xml", description="Write the climber scene as MJCF.")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     add_body_options(p)
+    add_route_options(p)
     p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
     p.set_defaults(handler=handle)
 
@@ -25,6 +26,19 @@ def add_parser(sub: Any) -> None:
 def handle(args: argparse.Namespace) -> int:
     """Build the scene with its PD gains and write both files."""
     spec = SceneSpec(body=BodyDimensions(args.height_m, args.mass_kg))
+    if args.route:  # the route's holds on the wall and the start pose on its start holds
+        from wallclimb.climbing.loader import load_strategy
+        from wallclimb.routes import load_route
+        from wallclimb.simulation.config import SimulationConfig
+        from wallclimb.simulation.route_setup import route_scene
+
+        config = SimulationConfig(
+            strategy=load_strategy("crosswise"),
+            body=spec.body,
+            route=load_route(args.route),
+            wall_angle_deg=args.wall_angle_deg,
+        )
+        spec, _ = route_scene(config)
     gains = reference_scaled_gains(build_scene(spec).model, *size_scaled_reference_gains(spec.body))
     scene = build_scene(spec, gains=gains)
     out = prepare_output_dir(args.out, force=args.force)

@@ -8,6 +8,7 @@ from collections.abc import Callable
 
 from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, HEIGHT_RANGE_M, MASS_RANGE_KG
 from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M
+from wallclimb.routes.route import WALL_ANGLE_RANGE_DEG
 from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S, MAX_TIMESTEP_S
 
 
@@ -33,6 +34,7 @@ timestep_type = _number("--timestep", 0.0, MAX_TIMESTEP_S, True, "s")
 height_type = _number("--height-m", HEIGHT_RANGE_M[0], HEIGHT_RANGE_M[1], False, "m")
 control_rate_type = _number("--control-rate-hz", 0.0, 1e5, True, "Hz")
 mass_type = _number("--mass-kg", MASS_RANGE_KG[0], MASS_RANGE_KG[1], False, "kg")
+wall_angle_type = _number("--wall-angle-deg", WALL_ANGLE_RANGE_DEG[0], WALL_ANGLE_RANGE_DEG[1], False, "degrees")
 wall_height_type = _number("--wall-height-m", WALL_HEIGHT_RANGE_M[0], WALL_HEIGHT_RANGE_M[1], False, "m")
 
 
@@ -71,3 +73,21 @@ def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) 
         help=f"physics step, 0 < DT <= {MAX_TIMESTEP_S:g} s (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)",
     )
     add_body_options(p)
+
+
+def add_route_options(p: argparse.ArgumentParser) -> None:
+    """``--route`` and ``--wall-angle-deg``."""
+    p.add_argument(
+        "--route",
+        metavar="NAME|FILE",
+        help="climb a route of holds: a built-in route (`wallclimb routes`), random:SEED, or a .toml route file "
+        "(default: the paper's free wall, any point grips)",
+    )
+    p.add_argument(
+        "--wall-angle-deg",
+        type=wall_angle_type,
+        default=None,
+        metavar="A",
+        help=f"wall tilt about its bottom edge, {WALL_ANGLE_RANGE_DEG[0]:g} to {WALL_ANGLE_RANGE_DEG[1]:g} degrees "
+        "(> 0 overhanging); default the route's angle, or 0",
+    )

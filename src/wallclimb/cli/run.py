@@ -10,13 +10,14 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from wallclimb.cli.options import add_sim_options, control_rate_type, wall_height_type
+from wallclimb.cli.options import add_route_options, add_sim_options, control_rate_type, wall_height_type
 from wallclimb.cli.video_options import add_video_options, video_options_from
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
 from wallclimb.outputs.atomic import write_text_atomic
 from wallclimb.outputs.run_dir import prepare_output_dir
+from wallclimb.routes import load_route
 from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -33,16 +34,17 @@ def add_parser(sub: Any) -> None:
         help=f"built-in strategy name or a .toml file (default {DEFAULT_STRATEGY})",
     )
     add_sim_options(p)
+    add_route_options(p)
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--no-video", action="store_true", help="skip climb.mp4")
     add_video_options(p, speed=True)
     p.add_argument(
         "--wall-height-m",
         type=wall_height_type,
-        default=WallSpec().height_m,
+        default=None,
         metavar="H",
-        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m); "
-        "the run stops when a hand grips near the top",
+        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default the route's, or "
+        f"{WallSpec().height_m:g} m); the run stops when a hand grips near the top (on a route: the highest hold)",
     )
     p.add_argument(
         "--control-rate-hz",
@@ -59,13 +61,19 @@ def add_parser(sub: Any) -> None:
 def build_config(args: argparse.Namespace) -> tuple[SimulationConfig, str]:
     """Config and strategy source text from parsed arguments (raises WallclimbError on bad input)."""
     strategy = load_strategy(args.strategy)
+    route = load_route(args.route) if getattr(args, "route", None) else None
+    height = args.wall_height_m
+    if height is None:
+        height = route.wall_height_m if route is not None and route.wall_height_m is not None else WallSpec().height_m
     config = SimulationConfig(
         strategy=strategy,
         duration_s=args.duration,
         timestep_s=args.timestep,
         body=BodyDimensions(args.height_m, args.mass_kg),
-        wall=WallSpec(height_m=args.wall_height_m),
+        wall=WallSpec(height_m=height),
         control_rate_hz=args.control_rate_hz,
+        route=route,
+        wall_angle_deg=getattr(args, "wall_angle_deg", None),
     )
     return config, str(args.strategy)
 

@@ -19,8 +19,10 @@ part along the face :math:`F_t = F - F_n \\hat n`.
 
   with a tolerance :math:`\\epsilon` = :data:`FOOT_TOLERANCE_BW` :math:`m g` for the solver's noise.
 
-A grip whose condition fails for longer than :data:`HAND_BREAK_S` (hands) or :data:`FOOT_BREAK_S`
-(feet) breaks.
+A hand grip whose condition fails for longer than :data:`HAND_BREAK_S` breaks. A foot pulled into
+the face for longer than :data:`FOOT_BREAK_S` comes off (breaks); a foot whose load along the face
+exceeds the ledge and friction for that long slides: its grip settles where the foot is now, and
+breaks once the foot has slid out of the hold's capture radius (stick-slip friction).
 """
 
 from __future__ import annotations
@@ -45,10 +47,17 @@ def hand_excess(force_n: np.ndarray, normal: np.ndarray, pull_limit_n: float, fr
     return load - pull_limit_n - friction * max(0.0, fn)
 
 
-def foot_excess(force_n: np.ndarray, normal: np.ndarray, up: np.ndarray, friction: float, tolerance_n: float) -> float:
-    """How far (N) a foot's load is from what a ledge can do by pushing and friction (<= 0: it holds)."""
+def foot_excess(
+    force_n: np.ndarray, normal: np.ndarray, up: np.ndarray, friction: float, tolerance_n: float
+) -> tuple[float, float]:
+    """``(pull, slip)``: how far (N) a foot's load is from what a ledge does (<= 0: it holds).
+
+    ``pull`` > 0: the hold would have to pull the foot into the face (it cannot: the foot comes off).
+    ``slip`` > 0: the load along the face exceeds the ledge's push plus friction (the foot slides).
+    """
     fn = float(force_n @ normal)
     fu = float(force_n @ up)
     lateral = abs(float(force_n[1]))  # the across-face axis is the world's y for any tilt
     push = max(0.0, fn)
-    return max(-fn, -fu - friction * push, lateral - friction * (push + max(0.0, fu))) - tolerance_n
+    slip = max(-fu - friction * push, lateral - friction * (push + max(0.0, fu)))
+    return -fn - tolerance_n, slip - tolerance_n

@@ -107,6 +107,8 @@ class RouteController(ClimbController):
         self.peak_grip_n = np.zeros(neff)
         self.grip_breaks = [0] * neff
         self.rereaches = [0] * neff
+        self.slips = [0] * neff
+        """Times each foot slid on its hold and settled again (friction exceeded, still on the hold)."""
         self.holds_used: set[int] = {int(j) for j in setup.start}
         self._waiting_since: list[float | None] = [None] * neff
         self.stuck_s = np.zeros(neff)
@@ -124,8 +126,12 @@ class RouteController(ClimbController):
         )
 
     # ----------------------------------------------------------------- planning
-    def _plan(self, i: int, t_s: float, nearest: bool = False) -> bool:
-        """Choose effector ``i``'s target hold now; ``False`` (and count the wait) if none is in reach."""
+    def _plan(self, i: int, t_s: float, nearest: bool = False, avoid: int = -1) -> bool:
+        """Choose effector ``i``'s target hold now; ``False`` (and count the wait) if none is in reach.
+
+        ``nearest``: a re-reach (the usable hold nearest the effector); ``avoid``: a hold not to take
+        (the one whose grip just broke), unless no other is in reach.
+        """
         d = self.data
         e = self.climber.effectors[i]
         frame = self.setup.frame
@@ -140,7 +146,13 @@ class RouteController(ClimbController):
         limb = LimbGeometry(
             e.name, (ry, rz), rout, (ey, ez), float(self.reach_m[i]), float(d.xpos[self.climber.root_body][1])
         )
-        j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+        j = None
+        if avoid >= 0 and free[avoid]:
+            free[avoid] = False
+            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+            free[avoid] = True
+        if j is None:
+            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
         if j is None:
             if self._waiting_since[i] is None and not nearest:
                 self._waiting_since[i] = t_s
@@ -212,29 +224,42 @@ class RouteController(ClimbController):
             force = grip + self.load.contact_n[i]
             if e.name.endswith("hand"):
                 excess = hand_excess(force, normal, float(self.hold_pull_n[j]), float(self.hold_friction[j]))
-                limit_s = HAND_BREAK_S
+                slip, limit_s = 0.0, HAND_BREAK_S
             else:
-                excess = foot_excess(force, normal, up, float(self.hold_friction[j]), tol)
+                excess, slip = foot_excess(force, normal, up, float(self.hold_friction[j]), tol)
                 limit_s = FOOT_BREAK_S
-            if excess <= 0.0:
+            if excess <= 0.0 and slip <= 0.0:
                 self._over_s[i] = 0.0
                 continue
             self._over_s[i] += dt_s
             self.max_overload_s[i] = max(self.max_overload_s[i], self._over_s[i])
-            if self._over_s[i] > limit_s:
+            if self._over_s[i] <= limit_s:
+                continue
+            if excess > 0.0 or not self._within_hold(i, j):
                 self._break(i, e, t_s)
+            else:  # a foot sliding on its hold: it settles where it is now (stick-slip friction)
+                self.grips.hold(self.data, e)
+                self._grips_changed()
+                self._over_s[i] = 0.0
+                self.slips[i] += 1
+
+    def _within_hold(self, i: int, j: int) -> bool:
+        e = self.climber.effectors[i]
+        gap = self.data.site_xpos[e.site] - (self.hold_points[j] + self._effector_radius[i] * self.setup.frame.normal)
+        return float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j]
 
     def _break(self, i: int, e: EffectorIndex, t_s: float) -> None:
         """The grip of effector ``i`` breaks: let go, Gave-Up, re-reach for the nearest usable hold."""
         self.grips.release(self.data, e)
         self.holding[i] = False
         self._grips_changed()
+        broken = int(self.held[i])
         self.held[i] = -1
         self._over_s[i] = 0.0
         self.grip_breaks[i] += 1
         fsm = self.fsms[i]
         events = fsm.let_go(t_s)
-        if not self._plan(i, t_s, nearest=True):
+        if not self._plan(i, t_s, nearest=True, avoid=broken):
             self.target[i] = -1
             self.target_touch.set_target(e, None)
         self._on_enter(i, e, fsm.state)
@@ -265,6 +290,7 @@ class RouteController(ClimbController):
             "holds_used": len(self.holds_used),
             "grip_breaks": dict(zip(names, self.grip_breaks, strict=True)),
             "rereaches": dict(zip(names, self.rereaches, strict=True)),
+            "foot_slips": dict(zip(names, self.slips, strict=True)),
             "peak_grip_force_bw": {n: float(f / self.weight_n) for n, f in zip(names, self.peak_grip_n, strict=True)},
             "max_overload_s": dict(zip(names, map(float, self.max_overload_s), strict=True)),
             "stuck": bool(self.stuck_now(t_s)),
