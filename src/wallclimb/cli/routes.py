@@ -37,7 +37,5 @@ def handle(args: argparse.Namespace) -> int:
         r = load_route(name)
         print(f"{name:<{width}}  {len(r.holds):3d} holds  {r.description}")
     example = load_route("random:1")
-    print(
-        f"{'random:SEED':<{width}}  {len(example.holds):3d} holds  a generated irregular route (e.g. random:1), climbable"
-    )
+    print(f"{'random:SEED':<{width}}  {len(example.holds):3d} holds  a generated irregular route, e.g. random:1")
     return 0
