@@ -33,8 +33,9 @@ import numpy as np
 
 HAND_BREAK_S = 0.1
 """A hand's sustained over-load breaks its grip after this long."""
-FOOT_BREAK_S = 0.02
-"""A foot's sustained pull (or slip) breaks its hold after this long: a foot does not pull."""
+FOOT_BREAK_S = 0.1
+"""A foot pulled (or sliding) for longer than this comes off (or settles): a foot does not pull. The
+same time as a hand's, so that the constraint solver's transients when a grip changes do not count."""
 FOOT_TOLERANCE_BW = 0.02
 """Force (body weights) below which a foot's pull or slip counts as the solver's noise."""
 

@@ -4,8 +4,11 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with four change
 ``SimulationConfig(route=...)`` (the free-wall path is untouched):
 
 1. **Target hold at swing start.** A limb's swing starts only when the planner
-   (:mod:`wallclimb.routes.planner`) finds a hold within reach; until then the swing stays pending, the
-   limb keeps holding, and the time it waits is reported (``stuck``).
+   (:mod:`wallclimb.routes.planner`) finds a hold within reach. If no other hold is in reach it takes
+   its own hold again (so that the strategy goes on; counted in ``stuck_swings``); if none at all, the
+   swing stays pending, the limb keeps holding, and the time it waits is counted (``stuck_s``).
+   ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the swing pose is reached the
+   body has moved, and the planner chooses again from there.
 2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
 3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
@@ -111,6 +114,10 @@ class RouteController(ClimbController):
         """Times each foot slid on its hold and settled again (friction exceeded, still on the hold)."""
         self.holds_used: set[int] = {int(j) for j in setup.start}
         self._waiting_since: list[float | None] = [None] * neff
+        self.stuck_swings = [0] * neff
+        """Swings that found no other hold in reach, so the limb took its own hold again."""
+        self.stuck_now_ = [False] * neff
+        """Whether each limb's latest swing found no other hold in reach."""
         self.stuck_s = np.zeros(neff)
         """Time each limb waited, holding, for a reachable hold to swing to (s)."""
         self._planned_s = np.zeros(neff)
@@ -153,8 +160,14 @@ class RouteController(ClimbController):
             free[avoid] = True
         if j is None:
             j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+        if not nearest and self.fsms[i].state.is_holding:
+            own = int(self.held[i])
+            if j is None and own >= 0:
+                j = own  # no other hold in reach: re-grip the one it has (the others climb on)
+            self.stuck_now_[i] = j is None or j == own
+            self.stuck_swings[i] += int(j is not None and j == own)
         if j is None:
-            if self._waiting_since[i] is None and not nearest:
+            if self._waiting_since[i] is None and not nearest and self.fsms[i].state.is_holding:
                 self._waiting_since[i] = t_s
             return False
         since = self._waiting_since[i]
@@ -163,7 +176,7 @@ class RouteController(ClimbController):
             self._waiting_since[i] = None
         self.target[i] = j
         self._planned_s[i] = t_s
-        self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal)
+        self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal, frame.normal)
         return True
 
     def _observe_reaching(self) -> None:
@@ -172,7 +185,7 @@ class RouteController(ClimbController):
         t = float(d.time)
         for i in self._reaching:
             j = self.target[i]
-            if t - self._planned_s[i] > REREACH_S and self._plan(i, t, nearest=True):
+            if t - self._planned_s[i] > REREACH_S and self._plan(i, t, nearest=True, avoid=int(j)):
                 self.rereaches[i] += 1
                 j = self.target[i]
             sensor = self._sensors[i]
@@ -195,6 +208,8 @@ class RouteController(ClimbController):
                 self.holds_used.add(j)
         elif state == S.SWINGING:
             self.held[i] = -1
+        elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
+            self._plan(i, float(self.data.time))
         super()._on_enter(i, e, state)
 
     # ------------------------------------------------------------ grip strength
@@ -276,9 +291,13 @@ class RouteController(ClimbController):
         top = self.setup.route.top_index
         return any(self.held[i] == top for i, e in enumerate(self.climber.effectors) if e.name.endswith("hand"))
 
-    def stuck_now(self, t_s: float) -> list[str]:
-        """Limbs waiting now for a reachable hold."""
-        return [e.name for e, w in zip(self.climber.effectors, self._waiting_since, strict=True) if w is not None]
+    def stuck_now(self) -> list[str]:
+        """Limbs whose latest swing found no other hold in reach, or that wait now for any hold."""
+        return [
+            e.name
+            for e, w, s in zip(self.climber.effectors, self._waiting_since, self.stuck_now_, strict=True)
+            if w is not None or s
+        ]
 
     def summary(self, t_s: float) -> dict[str, Any]:
         """Route-mode keys of ``summary.json``."""
@@ -293,7 +312,8 @@ class RouteController(ClimbController):
             "foot_slips": dict(zip(names, self.slips, strict=True)),
             "peak_grip_force_bw": {n: float(f / self.weight_n) for n, f in zip(names, self.peak_grip_n, strict=True)},
             "max_overload_s": dict(zip(names, map(float, self.max_overload_s), strict=True)),
-            "stuck": bool(self.stuck_now(t_s)),
-            "stuck_limbs": self.stuck_now(t_s),
+            "stuck": bool(self.stuck_now()),
+            "stuck_limbs": self.stuck_now(),
+            "stuck_swings": dict(zip(names, self.stuck_swings, strict=True)),
             "stuck_s": {n: float(s + w) for n, s, w in zip(names, self.stuck_s, waiting, strict=True)},
         }

@@ -1,0 +1,180 @@
+"""Route mode against MuJoCo's own data: holds in the scene, the start on the start holds, grip loads
+that add up to MuJoCo's constraint force, capture radius, weak holds breaking and the limb reaching
+again, a foot that cannot pull, a fall when no hold is strong enough, a limb with nowhere to go."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from wallclimb.cli.main import main
+from wallclimb.climbing.loader import load_strategy, parse_strategy
+from wallclimb.control.grip_load import GripLoad
+from wallclimb.routes import load_route, parse_route
+from wallclimb.routes.route import KIND_COLOURS, Route
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+STILL = parse_strategy('name = "still"\n[[rule]]\nwhen = ["start"]\ndelay = 1000\nthen = ["right_hand:swing"]\n')
+"""A strategy that never swings within a test: every effector keeps holding."""
+
+
+def _grid(kinds: str = "", extra: str = "", rows: int = 12, height_m: float = 4.0) -> Route:
+    """A small ladder (4 columns, a row every 25 cm) on a low wall; ``kinds``: TOML ``[kinds.*]`` tables."""
+    holds = "".join(
+        f'[[hold]]\nid = "r{r}c{c}"\ny = {y}\nz = {0.25 + 0.25 * r}\nkind = "{"crimp" if (r, c) == (7, 0) else "jug"}"\n'
+        for r in range(rows)
+        for c, y in enumerate((-0.3, -0.15, 0.15, 0.3))
+    )
+    return parse_route(f'name = "grid"\n[wall]\nheight_m = {height_m}\n{kinds}{extra}{holds}')
+
+
+def _sim(route: Route, strategy: str = "crosswise", duration_s: float = 2.0, **kw: object) -> ClimbSimulation:
+    strat = STILL if strategy == "still" else load_strategy(strategy)
+    return ClimbSimulation(SimulationConfig(strategy=strat, duration_s=duration_s, route=route, **kw))  # type: ignore[arg-type]
+
+
+def _distance_to_hold(sim: ClimbSimulation, i: int, j: int) -> float:
+    rc = sim.route_controller
+    assert rc is not None
+    e = sim.climber.effectors[i]
+    radius = sim.model.geom_size[e.geom, 0]
+    point = rc.hold_points[j] + radius * rc.setup.frame.normal
+    return float(np.linalg.norm(sim.data.site_xpos[e.site] - point))
+
+
+def test_holds_are_geoms_of_the_scene_coloured_by_kind_and_the_start_is_on_the_start_holds() -> None:
+    route = load_route("beginner")
+    sim = _sim(route, duration_s=0.1)
+    m = sim.model
+    for i, h in enumerate(route.holds):
+        g = m.geom(f"hold_{i}")
+        np.testing.assert_allclose(g.rgba[:3], KIND_COLOURS[h.kind], atol=1e-6)
+        assert abs(g.pos[1] - h.y_m) < 1e-9 and abs(g.pos[2] - h.z_m) < 1e-9 and g.pos[0] < 0  # on the face
+        assert g.contype == 0 and g.conaffinity == 0  # drawn only: the grips are constraints
+    data = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, data, m.key("start").id)
+    mujoco.mj_forward(m, data)
+    rc = sim.route_controller
+    assert rc is not None
+    for i, j in enumerate(rc.setup.start):
+        e = sim.climber.effectors[i]
+        assert route.holds[j].usable_by(e.name)
+        point = rc.hold_points[j] + m.geom_size[e.geom, 0] * rc.setup.frame.normal
+        assert np.linalg.norm(data.site_xpos[e.site] - point) < 3e-3
+
+
+def test_grip_and_contact_forces_add_up_to_mujocos_constraint_force_on_the_root() -> None:
+    """The free joint's translational constraint force is the sum of every constraint force on the body."""
+    sim = _sim(_grid(), duration_s=0.5)
+    load = GripLoad(sim.climber)
+    checked = 0
+    for k in range(200):
+        sim.step_tick()
+        if k % 20:
+            continue
+        load.update(sim.data)
+        total = load.grip_n.sum(axis=0) + load.contact_n.sum(axis=0)
+        others = sum(
+            1
+            for c in sim.data.contact[: sim.data.ncon]
+            if sim.climber.wall_geom not in (c.geom1, c.geom2)
+            or {c.geom1, c.geom2} - {sim.climber.wall_geom} - {e.geom for e in sim.climber.effectors}
+        )
+        if others:
+            continue  # a knee or the floor on the wall: not part of the effectors' loads
+        np.testing.assert_allclose(total, sim.data.qfrc_constraint[:3], atol=1e-6 * sim.route_controller.weight_n)
+        checked += 1
+    assert checked >= 5
+
+
+def test_a_weak_hold_breaks_after_the_break_time_and_the_hand_reaches_another_hold() -> None:
+    # The right hand starts on a crimp that holds 0.02 body weights: it breaks once over-loaded > 0.1 s.
+    route = _grid(kinds="[kinds.crimp]\nhand_pull_bw = 0.02\n")
+    sim = _sim(route, strategy="still", duration_s=3.0)
+    rc = sim.route_controller
+    assert rc is not None
+    weak = route.index("r7c0")
+    assert rc.setup.start[0] == weak
+    sim.run()
+    events = [(t, ev) for t, e, ev in sim.controller.events if e == "right_hand"]
+    names = [ev for _, ev in events]
+    assert "grip_broke" in names and names.index("gave_up") == names.index("grip_broke") + 1
+    t_break = events[names.index("grip_broke")][0]
+    assert t_break > 0.1  # over-loaded from the start, it lasted the break time
+    assert "holding" in names[names.index("grip_broke") :]
+    assert rc.held[0] >= 0 and rc.held[0] != weak  # re-reached: holding another hold now
+    assert _distance_to_hold(sim, 0, int(rc.held[0])) <= rc.hold_radius_m[rc.held[0]] + 0.01
+    assert sim.summary()["grip_breaks"]["right_hand"] >= 1
+    assert not sim.metrics.fell
+
+
+def _pull_off_the_wall(sim: ClimbSimulation, effector: str, force_bw: float, seconds: float) -> None:
+    """A deliberate push (a test's, like a user's in a viewer): pull one effector straight away from the wall."""
+    e = sim.climber.effector(effector)
+    weight = sim.climber.total_mass_kg * 9.81
+    for _ in range(round(seconds / sim.config.control_dt_s)):
+        sim.data.xfrc_applied[e.body, 0] = -force_bw * weight
+        sim.step_tick()
+    sim.data.xfrc_applied[e.body] = 0.0
+
+
+@pytest.mark.parametrize("mode", ["route", "free wall"])
+def test_a_foot_cannot_pull_on_a_hold_but_a_hand_can(mode: str) -> None:
+    route = _grid() if mode == "route" else None
+    sim = ClimbSimulation(SimulationConfig(strategy=STILL, duration_s=1.0, route=route))
+    for _ in range(50):
+        sim.step_tick()
+    _pull_off_the_wall(sim, "left_hand", 0.3, 0.4)
+    broke_before = {e for _, e, ev in sim.controller.events if ev == "grip_broke"}
+    _pull_off_the_wall(sim, "left_foot", 0.3, 0.4)
+    broke = {e for _, e, ev in sim.controller.events if ev == "grip_broke"}
+    if mode == "route":
+        assert broke_before == set()  # the hand holds its jug under 0.3 bw (its limit: 1.0)
+        assert "left_foot" in broke  # the same pull takes the foot off its hold
+        assert sim.controller.fsms[3].give_ups == 0 and sim.route_controller.grip_breaks[3] >= 1
+    else:
+        assert broke == set() and sim.controller.holding.all()  # the paper's grips hold anything
+
+
+def test_a_fall_when_no_hold_is_strong_enough_is_a_result() -> None:
+    route = _grid(kinds="[kinds.jug]\nhand_pull_bw = 0\n[kinds.crimp]\nhand_pull_bw = 0\n")
+    sim = _sim(route, strategy="still", duration_s=4.0)
+    summary = sim.run()
+    assert summary["fell"] and summary["fall_time_s"] is not None
+    assert summary["grip_breaks"]["right_hand"] >= 1 and summary["grip_breaks"]["left_hand"] >= 1
+    assert not summary["diverged"]
+
+
+def test_with_no_other_hold_in_reach_the_limb_keeps_its_hold_and_the_run_says_stuck() -> None:
+    holds = [("rh", -0.28, 2.05, "jug"), ("lh", 0.28, 2.05, "jug"), ("rf", -0.17, 0.25, "foot")]
+    holds += [("lf", 0.17, 0.25, "foot"), ("top", 0.0, 3.7, "jug")]
+    text = 'name = "bare"\n[wall]\nheight_m = 4.0\n' + "".join(
+        f'[[hold]]\nid = "{i}"\ny = {y}\nz = {z}\nkind = "{k}"\n' for i, y, z, k in holds
+    )
+    sim = _sim(parse_route(text), duration_s=3.0)
+    summary = sim.run()
+    assert summary["stuck"] and sum(summary["stuck_swings"].values()) >= 2
+    assert summary["holds_used"] == 4 and not summary["fell"] and not summary["topped_out"]
+
+
+def test_every_grip_is_within_its_holds_capture_radius_and_the_trajectory_records_holds(tmp_path: Path) -> None:
+    code = main(["run", "--route", "ladder", "--duration", "3", "--out", str(tmp_path), "--no-video"])
+    assert code == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("route", "wall_angle_deg", "holds_used", "grip_breaks", "peak_grip_force_bw", "stuck"):
+        assert key in summary
+    assert summary["route"] == "ladder" and summary["wall_angle_deg"] == 0.0
+    with np.load(tmp_path / "trajectory.npz") as f:
+        pos, radius = f["hold_pos_m"], f["hold_radius_m"]
+        held, target, holding, grip = f["held_hold"], f["target_hold"], f["holding"], f["grip_point_m"]
+        assert len(f["hold_ids"]) == len(pos) == len(f["hold_kind"]) == 88
+    assert (held[holding] >= 0).all() and (held[~holding] == -1).all()
+    assert ((target == -1) | (held == -1)).all()  # a limb reaches for a hold only while it holds none
+    rows, cols = np.nonzero(holding)
+    offsets = np.linalg.norm(grip[rows, cols] - pos[held[rows, cols]], axis=1)
+    assert (offsets <= radius[held[rows, cols]] + 0.035).all()  # + the effector's radius off the face
