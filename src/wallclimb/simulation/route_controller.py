@@ -7,8 +7,8 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with four change
    (:mod:`wallclimb.routes.planner`) finds a hold within reach. If no other hold is in reach it takes
    its own hold again (so that the strategy goes on; counted in ``stuck_swings``); if none at all, the
    swing stays pending, the limb keeps holding, and the time it waits is counted (``stuck_s``).
-   ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the swing pose is reached the
-   body has moved, and the planner chooses again from there.
+   ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the
+   swing pose is reached the body has moved, and the planner chooses again from there.
 2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
 3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
