@@ -26,7 +26,8 @@ STILL = parse_strategy('name = "still"\n[[rule]]\nwhen = ["start"]\ndelay = 1000
 def _grid(kinds: str = "", extra: str = "", rows: int = 12, height_m: float = 4.0) -> Route:
     """A small ladder (4 columns, a row every 25 cm) on a low wall; ``kinds``: TOML ``[kinds.*]``."""
     holds = "".join(
-        f'[[hold]]\nid = "r{r}c{c}"\ny = {y}\nz = {0.25 + 0.25 * r}\nkind = "{"crimp" if (r, c) == (7, 0) else "jug"}"\n'
+        f'[[hold]]\nid = "r{r}c{c}"\ny = {y}\nz = {0.25 + 0.25 * r}\n'
+        f'kind = "{"crimp" if (r, c) == (7, 0) else "jug"}"\n'
         for r in range(rows)
         for c, y in enumerate((-0.3, -0.15, 0.15, 0.3))
     )
