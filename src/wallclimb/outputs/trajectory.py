@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -102,6 +103,12 @@ class Trajectory:
     metadata: dict[str, Any]
     scene_xml: str | None = None
     climber_xml: str | None = None
+    target_hold: np.ndarray | None = None
+    """(N, 4) int16, route mode: index of the hold each effector reaches for (-1: none); else ``None``."""
+    held_hold: np.ndarray | None = None
+    """(N, 4) int16, route mode: index of the hold each effector holds (-1: none); else ``None``."""
+    hold_pos_m: np.ndarray | None = None
+    """(H, 3) float64, route mode: each hold's point on the wall face; else ``None``."""
 
     @property
     def rows(self) -> int:
@@ -221,7 +228,19 @@ def load_trajectory(path: Path | str) -> Trajectory:
         metadata=metadata,
         scene_xml=text("scene_xml"),
         climber_xml=text("climber_xml"),
+        **_route_fields(arrays, n, k),
     )
+
+
+def _route_fields(arrays: Mapping[str, np.ndarray], n: int, k: int) -> dict[str, np.ndarray]:
+    """The route-mode arrays, when the file has them with the right shapes (else none of them)."""
+    names = ("target_hold", "held_hold", "hold_pos_m")
+    if not all(name in arrays for name in names):
+        return {}
+    h = arrays["hold_pos_m"]
+    if h.ndim != 2 or h.shape[1] != 3 or any(arrays[name].shape != (n, k) for name in names[:2]):
+        return {}
+    return {name: arrays[name] for name in names}
 
 
 def rebuild_model(traj: Trajectory) -> Any:
