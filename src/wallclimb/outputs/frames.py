@@ -144,10 +144,10 @@ class ClimbRenderer:
                 self._disc(scn, p, 0.045, rgba)
         traj = self.traj
         if traj.target_hold is not None and traj.hold_pos_m is not None:  # route mode: each target hold
-            for i, j in enumerate(np.asarray(traj.target_hold[row])):
-                if j >= 0:
-                    rgba = np.array([*state_rgb(int(states[i])), 0.55], dtype=np.float32)
-                    self._disc(scn, traj.hold_pos_m[j], 0.09, rgba)
+            for k, hold in enumerate(np.asarray(traj.target_hold[row]).tolist()):
+                if hold >= 0:
+                    rgba = np.array([*state_rgb(int(states[k])), 0.55], dtype=np.float32)
+                    self._disc(scn, traj.hold_pos_m[hold], 0.09, rgba)
 
     @staticmethod
     def _disc(scn: mujoco.MjvScene, point: object, radius: float, rgba: np.ndarray) -> None:
