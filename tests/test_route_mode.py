@@ -179,3 +179,36 @@ def test_every_grip_is_within_its_holds_capture_radius_and_the_trajectory_record
     rows, cols = np.nonzero(holding)
     offsets = np.linalg.norm(grip[rows, cols] - pos[held[rows, cols]], axis=1)
     assert (offsets <= radius[held[rows, cols]] + 0.035).all()  # + the effector's radius off the face
+
+
+@pytest.mark.parametrize("angle_deg", [-20.0, 15.0])
+def test_a_tilted_wall_its_holds_and_the_start_pose_share_the_walls_frame(angle_deg: float) -> None:
+    route = load_route("ladder")
+    sim = _sim(route, strategy="still", duration_s=0.2, wall_angle_deg=angle_deg)
+    m, d = sim.model, sim.data
+    mujoco.mj_forward(m, d)
+    wall = sim.climber.wall_geom
+    R = d.geom_xmat[wall].reshape(3, 3)
+    face_normal = -R[:, 0]  # the box's -x face is the climbing face
+    a = np.radians(angle_deg)
+    np.testing.assert_allclose(face_normal, [-np.cos(a), 0.0, -np.sin(a)], atol=1e-9)
+    half_thickness = m.geom_size[wall, 0]
+    rc = sim.route_controller
+    assert rc is not None
+    for p in rc.hold_points:  # every hold lies on MuJoCo's wall face
+        assert abs(float((d.geom_xpos[wall] - p) @ -face_normal) - half_thickness) < 1e-5  # MJCF numbers carry 6 digits
+    for i, j in enumerate(rc.setup.start):  # the start pose holds the start holds
+        assert _distance_to_hold(sim, i, j) < 3e-3
+    sim.run()
+    assert sim.metrics.max_wall_penetration_m < 0.02
+
+
+def test_a_tilted_free_wall_and_an_angle_out_of_range_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["run", "--wall-angle-deg", "10", "--out", str(tmp_path / "a"), "--no-video"]) == 2
+    assert "a tilted wall needs a route" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:
+        main(["run", "--route", "ladder", "--wall-angle-deg", "45", "--out", str(tmp_path / "b")])
+    assert info.value.code == 2
+    assert "--wall-angle-deg: 45 is out of range; allowed: >= -30 and <= 30 degrees" in capsys.readouterr().err

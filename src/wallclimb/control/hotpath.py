@@ -236,6 +236,11 @@ class HotPath:
         h.sum_weights = layout.sw
         h.npoints = n
 
+    def set_wall_distance(self, wall_distance_m: float) -> None:
+        """The grip support's target: centre of mass at x = -``wall_distance_m`` (a tilted wall moves it)."""
+        self._support.wall_distance_m = wall_distance_m
+        self._h.wall_distance_m = wall_distance_m
+
     def set_reaching(self, reaching: list[int]) -> None:
         """The effectors whose touch-wall force acts this tick (their chain masks)."""
         self._reaching = list(reaching)

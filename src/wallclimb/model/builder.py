@@ -86,12 +86,21 @@ def build_scene(
     probe = compile_scene(first, scene_xml(spec.wall, timestep_s=spec.timestep_s))
     radius = {e: float(probe.geom_size[probe.geom(e).id, 0]) for e in EFFECTORS}
     targets = grip_targets(dims, spec.layout, radius)
-    if spec.start_grips is not None:  # route mode: the same posture moved onto the start holds
-        holds = {e: np.asarray(spec.start_grips[e], dtype=float) - np.array([radius[e], 0.0, 0.0]) for e in EFFECTORS}
+    quat = (1.0, 0.0, 0.0, 0.0)
+    if spec.start_grips is not None:
+        # Route mode: the layout turned with the wall about its bottom edge (the body parallel to the
+        # face), then moved along the face onto the start holds.
+        a = np.radians(spec.wall.angle_deg)
+        turn = np.array([[np.cos(a), 0.0, -np.sin(a)], [0.0, 1.0, 0.0], [np.sin(a), 0.0, np.cos(a)]])
+        quat = (float(np.cos(a / 2)), 0.0, float(-np.sin(a / 2)), 0.0)
+        normal = turn @ np.array([-1.0, 0.0, 0.0])  # out of the (tilted) face, towards the climber
+        root = turn @ root
+        targets = {e: turn @ targets[e] for e in EFFECTORS}
+        holds = {e: np.asarray(spec.start_grips[e], dtype=float) + radius[e] * normal for e in EFFECTORS}
         shift = np.mean([holds[e] - targets[e] for e in EFFECTORS], axis=0)
-        root = root + np.array([0.0, shift[1], shift[2]])
+        root = root + shift
         targets = holds
-    qpos = solve_start_pose(probe, root, targets)
+    qpos = solve_start_pose(probe, root, targets, root_quat=quat)
     data = mujoco.MjData(probe)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(probe, data)

@@ -72,8 +72,9 @@ def solve_start_pose(
     targets: dict[str, np.ndarray],
     iterations: int = 300,
     damping: float = 1e-2,
+    root_quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0),
 ) -> np.ndarray:
-    """``qpos`` with the root at ``root_pos`` and every effector site at its target.
+    """``qpos`` with the root at ``root_pos`` (orientation ``root_quat``) and every effector site at its target.
 
     Raises:
         RuntimeError: if a target stays farther than 2 mm away (unreachable layout).
@@ -81,7 +82,7 @@ def solve_start_pose(
     data = mujoco.MjData(model)
     qpos = model.qpos0.copy()
     qpos[0:3] = root_pos
-    qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+    qpos[3:7] = root_quat
     set_pose(model, qpos, preferred_start_angles())
     pref = qpos.copy()
     jac = np.zeros((3, model.nv))

@@ -13,6 +13,7 @@ and the climber hangs in :math:`x < 0`, facing :math:`+x`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -40,9 +41,13 @@ class WallSpec:
     """Extent into the wall (+x)."""
     friction: float = 1.0
     """Sliding friction coefficient of the wall surface."""
+    angle_deg: float = 0.0
+    r"""Tilt about the bottom edge (the world's y axis): 0 vertical, > 0 overhanging (the top leans
+    over the climber), < 0 slab. Up the face is :math:`(-\sin a, 0, \cos a)`."""
 
     def __post_init__(self) -> None:
         A.check_range("wall height_m", self.height_m, WALL_HEIGHT_RANGE_M, "m")
+        A.check_range("wall angle_deg", self.angle_deg, (-30.0, 30.0), "degrees")
         if not (self.width_m > 0 and self.thickness_m > 0 and self.friction >= 0):
             raise InvalidParameterError("wall width, thickness must be > 0 and friction >= 0")
 
@@ -335,15 +340,24 @@ def scene_xml(
         '<light name="sun" pos="-4 -3 8" dir="0.5 0.35 -1" directional="true" diffuse="0.6 0.6 0.6" castshadow="true"/>'
     )
     w.add('<geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="2" conaffinity="1" condim="3"/>')
-    # The wall's climbing face is x = 0; the texture (0.5 m checker) shows height climbed.
+    # The wall's climbing face is x = 0 (tilted: rotated about its bottom edge, the y axis); the texture
+    # (0.5 m checker) shows height climbed.
+    a = math.radians(wall.angle_deg)
+    tilt = f' euler="0 {_f(-wall.angle_deg)} 0"' if wall.angle_deg else ""
+
+    def on_face(into_m: float, up_m: float) -> tuple[str, str]:  # x, z of a point into_m behind the face, up_m up it
+        return _f(into_m * math.cos(a) - up_m * math.sin(a)), _f(into_m * math.sin(a) + up_m * math.cos(a))
+
+    cx, cz = on_face(half_t, half_h) if wall.angle_deg else (_f(half_t), _f(half_h))
     w.add(
-        f'<geom name="wall" type="box" pos="{_f(half_t)} 0 {_f(half_h)}" size="{_f(half_t)} {_f(half_w)} {_f(half_h)}" '
+        f'<geom name="wall" type="box" pos="{cx} 0 {cz}"{tilt} size="{_f(half_t)} {_f(half_w)} {_f(half_h)}" '
         f'material="wall" contype="2" conaffinity="1" condim="3" friction="{_f(wall.friction)} 0.005 0.0001" '
         f'solref="{_f(WALL_SOLREF[0])} {_f(WALL_SOLREF[1])}" solimp="0.95 0.99 0.001"/>'
     )
     for z in range(1, int(wall.height_m) + 1):  # a thin ruler of metre marks on the wall face
+        mx, mz = on_face(-0.001, z) if wall.angle_deg else ("-0.001", str(z))
         w.add(
-            f'<geom name="mark_{z}m" type="box" pos="-0.001 {_f(-0.45 * half_w)} {z}" size="0.001 0.15 0.01" '
+            f'<geom name="mark_{z}m" type="box" pos="{mx} {_f(-0.45 * half_w)} {mz}"{tilt} size="0.001 0.15 0.01" '
             'rgba="0.8 0.1 0.1 1" contype="0" conaffinity="0" group="1"/>'
         )
     for line in extra_worldbody.splitlines():

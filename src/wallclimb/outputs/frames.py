@@ -15,8 +15,6 @@ from wallclimb.outputs.palette import state_rgb
 from wallclimb.outputs.timeline import Grip, grips
 from wallclimb.outputs.trajectory import Trajectory, rebuild_model
 
-# Rotation taking a geom's z axis onto world +x: discs lying flat on the wall face (x = 0).
-_ON_WALL = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]).ravel()
 _CHALK_RGBA = np.array([0.97, 0.97, 0.93, 0.85], dtype=np.float32)
 _MAX_OLD_GRIPS = 300
 _SHADOW_SIZE = 1024
@@ -89,6 +87,10 @@ class ClimbRenderer:
         self.option = mujoco.MjvOption()
         self._grips: list[Grip] = grips(traj)
         self._grip_times = np.array([g.time_s for g in self._grips])
+        a = np.radians(float(traj.metadata.get("wall_angle_deg", 0.0) or 0.0))
+        self._normal = np.array([-np.cos(a), 0.0, -np.sin(a)])  # out of the wall face
+        # Rotation taking a disc's z axis onto the face's inward normal (columns: its x, y, z axes).
+        self._on_wall = np.array([[np.sin(a), 0.0, np.cos(a)], [0.0, 1.0, 0.0], [-np.cos(a), 0.0, np.sin(a)]]).ravel()
         start = traj.summary.get("start_com_height_m")
         self._start_com_z = float(start) if start is not None else float(traj.com_m[0, 2])
 
@@ -149,18 +151,18 @@ class ClimbRenderer:
                     rgba = np.array([*state_rgb(int(states[k])), 0.55], dtype=np.float32)
                     self._disc(scn, traj.hold_pos_m[hold], 0.09, rgba)
 
-    @staticmethod
-    def _disc(scn: mujoco.MjvScene, point: object, radius: float, rgba: np.ndarray) -> None:
+    def _disc(self, scn: mujoco.MjvScene, point: object, radius: float, rgba: np.ndarray) -> None:
         if scn.ngeom >= scn.maxgeom:
             return
         p = np.asarray(point, dtype=float)
-        pos = np.array([-0.002, p[1], p[2]])  # on the wall face, however far the site stood off it
+        n = self._normal
+        pos = p - float(p @ n) * n + 0.002 * n  # on the wall face, however far the site stood off it
         mujoco.mjv_initGeom(
             scn.geoms[scn.ngeom],
             mujoco.mjtGeom.mjGEOM_CYLINDER,
             np.array([radius, 0.0015, 0.0]),
             pos,
-            _ON_WALL,
+            self._on_wall,
             rgba,
         )
         scn.ngeom += 1

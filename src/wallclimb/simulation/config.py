@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from wallclimb.climbing.strategy import Strategy
 from wallclimb.errors import InvalidParameterError
@@ -60,10 +60,12 @@ class SimulationConfig:
 
     @property
     def effective_wall(self) -> WallSpec:
-        """The wall the run uses (a route's height when ``wall`` was left at its default)."""
-        if self.route is not None and self.route.wall_height_m is not None and self.wall == WallSpec():
-            return WallSpec(height_m=self.route.wall_height_m)
-        return self.wall
+        """The wall the run uses: a route's height when ``wall`` was left at its default, and the angle."""
+        wall = self.wall
+        if self.route is not None and self.route.wall_height_m is not None and wall == WallSpec():
+            wall = WallSpec(height_m=self.route.wall_height_m)
+        angle = self.effective_wall_angle_deg
+        return wall if angle == wall.angle_deg else replace(wall, angle_deg=angle)
 
     @property
     def effective_wall_angle_deg(self) -> float:
@@ -72,7 +74,7 @@ class SimulationConfig:
             return float(self.wall_angle_deg)
         if self.route is not None and self.route.angle_deg is not None:
             return float(self.route.angle_deg)
-        return 0.0
+        return float(self.wall.angle_deg)
 
     def __post_init__(self) -> None:
         _positive("duration_s", self.duration_s, "s", MAX_DURATION_S)
@@ -91,11 +93,10 @@ class SimulationConfig:
                 f"wall_angle_deg={a!r} must be a number from {WALL_ANGLE_RANGE_DEG[0]:g} to "
                 f"{WALL_ANGLE_RANGE_DEG[1]:g} degrees"
             )
-        if self.effective_wall_angle_deg != 0.0:
-            # The route geometry (holds, planner, grip strength) works in the wall's frame already; the
-            # wall geom, grip support, start pose and metrics still assume the plane x = 0.
+        if self.effective_wall_angle_deg != 0.0 and self.route is None:
             raise InvalidParameterError(
-                f"wall_angle_deg={self.effective_wall_angle_deg:g}: only a vertical wall (0) is implemented so far"
+                f"wall_angle_deg={self.effective_wall_angle_deg:g}: a tilted wall needs a route (--route); "
+                "the paper's free wall is vertical"
             )
 
     @property

@@ -19,6 +19,7 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with four change
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -212,15 +213,30 @@ class RouteController(ClimbController):
             self._plan(i, float(self.data.time))
         super()._on_enter(i, e, state)
 
+    def start(self) -> None:
+        """As the free wall's start; remember the centre of mass's distance from the (tilted) face."""
+        d = self.data
+        mujoco.mj_forward(self.climber.model, d)
+        self._com_distance_m = float(d.subtree_com[self.climber.root_body] @ self.setup.frame.normal)
+        super().start()
+
     # ------------------------------------------------------------ grip strength
     def tick(self) -> None:
-        """Judge every grip's load (breaking the over-loaded ones), then the ordinary tick."""
+        """Judge every grip's load (breaking the over-loaded ones), then the ordinary tick.
+
+        On a tilted wall (angle :math:`a`) the grip support keeps the centre of mass at its start distance
+        :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \tan a - d_0 / \\cos a`.
+        """
         d = self.data
         t = float(d.time)
         dt = t - self._last_t
         self._last_t = t
         if self.holding.any():
             self._judge_grips(t, dt)
+        a = math.radians(self.setup.frame.angle_deg)
+        if a:
+            z = float(d.subtree_com[self.climber.root_body][2])
+            self.hot.set_wall_distance(z * math.tan(a) + self._com_distance_m / math.cos(a))
         super().tick()
 
     def _judge_grips(self, t_s: float, dt_s: float) -> None:
