@@ -124,20 +124,21 @@ def _pull_off_the_wall(sim: ClimbSimulation, effector: str, force_bw: float, sec
     sim.data.xfrc_applied[e.body] = 0.0
 
 
-@pytest.mark.parametrize("mode", ["route", "free wall"])
+@pytest.mark.parametrize("mode", ["route", "free wall --grip-limits", "free wall"])
 def test_a_foot_cannot_pull_on_a_hold_but_a_hand_can(mode: str) -> None:
     route = _grid() if mode == "route" else None
-    sim = ClimbSimulation(SimulationConfig(strategy=STILL, duration_s=1.0, route=route))
+    limits = mode.endswith("--grip-limits")
+    sim = ClimbSimulation(SimulationConfig(strategy=STILL, duration_s=1.0, route=route, grip_limits=limits))
     for _ in range(50):
         sim.step_tick()
     _pull_off_the_wall(sim, "left_hand", 0.3, 0.4)
     broke_before = {e for _, e, ev in sim.controller.events if ev == "grip_broke"}
     _pull_off_the_wall(sim, "left_foot", 0.3, 0.4)
     broke = {e for _, e, ev in sim.controller.events if ev == "grip_broke"}
-    if mode == "route":
+    if mode != "free wall":
         assert broke_before == set()  # the hand holds its jug under 0.3 bw (its limit: 1.0)
         assert "left_foot" in broke  # the same pull takes the foot off its hold
-        assert sim.controller.fsms[3].give_ups == 0 and sim.route_controller.grip_breaks[3] >= 1
+        assert sim.grip_limited is not None and sim.grip_limited.grip_breaks[3] >= 1
     else:
         assert broke == set() and sim.controller.holding.all()  # the paper's grips hold anything
 

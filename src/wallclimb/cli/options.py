@@ -91,3 +91,13 @@ def add_route_options(p: argparse.ArgumentParser) -> None:
         help=f"wall tilt about its bottom edge, {WALL_ANGLE_RANGE_DEG[0]:g} to {WALL_ANGLE_RANGE_DEG[1]:g} degrees "
         "(> 0 overhanging); default the route's angle, or 0",
     )
+
+
+def add_grip_limits_option(p: argparse.ArgumentParser) -> None:
+    """``--grip-limits``."""
+    p.add_argument(
+        "--grip-limits",
+        action="store_true",
+        help="grip strength on the free wall: a hand holds at most what a jug holds (1 body weight), a foot "
+        "only pushes (always on with --route). A blank wall has nothing to hold: expect falls",
+    )

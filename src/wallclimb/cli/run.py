@@ -10,7 +10,13 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from wallclimb.cli.options import add_route_options, add_sim_options, control_rate_type, wall_height_type
+from wallclimb.cli.options import (
+    add_grip_limits_option,
+    add_route_options,
+    add_sim_options,
+    control_rate_type,
+    wall_height_type,
+)
 from wallclimb.cli.video_options import add_video_options, video_options_from
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.anthropometry import BodyDimensions
@@ -35,6 +41,7 @@ def add_parser(sub: Any) -> None:
     )
     add_sim_options(p)
     add_route_options(p)
+    add_grip_limits_option(p)
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--no-video", action="store_true", help="skip climb.mp4")
     add_video_options(p, speed=True)
@@ -74,6 +81,7 @@ def build_config(args: argparse.Namespace) -> tuple[SimulationConfig, str]:
         control_rate_hz=args.control_rate_hz,
         route=route,
         wall_angle_deg=getattr(args, "wall_angle_deg", None),
+        grip_limits=bool(getattr(args, "grip_limits", False)),
     )
     return config, str(args.strategy)
 

@@ -57,6 +57,8 @@ class SimulationConfig:
     The route's ``[wall] height_m`` applies unless ``wall`` is given (differs from the default)."""
     wall_angle_deg: float | None = None
     """Wall tilt about its bottom edge (> 0 overhanging); ``None``: the route's, or 0."""
+    grip_limits: bool = False
+    """Grip strength on the free wall (hands as on jugs, feet one-sided); always on in route mode."""
 
     @property
     def effective_wall(self) -> WallSpec:

@@ -12,9 +12,9 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with four change
 2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
 3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
-4. **Grip strength** (:mod:`wallclimb.control.grip_strength`): every tick each holding effector's load is
-   judged; a sustained over-load breaks the grip and sends the limb to Gave-Up, which re-reaches for
-   the nearest usable hold. If a reach has not arrived after :data:`REREACH_S` it re-plans likewise.
+4. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
+   sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
+   broke. A reach that has not arrived after :data:`REREACH_S` re-plans likewise.
 """
 
 from __future__ import annotations
@@ -31,14 +31,12 @@ import numpy as np
 from wallclimb.climbing.fsm import EndEffectorStateMachine, LimbSensor
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
-from wallclimb.control.grip_load import GripLoad
-from wallclimb.control.grip_strength import FOOT_BREAK_S, FOOT_TOLERANCE_BW, HAND_BREAK_S, foot_excess, hand_excess
 from wallclimb.control.touch_target import TouchTargetControl
-from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
+from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
 from wallclimb.routes.planner import LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
-from wallclimb.simulation.controller import ClimbController
+from wallclimb.simulation.grip_limits import GripLimitedController
 
 S = EndEffectorState
 REREACH_S = 1.5
@@ -72,11 +70,11 @@ class _GatedMachine(EndEffectorStateMachine):
         return super().update(t_s, sensor)
 
 
-class RouteController(ClimbController):
+class RouteController(GripLimitedController):
     """:class:`ClimbController` on a route (see the module docstring)."""
 
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, setup: RouteSetup) -> None:
-        super().__init__(climber, data, strategy)
+        super().__init__(climber, data, strategy, setup.frame)
         self.setup = setup
         route, frame = setup.route, setup.frame
         self.target_touch = TouchTargetControl(climber)
@@ -91,7 +89,6 @@ class RouteController(ClimbController):
         kinds = [route.kinds[h.kind] for h in route.holds]
         self.hold_radius_m = np.array([k.radius_m for k in kinds])
         self.hold_friction = np.array([k.friction for k in kinds])
-        self.weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self.hold_pull_n = np.array([k.hand_pull_bw for k in kinds]) * self.weight_n
         self._usable = [np.array([h.usable_by(e.name) for h in route.holds]) for e in climber.effectors]
         self._effector_radius = np.array([float(m.geom_size[e.geom, 0]) for e in climber.effectors])
@@ -103,16 +100,7 @@ class RouteController(ClimbController):
         """Hold each effector holds (-1: none)."""
         self.target = np.full(neff, -1, dtype=np.int16)
         """Hold each effector reaches for (-1: none)."""
-        self.load = GripLoad(climber)
-        self._last_t = float(data.time)
-        self._over_s = np.zeros(neff)
-        self.max_overload_s = np.zeros(neff)
-        """Longest stretch each effector's load stayed over its hold's limit (s)."""
-        self.peak_grip_n = np.zeros(neff)
-        self.grip_breaks = [0] * neff
         self.rereaches = [0] * neff
-        self.slips = [0] * neff
-        """Times each foot slid on its hold and settled again (friction exceeded, still on the hold)."""
         self.holds_used: set[int] = {int(j) for j in setup.start}
         self._waiting_since: list[float | None] = [None] * neff
         self.stuck_swings = [0] * neff
@@ -228,78 +216,29 @@ class RouteController(ClimbController):
         :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \tan a - d_0 / \\cos a`.
         """
         d = self.data
-        t = float(d.time)
-        dt = t - self._last_t
-        self._last_t = t
-        if self.holding.any():
-            self._judge_grips(t, dt)
         a = math.radians(self.setup.frame.angle_deg)
         if a:
             z = float(d.subtree_com[self.climber.root_body][2])
             self.hot.set_wall_distance(z * math.tan(a) + self._com_distance_m / math.cos(a))
         super().tick()
 
-    def _judge_grips(self, t_s: float, dt_s: float) -> None:
-        self.load.update(self.data)
-        frame = self.setup.frame
-        normal, up = frame.normal, frame.up
-        tol = FOOT_TOLERANCE_BW * self.weight_n
-        for i, e in enumerate(self.climber.effectors):
-            if not self.holding[i]:
-                continue
-            grip = self.load.grip_n[i]
-            self.peak_grip_n[i] = max(self.peak_grip_n[i], float(np.sqrt(grip @ grip)))
-            j = int(self.held[i])
-            if j < 0:
-                continue
-            force = grip + self.load.contact_n[i]
-            if e.name.endswith("hand"):
-                excess = hand_excess(force, normal, float(self.hold_pull_n[j]), float(self.hold_friction[j]))
-                slip, limit_s = 0.0, HAND_BREAK_S
-            else:
-                excess, slip = foot_excess(force, normal, up, float(self.hold_friction[j]), tol)
-                limit_s = FOOT_BREAK_S
-            if excess <= 0.0 and slip <= 0.0:
-                self._over_s[i] = 0.0
-                continue
-            self._over_s[i] += dt_s
-            self.max_overload_s[i] = max(self.max_overload_s[i], self._over_s[i])
-            if self._over_s[i] <= limit_s:
-                continue
-            if excess > 0.0 or not self._within_hold(i, j):
-                self._break(i, e, t_s)
-            else:  # a foot sliding on its hold: it settles where it is now (stick-slip friction)
-                self.grips.hold(self.data, e)
-                self._grips_changed()
-                self._over_s[i] = 0.0
-                self.slips[i] += 1
+    def _limits(self, i: int) -> tuple[float, float] | None:
+        j = int(self.held[i])
+        return None if j < 0 else (float(self.hold_pull_n[j]), float(self.hold_friction[j]))
 
-    def _within_hold(self, i: int, j: int) -> bool:
+    def _still_on_hold(self, i: int) -> bool:
+        j = int(self.held[i])
         e = self.climber.effectors[i]
         gap = self.data.site_xpos[e.site] - (self.hold_points[j] + self._effector_radius[i] * self.setup.frame.normal)
         return float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j]
 
-    def _break(self, i: int, e: EffectorIndex, t_s: float) -> None:
-        """The grip of effector ``i`` breaks: let go, Gave-Up, re-reach for the nearest usable hold."""
-        self.grips.release(self.data, e)
-        self.holding[i] = False
-        self._grips_changed()
+    def _after_break(self, i: int, e: EffectorIndex, t_s: float) -> None:
+        """Re-reach for the nearest usable hold other than the one that broke (if any is in reach)."""
         broken = int(self.held[i])
         self.held[i] = -1
-        self._over_s[i] = 0.0
-        self.grip_breaks[i] += 1
-        fsm = self.fsms[i]
-        events = fsm.let_go(t_s)
         if not self._plan(i, t_s, nearest=True, avoid=broken):
             self.target[i] = -1
             self.target_touch.set_target(e, None)
-        self._on_enter(i, e, fsm.state)
-        self.state_codes[i] = int(fsm.state)
-        for ev in ["grip_broke", *events]:
-            self.manager.notify(f"{e.name}:{ev}", t_s)
-            self.events.append((t_s, e.name, ev))
-        self._reaching = [k for k, f in enumerate(self.fsms) if f.state.is_reaching]
-        self.hot.set_reaching(self._reaching)
 
     # ---------------------------------------------------------------- results
     def topped_out(self) -> bool:
@@ -319,15 +258,11 @@ class RouteController(ClimbController):
         """Route-mode keys of ``summary.json``."""
         names = [e.name for e in self.climber.effectors]
         waiting = [0.0 if w is None else t_s - w for w in self._waiting_since]
-        return {
+        return self.grip_summary() | {
             "route": self.setup.route.name,
             "wall_angle_deg": self.setup.frame.angle_deg,
             "holds_used": len(self.holds_used),
-            "grip_breaks": dict(zip(names, self.grip_breaks, strict=True)),
             "rereaches": dict(zip(names, self.rereaches, strict=True)),
-            "foot_slips": dict(zip(names, self.slips, strict=True)),
-            "peak_grip_force_bw": {n: float(f / self.weight_n) for n, f in zip(names, self.peak_grip_n, strict=True)},
-            "max_overload_s": dict(zip(names, map(float, self.max_overload_s), strict=True)),
             "stuck": bool(self.stuck_now()),
             "stuck_limbs": self.stuck_now(),
             "stuck_swings": dict(zip(names, self.stuck_swings, strict=True)),

@@ -25,8 +25,10 @@ from wallclimb.errors import RouteError
 from wallclimb.model.builder import BuiltScene, SceneSpec, build_scene
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.skeleton import EFFECTORS, HINGES
+from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.controller import ClimbController
+from wallclimb.simulation.grip_limits import GripLimitedController
 from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import FORMAT_VERSION, TrajectoryRecorder
 from wallclimb.simulation.route_controller import RouteController
@@ -84,10 +86,17 @@ class ClimbSimulation:
         self._qacc = self.data.qacc  # live view
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
-        if config.route is None:
+        self.grip_limited: GripLimitedController | None = None
+        """The controller when grips have a strength (route mode, or ``grip_limits``), else ``None``."""
+        if config.route is None and not config.grip_limits:
             self.controller = ClimbController(self.climber, self.data, config.strategy)
+        elif config.route is None:
+            self.controller = self.grip_limited = GripLimitedController(
+                self.climber, self.data, config.strategy, WallFrame(0.0)
+            )
         else:
             self.controller = self.route_controller = RouteController(self.climber, self.data, config.strategy, setup)
+            self.grip_limited = self.route_controller
         self.controller.start()
         self.metrics = ClimbMetrics(self.climber, self.data, config.fall_drop_m)
         self._stop_reason: str | None = None
@@ -341,8 +350,10 @@ class ClimbSimulation:
             "real_time_factor": t / wall,
             "interrupted": self.interrupted,
             "diverged": self.diverged,
-        } | (
-            {"route": None, "wall_angle_deg": 0.0}
-            if self.route_controller is None
-            else self.route_controller.summary(t)
-        )
+        } | self._mode_summary(t)
+
+    def _mode_summary(self, t_s: float) -> dict[str, Any]:
+        if self.route_controller is not None:
+            return self.route_controller.summary(t_s)
+        free = {"route": None, "wall_angle_deg": 0.0}
+        return free if self.grip_limited is None else free | self.grip_limited.grip_summary()

@@ -1,0 +1,141 @@
+"""Grip strength in the control loop: every tick each grip's load is judged, and an over-load breaks it.
+
+:class:`GripLimitedController` is :class:`~wallclimb.simulation.controller.ClimbController` plus the
+rules of :mod:`wallclimb.control.grip_strength`, on the loads of :mod:`wallclimb.control.grip_load`:
+
+- a hand's load over its hold's limit for longer than ``HAND_BREAK_S`` breaks its grip;
+- a foot pulled into the face for longer than ``FOOT_BREAK_S`` comes off (breaks);
+- a foot whose load along the face exceeds the ledge and friction for that long slides: its grip
+  settles where the foot is now (:meth:`GripLimitedController._still_on_hold` decides whether it is
+  still on its hold; if not, the grip breaks).
+
+A broken grip sends the limb to Gave-Up (``grip_broke`` and ``gave_up`` events). Route mode
+(:mod:`wallclimb.simulation.route_controller`) takes each hold's strength; on the free wall
+(``--grip-limits``) every hand grip is judged as a jug and every foot as on a foothold, and a limb
+whose grip broke reaches for the wall again as in the paper.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from wallclimb.climbing.strategy import Strategy
+from wallclimb.control.grip_load import GripLoad
+from wallclimb.control.grip_strength import FOOT_BREAK_S, FOOT_TOLERANCE_BW, HAND_BREAK_S, foot_excess, hand_excess
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
+from wallclimb.routes.geometry import WallFrame
+from wallclimb.routes.route import DEFAULT_KINDS
+from wallclimb.simulation.controller import ClimbController
+
+
+class GripLimitedController(ClimbController):
+    """:class:`ClimbController` whose grips hold only what they can (see the module docstring)."""
+
+    def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, frame: WallFrame) -> None:
+        super().__init__(climber, data, strategy)
+        self.frame = frame
+        neff = len(climber.effectors)
+        self.weight_n = climber.total_mass_kg * GRAVITY_MPS2
+        self.load = GripLoad(climber)
+        self._last_t = float(data.time)
+        self._over_s = np.zeros(neff)
+        self.max_overload_s = np.zeros(neff)
+        """Longest stretch each effector's load stayed over its limit (s)."""
+        self.peak_grip_n = np.zeros(neff)
+        """Largest grip constraint force on each effector (N)."""
+        self.grip_breaks = [0] * neff
+        self.slips = [0] * neff
+        """Times each foot slid and settled again (friction exceeded, still on its hold)."""
+
+    # ------------------------------------------------------------------ hooks
+    def _limits(self, i: int) -> tuple[float, float] | None:
+        """``(hand pull limit N, friction)`` of what effector ``i`` holds (``None``: not judged).
+
+        The free wall: a hand holds as on a jug, a foot as on a foothold (the default kinds).
+        """
+        kind = DEFAULT_KINDS["jug" if self.climber.effectors[i].name.endswith("hand") else "foot"]
+        return kind.hand_pull_bw * self.weight_n, kind.friction
+
+    def _still_on_hold(self, i: int) -> bool:
+        """Whether a sliding foot is still on its hold (the free wall: anywhere is a hold)."""
+        return True
+
+    def _after_break(self, i: int, e: EffectorIndex, t_s: float) -> None:
+        """What the limb reaches for after its grip broke (the free wall: the nearest wall point)."""
+
+    # ------------------------------------------------------------------- tick
+    def tick(self) -> None:
+        """Judge every grip's load (breaking the over-loaded ones), then the ordinary tick."""
+        t = float(self.data.time)
+        dt = t - self._last_t
+        self._last_t = t
+        if self.holding.any():
+            self._judge_grips(t, dt)
+        super().tick()
+
+    def _judge_grips(self, t_s: float, dt_s: float) -> None:
+        self.load.update(self.data)
+        normal, up = self.frame.normal, self.frame.up
+        tol = FOOT_TOLERANCE_BW * self.weight_n
+        for i, e in enumerate(self.climber.effectors):
+            if not self.holding[i]:
+                continue
+            grip = self.load.grip_n[i]
+            self.peak_grip_n[i] = max(self.peak_grip_n[i], float(np.sqrt(grip @ grip)))
+            limits = self._limits(i)
+            if limits is None:
+                continue
+            pull_n, friction = limits
+            force = grip + self.load.contact_n[i]
+            if e.name.endswith("hand"):
+                excess = hand_excess(force, normal, pull_n, friction)
+                slip, limit_s = 0.0, HAND_BREAK_S
+            else:
+                excess, slip = foot_excess(force, normal, up, friction, tol)
+                limit_s = FOOT_BREAK_S
+            if excess <= 0.0 and slip <= 0.0:
+                self._over_s[i] = 0.0
+                continue
+            self._over_s[i] += dt_s
+            self.max_overload_s[i] = max(self.max_overload_s[i], self._over_s[i])
+            if self._over_s[i] <= limit_s:
+                continue
+            if excess > 0.0 or not self._still_on_hold(i):
+                self._break(i, e, t_s)
+            else:  # a foot sliding on its hold: it settles where it is now (stick-slip friction)
+                self.grips.hold(self.data, e)
+                self._grips_changed()
+                self._over_s[i] = 0.0
+                self.slips[i] += 1
+
+    def _break(self, i: int, e: EffectorIndex, t_s: float) -> None:
+        """The grip of effector ``i`` breaks: let go and enter Gave-Up, which reaches again."""
+        self.grips.release(self.data, e)
+        self.holding[i] = False
+        self._grips_changed()
+        self._over_s[i] = 0.0
+        self.grip_breaks[i] += 1
+        fsm = self.fsms[i]
+        events = fsm.let_go(t_s)
+        self._after_break(i, e, t_s)
+        self._on_enter(i, e, fsm.state)
+        self.state_codes[i] = int(fsm.state)
+        for ev in ["grip_broke", *events]:
+            self.manager.notify(f"{e.name}:{ev}", t_s)
+            self.events.append((t_s, e.name, ev))
+        self._reaching = [k for k, f in enumerate(self.fsms) if f.state.is_reaching]
+        self.hot.set_reaching(self._reaching)
+
+    def grip_summary(self) -> dict[str, Any]:
+        """The grip-strength keys of ``summary.json``."""
+        names = [e.name for e in self.climber.effectors]
+        return {
+            "grip_limits": True,
+            "grip_breaks": dict(zip(names, self.grip_breaks, strict=True)),
+            "foot_slips": dict(zip(names, self.slips, strict=True)),
+            "peak_grip_force_bw": {n: float(f / self.weight_n) for n, f in zip(names, self.peak_grip_n, strict=True)},
+            "max_overload_s": dict(zip(names, map(float, self.max_overload_s), strict=True)),
+        }
