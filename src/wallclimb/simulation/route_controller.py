@@ -110,6 +110,8 @@ class RouteController(GripLimitedController):
         self.stuck_s = np.zeros(neff)
         """Time each limb waited, holding, for a reachable hold to swing to (s)."""
         self._planned_s = np.zeros(neff)
+        self.max_capture_ratio = 0.0
+        """Largest distance from its hold at which a grip formed, over the hold's capture radius."""
 
     def _straight_reach(self, m: mujoco.MjModel) -> np.ndarray:
         d = mujoco.MjData(m)  # qpos0: every joint at zero, the limbs straight
@@ -189,6 +191,10 @@ class RouteController(GripLimitedController):
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         if state == S.FIXED and not self.holding[i]:
             j = int(self.target[i])
+            if j >= 0:  # how far from the hold the grip forms, as a fraction of its capture radius
+                gap = self.data.site_xpos[e.site] - self.target_touch.targets[e.name]
+                ratio = float(np.sqrt(gap @ gap)) / float(self.hold_radius_m[j])
+                self.max_capture_ratio = max(self.max_capture_ratio, ratio)
             self.held[i] = j
             self.target[i] = -1
             self.target_touch.set_target(e, None)
@@ -262,6 +268,7 @@ class RouteController(GripLimitedController):
             "route": self.setup.route.name,
             "wall_angle_deg": self.setup.frame.angle_deg,
             "holds_used": len(self.holds_used),
+            "max_capture_ratio": self.max_capture_ratio,
             "rereaches": dict(zip(names, self.rereaches, strict=True)),
             "stuck": bool(self.stuck_now()),
             "stuck_limbs": self.stuck_now(),
