@@ -107,6 +107,11 @@ def main(argv: list[str] | None = None) -> int:
             f"| {_most_saturated(s)} | {verdict} |",
             file=out,
         )
+    print(
+        "\nRoutes of holds, grip strength and inclined walls (issue 10): [route-results.md](route-results.md), "
+        "measured with `benchmarks/route_matrix.py`.",
+        file=out,
+    )
     return 0
 
 

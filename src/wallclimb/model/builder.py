@@ -67,6 +67,43 @@ def compile_scene(climber: str, scene: str) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(scene, assets={CLIMBER_FILE: climber.encode()})
 
 
+def _solve_on_holds(
+    model: mujoco.MjModel,
+    root: np.ndarray,
+    quat: tuple[float, float, float, float],
+    layout: dict[str, np.ndarray],
+    holds: dict[str, np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Start pose on the start holds: the layout moved by the holds' mean offset from it, or else by the
+    hands' or the feet's offset, or halfway between, then also nudged up to 6 cm towards the wall and
+    12 cm up or down (the first the limbs can reach); ``(qpos, root)``.
+
+    Raises:
+        RuntimeError: if no such root position lets every limb reach its hold.
+    """
+    off = {e: holds[e] - layout[e] for e in EFFECTORS}
+    mean = np.mean(list(off.values()), axis=0)
+    hands = np.mean([off[e] for e in EFFECTORS if e.endswith("hand")], axis=0)
+    feet = np.mean([off[e] for e in EFFECTORS if e.endswith("foot")], axis=0)
+    error: RuntimeError | None = None
+    nudges = [np.array([dx, 0.0, dz]) for dx in (0.0, 0.06) for dz in (0.0, 0.06, -0.06, 0.12, -0.12)]
+    for nudge in nudges:  # then a little closer to the wall, higher or lower (in the layout's frame)
+        for shift in (mean, 0.5 * (mean + hands), 0.5 * (mean + feet), hands, feet):
+            at = root + shift + _turned(quat, nudge)
+            try:
+                return solve_start_pose(model, at, holds, root_quat=quat), at
+            except RuntimeError as exc:
+                error = exc
+    assert error is not None
+    raise error
+
+
+def _turned(quat: tuple[float, float, float, float], v: np.ndarray) -> np.ndarray:
+    out = np.zeros(3)
+    mujoco.mju_rotVecQuat(out, v, np.asarray(quat))
+    return out
+
+
 def build_scene(
     spec: SceneSpec | None = None,
     gains: Mapping[str, tuple[float, float]] | None = None,
@@ -97,10 +134,10 @@ def build_scene(
         root = turn @ root
         targets = {e: turn @ targets[e] for e in EFFECTORS}
         holds = {e: np.asarray(spec.start_grips[e], dtype=float) + radius[e] * normal for e in EFFECTORS}
-        shift = np.mean([holds[e] - targets[e] for e in EFFECTORS], axis=0)
-        root = root + shift
+        qpos, root = _solve_on_holds(probe, root, quat, targets, holds)
         targets = holds
-    qpos = solve_start_pose(probe, root, targets, root_quat=quat)
+    else:
+        qpos = solve_start_pose(probe, root, targets, root_quat=quat)
     data = mujoco.MjData(probe)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(probe, data)

@@ -2,7 +2,8 @@
 
 Start holds are the route's ``start`` list, or else, effector by effector (right hand, left hand,
 right foot, left foot), the usable hold nearest (on the face) to where the default start layout
-puts that effector for this body size, each hold used once. The start pose is then solved onto
+puts that effector for this body size, each hold used once; the feet look as much higher (or lower)
+than the layout as the hands' holds turned out to be, so that the body keeps its span. The start pose is then solved onto
 them (:mod:`wallclimb.model.keyframe`); a layout the limbs cannot reach is a :class:`RouteError`.
 """
 
@@ -31,14 +32,17 @@ def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, i
     yz = np.array([[h.y_m, h.z_m] for h in route.holds])
     taken: set[int] = set()
     out = []
+    lift = 0.0  # how much higher than the layout the hands' holds are: the feet's targets move with them
     for e in EFFECTORS:
-        want = np.array([layout[e][1], layout[e][2]])
+        want = np.array([layout[e][1], layout[e][2] + (lift if e.endswith("foot") else 0.0)])
         order = np.argsort(np.hypot(*(yz - want).T))
         pick = next((int(j) for j in order if int(j) not in taken and route.holds[j].usable_by(e)), None)
         if pick is None:
             raise RouteError(f"route {route.name!r}: no free hold for {e}'s start")
         taken.add(pick)
         out.append(pick)
+        if e.endswith("hand"):
+            lift += 0.5 * (route.holds[pick].z_m - layout[e][2])
     return out[0], out[1], out[2], out[3]
 
 
