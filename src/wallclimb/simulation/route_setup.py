@@ -3,8 +3,9 @@
 Start holds are the route's ``start`` list, or else, effector by effector (right hand, left hand,
 right foot, left foot), the usable hold nearest (on the face) to where the default start layout
 puts that effector for this body size, each hold used once; the feet look as much higher (or lower)
-than the layout as the hands' holds turned out to be, so that the body keeps its span. The start pose is then solved onto
-them (:mod:`wallclimb.model.keyframe`); a layout the limbs cannot reach is a :class:`RouteError`.
+than the layout as the hands' holds turned out to be, so that the body keeps its span. The start
+pose is then solved onto them (:mod:`wallclimb.model.keyframe`); a layout the limbs cannot reach is
+a :class:`RouteError`.
 """
 
 from __future__ import annotations
