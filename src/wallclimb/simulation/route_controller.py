@@ -219,7 +219,7 @@ class RouteController(GripLimitedController):
         """Judge every grip's load (breaking the over-loaded ones), then the ordinary tick.
 
         On a tilted wall (angle :math:`a`) the grip support keeps the centre of mass at its start distance
-        :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \tan a - d_0 / \\cos a`.
+        :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
         """
         d = self.data
         a = math.radians(self.setup.frame.angle_deg)
