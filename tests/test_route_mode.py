@@ -133,7 +133,7 @@ def test_a_foot_cannot_pull_on_a_hold_but_a_hand_can(mode: str) -> None:
         sim.step_tick()
     _pull_off_the_wall(sim, "left_hand", 0.3, 0.4)
     broke_before = {e for _, e, ev in sim.controller.events if ev == "grip_broke"}
-    _pull_off_the_wall(sim, "left_foot", 0.3, 0.4)
+    _pull_off_the_wall(sim, "left_foot", 1.0, 0.4)
     broke = {e for _, e, ev in sim.controller.events if ev == "grip_broke"}
     if mode != "free wall":
         assert broke_before == set()  # the hand holds its jug under 0.3 bw (its limit: 1.0)
@@ -144,7 +144,10 @@ def test_a_foot_cannot_pull_on_a_hold_but_a_hand_can(mode: str) -> None:
 
 
 def test_a_fall_when_no_hold_is_strong_enough_is_a_result() -> None:
-    route = _grid(kinds="[kinds.jug]\nhand_pull_bw = 0\n[kinds.crimp]\nhand_pull_bw = 0\n")
+    # Too weak: no hand can pull on any hold, and no hold has friction (a foot's sole on a frictional
+    # ledge, resisting pitching at toe and heel, could otherwise hold the body by itself).
+    weak = "".join(f"[kinds.{k}]\nhand_pull_bw = 0\nfriction = 0\n" for k in ("jug", "crimp", "foot"))
+    route = _grid(kinds=weak)
     sim = _sim(route, strategy="still", duration_s=4.0)
     summary = sim.run()
     assert summary["fell"] and summary["fall_time_s"] is not None

@@ -32,8 +32,12 @@ class GripLoad:
         self._c = climber
         n = len(climber.effectors)
         self._effector_of_eq = np.full(climber.model.neq, -1, dtype=np.int64)
+        self._point_of_eq = np.zeros(climber.model.neq, dtype=np.int64)
         for k, e in enumerate(climber.effectors):
             self._effector_of_eq[list(e.grip_eqs)] = k
+            self._point_of_eq[list(e.grip_eqs)] = range(len(e.grip_eqs))
+        self.point_n = np.zeros((n, 2, 3))
+        """(4, 2, 3) grip constraint force at each gripping point (a hand's one, a foot's toe and heel)."""
         self._effector_of_geom = {e.geom: k for k, e in enumerate(climber.effectors)}
         self.grip_n = np.zeros((n, 3))
         """(4, 3) grip constraint force on each effector (N, world)."""
@@ -44,6 +48,7 @@ class GripLoad:
     def update(self, data: mujoco.MjData) -> None:
         """Read this step's constraint forces (after ``mj_step``)."""
         self.grip_n[:] = 0.0
+        self.point_n[:] = 0.0
         self.contact_n[:] = 0.0
         n = data.nefc
         if n:
@@ -56,6 +61,7 @@ class GripLoad:
                 for r in range(0, rows.size, 3):
                     if k[r] >= 0:
                         self.grip_n[k[r]] += forces[r : r + 3]
+                        self.point_n[k[r], self._point_of_eq[eq[r]]] = forces[r : r + 3]
         wall = self._c.wall_geom
         m = self._c.model
         for ci in range(data.ncon):

@@ -11,18 +11,20 @@ part along the face :math:`F_t = F - F_n \\hat n`.
 
   .. math:: \\sqrt{|F_t|^2 + \\max(0, -F_n)^2} \\le P + \\mu \\max(0, F_n)
 
-- **Foot**: a foothold is a ledge. It pushes the foot out of the face and up along it, and holds
-  the rest by friction; it never pulls:
+- **Foot**: a foothold is a ledge: its top pushes the foot up the face (:math:`F_u = F_t \\cdot \\hat u`),
+  the face pushes it out (:math:`F_n`), and each surface holds by friction in its own plane. It never
+  pulls: the foot comes off when it is pulled from the face by more than the ledge's friction holds,
+  and slides when pushed down or sideways by more than friction holds,
 
-  .. math:: F_n \\ge -\\epsilon, \\quad F_t \\cdot \\hat u \\ge -\\mu F_n^+ - \\epsilon, \\quad
-            |F_t \\cdot \\hat y| \\le \\mu (F_n^+ + (F_t \\cdot \\hat u)^+) + \\epsilon
+  .. math:: \text{off: } -F_n > \\mu F_u^+ + \\epsilon, \\qquad
+            \text{slide: } -F_u > \\mu F_n^+ + \\epsilon \\;\text{ or }\\; |F_t \\cdot \\hat y| > \\mu (F_n^+ + F_u^+) + \\epsilon
 
   with a tolerance :math:`\\epsilon` = :data:`FOOT_TOLERANCE_BW` :math:`m g` for the solver's noise.
 
-A hand grip whose condition fails for longer than :data:`HAND_BREAK_S` breaks. A foot pulled into
-the face for longer than :data:`FOOT_BREAK_S` comes off (breaks); a foot whose load along the face
-exceeds the ledge and friction for that long slides: its grip settles where the foot is now, and
-breaks once the foot has slid out of the hold's capture radius (stick-slip friction).
+A hand grip whose condition fails for longer than :data:`HAND_BREAK_S` breaks. A foot pulled off
+for longer than :data:`FOOT_BREAK_S` comes off (breaks); a foot that slides for that long settles
+where it is now (its grip moves with it), and breaks once it has slid out of the hold's capture
+radius (stick-slip friction).
 """
 
 from __future__ import annotations
@@ -53,12 +55,13 @@ def foot_excess(
 ) -> tuple[float, float]:
     """``(pull, slip)``: how far (N) a foot's load is from what a ledge does (<= 0: it holds).
 
-    ``pull`` > 0: the hold would have to pull the foot into the face (it cannot: the foot comes off).
+    ``pull`` > 0: the foot is pulled from the face by more than the ledge's friction holds (it comes off).
     ``slip`` > 0: the load along the face exceeds the ledge's push plus friction (the foot slides).
     """
     fn = float(force_n @ normal)
     fu = float(force_n @ up)
     lateral = abs(float(force_n[1]))  # the across-face axis is the world's y for any tilt
-    push = max(0.0, fn)
-    slip = max(-fu - friction * push, lateral - friction * (push + max(0.0, fu)))
-    return -fn - tolerance_n, slip - tolerance_n
+    push_face, push_ledge = max(0.0, fn), max(0.0, fu)
+    off = -fn - friction * push_ledge
+    slip = max(-fu - friction * push_face, lateral - friction * (push_face + push_ledge))
+    return off - tolerance_n, slip - tolerance_n

@@ -4,10 +4,17 @@
 rules of :mod:`wallclimb.control.grip_strength`, on the loads of :mod:`wallclimb.control.grip_load`:
 
 - a hand's load over its hold's limit for longer than ``HAND_BREAK_S`` breaks its grip;
-- a foot pulled into the face for longer than ``FOOT_BREAK_S`` comes off (breaks);
+- a foot pulled off for longer than ``FOOT_BREAK_S`` comes off (breaks). The foot is judged as a
+  whole (the sum over toe and heel): the couple between its toe and heel, by which the model's foot
+  bears on its sole and resists pitching, is not limited (judged point by point, the paper's
+  controller cannot even hold its start pose: it relies on that couple);
 - a foot whose load along the face exceeds the ledge and friction for that long slides: its grip
   settles where the foot is now (:meth:`GripLimitedController._still_on_hold` decides whether it is
   still on its hold; if not, the grip breaks).
+
+The over-load clock of an effector restarts from zero only once its load is within the limit: it
+stops while the effector holds nothing, so a hand that breaks its grip and at once takes another it
+cannot hold either lets go again at once (it cannot hang on by grabbing again and again).
 
 A broken grip sends the limb to Gave-Up (``grip_broke`` and ``gave_up`` events). Route mode
 (:mod:`wallclimb.simulation.route_controller`) takes each hold's strength; on the free wall
@@ -116,7 +123,6 @@ class GripLimitedController(ClimbController):
         self.grips.release(self.data, e)
         self.holding[i] = False
         self._grips_changed()
-        self._over_s[i] = 0.0
         self.grip_breaks[i] += 1
         fsm = self.fsms[i]
         events = fsm.let_go(t_s)

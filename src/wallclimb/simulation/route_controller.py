@@ -198,7 +198,6 @@ class RouteController(GripLimitedController):
             self.held[i] = j
             self.target[i] = -1
             self.target_touch.set_target(e, None)
-            self._over_s[i] = 0.0
             if j >= 0:
                 self.holds_used.add(j)
         elif state == S.SWINGING:
