@@ -16,8 +16,10 @@ part along the face :math:`F_t = F - F_n \\hat n`.
   pulls: the foot comes off when it is pulled from the face by more than the ledge's friction holds,
   and slides when pushed down or sideways by more than friction holds,
 
-  .. math:: \text{off: } -F_n > \\mu F_u^+ + \\epsilon, \\qquad
-            \text{slide: } -F_u > \\mu F_n^+ + \\epsilon \\;\text{ or }\\; |F_t \\cdot \\hat y| > \\mu (F_n^+ + F_u^+) + \\epsilon
+  .. math:: \\text{off: } -F_n > \\mu F_u^+ + \\epsilon
+
+  .. math:: \\text{slide: } -F_u > \\mu F_n^+ + \\epsilon \\quad\\text{or}\\quad
+            |F_t \\cdot \\hat y| > \\mu (F_n^+ + F_u^+) + \\epsilon
 
   with a tolerance :math:`\\epsilon` = :data:`FOOT_TOLERANCE_BW` :math:`m g` for the solver's noise.
 
