@@ -141,3 +141,11 @@ def test_random_routes_are_reproducible_and_climbable(seed: int) -> None:
             assert max(np.diff(z)) <= 0.40 + 1e-9
             assert z[-1] >= a.wall_height_m - 0.6 - 0.4
     assert a.holds[a.top_index].z_m >= a.wall_height_m - 0.6 - 0.4
+
+
+def test_show_writes_route_files_that_load_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for name in ("beginner", "random:5"):
+        assert main(["routes", "--show", name]) == 0
+        path = tmp_path / "r.toml"
+        path.write_text(capsys.readouterr().out)
+        assert load_route(path).holds == load_route(name).holds

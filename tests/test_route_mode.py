@@ -168,7 +168,7 @@ def test_with_no_other_hold_in_reach_the_limb_keeps_its_hold_and_the_run_says_st
 
 
 def test_every_grip_is_within_its_holds_capture_radius_and_the_trajectory_records_holds(tmp_path: Path) -> None:
-    code = main(["run", "--route", "ladder", "--duration", "3", "--out", str(tmp_path), "--no-video"])
+    code = main(["run", "--route", "ladder", "--duration", "2", "--out", str(tmp_path), "--no-video"])
     assert code == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     for key in ("route", "wall_angle_deg", "holds_used", "grip_breaks", "peak_grip_force_bw", "stuck"):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from typing import Any
 
 from wallclimb.routes import builtin_route_names, load_route
@@ -24,9 +25,11 @@ def handle(args: argparse.Namespace) -> int:
     """One line per route (name, holds, description), or one route's text."""
     if args.show:
         load_route(args.show)  # validates the name (suggests the nearest)
-        if args.show not in builtin_route_names():
-            print(f"# {args.show} is generated; it has no file. Its holds:")
-            for h in load_route(args.show).holds:
+        if args.show not in builtin_route_names():  # generated: written out as a route file to keep
+            r = load_route(args.show)
+            print(f"# {args.show} written out as a route file\nname = {json.dumps(r.name)}")
+            print(f"description = {json.dumps(r.description)}\n\n[wall]\nheight_m = {r.wall_height_m or 6.0:g}\n")
+            for h in r.holds:
                 print(f'[[hold]]\nid = "{h.id}"\ny = {h.y_m:g}\nz = {h.z_m:g}\nkind = "{h.kind}"\n')
             return 0
         print(builtin_route_text(args.show), end="")
