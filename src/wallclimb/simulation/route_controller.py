@@ -1,6 +1,6 @@
 """Route mode: the climbing controller on a route of holds, with contact-before-motion and grip strength.
 
-It is :class:`~wallclimb.simulation.controller.ClimbController` with four changes, all switched on by
+It is :class:`~wallclimb.simulation.controller.ClimbController` with five changes, all switched on by
 ``SimulationConfig(route=...)`` (the free-wall path is untouched):
 
 1. **Target hold at swing start.** A limb's swing starts only when the planner
@@ -12,7 +12,8 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with four change
 2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
 3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
-4. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
+4. **Moving ramps** to the holding pose over :data:`MOVING_RAMP_S` instead of a step.
+5. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
    sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
    broke. A reach that has not arrived after :data:`REREACH_S` re-plans likewise.
 """
@@ -41,6 +42,20 @@ from wallclimb.simulation.grip_limits import GripLimitedController
 S = EndEffectorState
 REREACH_S = 1.5
 """A reach that has not arrived after this long re-plans for the nearest usable hold."""
+MOVING_RAMP_S = 0.6
+"""Moving approaches the holding pose along a ramp of this length (a step jolts the grips)."""
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
+    """Spherical interpolation of unit quaternions, shortest way (``s`` in [0, 1])."""
+    d = float(a @ b)
+    if d < 0.0:
+        b, d = -b, -d
+    if d > 0.9995:
+        q = a + s * (b - a)
+        return q / np.linalg.norm(q)
+    th = math.acos(d)
+    return (math.sin((1.0 - s) * th) * a + math.sin(s * th) * b) / math.sin(th)
 
 
 @dataclass(frozen=True)
@@ -110,6 +125,9 @@ class RouteController(GripLimitedController):
         self.stuck_s = np.zeros(neff)
         """Time each limb waited, holding, for a reachable hold to swing to (s)."""
         self._planned_s = np.zeros(neff)
+        self._ramps: dict[int, tuple[Any, ...]] = {}
+        """Moving limbs on their way to the holding pose: start time, actuators, start and goal targets."""
+        self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
         self.max_capture_ratio = 0.0
         """Largest distance from its hold at which a grip formed, over the hold's capture radius."""
 
@@ -205,6 +223,36 @@ class RouteController(GripLimitedController):
         elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
             self._plan(i, float(self.data.time))
         super()._on_enter(i, e, state)
+        self._ramps.pop(i, None)
+        if state == S.MOVING:
+            self._start_ramp(i)
+
+    def _start_ramp(self, i: int) -> None:
+        """Moving: go from the pose now to the holding pose over :data:`MOVING_RAMP_S`.
+
+        Hinge targets move linearly, ball-joint targets along the great circle (slerp). A step to the
+        holding pose (the free wall's Moving) accelerates the body at several body weights at once,
+        more than the holds can take.
+        """
+        d = self.data
+        acts, angles, balls, quats = self._pose_targets[i]["hold"]
+        start_angles = d.actuator_length[acts].copy()
+        start_quats = [
+            d.qpos[self.climber.ball_joints[k].qposadr : self.climber.ball_joints[k].qposadr + 4].copy() for k in balls
+        ]
+        self._ramps[i] = (float(d.time), acts, start_angles, np.asarray(angles), balls, start_quats, list(quats))
+        self._advance_ramps(float(d.time))
+
+    def _advance_ramps(self, t_s: float) -> None:
+        pd = self.pd
+        for i, (t0, acts, a0, a1, balls, q0, q1) in list(self._ramps.items()):
+            s = min(1.0, (t_s - t0) / MOVING_RAMP_S)
+            hinge = ~np.isin(acts, self._ball_actuators)
+            pd.angle[acts[hinge]] = a0[hinge] + s * (a1[hinge] - a0[hinge])
+            for k, qa, qb in zip(balls, q0, q1, strict=True):
+                pd.quat[k] = _slerp(qa, np.asarray(qb), s)
+            if s >= 1.0:
+                del self._ramps[i]
 
     def start(self) -> None:
         """As the free wall's start; remember the centre of mass's distance from the (tilted) face."""
@@ -221,6 +269,8 @@ class RouteController(GripLimitedController):
         :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
         """
         d = self.data
+        if self._ramps:
+            self._advance_ramps(float(d.time))
         a = math.radians(self.setup.frame.angle_deg)
         if a:
             z = float(d.subtree_com[self.climber.root_body][2])
