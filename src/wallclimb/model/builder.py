@@ -31,6 +31,10 @@ class SceneSpec:
     """Where the start pose puts the figure."""
     timestep_s: float = 1e-3
     """Physics time step written into the model."""
+    holds_xml: str = ""
+    """MJCF geoms of a route's holds, added to the scene's worldbody."""
+    start_grips: Mapping[str, tuple[float, float, float]] | None = None
+    """World point on the wall face of each effector's start hold (route mode); ``None``: the layout's."""
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,43 @@ def compile_scene(climber: str, scene: str) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(scene, assets={CLIMBER_FILE: climber.encode()})
 
 
+def _solve_on_holds(
+    model: mujoco.MjModel,
+    root: np.ndarray,
+    quat: tuple[float, float, float, float],
+    layout: dict[str, np.ndarray],
+    holds: dict[str, np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Start pose on the start holds: the layout moved by the holds' mean offset from it, or else by the
+    hands' or the feet's offset, or halfway between, then also nudged up to 6 cm towards the wall and
+    12 cm up or down (the first the limbs can reach); ``(qpos, root)``.
+
+    Raises:
+        RuntimeError: if no such root position lets every limb reach its hold.
+    """
+    off = {e: holds[e] - layout[e] for e in EFFECTORS}
+    mean = np.mean(list(off.values()), axis=0)
+    hands = np.mean([off[e] for e in EFFECTORS if e.endswith("hand")], axis=0)
+    feet = np.mean([off[e] for e in EFFECTORS if e.endswith("foot")], axis=0)
+    error: RuntimeError | None = None
+    nudges = [np.array([dx, 0.0, dz]) for dx in (0.0, 0.06) for dz in (0.0, 0.06, -0.06, 0.12, -0.12)]
+    for nudge in nudges:  # then a little closer to the wall, higher or lower (in the layout's frame)
+        for shift in (mean, 0.5 * (mean + hands), 0.5 * (mean + feet), hands, feet):
+            at = root + shift + _turned(quat, nudge)
+            try:
+                return solve_start_pose(model, at, holds, root_quat=quat), at
+            except RuntimeError as exc:
+                error = exc
+    assert error is not None
+    raise error
+
+
+def _turned(quat: tuple[float, float, float, float], v: np.ndarray) -> np.ndarray:
+    out = np.zeros(3)
+    mujoco.mju_rotVecQuat(out, v, np.asarray(quat))
+    return out
+
+
 def build_scene(
     spec: SceneSpec | None = None,
     gains: Mapping[str, tuple[float, float]] | None = None,
@@ -82,14 +123,28 @@ def build_scene(
     probe = compile_scene(first, scene_xml(spec.wall, timestep_s=spec.timestep_s))
     radius = {e: float(probe.geom_size[probe.geom(e).id, 0]) for e in EFFECTORS}
     targets = grip_targets(dims, spec.layout, radius)
-    qpos = solve_start_pose(probe, root, targets)
+    quat = (1.0, 0.0, 0.0, 0.0)
+    if spec.start_grips is not None:
+        # Route mode: the layout turned with the wall about its bottom edge (the body parallel to the
+        # face), then moved along the face onto the start holds.
+        a = np.radians(spec.wall.angle_deg)
+        turn = np.array([[np.cos(a), 0.0, -np.sin(a)], [0.0, 1.0, 0.0], [np.sin(a), 0.0, np.cos(a)]])
+        quat = (float(np.cos(a / 2)), 0.0, float(-np.sin(a / 2)), 0.0)
+        normal = turn @ np.array([-1.0, 0.0, 0.0])  # out of the (tilted) face, towards the climber
+        root = turn @ root
+        targets = {e: turn @ targets[e] for e in EFFECTORS}
+        holds = {e: np.asarray(spec.start_grips[e], dtype=float) + radius[e] * normal for e in EFFECTORS}
+        qpos, root = _solve_on_holds(probe, root, quat, targets, holds)
+        targets = holds
+    else:
+        qpos = solve_start_pose(probe, root, targets, root_quat=quat)
     data = mujoco.MjData(probe)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(probe, data)
     world = {w: data.site(b).xpos.copy() for b, w in grip_pairs()}
     # Pass 2: grip sites at the start grips, keyframe written.
     climber = climber_xml(dims, gains=gains, root_pos=root, grip_points=world, grips_active=True)
-    scene = scene_xml(spec.wall, keyframe_qpos=qpos, timestep_s=spec.timestep_s)
+    scene = scene_xml(spec.wall, keyframe_qpos=qpos, timestep_s=spec.timestep_s, extra_worldbody=spec.holds_xml)
     model = compile_scene(climber, scene)
     return BuiltScene(spec, climber, scene, model, qpos, targets)
 

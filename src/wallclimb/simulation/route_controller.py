@@ -1,0 +1,326 @@
+"""Route mode: the climbing controller on a route of holds, with contact-before-motion and grip strength.
+
+It is :class:`~wallclimb.simulation.controller.ClimbController` with five changes, all switched on by
+``SimulationConfig(route=...)`` (the free-wall path is untouched):
+
+1. **Target hold at swing start.** A limb's swing starts only when the planner
+   (:mod:`wallclimb.routes.planner`) finds a hold within reach. If no other hold is in reach it takes
+   its own hold again (so that the strategy goes on; counted in ``stuck_swings``); if none at all, the
+   swing stays pending, the limb keeps holding, and the time it waits is counted (``stuck_s``).
+   ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the
+   swing pose is reached the body has moved, and the planner chooses again from there.
+2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
+3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
+   site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
+4. **Moving ramps** to the holding pose over :data:`MOVING_RAMP_S` instead of a step.
+5. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
+   sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
+   broke. A reach that has not arrived after :data:`REREACH_S` re-plans likewise.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from wallclimb.climbing.fsm import EndEffectorStateMachine, LimbSensor
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.climbing.strategy import LimbTiming, Strategy
+from wallclimb.control.touch_target import TouchTargetControl
+from wallclimb.model.climber import ClimberModel, EffectorIndex
+from wallclimb.routes.geometry import WallFrame, hold_points
+from wallclimb.routes.planner import LimbGeometry, choose_hold
+from wallclimb.routes.route import Route
+from wallclimb.simulation.grip_limits import GripLimitedController
+
+S = EndEffectorState
+REREACH_S = 1.5
+"""A reach that has not arrived after this long re-plans for the nearest usable hold."""
+MOVING_RAMP_S = 0.6
+"""Moving approaches the holding pose along a ramp of this length (a step jolts the grips)."""
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
+    """Spherical interpolation of unit quaternions, shortest way (``s`` in [0, 1])."""
+    d = float(a @ b)
+    if d < 0.0:
+        b, d = -b, -d
+    if d > 0.9995:
+        q = a + s * (b - a)
+        return q / np.linalg.norm(q)
+    th = math.acos(d)
+    return (math.sin((1.0 - s) * th) * a + math.sin(s * th) * b) / math.sin(th)
+
+
+@dataclass(frozen=True)
+class RouteSetup:
+    """A route placed on a wall, with the start hold of each effector."""
+
+    route: Route
+    frame: WallFrame
+    start: tuple[int, int, int, int]
+    """Index of each effector's start hold (effector order)."""
+
+
+class _GatedMachine(EndEffectorStateMachine):
+    """A state machine whose swing waits until ``gate(t)`` (the planner) finds a target hold."""
+
+    def __init__(self, name: str, timing: LimbTiming, t_s: float, gate: Callable[[float], bool]) -> None:
+        super().__init__(name, timing, t_s)
+        self._gate = gate
+
+    def update(self, t_s: float, sensor: LimbSensor) -> list[str]:
+        if "swing" in self.pending and self.state.is_holding and not self._gate(t_s):
+            self.pending.discard("swing")
+            try:
+                return super().update(t_s, sensor)
+            finally:
+                self.pending.add("swing")
+        return super().update(t_s, sensor)
+
+
+class RouteController(GripLimitedController):
+    """:class:`ClimbController` on a route (see the module docstring)."""
+
+    def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, setup: RouteSetup) -> None:
+        super().__init__(climber, data, strategy, setup.frame)
+        self.setup = setup
+        route, frame = setup.route, setup.frame
+        self.target_touch = TouchTargetControl(climber)
+        self.touch = self.target_touch
+        self.hot._touch = self.target_touch  # the hot path asks this one for each reaching effector's force
+        self.fsms = [
+            _GatedMachine(f.name, f.timing, data.time, partial(self._plan, i)) for i, f in enumerate(self.fsms)
+        ]
+        m = climber.model
+        self.hold_points = hold_points(route, frame)
+        self.hold_yz = np.array([[h.y_m, h.z_m] for h in route.holds])
+        kinds = [route.kinds[h.kind] for h in route.holds]
+        self.hold_radius_m = np.array([k.radius_m for k in kinds])
+        self.hold_friction = np.array([k.friction for k in kinds])
+        self.hold_pull_n = np.array([k.hand_pull_bw for k in kinds]) * self.weight_n
+        self._usable = [np.array([h.usable_by(e.name) for h in route.holds]) for e in climber.effectors]
+        self._effector_radius = np.array([float(m.geom_size[e.geom, 0]) for e in climber.effectors])
+        self._root_joint = [int(climber.dof_joint[e.chain[0]]) for e in climber.effectors]
+        self.reach_m = self._straight_reach(m)
+        """Distance from each limb's root joint to its effector site with the limb straight (m)."""
+        neff = len(climber.effectors)
+        self.held = np.array(setup.start, dtype=np.int16)
+        """Hold each effector holds (-1: none)."""
+        self.target = np.full(neff, -1, dtype=np.int16)
+        """Hold each effector reaches for (-1: none)."""
+        self.rereaches = [0] * neff
+        self.holds_used: set[int] = {int(j) for j in setup.start}
+        self._waiting_since: list[float | None] = [None] * neff
+        self.stuck_swings = [0] * neff
+        """Swings that found no other hold in reach, so the limb took its own hold again."""
+        self.stuck_now_ = [False] * neff
+        """Whether each limb's latest swing found no other hold in reach."""
+        self.stuck_s = np.zeros(neff)
+        """Time each limb waited, holding, for a reachable hold to swing to (s)."""
+        self._planned_s = np.zeros(neff)
+        self._ramps: dict[int, tuple[Any, ...]] = {}
+        """Moving limbs on their way to the holding pose: start time, actuators, start and goal targets."""
+        self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
+        self.max_capture_ratio = 0.0
+        """Largest distance from its hold at which a grip formed, over the hold's capture radius."""
+
+    def _straight_reach(self, m: mujoco.MjModel) -> np.ndarray:
+        d = mujoco.MjData(m)  # qpos0: every joint at zero, the limbs straight
+        mujoco.mj_kinematics(m, d)
+        return np.array(
+            [
+                float(np.linalg.norm(d.site_xpos[e.site] - d.xanchor[j]))
+                for e, j in zip(self.climber.effectors, self._root_joint, strict=True)
+            ]
+        )
+
+    # ----------------------------------------------------------------- planning
+    def _plan(self, i: int, t_s: float, nearest: bool = False, avoid: int = -1) -> bool:
+        """Choose effector ``i``'s target hold now; ``False`` (and count the wait) if none is in reach.
+
+        ``nearest``: a re-reach (the usable hold nearest the effector); ``avoid``: a hold not to take
+        (the one whose grip just broke), unless no other is in reach.
+        """
+        d = self.data
+        e = self.climber.effectors[i]
+        frame = self.setup.frame
+        ry, rz, rout = frame.face(d.xanchor[self._root_joint[i]])
+        ey, ez, _ = frame.face(d.site_xpos[e.site])
+        free = np.ones(len(self.hold_yz), dtype=bool)
+        for k in range(len(self.held)):
+            if k != i:
+                for j in (self.held[k], self.target[k]):
+                    if j >= 0:
+                        free[j] = False
+        limb = LimbGeometry(
+            e.name, (ry, rz), rout, (ey, ez), float(self.reach_m[i]), float(d.xpos[self.climber.root_body][1])
+        )
+        j = None
+        if avoid >= 0 and free[avoid]:
+            free[avoid] = False
+            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+            free[avoid] = True
+        if j is None:
+            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+        if not nearest and self.fsms[i].state.is_holding:
+            own = int(self.held[i])
+            if j is None and own >= 0:
+                j = own  # no other hold in reach: re-grip the one it has (the others climb on)
+            self.stuck_now_[i] = j is None or j == own
+            self.stuck_swings[i] += int(j is not None and j == own)
+        if j is None:
+            if self._waiting_since[i] is None and not nearest and self.fsms[i].state.is_holding:
+                self._waiting_since[i] = t_s
+            return False
+        since = self._waiting_since[i]
+        if since is not None:
+            self.stuck_s[i] += t_s - since
+            self._waiting_since[i] = None
+        self.target[i] = j
+        self._planned_s[i] = t_s
+        self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal, frame.normal)
+        return True
+
+    def _observe_reaching(self) -> None:
+        """A reaching effector has arrived when its site is within its target hold's capture radius."""
+        d = self.data
+        t = float(d.time)
+        for i in self._reaching:
+            j = self.target[i]
+            if t - self._planned_s[i] > REREACH_S and self._plan(i, t, nearest=True, avoid=int(j)):
+                self.rereaches[i] += 1
+                j = self.target[i]
+            sensor = self._sensors[i]
+            if j < 0:
+                sensor.touching = False
+                continue
+            gap = (
+                d.site_xpos[self.climber.effectors[i].site] - self.target_touch.targets[self.climber.effectors[i].name]
+            )
+            sensor.touching = float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j]
+
+    def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
+        if state == S.FIXED and not self.holding[i]:
+            j = int(self.target[i])
+            if j >= 0:  # how far from the hold the grip forms, as a fraction of its capture radius
+                gap = self.data.site_xpos[e.site] - self.target_touch.targets[e.name]
+                ratio = float(np.sqrt(gap @ gap)) / float(self.hold_radius_m[j])
+                self.max_capture_ratio = max(self.max_capture_ratio, ratio)
+            self.held[i] = j
+            self.target[i] = -1
+            self.target_touch.set_target(e, None)
+            if j >= 0:
+                self.holds_used.add(j)
+        elif state == S.SWINGING:
+            self.held[i] = -1
+        elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
+            self._plan(i, float(self.data.time))
+        super()._on_enter(i, e, state)
+        self._ramps.pop(i, None)
+        if state == S.MOVING:
+            self._start_ramp(i)
+
+    def _start_ramp(self, i: int) -> None:
+        """Moving: go from the pose now to the holding pose over :data:`MOVING_RAMP_S`.
+
+        Hinge targets move linearly, ball-joint targets along the great circle (slerp). A step to the
+        holding pose (the free wall's Moving) accelerates the body at several body weights at once,
+        more than the holds can take.
+        """
+        d = self.data
+        acts, angles, balls, quats = self._pose_targets[i]["hold"]
+        start_angles = d.actuator_length[acts].copy()
+        start_quats = [
+            d.qpos[self.climber.ball_joints[k].qposadr : self.climber.ball_joints[k].qposadr + 4].copy() for k in balls
+        ]
+        self._ramps[i] = (float(d.time), acts, start_angles, np.asarray(angles), balls, start_quats, list(quats))
+        self._advance_ramps(float(d.time))
+
+    def _advance_ramps(self, t_s: float) -> None:
+        pd = self.pd
+        for i, (t0, acts, a0, a1, balls, q0, q1) in list(self._ramps.items()):
+            s = min(1.0, (t_s - t0) / MOVING_RAMP_S)
+            hinge = ~np.isin(acts, self._ball_actuators)
+            pd.angle[acts[hinge]] = a0[hinge] + s * (a1[hinge] - a0[hinge])
+            for k, qa, qb in zip(balls, q0, q1, strict=True):
+                pd.quat[k] = _slerp(qa, np.asarray(qb), s)
+            if s >= 1.0:
+                del self._ramps[i]
+
+    def start(self) -> None:
+        """As the free wall's start; remember the centre of mass's distance from the (tilted) face."""
+        d = self.data
+        mujoco.mj_forward(self.climber.model, d)
+        self._com_distance_m = float(d.subtree_com[self.climber.root_body] @ self.setup.frame.normal)
+        super().start()
+
+    # ------------------------------------------------------------ grip strength
+    def tick(self) -> None:
+        """Judge every grip's load (breaking the over-loaded ones), then the ordinary tick.
+
+        On a tilted wall (angle :math:`a`) the grip support keeps the centre of mass at its start distance
+        :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
+        """
+        d = self.data
+        if self._ramps:
+            self._advance_ramps(float(d.time))
+        a = math.radians(self.setup.frame.angle_deg)
+        if a:
+            z = float(d.subtree_com[self.climber.root_body][2])
+            self.hot.set_wall_distance(z * math.tan(a) + self._com_distance_m / math.cos(a))
+        super().tick()
+
+    def _limits(self, i: int) -> tuple[float, float] | None:
+        j = int(self.held[i])
+        return None if j < 0 else (float(self.hold_pull_n[j]), float(self.hold_friction[j]))
+
+    def _still_on_hold(self, i: int) -> bool:
+        j = int(self.held[i])
+        e = self.climber.effectors[i]
+        gap = self.data.site_xpos[e.site] - (self.hold_points[j] + self._effector_radius[i] * self.setup.frame.normal)
+        return float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j]
+
+    def _after_break(self, i: int, e: EffectorIndex, t_s: float) -> None:
+        """Re-reach for the nearest usable hold other than the one that broke (if any is in reach)."""
+        broken = int(self.held[i])
+        self.held[i] = -1
+        if not self._plan(i, t_s, nearest=True, avoid=broken):
+            self.target[i] = -1
+            self.target_touch.set_target(e, None)
+
+    # ---------------------------------------------------------------- results
+    def topped_out(self) -> bool:
+        """A hand holds the route's highest hand hold."""
+        top = self.setup.route.top_index
+        return any(self.held[i] == top for i, e in enumerate(self.climber.effectors) if e.name.endswith("hand"))
+
+    def stuck_now(self) -> list[str]:
+        """Limbs whose latest swing found no other hold in reach, or that wait now for any hold."""
+        return [
+            e.name
+            for e, w, s in zip(self.climber.effectors, self._waiting_since, self.stuck_now_, strict=True)
+            if w is not None or s
+        ]
+
+    def summary(self, t_s: float) -> dict[str, Any]:
+        """Route-mode keys of ``summary.json``."""
+        names = [e.name for e in self.climber.effectors]
+        waiting = [0.0 if w is None else t_s - w for w in self._waiting_since]
+        return self.grip_summary() | {
+            "route": self.setup.route.name,
+            "wall_angle_deg": self.setup.frame.angle_deg,
+            "holds_used": len(self.holds_used),
+            "max_capture_ratio": self.max_capture_ratio,
+            "rereaches": dict(zip(names, self.rereaches, strict=True)),
+            "stuck": bool(self.stuck_now()),
+            "stuck_limbs": self.stuck_now(),
+            "stuck_swings": dict(zip(names, self.stuck_swings, strict=True)),
+            "stuck_s": {n: float(s + w) for n, s, w in zip(names, self.stuck_s, waiting, strict=True)},
+        }
