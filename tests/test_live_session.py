@@ -234,3 +234,18 @@ def test_bad_input_is_refused_and_changes_nothing(tmp_path: Path, call: str, arg
         assert s.tick(5) == 5  # the session goes on
     assert not (tmp_path / "outside.toml").exists()
     assert not any((tmp_path / "strategies").glob("*")) if (tmp_path / "strategies").exists() else True
+
+
+def test_a_route_session_replays_after_reset(tmp_path: Path) -> None:
+    from wallclimb.routes import load_route
+
+    config = SimulationConfig(strategy=load_strategy("frog"), duration_s=3600.0, route=load_route("ladder"))
+    with LiveSession(config, strategies_dir=tmp_path, out_dir=tmp_path / "runs") as s:
+        s.tick(300)
+        s.reset()
+        s.tick(800)
+        qpos, t = s.data.qpos.copy(), float(s.data.time)
+    batch = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=t, route=load_route("ladder")))
+    batch.run()
+    assert batch.data.time == t
+    assert batch.data.qpos.tobytes() == qpos.tobytes()

@@ -9,14 +9,15 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from wallclimb.cli.options import add_body_options, timestep_type
+from wallclimb.cli.options import add_body_options, add_grip_limits_option, add_route_options, timestep_type
 from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S
 
 DEFAULT_STRATEGY = "crosswise"
 
 
 def add_live_options(p: argparse.ArgumentParser) -> None:
-    """``--strategy``, the body, ``--timestep``, ``--strategies-dir`` and ``--out``."""
+    """``--strategy``, the body, ``--route`` / ``--wall-angle-deg`` / ``--grip-limits``, ``--timestep``,
+    ``--strategies-dir`` and ``--out`` (the same meaning as in ``wallclimb run``)."""
     p.add_argument(
         "--strategy",
         default=DEFAULT_STRATEGY,
@@ -24,6 +25,8 @@ def add_live_options(p: argparse.ArgumentParser) -> None:
         help=f"built-in strategy name or a .toml file to start with (default {DEFAULT_STRATEGY})",
     )
     add_body_options(p)
+    add_route_options(p)
+    add_grip_limits_option(p)
     p.add_argument(
         "--timestep",
         type=timestep_type,
@@ -52,7 +55,9 @@ def session_from(args: argparse.Namespace) -> Any:
     from wallclimb.climbing.loader import load_strategy
     from wallclimb.errors import InvalidParameterError
     from wallclimb.model.anthropometry import BodyDimensions
+    from wallclimb.model.mjcf import WallSpec
     from wallclimb.outputs.report import plot_run
+    from wallclimb.routes import load_route
     from wallclimb.simulation.config import SimulationConfig
     from wallclimb.simulation.live import LiveSession
 
@@ -60,11 +65,17 @@ def session_from(args: argparse.Namespace) -> Any:
         raise InvalidParameterError(f"--strategies-dir {args.strategies_dir}: not a folder")
     if args.out.exists() and not args.out.is_dir():
         raise InvalidParameterError(f"--out {args.out}: not a folder")
+    route = load_route(args.route) if args.route else None
+    wall = WallSpec() if route is None or route.wall_height_m is None else WallSpec(height_m=route.wall_height_m)
     config = SimulationConfig(
         strategy=load_strategy(args.strategy),
         duration_s=MAX_DURATION_S,  # a live session has no end of its own
         timestep_s=args.timestep,
         body=BodyDimensions(args.height_m, args.mass_kg),
+        wall=wall,
+        route=route,
+        wall_angle_deg=args.wall_angle_deg,
+        grip_limits=args.grip_limits,
     )
     return LiveSession(
         config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out, plot=plot_run
