@@ -26,6 +26,8 @@ from wallclimb.model.climber import ClimberModel
 from wallclimb.model.skeleton import EFFECTORS, HINGES
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.controller import ClimbController
+from wallclimb.simulation.effort import EffortMeter
+from wallclimb.simulation.grip_forces import GripForceMeter
 from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import FORMAT_VERSION, TrajectoryRecorder
 
@@ -74,6 +76,8 @@ class ClimbSimulation:
         self.controller = ClimbController(self.climber, self.data, config.strategy)
         self.controller.start()
         self.metrics = ClimbMetrics(self.climber, self.data, config.fall_drop_m)
+        self.effort = EffortMeter(self.climber, config.control_dt_s)
+        self.grip_meter = GripForceMeter(self.climber, config.control_dt_s)
         self._stop_reason: str | None = None
         self.diverged = False
         self.diverged_at_s: float | None = None
@@ -111,6 +115,8 @@ class ClimbSimulation:
             return False
         self.controller.tick()
         self.metrics.update(d)
+        self.effort.update(d)
+        self.grip_meter.update(d)
         self.ticks += 1
         return True
 
@@ -293,6 +299,11 @@ class ClimbSimulation:
             "torque_limit_nm": dict(zip(names, map(float, limits), strict=True)),
             "peak_torque_fraction": float(np.max(m.peak_torque / limits)),
             "torque_saturated_fraction": dict(zip(names, map(float, m.saturated_fraction), strict=True)),
+            "joints_at_limit": int(np.sum(m.peak_torque >= 0.999 * limits)),
+            "effort": self.effort.effort,
+            "work_per_potential": self.effort.work_per_potential(m.height_gain_m),
+            "peak_grip_force_bw": self.grip_meter.peak_bw(),
+            "peak_grip_force_0p5s_bw": self.grip_meter.peak_average_bw(),
             "wall_time_s": self.wall_time_s,
             "real_time_factor": t / wall,
             "interrupted": self.interrupted,

@@ -1,0 +1,60 @@
+"""Effort of a run: how hard the joints work relative to their strength, and the work they do.
+
+Per control tick :math:`t` (period :math:`\\Delta t`), with :math:`\\tau_j` the actuator force of DOF
+:math:`j` (``data.actuator_force``), :math:`\\bar\\tau_j` its strength limit and :math:`\\dot q_j` its
+velocity along the actuator's axis (``data.actuator_velocity``):
+
+.. math::
+
+    \\text{effort} = \\frac{1}{T} \\sum_t \\sqrt{\\frac{1}{26} \\sum_j \\Big(\\frac{\\tau_j}{\\bar\\tau_j}\\Big)^2},
+    \\qquad
+    W^+ = \\sum_t \\sum_j \\max(0, \\tau_j \\dot q_j)\\, \\Delta t,
+    \\qquad
+    \\text{work\\_per\\_potential} = \\frac{W^+}{M g\\, \\Delta h}
+
+(:math:`T` ticks; :math:`\\Delta h` the height the centre of mass gained). A work ratio of 1 would
+mean every joule of positive joint work went into lifting the body; the ratio is undefined (None)
+when the run gained no height.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
+
+
+class EffortMeter:
+    """Accumulates the time-averaged RMS of torque / limit and the positive joint work."""
+
+    def __init__(self, climber: ClimberModel, control_dt_s: float) -> None:
+        self._inv_limit = 1.0 / climber.model.actuator_forcerange[:, 1]
+        self._nu = climber.nu
+        self._dt = control_dt_s
+        self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
+        self._ratio = np.zeros(climber.nu)
+        self._power = np.zeros(climber.nu)
+        self.ticks = 0
+        self.rms_sum = 0.0
+        self.positive_work_j = 0.0
+
+    def update(self, data: mujoco.MjData) -> None:
+        """Read one control tick's torques and joint velocities."""
+        r = np.multiply(data.actuator_force, self._inv_limit, out=self._ratio)
+        self.rms_sum += float(np.sqrt(np.dot(r, r) / self._nu))
+        p = np.multiply(data.actuator_force, data.actuator_velocity, out=self._power)
+        np.maximum(p, 0.0, out=p)
+        self.positive_work_j += float(p.sum()) * self._dt
+        self.ticks += 1
+
+    @property
+    def effort(self) -> float:
+        """Time-averaged RMS over the joints of torque / strength limit (0 to 1)."""
+        return self.rms_sum / max(self.ticks, 1)
+
+    def work_per_potential(self, height_gain_m: float) -> float | None:
+        """:math:`W^+ / (M g \\Delta h)`, or None when the body gained no height."""
+        if height_gain_m <= 1e-6:
+            return None
+        return self.positive_work_j / (self._weight_n * height_gain_m)
