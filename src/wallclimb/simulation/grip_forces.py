@@ -11,8 +11,11 @@ i.e. :math:`f` is the world-frame force the hold exerts on the effector at that 
 effector's grip force is the vector sum over its gripping points (a hand has one, a foot two: toe
 and heel), :math:`F_e = \\sum_k f_{e,k}`, and the figures reported are
 
-.. math:: \\text{peak\\_grip\\_force\\_bw}_e = \\max_t |F_e(t)| / (M g), \\qquad
-          \\text{peak\\_grip\\_force\\_0p5s\\_bw}_e = \\max_t \\frac{1}{N}\\sum_{k=0}^{N-1} |F_e(t - k\\,\\Delta t)| / (M g)
+.. math::
+
+    \\text{peak\\_grip\\_force\\_bw}_e = \\max_t \\frac{|F_e(t)|}{M g}, \\qquad
+    \\text{peak\\_grip\\_force\\_0p5s\\_bw}_e = \\max_t \\frac{1}{N M g}
+    \\sum_{k=0}^{N-1} |F_e(t - k\\,\\Delta t)|
 
 over the run's control ticks (:math:`\\Delta t` the control period, :math:`N = \\mathrm{round}(0.5\\,
 \\mathrm{s} / \\Delta t)`; an effector that does not hold contributes 0 to the window). Equality rows
