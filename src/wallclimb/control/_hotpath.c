@@ -6,7 +6,7 @@
  *   3. grip support (control/support.py):   f = least-norm grip forces for the desired wrench b,
  *                                           tau_i -= a_i . ((p_k - q_i) x f_k) over each grip's path
  *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += a_i . ((p - q_i) x F) over the limb chain
- *   5. the actuator controls:               u = tau / kp + m_a q_d + m_L L + sum_b G_b log(q_b^-1 q_d,b)
+ *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
  * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
  * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in control/*.py.
  */
@@ -14,6 +14,7 @@
 #include <string.h>
 
 #define WC_MAX_EFFECTORS 4
+#define WC_MAX_NU 64
 
 typedef struct {
   int nu;     /* actuated DOFs */
@@ -60,7 +61,8 @@ typedef struct {
   /* PD targets (owned by Python) */
   const double* angle;         /* nu, hinge targets */
   const double* angle_mask;    /* nu */
-  const double* length_mask;   /* nu */
+  const double* length_mask;   /* nu (unused: 1 - angle_mask) */
+  const double* spring_max;    /* nu: bound of the spring's position error (inf: none) */
   const double* target_quat;   /* nball x 4 */
   const unsigned char* ball_active; /* nball: 0 when the ball follows its current pose */
   /* pose metrics (control/pose_metric.py): limb parts' orientation vs desired, relative to parent */
@@ -176,17 +178,22 @@ static void sub_quat(double res[3], const double* qa, const double* qb) {
 }
 
 void wc_compose(wc_hot* h) {
-  for (int i = 0; i < h->nu; i++)
-    h->ctrl[i] = h->feedforward[i] * h->inv_kp[i] + h->angle[i] * h->angle_mask[i] +
-                 h->actuator_length[i] * h->length_mask[i];
+  double spring[WC_MAX_NU];
+  for (int i = 0; i < h->nu; i++) spring[i] = (h->angle[i] - h->actuator_length[i]) * h->angle_mask[i];
   for (int b = 0; b < h->nball; b++) {
     if (!h->ball_active[b]) continue;
     double e[3];
     sub_quat(e, h->target_quat + 4 * b, h->qpos + h->ball_qadr[b]);
     for (int k = 0; k < 3; k++) {
       const double* g = h->ball_gear + 9 * b + 3 * k;
-      h->ctrl[h->ball_acts[3 * b + k]] += g[0] * e[0] + g[1] * e[1] + g[2] * e[2];
+      spring[h->ball_acts[3 * b + k]] += g[0] * e[0] + g[1] * e[1] + g[2] * e[2];
     }
+  }
+  for (int i = 0; i < h->nu; i++) {
+    double s = spring[i], m = h->spring_max[i];
+    if (s > m) s = m;
+    if (s < -m) s = -m;
+    h->ctrl[i] = h->actuator_length[i] + h->feedforward[i] * h->inv_kp[i] + s;
   }
 }
 

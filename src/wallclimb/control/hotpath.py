@@ -25,6 +25,7 @@ from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 _P = ctypes.c_void_p
 _MAX_POINTS = 8
+_MAX_NU = 64  # WC_MAX_NU in _hotpath.c
 
 
 class _Hot(ctypes.Structure):
@@ -74,6 +75,7 @@ class _Hot(ctypes.Structure):
         ("angle", _P),
         ("angle_mask", _P),
         ("length_mask", _P),
+        ("spring_max", _P),
         ("target_quat", _P),
         ("ball_active", _P),
         ("xquat", _P),
@@ -133,6 +135,8 @@ class HotPath:
         self._touch = touch
         m = climber.model
         nu = climber.nu
+        if nu > _MAX_NU:
+            raise ValueError(f"{nu} actuators exceed the hot path's buffer of {_MAX_NU}")
         neff = len(climber.effectors)
         keep: list[np.ndarray] = []  # every array the C side points into stays referenced here
 
@@ -189,6 +193,7 @@ class HotPath:
             ("angle", pd.angle),
             ("angle_mask", pd.angle_mask),
             ("length_mask", pd.length_mask),
+            ("spring_max", pd.spring_max),
             ("target_quat", pd.quat),
             ("ball_active", pd.ball_active),
         ):

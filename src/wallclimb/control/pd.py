@@ -14,6 +14,16 @@ Eq. 1 runs inside every physics step: each DOF has a MuJoCo ``general`` actuator
 clamped to the joint's strength. A feed-forward torque :math:`\\tau_{ff}` (gravity compensation,
 Jacobian-transpose forces) enters through the control, :math:`u = q_d + \\tau_{ff} / k_p`, so that
 the strength limit bounds the *total* joint torque.
+
+Bounded-effort PD (not in the paper, see docs/paper-map.md): a DOF may be given a *spring bound*
+:math:`\\alpha_i`, a fraction of its strength :math:`\\bar\\tau_i`; its position error is then clipped so
+that the spring part of Eq. 1 never asks more than that,
+
+.. math:: \\tau_i = \\tau_{ff,i} + k_{p,i}\\, \\mathrm{clip}\\big(e_i, \\pm \\alpha_i \\bar\\tau_i / k_{p,i}\\big)
+          - k_{d,i} \\dot q_i
+
+A target pose the closed chain of the grips cannot reach (a holding leg's hip rotation, the trunk's
+side bend on a diagonal pull) is then pursued with a bounded effort instead of the full strength.
 """
 
 from __future__ import annotations
@@ -35,6 +45,16 @@ REFERENCE_KP = 200.0
 REFERENCE_KD = 20.0
 """Shoulder derivative gain, N m s / rad."""
 REFERENCE_JOINT = "right_shoulder"
+
+SPRING_BOUNDS: dict[str, float] = {
+    "spine_flex": 0.5,
+    "spine_bend": 0.5,
+    "spine_twist": 0.5,
+    **{f"{side}_hip_{m}": 0.5 for side in ("right", "left") for m in ("abd", "rot")},
+}
+"""The climbing controller's spring bounds :math:`\\alpha_i` (fraction of strength): the trunk and the
+hips' abduction and rotation, whose targets the grips' closed chains most often contradict
+(measured: docs/results.md). Every other DOF is unbounded (its spring may use the full strength)."""
 
 
 def joint_masses_kg(model: mujoco.MjModel) -> dict[str, float]:
@@ -87,12 +107,21 @@ class PdTargets:
     :math:`u \\mathrel{+}= \\tau_{ff} / k_p`.
     """
 
-    def __init__(self, climber: ClimberModel, data: mujoco.MjData) -> None:
+    def __init__(
+        self, climber: ClimberModel, data: mujoco.MjData, spring_bounds: Mapping[str, float] | None = None
+    ) -> None:
         m = climber.model
         self.kp = m.actuator_gainprm[:, 0].copy()
         if np.any(self.kp <= 0):
             raise ValueError("every actuator needs kp > 0 (call apply_gains first)")
         self._inv_kp = 1.0 / self.kp
+        bounds = dict(spring_bounds or {})
+        unknown = sorted(set(bounds) - {h.name for h in HINGES})
+        if unknown or any(not (0.0 < v <= 1.0) for v in bounds.values()):
+            raise ValueError(f"spring bounds must name DOFs and lie in (0, 1]: {bounds}")
+        fraction = np.array([bounds.get(h.name, np.inf) for h in HINGES])
+        self.spring_max = fraction * m.actuator_forcerange[:, 1] * self._inv_kp
+        """Largest position error :math:`\\alpha_i \\bar\\tau_i / k_{p,i}` of each DOF's spring (inf: unbounded)."""
         self._data = data
         self.angle = np.zeros(climber.nu)
         """Hinge targets, rad (entries of ball-joint actuators are unused)."""
@@ -110,6 +139,7 @@ class PdTargets:
         self._err_flat = self._err.reshape(-1)  # a view
         self._length = data.actuator_length  # live view
         self._tmp = np.zeros(climber.nu)
+        self._spring = np.zeros(climber.nu)
         self._follow = np.zeros(climber.nu, dtype=bool)
         self._length_mask = np.zeros(climber.nu)
         self._angle_mask = np.zeros(climber.nu)
@@ -171,21 +201,24 @@ class PdTargets:
     def compose(self, feedforward: np.ndarray, out: np.ndarray) -> None:
         """Write the actuators' controls ``out`` (``data.ctrl``) from the targets and feed-forward.
 
-        .. math:: u = \\tau_{ff} / k_p + m_a \\odot q_d + m_L \\odot L + B\\, e
+        .. math:: u = L + \\tau_{ff} / k_p + \\mathrm{clip}\\big(m_a \\odot (q_d - L) + B\\, e,
+                  \\pm e_{max}\\big)
 
-        with :math:`m_a` selecting hinge targets, :math:`m_L` the ball actuators and following
-        hinges (whose target is their current length :math:`L`), and :math:`B e` the ball joints'
-        geodesic errors projected on their gears.
+        with :math:`L` the actuator lengths, :math:`m_a` selecting the hinges that track a target
+        (the ball actuators and following hinges have :math:`m_a = 0`: their spring is :math:`B e`
+        or nothing), :math:`B e` the ball joints' geodesic errors projected on their gears and
+        :math:`e_{max}` :attr:`spring_max`.
         """
-        np.multiply(feedforward, self._inv_kp, out=out)
-        tmp = self._tmp
-        np.multiply(self.angle, self._angle_mask, out=tmp)
-        out += tmp
-        np.multiply(self._length, self._length_mask, out=tmp)
-        out += tmp
+        spring = self._spring
+        np.subtract(self.angle, self._length, out=spring)
+        np.multiply(spring, self._angle_mask, out=spring)
         err = self._err
         quat = self.quat
         qpos = self._ball_qpos
         for k in self._balls_active:
             mujoco.mju_subQuat(err[k], quat[k], qpos[k])
-        out += self._ball_matrix @ self._err_flat
+        spring += self._ball_matrix @ self._err_flat
+        np.clip(spring, -self.spring_max, self.spring_max, out=spring)
+        np.multiply(feedforward, self._inv_kp, out=out)
+        out += self._length
+        out += spring

@@ -27,7 +27,7 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
 from wallclimb.control.hotpath import HotPath
-from wallclimb.control.pd import PdTargets, PoseTarget
+from wallclimb.control.pd import SPRING_BOUNDS, PdTargets, PoseTarget
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
@@ -83,6 +83,7 @@ class ClimbController:
         touch_gains: TouchWallGains | None = None,
         support_gains: SupportGains | None = None,
         trunk_target_rad: Mapping[str, float] | None = None,
+        spring_bounds: Mapping[str, float] | None = None,
     ) -> None:
         self.climber = climber
         self.data = data
@@ -94,7 +95,7 @@ class ClimbController:
         self.gravity = GravityCompensation(climber)
         self.touch = TouchWallControl(climber, touch_gains)
         self.support = GripSupport(climber, support_gains)
-        self.pd = PdTargets(climber, data)
+        self.pd = PdTargets(climber, data, SPRING_BOUNDS if spring_bounds is None else spring_bounds)
         m = climber.model
         base = data.qpos.copy()
         self._pose_targets: list[dict[str, PoseTarget]] = []
