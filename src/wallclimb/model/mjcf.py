@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model import anthropometry as A
+from wallclimb.model import figure
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.skeleton import EFFECTORS, HINGES, SIDES, Hinge, ball_limit_deg, joint_type
 
@@ -116,6 +117,11 @@ def _capsule(w: _Writer, name: str, a: Sequence[float], b: Sequence[float], radi
     w.add(f'<geom name="{name}" class="{cls}" fromto="{_vec(a)} {_vec(b)}" size="{_f(radius)}"/>')
 
 
+def _visual(w: _Writer, geoms: list[str]) -> None:
+    for g in geoms:
+        w.add(g)
+
+
 def grip_pairs(effector: str | None = None) -> list[tuple[str, str]]:
     """``(site on the effector, world grip site)`` pairs; the equality is named like the world site."""
     out = []
@@ -161,18 +167,18 @@ def climber_xml(
     w.add('<site size="0.015" rgba="1 0.5 0 1" group="4"/>')
     w.open('<default class="collision">')
     w.add(
-        '<geom type="capsule" contype="1" conaffinity="2" condim="3" friction="1 0.005 0.0001" group="0" '
-        'material="skin" density="0"/>'
+        '<geom type="capsule" contype="1" conaffinity="2" condim="3" friction="1 0.005 0.0001" '
+        f'group="{figure.COLLISION_GROUP}" material="skin" density="0"/>'
     )
     w.close("default")
     w.open('<default class="visual">')
-    w.add('<geom contype="0" conaffinity="0" group="2" density="0" material="dark"/>')
+    w.add(f'<geom contype="0" conaffinity="0" group="{figure.VISUAL_GROUP}" density="0" material="dark"/>')
     w.close("default")
     w.close("default")
     w.close("default")
     w.open("<asset>")
-    w.add('<material name="skin" rgba="0.85 0.68 0.55 1"/>')
-    w.add('<material name="dark" rgba="0.15 0.15 0.2 1"/>')
+    for name, rgba in figure.MATERIALS.items():
+        w.add(f'<material name="{name}" rgba="{rgba}"/>')
     w.close("asset")
 
     w.open("<worldbody>")
@@ -187,6 +193,7 @@ def climber_xml(
     pelvis = dims.segment("pelvis")
     hip_y = L(A.HIP_HALF_WIDTH)
     _capsule(w, "pelvis", (0, -hip_y, 0), (0, hip_y, 0), pelvis.radius_m, "collision")
+    _visual(w, figure.pelvis(dims, hip_y))
 
     # Torso and head.
     torso = dims.segment("torso")
@@ -199,6 +206,7 @@ def climber_xml(
     sh_y = L(A.SHOULDER_HALF_WIDTH)
     _capsule(w, "abdomen", (0, 0, 0.12 * neck_z), (0, 0, 0.55 * neck_z), torso.radius_m, "collision")
     _capsule(w, "chest", (0, -0.65 * sh_y, 0.72 * neck_z), (0, 0.65 * sh_y, 0.72 * neck_z), torso.radius_m, "collision")
+    _visual(w, figure.torso(dims, neck_z, sh_y))
     w.add('<site name="torso" pos="0 0 0"/>')
     head = dims.segment("head")
     w.open(f'<body name="head" pos="0 0 {_f(neck_z)}">')
@@ -206,10 +214,7 @@ def climber_xml(
     head_c = 0.55 * head.length_m
     _inertial(w, dims, "head", (0, 0, head_c))
     w.add(f'<geom name="head" class="collision" type="sphere" pos="0 0 {_f(head_c)}" size="{_f(head.radius_m)}"/>')
-    w.add(
-        f'<geom name="nose" class="visual" type="sphere" pos="{_f(1.5 * head.radius_m)} 0 {_f(head_c)}" '
-        f'size="{_f(0.25 * head.radius_m)}"/>'
-    )
+    _visual(w, figure.head(dims, head_c))
     w.close("body")
 
     for side in SIDES:
@@ -219,15 +224,18 @@ def climber_xml(
         _joints(w, f"{side}_upper_arm")
         _inertial(w, dims, "upper_arm", (0, 0, -A.COM_FROM_PROXIMAL["upper_arm"] * ua.length_m))
         _capsule(w, f"{side}_upper_arm", (0, 0, 0), (0, 0, -ua.length_m), ua.radius_m, "collision")
+        _visual(w, figure.upper_arm(dims, side, ua.length_m))
         w.open(f'<body name="{side}_forearm" pos="0 0 {_f(-ua.length_m)}">')
         _joints(w, f"{side}_forearm")
         _inertial(w, dims, "forearm", (0, 0, -A.COM_FROM_PROXIMAL["forearm"] * fa.length_m))
         _capsule(w, f"{side}_forearm", (0, 0, 0), (0, 0, -fa.length_m), fa.radius_m, "collision")
+        _visual(w, figure.forearm(dims, side, fa.length_m))
         w.open(f'<body name="{side}_hand" pos="0 0 {_f(-fa.length_m)}">')
         _joints(w, f"{side}_hand")
         _inertial(w, dims, "hand", (0, 0, -0.4 * ha.length_m))
         tip = ha.length_m - ha.radius_m
         _capsule(w, f"{side}_hand", (0, 0, -0.15 * ha.length_m), (0, 0, -tip), ha.radius_m, "collision")
+        _visual(w, figure.hand(dims, side, ha.length_m))
         w.add(f'<site name="{side}_hand" pos="0 0 {_f(-tip)}"/>')
         w.close("body")
         w.close("body")
@@ -242,10 +250,12 @@ def climber_xml(
         _joints(w, f"{side}_thigh")
         _inertial(w, dims, "thigh", (0, 0, -A.COM_FROM_PROXIMAL["thigh"] * th.length_m))
         _capsule(w, f"{side}_thigh", (0, 0, 0), (0, 0, -th.length_m), th.radius_m, "collision")
+        _visual(w, figure.thigh(dims, side, th.length_m))
         w.open(f'<body name="{side}_shank" pos="0 0 {_f(-th.length_m)}">')
         _joints(w, f"{side}_shank")
         _inertial(w, dims, "shank", (0, 0, -A.COM_FROM_PROXIMAL["shank"] * sk.length_m))
         _capsule(w, f"{side}_shank", (0, 0, 0), (0, 0, -sk.length_m), sk.radius_m, "collision")
+        _visual(w, figure.shank(dims, side, sk.length_m))
         w.open(f'<body name="{side}_foot" pos="0 0 {_f(-sk.length_m)}">')
         _joints(w, f"{side}_foot")
         heel = L(A.FOOT_HEEL_BEHIND_ANKLE)
@@ -253,6 +263,7 @@ def climber_xml(
         sole = -L(A.ANKLE_HEIGHT) + ft.radius_m
         _inertial(w, dims, "foot", (0.5 * (toe - heel), 0, 0.5 * sole))
         _capsule(w, f"{side}_foot", (-heel + ft.radius_m, 0, sole), (toe, 0, sole), ft.radius_m, "collision")
+        _visual(w, figure.foot(dims, side, -heel, toe + ft.radius_m, sole - ft.radius_m))
         w.add(f'<site name="{side}_foot" pos="{_f(toe)} 0 {_f(sole)}"/>')
         w.add(f'<site name="{side}_foot_heel" pos="{_f(-heel + ft.radius_m)} 0 {_f(sole)}"/>')
         w.close("body")

@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.errors import WallclimbError
+from wallclimb.model.figure import VISUAL_GROUP
 from wallclimb.outputs.overlay import draw_overlay
 from wallclimb.outputs.palette import state_rgb
 from wallclimb.outputs.timeline import Grip, grips
@@ -24,6 +25,14 @@ _SHADOW_SIZE = 1024
 _MSAA_SAMPLES = 0
 """No multisampling: with Mesa's software rasteriser 4x MSAA makes a frame about 4x slower, and
 H.264 at 640x480 hides most of the aliasing."""
+
+
+def _effector_geoms(model: mujoco.MjModel, effector: str) -> np.ndarray:
+    """The geoms that show an effector's state colour: its body's visual geoms (the hand or shoe), or
+    its collision geom in a trajectory recorded before the figure had visual geoms."""
+    body = model.geom_bodyid[model.geom(effector).id]
+    visual = np.flatnonzero((model.geom_bodyid == body) & (model.geom_group == VISUAL_GROUP))
+    return visual if len(visual) else np.array([model.geom(effector).id])
 
 
 class RendererUnavailableError(WallclimbError):
@@ -74,8 +83,9 @@ class ClimbRenderer:
         model.vis.quality.offsamples = _MSAA_SAMPLES
         self.model = model
         self.data = mujoco.MjData(model)
-        self._eff_geoms = np.array([model.geom(name).id for name in traj.effector_names])
-        model.geom_matid[self._eff_geoms] = -1  # let geom_rgba show the state colour
+        self._eff_geoms = [_effector_geoms(model, name) for name in traj.effector_names]
+        for g in self._eff_geoms:
+            model.geom_matid[g] = -1  # let geom_rgba show the state colour
         try:
             self.renderer = mujoco.Renderer(model, height, width)
         except Exception as exc:  # any backend failure means: no renderer here
