@@ -57,8 +57,10 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     py_ctrl = np.zeros_like(c_ctrl)
     c.pd.compose(py_ff, py_ctrl)
     d.ctrl[:] = ctrl_before
+    spring = c_ctrl - d.actuator_length - c_ff / c.pd.kp
+    clipped = np.abs(spring) >= c.pd.spring_max * (1 - 1e-9)
     return (
-        {"metrics": c_metrics, "ff": c_ff, "ctrl": c_ctrl, "grip": c_grip},
+        {"metrics": c_metrics, "ff": c_ff, "ctrl": c_ctrl, "grip": c_grip, "clipped": clipped},
         {"metrics": py_metrics, "ff": py_ff, "ctrl": py_ctrl, "grip": c.support.grip_force.copy()},
     )
 
@@ -67,6 +69,12 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
 def test_hot_path_equals_python_reference(states: list, key: str) -> None:
     for c_out, py_out in states:
         np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-9, atol=1e-9)
+
+
+def test_samples_include_bounded_springs(states: list) -> None:
+    """Some sampled states have a DOF at its spring bound, so the comparison covers the clipping."""
+    assert any(c_out["clipped"].any() for c_out, _ in states)
+    assert not all(c_out["clipped"].all() for c_out, _ in states)
 
 
 def test_feedforward_is_not_trivial(states: list) -> None:

@@ -197,3 +197,37 @@ def test_pd_tracks_a_target_on_a_held_limb() -> None:
     data.ctrl[:] = target
     mujoco.mj_step(model, data, nstep=1500)
     np.testing.assert_allclose(data.actuator_length[e.chain[3]], target[e.chain[3]], atol=0.02)
+
+
+def test_spring_bound_caps_the_pd_spring_at_a_fraction_of_strength() -> None:
+    """At rest, far from its target, a bounded DOF exerts ff + alpha * strength; an unbounded one more."""
+    model = fresh_model()
+    apply_gains(model, reference_scaled_gains(model))
+    data = keyframe_data(model)
+    bounds = {"spine_bend": 0.5, "right_elbow_flex": 0.25, "left_hip_rot": 0.4}
+    pd = PdTargets(ClimberModel(model), data, bounds)
+    angles = {name: 0.6 for name in bounds} | {"left_elbow_flex": 0.6}
+    pd.capture(np.arange(model.nu))
+    pd.apply(pd.pose(model, np.array([model.actuator(n).id for n in angles]), angles))
+    limit = model.actuator_forcerange[:, 1]
+    ff = np.full(model.nu, 0.1) * limit
+    pd.compose(ff, data.ctrl)
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(model, data)
+    for name, alpha in bounds.items():
+        a = model.actuator(name).id
+        err = data.ctrl[a] - data.actuator_length[a] - ff[a] / model.actuator_gainprm[a, 0]
+        assert abs(err) == pytest.approx(alpha * limit[a] / model.actuator_gainprm[a, 0], rel=1e-9)
+        assert abs(data.actuator_force[a] - ff[a]) == pytest.approx(alpha * limit[a], rel=1e-7)
+    free = model.actuator("left_elbow_flex").id
+    assert abs(data.actuator_force[free] - ff[free]) > 0.25 * limit[free]  # its spring is not bounded
+
+
+def test_spring_bounds_are_validated() -> None:
+    model = fresh_model()
+    apply_gains(model, reference_scaled_gains(model))
+    data = keyframe_data(model)
+    with pytest.raises(ValueError, match="spring bounds"):
+        PdTargets(ClimberModel(model), data, {"nose_flex": 0.5})
+    with pytest.raises(ValueError, match="spring bounds"):
+        PdTargets(ClimberModel(model), data, {"spine_bend": 1.5})
