@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from _climber_helpers import fresh_model, keyframe_data
 
+from _climber_helpers import fresh_model, keyframe_data
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.builder import CLIMBER_FILE, SceneSpec, build_scene
 from wallclimb.model.figure import COLLISION_GROUP, VISUAL_GROUP

@@ -10,8 +10,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from _climber_helpers import fresh_model, keyframe_data
 
+from _climber_helpers import fresh_model, keyframe_data
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 from wallclimb.simulation.config import SimulationConfig
