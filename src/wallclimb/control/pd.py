@@ -22,8 +22,8 @@ that the spring part of Eq. 1 never asks more than that,
 .. math:: \\tau_i = \\tau_{ff,i} + k_{p,i}\\, \\mathrm{clip}\\big(e_i, \\pm \\alpha_i \\bar\\tau_i / k_{p,i}\\big)
           - k_{d,i} \\dot q_i
 
-A target pose the closed chain of the grips cannot reach (a holding leg's hip rotation, the trunk's
-side bend on a diagonal pull) is then pursued with a bounded effort instead of the full strength.
+A target pose the closed chain of the grips cannot reach (the hip rotation of a leg whose foot is
+held at toe and heel) is then pursued with a bounded effort instead of the full strength.
 """
 
 from __future__ import annotations
@@ -46,15 +46,12 @@ REFERENCE_KD = 20.0
 """Shoulder derivative gain, N m s / rad."""
 REFERENCE_JOINT = "right_shoulder"
 
-SPRING_BOUNDS: dict[str, float] = {
-    "spine_flex": 0.5,
-    "spine_bend": 0.5,
-    "spine_twist": 0.5,
-    **{f"{side}_hip_{m}": 0.5 for side in ("right", "left") for m in ("abd", "rot")},
-}
-"""The climbing controller's spring bounds :math:`\\alpha_i` (fraction of strength): the trunk and the
-hips' abduction and rotation, whose targets the grips' closed chains most often contradict
-(measured: docs/results.md). Every other DOF is unbounded (its spring may use the full strength)."""
+SPRING_BOUNDS: dict[str, float] = {f"{side}_hip_{m}": 0.5 for side in ("right", "left") for m in ("abd", "rot")}
+"""The climbing controller's spring bounds :math:`\\alpha_i` (fraction of strength): the hips'
+abduction and rotation, whose targets the feet's grips most often contradict (a holding leg's foot
+is fixed at toe and heel, so its hip rotation follows the pelvis). Bounding the trunk too lowered
+its effort further but let the torso yaw / roll past 45 degrees in some three-limb runs
+(docs/results.md). Every other DOF is unbounded (its spring may use the full strength)."""
 
 
 def joint_masses_kg(model: mujoco.MjModel) -> dict[str, float]:

@@ -35,6 +35,11 @@ CSV_COLUMNS: tuple[str, ...] = (
     "peak_torque_nm",
     "peak_torque_joint",
     "peak_torque_fraction",
+    "joints_at_limit",
+    "effort",
+    "work_per_potential",
+    *(f"peak_grip_force_bw_{e}" for e in EFFECTORS),
+    *(f"peak_grip_force_0p5s_bw_{e}" for e in EFFECTORS),
     "real_time_factor",
     "wall_time_s",
     "error",
@@ -91,9 +96,15 @@ class StrategyResult:
             peak_torque_nm=peak[joint] if joint else "",
             peak_torque_joint=joint,
             peak_torque_fraction=s.get("peak_torque_fraction", ""),
+            joints_at_limit=s.get("joints_at_limit", ""),
+            effort=s.get("effort", ""),
+            work_per_potential="" if s.get("work_per_potential") is None else s["work_per_potential"],
             real_time_factor=s["real_time_factor"],
             wall_time_s=s["wall_time_s"],
         )
+        for key in ("peak_grip_force_bw", "peak_grip_force_0p5s_bw"):
+            for e, v in (s.get(key) or {}).items():
+                r[f"{key}_{e}"] = v
         for e in EFFECTORS:
             r[f"swings_{e}"] = swings.get(e, "")
             r[f"give_ups_{e}"] = give_ups.get(e, "")

@@ -75,7 +75,17 @@ def print_report(summary: dict[str, Any], files: list[Path], stream: IO[str]) ->
         f"climb rate {s['climb_rate_mps'] * 100:.1f} cm/s, {s['real_time_factor']:.1f}x real time",
         file=stream,
     )
+    if "effort" in s:
+        wpp = s.get("work_per_potential")
+        print(
+            f"  effort {s['effort']:.3f} (mean RMS torque / strength), work / potential "
+            f"{'-' if wpp is None else f'{wpp:.2f}'}, {s['joints_at_limit']} of {len(s['peak_torque_nm'])} joints "
+            "reached their strength",
+            file=stream,
+        )
+    grips = s.get("peak_grip_force_bw", {})
     for e in s["swings"]:
-        print(f"  {e:<11} swings {s['swings'][e]:3d}  give-ups {s['give_ups'][e]:3d}", file=stream)
+        grip = f"  peak grip {grips[e]:.2f} body weights" if e in grips else ""
+        print(f"  {e:<11} swings {s['swings'][e]:3d}  give-ups {s['give_ups'][e]:3d}{grip}", file=stream)
     for f in files:
         print(f"  wrote {f}", file=stream)
