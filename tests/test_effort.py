@@ -7,6 +7,7 @@ import numpy as np
 
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.effort import EffortReference
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
@@ -21,9 +22,11 @@ def test_effort_and_work_follow_the_actuators() -> None:
     assert sim.config.substeps == 1
     limit = m.actuator_forcerange[:, 1]
     rms, work = [], 0.0
+    reference = EffortReference(sim.climber, sim.config.control_dt_s)
     for _ in range(round(2.0 / sim.config.control_dt_s)):
         qvel = d.qvel.copy()
         assert sim.step_tick()
+        reference.update(d)
         rms.append(np.sqrt(np.mean((d.actuator_force / limit) ** 2)))
         # power: force times the joint's angular velocity along the actuator's gear axis
         power = 0.0
@@ -36,6 +39,10 @@ def test_effort_and_work_follow_the_actuators() -> None:
                 power += max(0.0, d.actuator_force[a] * float(m.actuator_gear[a, :3] @ qvel[v : v + 3]))
         work += power * sim.config.control_dt_s
     s = sim.summary()
+    # the C accumulator equals its numpy reference
+    assert sim.effort.ticks == reference.ticks
+    np.testing.assert_allclose(sim.effort.effort, reference.effort, rtol=1e-12)
+    np.testing.assert_allclose(sim.effort.positive_work_j, reference.positive_work_j, rtol=1e-12)
     assert 0.0 < s["effort"] < 1.0
     np.testing.assert_allclose(s["effort"], np.mean(rms), rtol=1e-12)
     gain = s["height_gain_m"]

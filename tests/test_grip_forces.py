@@ -15,7 +15,7 @@ from _climber_helpers import fresh_model, keyframe_data
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.grip_forces import AVERAGE_WINDOW_S, GripForceMeter, grip_forces
+from wallclimb.simulation.grip_forces import AVERAGE_WINDOW_S, grip_forces
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
@@ -67,12 +67,12 @@ def test_grip_force_acts_at_the_grip_point() -> None:
 def test_meter_reports_peaks_and_half_second_averages_of_a_climb() -> None:
     """The summary's figures equal the peak and the 0.5 s moving-average peak of the tick forces."""
     sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=3.0))
-    meter = GripForceMeter(sim.climber, sim.config.control_dt_s)
+    meter = sim.grip_meter
     eq_eff = _eq_effector(sim.climber)
     mags = []
     for _ in range(round(3.0 / sim.config.control_dt_s)):
         assert sim.step_tick()
-        meter.update(sim.data)
+        # efc_* still hold the step's solve (the controller's tick after it changes only eq_active, ctrl)
         mags.append(np.linalg.norm(grip_forces(sim.model, sim.data, eq_eff, 4), axis=1))
     mags_n = np.array(mags)
     weight = sim.climber.total_mass_kg * GRAVITY_MPS2

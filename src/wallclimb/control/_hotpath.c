@@ -226,3 +226,29 @@ void wc_tick(wc_hot* h) {
   wc_touch(h);
   wc_compose(h);
 }
+
+/* Effort of one control tick (simulation/effort.py is the reference):
+ *   rms_sum += sqrt(sum_i (f_i / limit_i)^2 / nu),   work += sum_i max(0, f_i v_i) dt */
+typedef struct {
+  int nu;
+  const double* force;     /* live actuator_force */
+  const double* velocity;  /* live actuator_velocity */
+  const double* inv_limit; /* nu */
+  double dt;
+  double rms_sum;
+  double work;
+  long ticks;
+} wc_effort;
+
+void wc_effort_update(wc_effort* e) {
+  double s = 0.0, w = 0.0;
+  for (int i = 0; i < e->nu; i++) {
+    double r = e->force[i] * e->inv_limit[i];
+    double p = e->force[i] * e->velocity[i];
+    s += r * r;
+    if (p > 0.0) w += p;
+  }
+  e->rms_sum += sqrt(s / e->nu);
+  e->work += w * e->dt;
+  e->ticks += 1;
+}

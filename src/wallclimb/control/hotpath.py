@@ -107,6 +107,14 @@ def _library() -> ctypes.CDLL:
 _LIB: ctypes.CDLL | None = None
 
 
+def library() -> ctypes.CDLL:
+    """The compiled hot path (loaded once)."""
+    global _LIB
+    if _LIB is None:
+        _LIB = _library()
+    return _LIB
+
+
 def _ptr(a: np.ndarray) -> int:
     if not a.flags.c_contiguous:
         raise ValueError("hot-path arrays must be C-contiguous")
@@ -125,10 +133,7 @@ class HotPath:
         touch: TouchWallControl,
         pose_metrics: list[PoseMetric] | None = None,
     ) -> None:
-        global _LIB
-        if _LIB is None:
-            _LIB = _library()
-        self._lib = _LIB
+        self._lib = library()
         self._c = climber
         self._data = data
         self._support = support

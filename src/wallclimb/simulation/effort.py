@@ -14,19 +14,85 @@ velocity along the actuator's axis (``data.actuator_velocity``):
 
 (:math:`T` ticks; :math:`\\Delta h` the height the centre of mass gained). A work ratio of 1 would
 mean every joule of positive joint work went into lifting the body; the ratio is undefined (None)
-when the run gained no height.
+when the run gained no height. MuJoCo evaluates a step's actuator force and velocity at the state
+the step starts from, so both are taken from the same instant.
+
+:class:`EffortMeter` accumulates in C (``wc_effort_update`` in ``control/_hotpath.c``, one call per
+tick); :class:`EffortReference` is the numpy reference it is tested against.
 """
 
 from __future__ import annotations
 
+import ctypes
+
 import mujoco
 import numpy as np
 
+from wallclimb.control.hotpath import library
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 
+class _State(ctypes.Structure):
+    _fields_ = [
+        ("nu", ctypes.c_int),
+        ("force", ctypes.c_void_p),
+        ("velocity", ctypes.c_void_p),
+        ("inv_limit", ctypes.c_void_p),
+        ("dt", ctypes.c_double),
+        ("rms_sum", ctypes.c_double),
+        ("work", ctypes.c_double),
+        ("ticks", ctypes.c_long),
+    ]
+
+
 class EffortMeter:
-    """Accumulates the time-averaged RMS of torque / limit and the positive joint work."""
+    """Accumulates the time-averaged RMS of torque / limit and the positive joint work, in C."""
+
+    def __init__(self, climber: ClimberModel, data: mujoco.MjData, control_dt_s: float) -> None:
+        self._inv_limit = np.ascontiguousarray(1.0 / climber.model.actuator_forcerange[:, 1])
+        self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
+        self._data = data  # keeps the live arrays the C side reads alive
+        s = _State()
+        s.nu = climber.nu
+        s.force = data.actuator_force.ctypes.data
+        s.velocity = data.actuator_velocity.ctypes.data
+        s.inv_limit = self._inv_limit.ctypes.data
+        s.dt = control_dt_s
+        self._state = s
+        self._ref = ctypes.byref(s)
+        lib = library()
+        self._fn = lib.wc_effort_update
+        self._fn.argtypes = [ctypes.POINTER(_State)]
+        self._fn.restype = None
+
+    def update(self) -> None:
+        """Read this tick's torques and joint velocities (of the ``data`` given at construction)."""
+        self._fn(self._ref)
+
+    @property
+    def ticks(self) -> int:
+        """Ticks read so far."""
+        return int(self._state.ticks)
+
+    @property
+    def positive_work_j(self) -> float:
+        """:math:`W^+`, J."""
+        return float(self._state.work)
+
+    @property
+    def effort(self) -> float:
+        """Time-averaged RMS over the joints of torque / strength limit (0 to 1)."""
+        return float(self._state.rms_sum) / max(self.ticks, 1)
+
+    def work_per_potential(self, height_gain_m: float) -> float | None:
+        """:math:`W^+ / (M g \\Delta h)`, or None when the body gained no height."""
+        if height_gain_m <= 1e-6:
+            return None
+        return self.positive_work_j / (self._weight_n * height_gain_m)
+
+
+class EffortReference:
+    """The numpy reference of :class:`EffortMeter`."""
 
     def __init__(self, climber: ClimberModel, control_dt_s: float) -> None:
         self._inv_limit = 1.0 / climber.model.actuator_forcerange[:, 1]

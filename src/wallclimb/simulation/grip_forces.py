@@ -24,6 +24,8 @@ come first in MuJoCo's constraint arrays (``data.ne`` of them), three per active
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -55,11 +57,17 @@ def grip_forces(model: mujoco.MjModel, data: mujoco.MjData, eq_effector: np.ndar
 
 
 class GripForceMeter:
-    """Peak grip force per effector, and peak of its moving average, in body weights."""
+    """Peak grip force per effector, and peak of its moving average, in body weights.
 
-    def __init__(self, climber: ClimberModel, control_dt_s: float) -> None:
+    Per tick the equality rows are summed per effector by one small matrix product (cached per set
+    of active grips, checked against ``efc_id``); the rest is plain floats for four effectors.
+    """
+
+    def __init__(self, climber: ClimberModel, data: mujoco.MjData, control_dt_s: float) -> None:
         m = climber.model
         self._model = m
+        self._data = data
+        self._active = data.eq_active  # live view
         self.names = [e.name for e in climber.effectors]
         k = len(self.names)
         self._eq_effector = np.full(m.neq, -1, dtype=np.int64)
@@ -69,32 +77,59 @@ class GripForceMeter:
                 raise ValueError(f"grip equality of {e.name} is not a connect constraint")
         self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self._window = max(1, round(AVERAGE_WINDOW_S / control_dt_s))
-        self._ring = np.zeros((self._window, k))
-        self._sum = np.zeros(k)
+        self._ring = [[0.0] * k for _ in range(self._window)]
+        self._sum = [0.0] * k
         self._slot = 0
         self._ticks = 0
-        self.force = np.zeros((k, 3))
-        """This tick's grip force of each effector (N, world frame)."""
-        self.peak_n = np.zeros(k)
-        self.peak_average_n = np.zeros(k)
+        self._maps: dict[bytes, tuple[int, np.ndarray]] = {}
+        self.peak_n = [0.0] * k
+        self.peak_average_n = [0.0] * k
 
-    def update(self, data: mujoco.MjData) -> None:
+    def _map(self, key: bytes) -> tuple[int, np.ndarray]:
+        """``ne`` and the (3 k, ne) matrix summing the equality rows into each effector's force."""
+        d, ne, k = self._data, int(self._data.ne), len(self.names)
+        if (
+            ne != 3 * int(self._active.sum())
+            or d.efc_type[:ne].tolist() != [int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)] * ne
+        ):
+            raise ValueError("grip equality rows are not the first rows of the constraint arrays")
+        out = np.zeros((3 * k, ne))
+        for r, eq in enumerate(d.efc_id[:ne:3].tolist()):
+            i = int(self._eq_effector[eq])
+            if i >= 0:
+                out[3 * i : 3 * i + 3, 3 * r : 3 * r + 3] = np.eye(3)
+        self._maps[key] = (ne, out)
+        return ne, out
+
+    def update(self) -> None:
         """Read this tick's grip forces (call once per control tick, after the step)."""
-        self.force = grip_forces(self._model, data, self._eq_effector, len(self.names))
-        mag = np.sqrt((self.force * self.force).sum(axis=1))
-        np.maximum(self.peak_n, mag, out=self.peak_n)
-        slot = self._slot
-        self._sum += mag - self._ring[slot]
-        self._ring[slot] = mag
-        self._slot = (slot + 1) % self._window
+        k = len(self.names)
+        key = self._active.tobytes()
+        cached = self._maps.get(key)
+        ne, mat = self._map(key) if cached is None else cached
+        if ne:
+            f = (mat @ self._data.efc_force[:ne]).tolist()
+            mags = [math.sqrt(f[3 * i] ** 2 + f[3 * i + 1] ** 2 + f[3 * i + 2] ** 2) for i in range(k)]
+        else:
+            mags = [0.0] * k
+        old = self._ring[self._slot]
+        self._ring[self._slot] = mags
+        self._slot = (self._slot + 1) % self._window
         self._ticks += 1
-        if self._ticks >= self._window:  # a full 0.5 s window
-            np.maximum(self.peak_average_n, self._sum / self._window, out=self.peak_average_n)
+        full = self._ticks >= self._window  # a whole 0.5 s window
+        peak, peak_avg, total = self.peak_n, self.peak_average_n, self._sum
+        for i in range(k):
+            v = mags[i]
+            if v > peak[i]:
+                peak[i] = v
+            total[i] += v - old[i]
+            if full and total[i] > peak_avg[i] * self._window:
+                peak_avg[i] = total[i] / self._window
 
     def peak_bw(self) -> dict[str, float]:
         """``{effector: peak |F_e| / (M g)}``."""
-        return {n: float(v / self._weight_n) for n, v in zip(self.names, self.peak_n, strict=True)}
+        return {n: v / self._weight_n for n, v in zip(self.names, self.peak_n, strict=True)}
 
     def peak_average_bw(self) -> dict[str, float]:
         """``{effector: peak 0.5 s average of |F_e| / (M g)}`` (0 for a run shorter than 0.5 s)."""
-        return {n: float(v / self._weight_n) for n, v in zip(self.names, self.peak_average_n, strict=True)}
+        return {n: v / self._weight_n for n, v in zip(self.names, self.peak_average_n, strict=True)}

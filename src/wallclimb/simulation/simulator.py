@@ -76,8 +76,8 @@ class ClimbSimulation:
         self.controller = ClimbController(self.climber, self.data, config.strategy)
         self.controller.start()
         self.metrics = ClimbMetrics(self.climber, self.data, config.fall_drop_m)
-        self.effort = EffortMeter(self.climber, config.control_dt_s)
-        self.grip_meter = GripForceMeter(self.climber, config.control_dt_s)
+        self.effort = EffortMeter(self.climber, self.data, config.control_dt_s)
+        self.grip_meter = GripForceMeter(self.climber, self.data, config.control_dt_s)
         self._stop_reason: str | None = None
         self.diverged = False
         self.diverged_at_s: float | None = None
@@ -113,10 +113,10 @@ class ClimbSimulation:
             self.diverged = True
             self.diverged_at_s = self.ticks * self.config.control_dt_s
             return False
+        self.grip_meter.update()  # before the tick: the grips the step's constraint solve had
         self.controller.tick()
         self.metrics.update(d)
-        self.effort.update(d)
-        self.grip_meter.update(d)
+        self.effort.update()
         self.ticks += 1
         return True
 
