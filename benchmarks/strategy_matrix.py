@@ -148,9 +148,10 @@ def main(argv: list[str] | None = None) -> int:
         args.save_json.write_text(json.dumps(results, indent=1))
     out = sys.stdout
     print(f"# Climbing results ({args.duration:g} s runs)\n", file=out)
+    extra = "".join(f" --{k} {v}" for k, v in (("save-json", args.save_json), ("baseline", args.baseline)) if v)
     print(
         "Measured with `.venv/bin/python benchmarks/strategy_matrix.py --duration "
-        f"{args.duration:g} > docs/results.md` (same code as `wallclimb run --duration {args.duration:g} "
+        f"{args.duration:g}{extra} > docs/results.md` (same code as `wallclimb run --duration {args.duration:g} "
         "--no-video`; default 2 ms step, 10 m wall: a run that tops out stops early).\n",
         file=out,
     )
