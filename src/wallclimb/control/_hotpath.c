@@ -61,7 +61,6 @@ typedef struct {
   /* PD targets (owned by Python) */
   const double* angle;         /* nu, hinge targets */
   const double* angle_mask;    /* nu */
-  const double* length_mask;   /* nu (unused: 1 - angle_mask) */
   const double* spring_max;    /* nu: bound of the spring's position error (inf: none) */
   const double* target_quat;   /* nball x 4 */
   const unsigned char* ball_active; /* nball: 0 when the ball follows its current pose */

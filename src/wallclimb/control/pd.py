@@ -135,13 +135,9 @@ class PdTargets:
         self._err = np.zeros((len(balls), 3))
         self._err_flat = self._err.reshape(-1)  # a view
         self._length = data.actuator_length  # live view
-        self._tmp = np.zeros(climber.nu)
         self._spring = np.zeros(climber.nu)
         self._follow = np.zeros(climber.nu, dtype=bool)
-        self._length_mask = np.zeros(climber.nu)
         self._angle_mask = np.zeros(climber.nu)
-        self.length_mask = self._length_mask
-        """1 for the actuators whose target is their current length (ball joints, following hinges)."""
         self.angle_mask = self._angle_mask
         """1 for the hinge actuators that track :attr:`angle`."""
         self.ball_active = np.zeros(len(balls), dtype=np.uint8)
@@ -173,7 +169,6 @@ class PdTargets:
             if self._follow[self._ball_acts[3 * k]]:
                 self._err[k] = 0.0
         hinge_follow = self._follow & ~self._is_ball
-        self._length_mask[:] = (self._is_ball | hinge_follow).astype(float)
         self._angle_mask[:] = (~(self._is_ball | hinge_follow)).astype(float)
 
     def pose(self, model: mujoco.MjModel, actuators: np.ndarray, angles_rad: Mapping[str, float]) -> PoseTarget:
