@@ -38,7 +38,7 @@ def test_grip_forces_sum_to_the_roots_constraint_force(holding: tuple[int, ...])
             data.eq_active[eq] = int(i in holding)
     for _ in range(50):  # let it swing: velocities and accelerations are not zero
         mujoco.mj_step(model, data)
-    forces = grip_forces(model, data, _eq_effector(climber), len(climber.effectors))
+    forces = grip_forces(data, _eq_effector(climber), len(climber.effectors))
     np.testing.assert_allclose(forces.sum(axis=0), data.qfrc_constraint[0:3], rtol=1e-9, atol=1e-9)
     for i in range(len(climber.effectors)):
         if i not in holding:
@@ -57,7 +57,7 @@ def test_grip_force_acts_at_the_grip_point() -> None:
         for eq in e.grip_eqs:
             data.eq_active[eq] = int(e is hand)
     mujoco.mj_step(model, data, nstep=20)
-    force = grip_forces(model, data, _eq_effector(climber), 4)[1]
+    force = grip_forces(data, _eq_effector(climber), 4)[1]
     applied = np.zeros(model.nv)
     mujoco.mj_applyFT(model, data, force, np.zeros(3), data.site_xpos[hand.site], hand.body, applied)
     # Every constraint besides the grip (joint limits) acts on joint DOFs only: compare the root's six.
@@ -73,7 +73,7 @@ def test_meter_reports_peaks_and_half_second_averages_of_a_climb() -> None:
     for _ in range(round(3.0 / sim.config.control_dt_s)):
         assert sim.step_tick()
         # efc_* still hold the step's solve (the controller's tick after it changes only eq_active, ctrl)
-        mags.append(np.linalg.norm(grip_forces(sim.model, sim.data, eq_eff, 4), axis=1))
+        mags.append(np.linalg.norm(grip_forces(sim.data, eq_eff, 4), axis=1))
     mags_n = np.array(mags)
     weight = sim.climber.total_mass_kg * GRAVITY_MPS2
     window = round(AVERAGE_WINDOW_S / sim.config.control_dt_s)

@@ -35,12 +35,13 @@ AVERAGE_WINDOW_S = 0.5
 """Length of the moving average of :attr:`GripForceMeter.peak_average_bw`."""
 
 
-def grip_forces(model: mujoco.MjModel, data: mujoco.MjData, eq_effector: np.ndarray, n_effectors: int) -> np.ndarray:
+def grip_forces(data: mujoco.MjData, eq_effector: np.ndarray, n_effectors: int) -> np.ndarray:
     """World-frame force (N) of every effector's grip constraints on it, shape ``(n_effectors, 3)``.
 
+    The reference decoding (row by row, through ``efc_id``) of what :class:`GripForceMeter` sums.
+
     Args:
-        model: The compiled scene (unused but for symmetry with MuJoCo's API).
-        data: Its data after a step (``efc_force`` of the last solve).
+        data: Data after a step (``efc_force`` of the last solve).
         eq_effector: Per equality id, the effector index it grips for, or -1.
         n_effectors: Number of effectors.
     """
@@ -65,7 +66,6 @@ class GripForceMeter:
 
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, control_dt_s: float) -> None:
         m = climber.model
-        self._model = m
         self._data = data
         self._active = data.eq_active  # live view
         self.names = [e.name for e in climber.effectors]
