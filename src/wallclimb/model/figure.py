@@ -39,7 +39,7 @@ MATERIALS: dict[str, str] = {
 
 
 def _v(xs: Sequence[float]) -> str:
-    return " ".join(f"{x:.5g}" for x in xs)
+    return " ".join(f"{x:.6g}" for x in xs)
 
 
 def _geom(name: str, kind: str, material: str, size: Sequence[float], **where: Sequence[float]) -> str:
