@@ -116,12 +116,14 @@ def test_meshes_are_the_model_geoms(run_dir: Path, truth: Truth) -> None:
         b = model.body(body).id
         visible = [g for g in range(model.ngeom) if model.geom_bodyid[g] == b and model.geom_group[g] <= 2]
         assert len(doc.meshes[by_name[body].mesh].primitives) == len(visible), body
-    skin = np.array(model.mat_rgba[model.material("skin").id])
+    torso = model.body("torso").id
+    first = next(g for g in range(model.ngeom) if model.geom_bodyid[g] == torso and model.geom_group[g] <= 2)
+    material = model.mat(int(model.geom_matid[first]))  # the torso's first visible geom's MuJoCo material
     mat = doc.materials[doc.meshes[by_name["torso"].mesh].primitives[0].material]
-    assert mat.name == "skin"  # named like the MuJoCo material
+    assert mat.name == material.name  # named like the MuJoCo material
     linear = np.array(mat.pbrMetallicRoughness.baseColorFactor[:3])
     srgb = 1.055 * linear ** (1 / 2.4) - 0.055  # glTF colours are linear; MuJoCo's are display (sRGB) values
-    np.testing.assert_allclose(srgb, skin[:3], atol=1e-3)
+    np.testing.assert_allclose(srgb, np.array(material.rgba[:3]), atol=1e-3)
     # trimesh reads the static scene: the wall's mesh spans MuJoCo's wall box (y-up axes); no floor plane.
     scene = trimesh.load(run_dir / "climb.glb", force="scene")
     assert "floor" not in {n.name for n in doc.nodes}

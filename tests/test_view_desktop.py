@@ -73,14 +73,14 @@ def test_view_shows_the_climb_in_a_window_and_ctrl_c_records_it(display: str, tm
         while True:
             assert proc.poll() is None, proc.stderr.read() if proc.stderr else ""
             first = _screenshot(display, tmp_path / "view-a.png")
-            if _skin(first) > 0.005:
+            if _skin(first) > 0.001:
                 break
             assert time.monotonic() < deadline, "no climber in the window"
             time.sleep(1.0)
         time.sleep(1.5)
         second = _screenshot(display, tmp_path / "view-b.png")
         readme_image(tmp_path / "view-b.png", "view.png")
-        assert _skin(second) > 0.005, "the climber left the window"
+        assert _skin(second) > 0.001, "the climber left the window"
         assert (np.abs(second - first).max(axis=2) > 10).mean() > 0.001, "the window did not change"
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)

@@ -9,7 +9,8 @@ points (hand: one; foot: toe and heel):
 
 .. math:: F_e = \\sum_{k \\in grips(e)} f_k
 
-``peak_grip_force_bw`` in ``summary.json`` is :math:`\\max_t |F_e| / (m g)`. The wall's contact force on
+``peak_grip_force_bw`` in ``summary.json`` is :math:`\\max_t |F_e| / (m g)` (measured by
+:mod:`wallclimb.simulation.grip_forces` in every mode). The wall's contact force on
 the effector's geom (``mj_contactForce``, turned into world coordinates by the contact frame) is the
 other part of what the wall does to the effector; grip strength (:mod:`wallclimb.control.grip_strength`)
 judges their sum.

@@ -25,6 +25,7 @@ from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 _P = ctypes.c_void_p
 _MAX_POINTS = 8
+_MAX_NU = 64  # WC_MAX_NU in _hotpath.c
 
 
 class _Hot(ctypes.Structure):
@@ -73,7 +74,7 @@ class _Hot(ctypes.Structure):
         ("touch_mask", _P),
         ("angle", _P),
         ("angle_mask", _P),
-        ("length_mask", _P),
+        ("spring_max", _P),
         ("target_quat", _P),
         ("ball_active", _P),
         ("xquat", _P),
@@ -105,6 +106,14 @@ def _library() -> ctypes.CDLL:
 _LIB: ctypes.CDLL | None = None
 
 
+def library() -> ctypes.CDLL:
+    """The compiled hot path (loaded once)."""
+    global _LIB
+    if _LIB is None:
+        _LIB = _library()
+    return _LIB
+
+
 def _ptr(a: np.ndarray) -> int:
     if not a.flags.c_contiguous:
         raise ValueError("hot-path arrays must be C-contiguous")
@@ -123,16 +132,15 @@ class HotPath:
         touch: TouchWallControl,
         pose_metrics: list[PoseMetric] | None = None,
     ) -> None:
-        global _LIB
-        if _LIB is None:
-            _LIB = _library()
-        self._lib = _LIB
+        self._lib = library()
         self._c = climber
         self._data = data
         self._support = support
         self._touch = touch
         m = climber.model
         nu = climber.nu
+        if nu > _MAX_NU:
+            raise ValueError(f"{nu} actuators exceed the hot path's buffer of {_MAX_NU}")
         neff = len(climber.effectors)
         keep: list[np.ndarray] = []  # every array the C side points into stays referenced here
 
@@ -188,7 +196,7 @@ class HotPath:
             ("touch_mask", self._touch_mask),
             ("angle", pd.angle),
             ("angle_mask", pd.angle_mask),
-            ("length_mask", pd.length_mask),
+            ("spring_max", pd.spring_max),
             ("target_quat", pd.quat),
             ("ball_active", pd.ball_active),
         ):

@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.errors import WallclimbError
+from wallclimb.model.figure import state_geoms
 from wallclimb.outputs.overlay import draw_overlay
 from wallclimb.outputs.palette import state_rgb
 from wallclimb.outputs.timeline import Grip, grips
@@ -72,8 +73,9 @@ class ClimbRenderer:
         model.vis.quality.offsamples = _MSAA_SAMPLES
         self.model = model
         self.data = mujoco.MjData(model)
-        self._eff_geoms = np.array([model.geom(name).id for name in traj.effector_names])
-        model.geom_matid[self._eff_geoms] = -1  # let geom_rgba show the state colour
+        self._eff_geoms = [state_geoms(model, name) for name in traj.effector_names]
+        for g in self._eff_geoms:
+            model.geom_matid[g] = -1  # let geom_rgba show the state colour
         try:
             self.renderer = mujoco.Renderer(model, height, width)
         except Exception as exc:  # any backend failure means: no renderer here

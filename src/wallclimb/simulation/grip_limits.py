@@ -51,7 +51,6 @@ class GripLimitedController(ClimbController):
         self._over_s = np.zeros(neff)
         self.max_overload_s = np.zeros(neff)
         """Longest stretch each effector's load stayed over its limit (s)."""
-        self.peak_grip_n = np.zeros(neff)
         """Largest grip constraint force on each effector (N)."""
         self.grip_breaks = [0] * neff
         self.slips = [0] * neff
@@ -91,7 +90,6 @@ class GripLimitedController(ClimbController):
             if not self.holding[i]:
                 continue
             grip = self.load.grip_n[i]
-            self.peak_grip_n[i] = max(self.peak_grip_n[i], float(np.sqrt(grip @ grip)))
             limits = self._limits(i)
             if limits is None:
                 continue
@@ -142,6 +140,5 @@ class GripLimitedController(ClimbController):
             "grip_limits": True,
             "grip_breaks": dict(zip(names, self.grip_breaks, strict=True)),
             "foot_slips": dict(zip(names, self.slips, strict=True)),
-            "peak_grip_force_bw": {n: float(f / self.weight_n) for n, f in zip(names, self.peak_grip_n, strict=True)},
             "max_overload_s": dict(zip(names, map(float, self.max_overload_s), strict=True)),
         }

@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable
 
 from wallclimb.errors import WallclimbError
+from wallclimb.model.figure import state_geoms
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.outputs.palette import EFFECTOR_SHORT, state_label, state_rgb
 from wallclimb.simulation.live import SPEEDS, LiveSession
@@ -94,8 +95,9 @@ class DesktopView:
             raise NoDisplayError(f"cannot open a window on display {os.environ.get('DISPLAY', '')!r}: {exc}") from None
         self.handle = handle
         actions = self._actions()
-        geoms = [e.geom for e in s.sim.climber.effectors]
-        s.model.geom_matid[geoms] = -1  # visual only: let geom_rgba show each effector's state, as in the video
+        geoms = [state_geoms(s.model, e.name) for e in s.sim.climber.effectors]
+        for g in geoms:
+            s.model.geom_matid[g] = -1  # visual only: let geom_rgba show each effector's state, as in the video
         s.start()
         period = 1.0 / VIEW_HZ
         try:

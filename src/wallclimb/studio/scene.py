@@ -22,11 +22,11 @@ from mjviser import ViserMujocoScene
 from mjviser.conversions import merge_geoms
 
 from wallclimb.model.climber import ClimberModel
+from wallclimb.model.figure import state_geoms
 from wallclimb.outputs.palette import rgb255, state_rgb
 from wallclimb.simulation.live_snapshot import LiveSnapshot
 
 _GRIP_RADIUS_M = 0.03
-_VISIBLE_GROUPS = 3  # geom groups 0-2 are drawn (mjviser's default), as in MuJoCo's viewer
 
 
 def _quat_to_mat(quats: np.ndarray) -> np.ndarray:
@@ -45,15 +45,11 @@ class StudioScene:
         self._root = climber.root_body
         effector_bodies = [int(model.geom_bodyid[e.geom]) for e in climber.effectors]
         shown = _copy_model(model)
-        self._effector_geoms: list[list[int]] = []
-        for body in effector_bodies:
-            geoms = [
-                g
-                for g in range(model.ngeom)
-                if model.geom_bodyid[g] == body and model.geom_rgba[g, 3] > 0 and model.geom_group[g] < _VISIBLE_GROUPS
-            ]
-            self._effector_geoms.append(geoms)
-            shown.geom_rgba[geoms, 3] = 0.0  # mjviser skips these; they are drawn below in state colours
+        # Each effector's visible geoms (the hand or shoe) are drawn here in its state colour; the rest
+        # of its body, if any, stays with mjviser.
+        self._effector_geoms = [[int(g) for g in state_geoms(model, e.name)] for e in climber.effectors]
+        for geoms in self._effector_geoms:
+            shown.geom_rgba[geoms, 3] = 0.0  # mjviser skips these
         self.mj = ViserMujocoScene(server, shown, num_envs=1)
         self._overlay = server.scene.add_frame("/wallclimb", show_axes=False)
         self._effector_bodies = np.array(effector_bodies)

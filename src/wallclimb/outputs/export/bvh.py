@@ -27,6 +27,7 @@ unit scale (1 for metres, 100 for centimetres). A body whose origin moves in its
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -66,8 +67,7 @@ def bvh_text(motion: Motion, options: ExportOptions) -> str:
         for child in children[i]:
             joint(child, depth + 1)
         if not children[i]:
-            shape = largest_shape(body_shapes(model, motion.bodies[i]))
-            end = far_end(shape) if shape is not None else np.zeros(3)
+            end = _end_site(model, motion.bodies[i], motion.names[i])
             lines.extend([f"{pad}  End Site", f"{pad}  {{", f"{pad}    OFFSET {_fmt(c @ end * scale)}", f"{pad}  }}"])
         lines.append(f"{pad}}}")
 
@@ -102,3 +102,16 @@ def write_bvh(motion: Motion, path: Path, options: ExportOptions) -> Path:
     """Write ``motion`` as a BVH file at ``path`` (atomically); return ``path``."""
     write_text_atomic(path, bvh_text(motion, options))
     return path
+
+
+def _end_site(model: Any, body: int, name: str) -> np.ndarray:
+    """A leaf body's End Site in its frame: its effector site (a hand's grip point, a foot's toe) when it
+    has one named like the body, else the far end of its largest geom (the head)."""
+    try:
+        site = model.site(name).id
+    except KeyError:
+        site = -1
+    if site >= 0 and int(model.site_bodyid[site]) == body:
+        return np.array(model.site_pos[site], dtype=np.float64)
+    shape = largest_shape(body_shapes(model, body))
+    return far_end(shape) if shape is not None else np.zeros(3)
