@@ -51,7 +51,6 @@ class StudioScene:
         for geoms in self._effector_geoms:
             shown.geom_rgba[geoms, 3] = 0.0  # mjviser skips these
         self.mj = ViserMujocoScene(server, shown, num_envs=1)
-        self._overlay = server.scene.add_frame("/wallclimb", show_axes=False)
         self._effector_bodies = np.array(effector_bodies)
         n = len(effector_bodies)
         # One batched mesh per distinct limb shape (the two hands share one, the two feet another), so
@@ -97,24 +96,28 @@ class StudioScene:
     def update(self, snap: LiveSnapshot) -> None:
         """Pose every body from ``snap`` and colour the limbs by state."""
         xmat = _quat_to_mat(snap.xquat)
-        self.mj.update_from_arrays(snap.xpos[None], xmat[None])
-        with self.server.atomic():
-            self._overlay.position = -snap.xpos[self._root]
+        # The follow camera is a shift of the whole scene by -pelvis. It is added to every instance
+        # position here, as mjviser does for the bodies, and not to a parent frame: viser's clients
+        # apply frame poses and instance poses at different moments, which would tear a moving
+        # climber apart.
+        offset = -snap.xpos[self._root]
+        with self.server.atomic():  # one group for mjviser's bodies and the limbs
+            self.mj.update_from_arrays(snap.xpos[None], xmat[None])
             recolour = snap.states != self._states
             colours = np.array([rgb255(state_rgb(c)) for c in snap.states], dtype=np.uint8)
             for handle, members in self._limbs:
                 bodies = self._effector_bodies[members]
-                handle.batched_positions = snap.xpos[bodies]
-                handle.batched_wxyzs = snap.xquat[bodies]
+                handle.batched_positions = (snap.xpos[bodies] + offset).astype(np.float32)
+                handle.batched_wxyzs = snap.xquat[bodies].astype(np.float32)
                 if recolour:
                     handle.batched_colors = colours[members]
             holding = tuple(p is not None for p in snap.grip_points)
             for k, p in enumerate(snap.grip_points):
                 if p is not None:
                     self._grip_positions[k] = p
-            self._grips.batched_positions = self._grip_positions.astype(np.float32)
+            self._grips.batched_positions = (self._grip_positions + offset).astype(np.float32)
             if holding != self._holding:
-                self._grips.batched_scales = np.array(holding, dtype=float)
+                self._grips.batched_scales = np.array(holding, dtype=np.float32)
             if recolour:
                 self._grips.batched_colors = colours
             self._states, self._holding = snap.states, holding
