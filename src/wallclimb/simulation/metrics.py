@@ -1,4 +1,9 @@
-"""Per-tick measurements of a run: height, falls, penetration, torso attitude, torques."""
+"""Per-tick measurements of a run: height, falls, penetration, torso attitude, torques, grip forces.
+
+A hand's grip force is the force of its ``connect`` equality constraint (MuJoCo's ``efc_force`` rows
+of that constraint: the wall's reaction at the grip, three components in the world frame), reported
+as a multiple of the body weight :math:`m g`.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +13,8 @@ import mujoco
 import numpy as np
 
 from wallclimb.model.climber import ClimberModel
+
+_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 
 
 class ClimbMetrics:
@@ -31,6 +38,11 @@ class ClimbMetrics:
         self._saturation_nm = 0.999 * climber.model.actuator_forcerange[:, 1]
         self.samples = 0
         self.saturated_samples = np.zeros(climber.nu, dtype=np.int64)
+        hands = [e for e in climber.effectors if e.name.endswith("hand")]
+        self.hand_names = tuple(e.name for e in hands)
+        self._hand_eqs = tuple(e.grip_eq for e in hands)
+        self.peak_hand_grip_force_n = np.zeros(len(hands))
+        self.body_weight_n = float(np.sum(climber.model.body_mass) * -climber.model.opt.gravity[2])
 
     def update(self, data: mujoco.MjData) -> None:
         """Read one tick's state: height, fall, peak torques (every control tick)."""
@@ -57,6 +69,8 @@ class ClimbMetrics:
                 pen = -float(con.dist[wall].min())
                 if pen > self.max_wall_penetration_m:
                     self.max_wall_penetration_m = pen
+        if data.nefc:
+            self._sample_grip_forces(data)
         R = data.xmat[c.torso_body]  # row-major 3x3: R[0], R[3], R[6] is the torso's x axis
         fx, fy = R[0], R[3]
         yaw = math.degrees(math.atan2(abs(fy), fx))  # forward axis turned away from +x (the wall)
@@ -66,6 +80,26 @@ class ClimbMetrics:
             self.max_torso_yaw_deg = yaw
         if roll > self.max_torso_roll_deg:
             self.max_torso_roll_deg = roll
+
+    def _sample_grip_forces(self, data: mujoco.MjData) -> None:
+        eq_rows = data.efc_type == _EQUALITY
+        if not eq_rows.any():
+            return
+        ids = data.efc_id
+        force = data.efc_force
+        for k, eq in enumerate(self._hand_eqs):
+            rows = eq_rows & (ids == eq)
+            if rows.any():
+                f = math.sqrt(float(np.dot(force[rows], force[rows])))
+                if f > self.peak_hand_grip_force_n[k]:
+                    self.peak_hand_grip_force_n[k] = f
+
+    @property
+    def peak_hand_grip_force_bw(self) -> dict[str, float]:
+        """Per hand, the largest grip force sampled, in body weights."""
+        return {
+            n: float(f / self.body_weight_n) for n, f in zip(self.hand_names, self.peak_hand_grip_force_n, strict=True)
+        }
 
     @property
     def saturated_fraction(self) -> np.ndarray:

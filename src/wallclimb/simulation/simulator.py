@@ -20,14 +20,14 @@ import numpy as np
 
 from wallclimb import __version__
 from wallclimb.climbing.states import EndEffectorState
-from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
-from wallclimb.model.builder import BuiltScene, SceneSpec, build_scene
+from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.skeleton import EFFECTORS, HINGES
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import FORMAT_VERSION, TrajectoryRecorder
+from wallclimb.simulation.scene_cache import prepared_scene
 
 _INSTABILITY_WARNINGS = np.array(
     [
@@ -60,12 +60,11 @@ class ClimbSimulation:
     def __init__(self, config: SimulationConfig, strategy_source: str = "") -> None:
         self.config = config
         self.strategy_source = strategy_source
-        self.scene: BuiltScene = build_scene(
-            SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
-        )
-        self.model = self.scene.model
-        self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
-        apply_gains(self.model, self.gains)
+        # Scene, keyframe and gains: built once per process and body, copied for this run.
+        prepared = prepared_scene(SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s))
+        self.scene: BuiltScene = prepared.scene
+        self.model = prepared.model_copy()
+        self.gains = prepared.gains
         self.data = mujoco.MjData(self.model)
         self._warning_number = self.data.warning.number  # live view of MuJoCo's warning counters
         self._qacc = self.data.qacc  # live view
@@ -293,6 +292,7 @@ class ClimbSimulation:
             "torque_limit_nm": dict(zip(names, map(float, limits), strict=True)),
             "peak_torque_fraction": float(np.max(m.peak_torque / limits)),
             "torque_saturated_fraction": dict(zip(names, map(float, m.saturated_fraction), strict=True)),
+            "peak_hand_grip_force_bw": m.peak_hand_grip_force_bw,
             "wall_time_s": self.wall_time_s,
             "real_time_factor": t / wall,
             "interrupted": self.interrupted,
