@@ -12,10 +12,11 @@ import pytest
 from PIL import Image
 
 from _outputs_helpers import ok, summary
-from wallclimb.cli.compare import PAPER_STRATEGIES, Job, run_all
+from wallclimb.cli.compare import PAPER_STRATEGIES, run_all
 from wallclimb.cli.main import build_parser, main
 from wallclimb.outputs.comparison import CSV_COLUMNS, StrategyResult, compare_markdown
 from wallclimb.outputs.plots import COMPARE_SIZE_PX
+from wallclimb.simulation.executor import ProcessExecutor, RunSpec
 
 STRATEGIES = ("crosswise", "all-at-once")
 DURATION_S = 1.5
@@ -78,10 +79,11 @@ def test_a_failing_strategy_is_a_row_not_a_crash(tmp_path: Path) -> None:
     common = {"duration_s": 0.3, "timestep_s": 2e-3, "height_m": 1.75, "mass_kg": 70.0, "wall_height_m": 10.0}
     (tmp_path / "good").mkdir()
     jobs = [
-        Job(name="good", source="frog", out=str(tmp_path / "good"), **common),
-        Job(name="bad", source="no-such-strategy", out=str(tmp_path / "bad"), **common),
+        RunSpec(name="good", source="frog", out=str(tmp_path / "good"), **common),
+        RunSpec(name="bad", source="no-such-strategy", out=str(tmp_path / "bad"), **common),
     ]
-    results, signum = run_all(jobs, workers=2, log=io.StringIO())
+    with ProcessExecutor(2) as executor:
+        results, signum = run_all(jobs, executor, log=io.StringIO())
     assert signum is None
     assert "summary" in results["good"] and results["good"]["summary"]["strategy"] == "frog"
     assert "unknown strategy" in results["bad"]["error"]

@@ -1,6 +1,7 @@
-"""``wallclimb compare``: several strategies, each in its own process, side by side.
+"""``wallclimb compare``: several strategies, each in its own worker, side by side.
 
-Each strategy runs without video in a worker process and writes ``DIR/<strategy>/`` (``summary.json``,
+Each strategy runs without video in a worker (local processes, or Ray with ``--ray`` /
+``--address``: :mod:`wallclimb.simulation.executor`) and writes ``DIR/<strategy>/`` (``summary.json``,
 ``trajectory.npz``, ``climb.png``); the parent then writes ``compare.md``, ``compare.csv`` and
 ``compare.png``. A strategy that fails is a row saying why, not the end of the comparison.
 """
@@ -8,44 +9,22 @@ Each strategy runs without video in a worker process and writes ``DIR/<strategy>
 from __future__ import annotations
 
 import argparse
-import json
-import multiprocessing
-import os
 import re
 import signal
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
-from wallclimb.cli.options import add_sim_options, control_rate_type, wall_height_type
+from wallclimb.cli.options import add_execution_options, add_sim_options, control_rate_type, wall_height_type
 from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
 from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ
+from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, make_executor
 
 PAPER_STRATEGIES: tuple[str, ...] = ("crosswise", "frog", "three-to-one", "async-frog", "leg-waiting-frog")
 """The five strategies of the paper (Sec. VI); ``all-at-once`` is available with ``--strategies``."""
 DEFAULT_DURATION_S = 30.0
-
-
-def _cpu_count() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
-
-
-def _jobs_type(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--jobs must be a whole number, got {text!r}") from None
-    if not 1 <= n <= 256:
-        raise argparse.ArgumentTypeError(f"--jobs={text} is out of range: allowed 1..256")
-    return n
 
 
 def add_parser(sub: Any) -> None:
@@ -53,7 +32,7 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "compare",
         help="run several strategies in parallel and compare them",
-        description="Run several strategies in parallel processes; write compare.md, compare.csv, compare.png.",
+        description="Run several strategies in parallel (processes or Ray); write compare.md, .csv and .png.",
     )
     p.add_argument(
         "--strategies",
@@ -77,13 +56,7 @@ def add_parser(sub: Any) -> None:
         help="rate of state machines, strategy and feed-forward torques (default %(default)g Hz)",
     )
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
-    p.add_argument(
-        "--jobs",
-        type=_jobs_type,
-        default=None,
-        metavar="N",
-        help="worker processes (default: one per CPU core, at most one per strategy)",
-    )
+    add_execution_options(p, "worker processes (default: one per CPU core, at most one per strategy)")
     p.add_argument(
         "--plots",
         action="store_true",
@@ -93,77 +66,18 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(handler=handle)
 
 
-@dataclass(frozen=True)
-class Job:
-    """One strategy's run, as sent to a worker process."""
-
-    name: str
-    """Row label and sub-directory name."""
-    source: str
-    """Built-in name or strategy file path."""
-    out: str
-    duration_s: float
-    timestep_s: float
-    height_m: float
-    mass_kg: float
-    wall_height_m: float
-    control_rate_hz: float = DEFAULT_CONTROL_RATE_HZ
-    plot: bool = False
-    """Also draw the run's own ``climb.png``."""
-
-
-def _worker_init() -> None:
-    """Workers leave SIGINT / SIGTERM to the parent, which stops them."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
-def run_job(job: Job) -> dict[str, Any]:
-    """Worker: simulate one strategy into ``job.out``; ``{"summary": ...}`` or ``{"error": ...}``."""
-    from wallclimb.climbing.loader import load_strategy
-    from wallclimb.model.anthropometry import BodyDimensions
-    from wallclimb.outputs.atomic import write_text_atomic
-    from wallclimb.simulation.config import SimulationConfig
-    from wallclimb.simulation.simulator import ClimbSimulation
-
-    try:
-        config = SimulationConfig(
-            strategy=load_strategy(job.source),
-            duration_s=job.duration_s,
-            timestep_s=job.timestep_s,
-            body=BodyDimensions(job.height_m, job.mass_kg),
-            wall=WallSpec(height_m=job.wall_height_m),
-            control_rate_hz=job.control_rate_hz,
-        )
-        out = Path(job.out)
-        sim = ClimbSimulation(config, strategy_source=job.source)
-        summary = sim.run(out_dir=out)
-        traj_path = out / "trajectory.npz"
-        if job.plot and traj_path.is_file():
-            from wallclimb.outputs.plots import PLOT_FILE, plot_climb  # matplotlib: only when asked
-            from wallclimb.outputs.trajectory import load_trajectory
-
-            plot_climb(load_trajectory(traj_path), out / PLOT_FILE)
-        write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
-        return {"summary": summary}
-    except WallclimbError as exc:
-        return {"error": str(exc)}
-    except Exception as exc:  # one strategy's crash is its row, not the comparison's end
-        return {"error": f"{type(exc).__name__}: {exc}"}
-
-
 def _dir_name(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "strategy"
 
 
-def plan_jobs(args: argparse.Namespace, out: Path) -> list[Job]:
+def plan_jobs(args: argparse.Namespace, out: Path) -> list[RunSpec]:
     """Check every strategy before starting any (raises WallclimbError)."""
     from wallclimb.climbing.loader import load_strategy
 
     sources = [s.strip() for s in str(args.strategies).split(",") if s.strip()]
     if not sources:
         raise InvalidParameterError("--strategies: give at least one strategy")
-    jobs: list[Job] = []
+    jobs: list[RunSpec] = []
     seen: dict[str, str] = {}
     for src in sources:
         strategy = load_strategy(src)
@@ -172,7 +86,7 @@ def plan_jobs(args: argparse.Namespace, out: Path) -> list[Job]:
             raise InvalidParameterError(f"--strategies: {src!r} and {seen[name]!r} are both named {name!r}")
         seen[name] = src
         jobs.append(
-            Job(
+            RunSpec(
                 name=name,
                 source=src,
                 out=str(out / name),
@@ -188,69 +102,19 @@ def plan_jobs(args: argparse.Namespace, out: Path) -> list[Job]:
     return jobs
 
 
-class _Stop:
-    """SIGINT / SIGTERM in the parent: remember the signal and unwind with KeyboardInterrupt."""
-
-    def __init__(self) -> None:
-        self.signum: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.signum is None:
-            self.signum = signum
-            raise KeyboardInterrupt
-
-    def __enter__(self) -> _Stop:
-        for s in (signal.SIGINT, signal.SIGTERM):
-            self._old[s] = signal.signal(s, self._handle)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        for s, h in self._old.items():
-            signal.signal(s, h)
-
-
-def _terminate(pool: ProcessPoolExecutor) -> None:
-    """Stop the workers now (the executor has no public way to kill running tasks)."""
-    procs = list(getattr(pool, "_processes", {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        if p.is_alive():
-            p.terminate()
-    for p in procs:
-        p.join(timeout=5)
-
-
-def run_all(jobs: list[Job], workers: int, log: Any) -> tuple[dict[str, dict[str, Any]], int | None]:
-    """Run the jobs on ``workers`` processes; results by name, and the signal that stopped them (if any)."""
-    from concurrent.futures.process import BrokenProcessPool
-
+def run_all(jobs: list[RunSpec], executor: Executor, log: Any) -> tuple[dict[str, dict[str, Any]], int | None]:
+    """Run the jobs on ``executor``; results by name, and the signal that stopped them (if any)."""
     results: dict[str, dict[str, Any]] = {}
     start = time.perf_counter()
-    # fork where there is one: the workers start with everything already imported (no GL context or
-    # thread exists yet in this process), which is most of a short run's cost; spawn elsewhere.
-    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    ctx = multiprocessing.get_context(method)
-    with _Stop() as stop:
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
+    with StopSignals() as stop:
         try:
-            pending: dict[Future[dict[str, Any]], Job] = {pool.submit(run_job, j): j for j in jobs}
-            # The workers are forked now; load matplotlib for compare.png while they climb.
-            import wallclimb.outputs.plots  # noqa: F401
-
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    job = pending.pop(fut)
-                    try:
-                        res = fut.result()
-                    except BrokenProcessPool:
-                        res = {"error": "worker process died (crashed or killed)"}
-                    results[job.name] = res
-                    _log_result(log, len(results), len(jobs), job.name, res, time.perf_counter() - start)
-            pool.shutdown(wait=True)
+            for n_done, (i, res) in enumerate(executor.imap_unordered(jobs), start=1):
+                if n_done == 1:  # the workers are running; load matplotlib for compare.png meanwhile
+                    import wallclimb.outputs.plots  # noqa: F401
+                results[jobs[i].name] = res
+                _log_result(log, len(results), len(jobs), jobs[i].name, res, time.perf_counter() - start)
         except KeyboardInterrupt:
-            _terminate(pool)
+            executor.terminate()
             for j in jobs:
                 results.setdefault(j.name, {"error": "interrupted"})
             return results, stop.signum or signal.SIGINT
@@ -277,20 +141,16 @@ def handle(args: argparse.Namespace) -> int:
     )
     from wallclimb.outputs.run_dir import RUN_OUTPUTS, prepare_output_dir
     from wallclimb.outputs.trajectory import Trajectory, load_trajectory
-    from wallclimb.simulation import simulator  # noqa: F401 - imported once here, inherited by forked workers
 
     out = Path(args.out)
     jobs = plan_jobs(args, out)
     out = prepare_output_dir(out, force=args.force, outputs=(COMPARE_MD, COMPARE_CSV, COMPARE_PLOT_FILE))
     for j in jobs:
-        prepare_output_dir(Path(j.out), force=args.force, outputs=RUN_OUTPUTS)
-    workers = min(args.jobs or _cpu_count(), len(jobs))
-    print(
-        f"comparing {len(jobs)} strategies for {args.duration:g} s on {workers} process{'es' * (workers > 1)}",
-        file=sys.stderr,
-        flush=True,
-    )
-    raw, signum = run_all(jobs, workers, sys.stderr)
+        prepare_output_dir(Path(str(j.out)), force=args.force, outputs=RUN_OUTPUTS)
+    with make_executor(args.workers, args.address, args.ray, jobs=len(jobs)) as executor:
+        where = executor.describe()
+        print(f"comparing {len(jobs)} strategies for {args.duration:g} s on {where}", file=sys.stderr, flush=True)
+        raw, signum = run_all(jobs, executor, sys.stderr)
 
     results: list[StrategyResult] = []
     trajs: dict[str, Trajectory] = {}
@@ -302,7 +162,7 @@ def handle(args: argparse.Namespace) -> int:
             failed[j.name] = str(r.get("error"))
             continue
         try:
-            trajs[j.name] = load_trajectory(Path(j.out) / "trajectory.npz")
+            trajs[j.name] = load_trajectory(Path(str(j.out)) / "trajectory.npz")
         except WallclimbError as exc:
             failed[j.name] = str(exc)
     settings = {
@@ -310,7 +170,7 @@ def handle(args: argparse.Namespace) -> int:
         "timestep": f"{args.timestep:g} s",
         "climber": f"{args.height_m:g} m / {args.mass_kg:g} kg",
         "wall": f"{args.wall_height_m:g} m",
-        "processes": workers,
+        "executed on": where,
     }
     from wallclimb.outputs.plots import plot_compare  # matplotlib, only now: the workers are done
 

@@ -71,3 +71,28 @@ def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) 
         help=f"physics step, 0 < DT <= {MAX_TIMESTEP_S:g} s (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)",
     )
     add_body_options(p)
+
+
+def workers_type(text: str) -> int:
+    """``--workers`` / ``--jobs``: a whole number from 1 to 256."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if not 1 <= n <= 256:
+        raise argparse.ArgumentTypeError(f"{text} is out of range: allowed 1..256")
+    return n
+
+
+def add_execution_options(p: argparse.ArgumentParser, workers_help: str) -> None:
+    """``--workers`` (alias ``--jobs``), ``--address`` and ``--ray``: where the runs execute."""
+    p.add_argument(
+        "--workers", "--jobs", dest="workers", type=workers_type, default=None, metavar="N", help=workers_help
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="run on a Ray cluster: 'auto' (the cluster this machine belongs to) or HOST:PORT of its head",
+    )
+    p.add_argument("--ray", action="store_true", help="run on a local Ray instance instead of local processes")
