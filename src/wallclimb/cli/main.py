@@ -45,14 +45,14 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
-    from wallclimb.cli import bench, compare, model, replay, run, strategies
+    from wallclimb.cli import bench, compare, model, optimize, replay, run, strategies, sweep
 
     parser = _Parser(prog="wallclimb", description="Physics-based vertical wall climbing on MuJoCo.")
     from wallclimb import __version__
 
     parser.add_argument("--version", action="version", version=f"wallclimb {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in (run, compare, replay, model, strategies, bench):
+    for module in (run, compare, replay, model, strategies, bench, optimize, sweep):
         module.add_parser(sub)
     return parser
 

@@ -1,0 +1,1 @@
+"""Automatic strategy search: CMA-ES over a strategy's numbers (:mod:`.params`, :mod:`.objective`, :mod:`.cmaes`)."""

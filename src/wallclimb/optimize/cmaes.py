@@ -1,0 +1,175 @@
+"""CMA-ES over a strategy's parameters (PyPI ``cma``), evaluated in batches on an executor.
+
+Each generation, CMA-ES proposes ``popsize`` scaled vectors (:mod:`wallclimb.optimize.params`); each
+becomes a strategy, is simulated by the executor (local processes or Ray) and scored by
+:func:`wallclimb.optimize.objective.objective`; CMA-ES is told :math:`-J` (it minimises). The first
+evaluation is the start strategy itself, so ``start_objective`` is measured like every candidate.
+Everything is deterministic for a seed: the same candidates, in the same order, with the same
+scores, whichever engine runs them. Ctrl-C / SIGTERM stop the batch at once; every evaluation that
+finished is kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from wallclimb.climbing.strategy import Strategy
+from wallclimb.climbing.writer import dump_strategy
+from wallclimb.errors import InvalidParameterError
+from wallclimb.optimize.objective import ObjectiveWeights, objective
+from wallclimb.optimize.params import PARAM_GROUPS, ParameterSpace
+from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, require
+
+DEFAULT_SIGMA0 = 0.15
+"""Initial CMA-ES step in scaled units: 15 % of every parameter's range."""
+
+
+@dataclass(frozen=True)
+class OptimizeSettings:
+    """What to optimise and how (every run of the search uses the same body, wall and duration)."""
+
+    source: str
+    """Built-in name or file of the start strategy."""
+    budget: int = 200
+    """Evaluations in all, the start strategy's included."""
+    duration_s: float = 30.0
+    groups: tuple[str, ...] = PARAM_GROUPS
+    seed: int = 1
+    sigma0: float = DEFAULT_SIGMA0
+    popsize: int | None = None
+    """Candidates per generation (default: CMA-ES's :math:`4 + \\lfloor 3 \\ln n \\rfloor`)."""
+    height_m: float = 1.75
+    mass_kg: float = 70.0
+    timestep_s: float = 2e-3
+    wall_height_m: float = 10.0
+    control_rate_hz: float = 1000.0
+    weights: ObjectiveWeights = field(default_factory=ObjectiveWeights)
+
+    def __post_init__(self) -> None:
+        if not 2 <= self.budget <= 1_000_000:
+            raise InvalidParameterError(f"--budget={self.budget} is out of range; allowed: 2..1000000 evaluations")
+        if not 0 <= self.seed < 2**31:
+            raise InvalidParameterError(f"--seed={self.seed} is out of range; allowed: 0..{2**31 - 1}")
+        if not 0 < self.sigma0 <= 1:
+            raise InvalidParameterError(f"sigma0={self.sigma0} is out of range; allowed: 0 < sigma0 <= 1")
+        if self.popsize is not None and not 2 <= self.popsize <= 10_000:
+            raise InvalidParameterError(f"--popsize={self.popsize} is out of range; allowed: 2..10000")
+
+
+@dataclass
+class Evaluation:
+    """One simulated candidate."""
+
+    index: int
+    generation: int
+    values: list[float]
+    objective: float
+    strategy_toml: str
+    summary: dict[str, Any] | None = None
+    error: str | None = None
+
+
+@dataclass
+class OptimizationResult:
+    """Every evaluation so far and whether the search was stopped early."""
+
+    space: ParameterSpace
+    evaluations: list[Evaluation]
+    interrupted: bool = False
+    signum: int | None = None
+
+    @property
+    def best(self) -> Evaluation:
+        """The highest objective (the earliest of equals)."""
+        return max(self.evaluations, key=lambda e: (e.objective, -e.index))
+
+    @property
+    def start(self) -> Evaluation:
+        """Evaluation 0: the start strategy."""
+        return self.evaluations[0]
+
+
+def _spec(settings: OptimizeSettings, index: int, toml: str) -> RunSpec:
+    s = settings
+    return RunSpec(
+        name=f"eval-{index}",
+        source=s.source,
+        strategy_toml=toml,
+        duration_s=s.duration_s,
+        timestep_s=s.timestep_s,
+        height_m=s.height_m,
+        mass_kg=s.mass_kg,
+        wall_height_m=s.wall_height_m,
+        control_rate_hz=s.control_rate_hz,
+    )
+
+
+def optimize(
+    settings: OptimizeSettings,
+    base: Strategy,
+    executor: Executor,
+    on_generation: Callable[[OptimizationResult], None] | None = None,
+    name: str | None = None,
+) -> OptimizationResult:
+    """Run CMA-ES from ``base`` for ``settings.budget`` evaluations (or until interrupted)."""
+    cma = require("cma", "optimize")
+    space = ParameterSpace(base, settings.groups, name=name or f"{base.name}-optimized")
+    if len(space) == 0:
+        raise InvalidParameterError(f"--params {','.join(settings.groups)}: the strategy has no such parameters")
+    result = OptimizationResult(space, [])
+    description = (
+        f"CMA-ES from {base.name!r} ({settings.budget} evaluations of {settings.duration_s:g} s, seed {settings.seed}, "
+        f"{settings.height_m:g} m / {settings.mass_kg:g} kg)"
+    )
+    opts: dict[str, Any] = {
+        "bounds": [0.0, 1.0],
+        "seed": settings.seed + 1,  # cma reads 0 as "seed from the clock"
+        "verbose": -9,
+        "maxfevals": settings.budget,
+    }
+    if settings.popsize:
+        opts["popsize"] = settings.popsize
+    es = cma.CMAEvolutionStrategy(space.start_vector(), settings.sigma0, opts)
+
+    def evaluate(xs: list[np.ndarray], generation: int) -> list[Evaluation]:
+        first = len(result.evaluations)
+        tomls = [dump_strategy(space.strategy(np.asarray(x), description)) for x in xs]
+        specs = [_spec(settings, first + k, t) for k, t in enumerate(tomls)]
+        done: dict[int, Evaluation] = {}
+        for k, res in executor.imap_unordered(specs):
+            summary = res.get("summary")
+            done[k] = Evaluation(
+                index=first + k,
+                generation=generation,
+                values=space.values(np.asarray(xs[k])),
+                objective=objective(summary, settings.weights),
+                strategy_toml=tomls[k],
+                summary=summary,
+                error=res.get("error"),
+            )
+            result.evaluations.append(done[k])
+        result.evaluations.sort(key=lambda e: e.index)
+        return [done[k] for k in range(len(xs))]
+
+    with StopSignals() as stop:
+        try:
+            evaluate([space.start_vector()], 0)
+            generation = 0
+            while len(result.evaluations) < settings.budget:
+                generation += 1
+                xs = es.ask()
+                left = settings.budget - len(result.evaluations)
+                evals = evaluate(xs[:left], generation)
+                if len(evals) == len(xs):
+                    es.tell(xs, [-e.objective for e in evals])
+                if on_generation is not None:
+                    on_generation(result)
+        except KeyboardInterrupt:
+            executor.terminate()
+            result.interrupted = True
+            result.signum = stop.signum
+    return result

@@ -1,0 +1,66 @@
+"""The optimiser's objective, in ``summary.json`` terms (larger is better, in m/s).
+
+.. math::
+
+    J = r - w_f\\,[\\mathrm{fell} \\lor \\mathrm{diverged}] - w_d\\,[\\mathrm{diverged}]
+        - w_s\\,\\bar s - w_g \\sum_{h \\in \\mathrm{hands}} \\max(0, F_h / (m g) - 1)
+
+with :math:`r` = ``climb_rate_mps`` (height gained / simulated time), :math:`\\bar s` the mean over
+joints of ``torque_saturated_fraction`` (the fraction of the run each joint spends at its strength
+limit) and :math:`F_h / (m g)` = ``peak_hand_grip_force_bw`` (a hand's largest grip force in body
+weights). A run that fails outright (no summary) scores :data:`FAILED_OBJECTIVE`: every candidate is
+scored, none is lost.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+FAILED_OBJECTIVE = -10.0
+"""Score of a run that produced no summary (an exception in the worker)."""
+
+
+@dataclass(frozen=True)
+class ObjectiveWeights:
+    """Penalty weights (m/s per unit of each penalised quantity)."""
+
+    fall_mps: float = 0.5
+    """A fall (or a divergence): more than any climb rate this body reaches (about 0.1 to 0.2 m/s)."""
+    diverged_mps: float = 0.5
+    """Extra for a divergence (a numerical failure is worse than a fall)."""
+    saturation_mps: float = 0.5
+    """Per unit of mean joint saturation (0.1 of the run at the limit costs 0.05 m/s)."""
+    grip_mps_per_bw: float = 0.02
+    """Per body weight of hand grip force above one body weight, per hand."""
+
+    def as_dict(self) -> dict[str, float]:
+        """The weights, for ``summary.json``."""
+        return asdict(self)
+
+
+def mean_saturation(summary: dict[str, Any]) -> float:
+    """Mean over joints of ``torque_saturated_fraction``."""
+    values = list(summary["torque_saturated_fraction"].values())
+    return sum(values) / max(len(values), 1)
+
+
+def grip_excess_bw(summary: dict[str, Any]) -> float:
+    """Sum over hands of the peak grip force above one body weight, in body weights."""
+    return sum(max(0.0, f - 1.0) for f in summary.get("peak_hand_grip_force_bw", {}).values())
+
+
+def objective(summary: dict[str, Any] | None, weights: ObjectiveWeights | None = None) -> float:
+    """:math:`J` of a run's summary (:data:`FAILED_OBJECTIVE` for ``None``)."""
+    if summary is None:
+        return FAILED_OBJECTIVE
+    w = weights or ObjectiveWeights()
+    diverged = bool(summary["diverged"])
+    fell = bool(summary["fell"]) or diverged
+    return float(
+        summary["climb_rate_mps"]
+        - w.fall_mps * fell
+        - w.diverged_mps * diverged
+        - w.saturation_mps * mean_saturation(summary)
+        - w.grip_mps_per_bw * grip_excess_bw(summary)
+    )

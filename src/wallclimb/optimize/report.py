@@ -1,0 +1,121 @@
+"""The files of ``wallclimb optimize``: ``best.toml``, ``history.csv``, ``summary.json``, ``convergence.png``.
+
+``history.csv`` has one row per evaluation: ``evaluation``, ``generation``, ``objective``, the summary
+figures the objective uses (``climb_rate_mps``, ``height_gain_m``, ``fell``, ``diverged``,
+``mean_torque_saturated_fraction``, ``grip_excess_bw``), ``error``, then every parameter by its key
+path. Every file is rewritten atomically after each generation, so an interrupted or killed search
+leaves consistent files of everything evaluated so far.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+from typing import Any
+
+from wallclimb.optimize.cmaes import OptimizationResult, OptimizeSettings
+from wallclimb.optimize.objective import grip_excess_bw, mean_saturation
+from wallclimb.outputs.atomic import atomic_path, write_text_atomic
+
+BEST_FILE = "best.toml"
+HISTORY_FILE = "history.csv"
+SUMMARY_FILE = "summary.json"
+CONVERGENCE_FILE = "convergence.png"
+OPTIMIZE_OUTPUTS = (BEST_FILE, HISTORY_FILE, SUMMARY_FILE, CONVERGENCE_FILE)
+FIGURE_COLUMNS = (
+    "climb_rate_mps",
+    "height_gain_m",
+    "fell",
+    "diverged",
+    "mean_torque_saturated_fraction",
+    "grip_excess_bw",
+)
+
+
+def history_csv(result: OptimizationResult) -> str:
+    """The text of ``history.csv``."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["evaluation", "generation", "objective", *FIGURE_COLUMNS, "error", *result.space.names])
+    for e in result.evaluations:
+        s = e.summary
+        figures: list[Any] = ["" for _ in FIGURE_COLUMNS]
+        if s is not None:
+            figures = [
+                repr(s["climb_rate_mps"]),
+                repr(s["height_gain_m"]),
+                str(s["fell"]).lower(),
+                str(s["diverged"]).lower(),
+                repr(mean_saturation(s)),
+                repr(grip_excess_bw(s)),
+            ]
+        w.writerow([e.index, e.generation, repr(e.objective), *figures, e.error or "", *map(repr, e.values)])
+    return buf.getvalue()
+
+
+def summary_dict(result: OptimizationResult, settings: OptimizeSettings, engine: str) -> dict[str, Any]:
+    """The content of ``summary.json``."""
+    best = result.best
+    return {
+        "start_objective": result.start.objective,
+        "best_objective": best.objective,
+        "evaluations": len(result.evaluations),
+        "best_evaluation": best.index,
+        "best_summary": best.summary,
+        "start_summary": result.start.summary,
+        "interrupted": result.interrupted,
+        "objective_weights": settings.weights.as_dict(),
+        "settings": {
+            "strategy": settings.source,
+            "budget": settings.budget,
+            "duration_s": settings.duration_s,
+            "params": list(settings.groups),
+            "parameters": len(result.space),
+            "seed": settings.seed,
+            "sigma0": settings.sigma0,
+            "height_m": settings.height_m,
+            "mass_kg": settings.mass_kg,
+            "timestep_s": settings.timestep_s,
+            "wall_height_m": settings.wall_height_m,
+            "control_rate_hz": settings.control_rate_hz,
+            "executed_on": engine,
+        },
+    }
+
+
+def write_results(out: Path, result: OptimizationResult, settings: OptimizeSettings, engine: str) -> None:
+    """``best.toml``, ``history.csv`` and ``summary.json`` of everything evaluated so far."""
+    if not result.evaluations:
+        return
+    write_text_atomic(out / BEST_FILE, result.best.strategy_toml)
+    write_text_atomic(out / HISTORY_FILE, history_csv(result))
+    text = json.dumps(summary_dict(result, settings, engine), indent=2, sort_keys=True) + "\n"
+    write_text_atomic(out / SUMMARY_FILE, text)
+
+
+def plot_convergence(result: OptimizationResult, path: Path) -> Path:
+    """``convergence.png``: every evaluation's objective and the best so far."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    idx = [e.index for e in result.evaluations]
+    obj = [e.objective for e in result.evaluations]
+    best, run = [], -float("inf")
+    for v in obj:
+        run = max(run, v)
+        best.append(run)
+    fig = Figure(figsize=(10, 6), dpi=100, layout="constrained")
+    ax = fig.subplots()
+    ax.plot(idx, obj, ".", color="C0", alpha=0.6, label="evaluation")
+    ax.plot(idx, best, "-", color="C3", lw=2, label="best so far")
+    ax.axhline(result.start.objective, color="0.5", ls="--", lw=1, label="start strategy")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("objective (m/s)")
+    ax.set_title(f"CMA-ES on {len(result.space)} parameters")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    with atomic_path(Path(path), ".png") as tmp:
+        FigureCanvasAgg(fig).print_png(str(tmp))
+    return Path(path)
