@@ -1,0 +1,85 @@
+"""The executor: local processes and a real local Ray instance give the runs' own, identical results.
+
+The truth is a run simulated here, in this process, with the same inputs: each engine must return
+exactly its summary (bar the wall-clock fields), from another process.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from wallclimb.cli.main import main
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.errors import WallclimbError
+from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.executor import ProcessExecutor, RayExecutor, RunSpec, make_executor
+from wallclimb.simulation.simulator import ClimbSimulation
+
+WALL_CLOCK = ("wall_time_s", "real_time_factor")
+SPECS = [
+    RunSpec(name="a", source="crosswise", duration_s=1.0),
+    RunSpec(name="b", source="frog", duration_s=1.0, height_m=1.6, mass_kg=55.0),
+    RunSpec(name="bad", source="no-such-strategy", duration_s=1.0),
+]
+
+
+def _physics(summary: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in summary.items() if k not in WALL_CLOCK}
+
+
+def _here(spec: RunSpec) -> dict[str, Any]:
+    config = SimulationConfig(
+        strategy=load_strategy(spec.source),
+        duration_s=spec.duration_s,
+        body=BodyDimensions(spec.height_m, spec.mass_kg),
+    )
+    return _physics(ClimbSimulation(config).run())
+
+
+def _check(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    for spec, res in zip(SPECS[:2], results[:2], strict=True):
+        assert _physics(res["summary"]) == _here(spec)
+        assert res["worker"]["pid"] != os.getpid()
+    assert "unknown strategy" in results[2]["error"] and "summary" not in results[2]
+    return results
+
+
+def test_local_processes_return_each_runs_own_summary() -> None:
+    with ProcessExecutor(2) as ex:
+        _check(ex.map(SPECS))
+        assert ex.describe() == "2 processes"
+
+
+def test_a_local_ray_instance_returns_the_same_results() -> None:
+    with RayExecutor(num_cpus=2) as ex:
+        results = _check(ex.map(SPECS))
+        nodes = ex.nodes()
+        assert len(nodes) == 1 and results[0]["worker"]["node"] == nodes[0]
+        assert ex.describe() == "Ray local instance (2 CPUs)"
+    import ray
+
+    assert not ray.is_initialized()  # the executor started it, so it shut it down
+
+
+def test_missing_ray_is_one_clear_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # as if not installed
+    with pytest.raises(
+        WallclimbError, match=r"^ray is not installed; install it with: pip install 'wallclimb\[ray\]'$"
+    ):
+        make_executor(ray=True)
+    assert main(["compare", "--strategies", "frog", "--duration", "0.1", "--ray", "--out", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "ray is not installed" in err
+
+
+def test_an_empty_address_is_refused() -> None:
+    with pytest.raises(WallclimbError, match="--address"):
+        make_executor(address=" ")
