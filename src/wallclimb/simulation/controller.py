@@ -120,6 +120,15 @@ class ClimbController:
         self.events: list[tuple[float, str, str]] = []
         """Every (time, effector, event) so far."""
 
+    def set_pose_target(self, effector: int, kind: str, pose_rad: Mapping[str, float]) -> None:
+        """Replace the PD target of effector ``effector``'s ``swing`` or ``hold`` pose (``{dof: rad}``).
+
+        It takes effect when the limb next enters Swinging (``swing``) or Moving (``hold``); the pose
+        metric that decides "reached" keeps the strategy's pose (used by the Gymnasium environment).
+        """
+        e = self.climber.effectors[effector]
+        self._pose_targets[effector][kind] = self.pd.pose(self.climber.model, e.chain, pose_rad)
+
     @property
     def states(self) -> list[EndEffectorState]:
         """Current state of each effector, in effector order."""

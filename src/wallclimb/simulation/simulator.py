@@ -113,6 +113,10 @@ class ClimbSimulation:
         self.ticks += 1
         return True
 
+    def at_top(self) -> bool:
+        """Whether a hand grips within ``top_margin_m`` of the wall's top (the run tops out)."""
+        return self._check_top()
+
     def _check_top(self) -> bool:
         c = self.controller
         for i, e in enumerate(self.climber.effectors):
