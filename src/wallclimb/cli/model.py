@@ -7,10 +7,6 @@ from pathlib import Path
 from typing import Any
 
 from wallclimb.cli.options import add_body_options
-from wallclimb.control.pd import reference_scaled_gains, size_scaled_reference_gains
-from wallclimb.model.anthropometry import BodyDimensions
-from wallclimb.model.builder import SceneSpec, build_scene
-from wallclimb.outputs.run_dir import prepare_output_dir
 
 
 def add_parser(sub: Any) -> None:
@@ -24,6 +20,11 @@ def add_parser(sub: Any) -> None:
 
 def handle(args: argparse.Namespace) -> int:
     """Build the scene with its PD gains and write both files."""
+    from wallclimb.control.pd import reference_scaled_gains, size_scaled_reference_gains
+    from wallclimb.model.anthropometry import BodyDimensions
+    from wallclimb.model.builder import SceneSpec, build_scene
+    from wallclimb.outputs.run_dir import prepare_output_dir
+
     spec = SceneSpec(body=BodyDimensions(args.height_m, args.mass_kg))
     gains = reference_scaled_gains(build_scene(spec).model, *size_scaled_reference_gains(spec.body))
     scene = build_scene(spec, gains=gains)

@@ -8,7 +8,7 @@ import signal
 import sys
 from pathlib import Path
 from types import FrameType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from wallclimb.cli.options import add_sim_options, control_rate_type, wall_height_type
 from wallclimb.cli.video_options import add_video_options, video_options_from
@@ -18,7 +18,9 @@ from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
 from wallclimb.outputs.atomic import write_text_atomic
 from wallclimb.outputs.run_dir import prepare_output_dir
 from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, SimulationConfig
-from wallclimb.simulation.simulator import ClimbSimulation
+
+if TYPE_CHECKING:  # mujoco and the simulator load in handle(), so that `wallclimb --help` stays quick
+    from wallclimb.simulation.simulator import ClimbSimulation
 
 DEFAULT_STRATEGY = "crosswise"
 
@@ -173,21 +175,51 @@ class MujocoWarnings:
         return list(dict.fromkeys(self.messages))
 
 
+def __getattr__(name: str) -> Any:
+    """``ClimbSimulation`` is loaded on first use (it imports MuJoCo), so that building the parser is quick."""
+    if name == "ClimbSimulation":
+        return _simulation_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _simulation_class() -> type[ClimbSimulation]:
+    substitute = globals().get("ClimbSimulation")  # set by tests that substitute the simulation
+    if substitute is not None:
+        return substitute  # type: ignore[no-any-return]
+    from wallclimb.simulation.simulator import ClimbSimulation
+
+    return ClimbSimulation
+
+
 def handle(args: argparse.Namespace) -> int:
     """Run the simulation and write ``summary.json``, ``trajectory.npz``, ``climb.png``, ``climb.mp4``.
 
     ``trajectory.npz`` and ``summary.json`` are written first (also after a signal or a divergence),
     then the derived files; every file is written atomically.
     """
+    from wallclimb.outputs.plot_prefetch import PlotPrefetch
+
+    # First of all: a helper that loads matplotlib on the other core while this process loads MuJoCo
+    # and climbs (matplotlib costs a short run as much as everything else together).
+    helper = PlotPrefetch.start()
+    try:
+        return _handle(args, helper)
+    finally:
+        if helper is not None:
+            helper.close()
+
+
+def _handle(args: argparse.Namespace, helper: Any) -> int:
     from wallclimb.cli.main import EXIT_DIVERGED
     from wallclimb.outputs.progress import make_progress
     from wallclimb.outputs.report import print_report, write_run_artifacts
     from wallclimb.outputs.run_dir import RUN_OUTPUTS
 
+    simulation_class = _simulation_class()
     with SignalStop() as stop, MujocoWarnings() as warnings:
         config, source = build_config(args)
         out = prepare_output_dir(args.out, force=args.force, outputs=RUN_OUTPUTS)
-        sim = ClimbSimulation(config, strategy_source=source)
+        sim = simulation_class(config, strategy_source=source)
         progress = make_progress(sys.stderr, config.duration_s)
         stop.attach(sim)
         summary = sim.run(out_dir=out, progress=progress.update)
@@ -201,6 +233,7 @@ def handle(args: argparse.Namespace) -> int:
             video=not args.no_video and stop.signum is None,
             video_options=video_options_from(args),
             cancel=lambda: stop.signum is not None,  # a signal while rendering: drop the video, keep the rest
+            plotter=helper.plot if helper is not None else None,
         )
     files.insert(0, out / "summary.json")
     print_report(summary, files, sys.stdout)

@@ -49,7 +49,8 @@ def _decimate(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _save(fig: Figure, path: Path) -> None:
     FigureCanvasAgg(fig)
     with atomic_path(Path(path), suffix=".png") as tmp:
-        fig.savefig(tmp, format="png", dpi=DPI)
+        # zlib level 1: a third of the default level's encoding time for a slightly larger file
+        fig.savefig(tmp, format="png", dpi=DPI, pil_kwargs={"compress_level": 1})
 
 
 def plot_climb(traj: Trajectory, path: Path) -> Path:

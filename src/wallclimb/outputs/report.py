@@ -12,12 +12,13 @@ from pathlib import Path
 from typing import IO, Any
 
 from wallclimb.errors import WallclimbError
-from wallclimb.outputs.plots import PLOT_FILE, plot_climb
 from wallclimb.outputs.progress import make_frame_progress
 from wallclimb.outputs.trajectory import load_trajectory
-from wallclimb.outputs.video import VIDEO_FILE, VideoCancelledError, VideoOptions, render_video
+from wallclimb.outputs.video import VIDEO_FILE, VideoOptions
 
 TRAJECTORY_FILE = "trajectory.npz"
+PLOT_FILE = "climb.png"
+"""``wallclimb.outputs.plots.PLOT_FILE``, not imported from there: that module loads matplotlib."""
 
 
 def write_run_artifacts(
@@ -28,8 +29,12 @@ def write_run_artifacts(
     video_options: VideoOptions | None = None,
     log: IO[str] | None = None,
     cancel: Callable[[], bool] | None = None,
+    plotter: Callable[[Path, Path], bool] | None = None,
 ) -> list[Path]:
     """Plot (and video) of a finished run; returns the files written besides the summary.
+
+    ``plotter(trajectory, png)`` may draw the plot elsewhere (``wallclimb run``'s prefetched helper,
+    :mod:`wallclimb.outputs.plot_prefetch`); when it is missing or returns false, it is drawn here.
 
     A failed video does not lose the run: a warning goes to ``log`` and the other files stay.
     ``cancel`` (asked before each video frame, e.g. "has a signal come?") drops the video the same way.
@@ -41,11 +46,17 @@ def write_run_artifacts(
     if not path.is_file():
         return []
     files = [path]
-    traj = load_trajectory(path)
-    files.append(plot_climb(traj, out / PLOT_FILE))
+    if plotter is None or not plotter(path, out / PLOT_FILE):
+        from wallclimb.outputs.plots import plot_climb  # matplotlib
+
+        plot_climb(load_trajectory(path), out / PLOT_FILE)
+    files.append(out / PLOT_FILE)
     mp4 = out / VIDEO_FILE
     made = False
     if video:
+        from wallclimb.outputs.video import VideoCancelledError, render_video
+
+        traj = load_trajectory(path)
         try:
             render_video(traj, mp4, video_options, progress=make_frame_progress(log), log=log, cancel=cancel)
             made = True

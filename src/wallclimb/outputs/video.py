@@ -13,16 +13,17 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, TYPE_CHECKING
 
-import imageio_ffmpeg
 import numpy as np
 
 from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.outputs import gl
 from wallclimb.outputs.atomic import atomic_path
-from wallclimb.outputs.frames import ClimbRenderer, RendererUnavailableError, camera_targets
 from wallclimb.outputs.trajectory import Trajectory, load_trajectory
+
+if TYPE_CHECKING:
+    from wallclimb.outputs.frames import ClimbRenderer
 
 VIDEO_FILE = "climb.mp4"
 FPS_RANGE = (1.0, 120.0)
@@ -98,6 +99,8 @@ def render_video(
         VideoCancelledError: ``cancel()`` returned true; nothing was written.
         VideoError: No backend could render, or the encoder failed.
     """
+    from wallclimb.outputs.frames import ClimbRenderer, RendererUnavailableError  # mujoco's renderer: when used
+
     options = options or VideoOptions()
     traj = trajectory if isinstance(trajectory, Trajectory) else load_trajectory(trajectory)
     try:
@@ -116,6 +119,10 @@ def _encode(
     progress: FrameProgress | None,
     cancel: Callable[[], bool] | None = None,
 ) -> int:
+    import imageio_ffmpeg
+
+    from wallclimb.outputs.frames import camera_targets
+
     times = frame_times(traj, options)
     rows = traj.nearest_rows(times)
     targets = camera_targets(traj, rows, options.frame_dt_s, renderer.camera_spec)
