@@ -185,7 +185,7 @@ def __getattr__(name: str) -> Any:
 def _simulation_class() -> type[ClimbSimulation]:
     substitute = globals().get("ClimbSimulation")  # set by tests that substitute the simulation
     if substitute is not None:
-        return substitute  # type: ignore[no-any-return]
+        return substitute
     from wallclimb.simulation.simulator import ClimbSimulation
 
     return ClimbSimulation
