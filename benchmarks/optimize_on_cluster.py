@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from _ray_cluster import two_node_cluster  # noqa: E402
+from _ray_cluster import two_node_cluster
 
 
 def main() -> int:

@@ -5,7 +5,8 @@ Runs the command ``--runs`` times, alternating with a baseline checkout if ``--b
 wall time and CPU time (user + sys of the command and its children) of each. On a shared machine the
 minimum is the least disturbed figure; alternating keeps both sides under the same load::
 
-    git archive 309a5fb src | tar -x -C /tmp/base && cp src/wallclimb/control/_hotpath*.so /tmp/base/src/wallclimb/control/
+    git archive 309a5fb src | tar -x -C /tmp/base
+    cp src/wallclimb/control/_hotpath*.so /tmp/base/src/wallclimb/control/
     nice -n 10 .venv/bin/python benchmarks/startup.py --runs 15 --base /tmp/base/src
 """
 
@@ -25,7 +26,18 @@ def one(env: dict[str, str], out: str) -> tuple[float, float]:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "wallclimb.cli.main", "run", "--duration", "0.01", "--no-video", "--out", out, "--force"],
+        [
+            sys.executable,
+            "-m",
+            "wallclimb.cli.main",
+            "run",
+            "--duration",
+            "0.01",
+            "--no-video",
+            "--out",
+            out,
+            "--force",
+        ],
         env=env,
         check=True,
         stdout=subprocess.DEVNULL,

@@ -1,0 +1,111 @@
+"""Throughput of many short runs: simulated climber-seconds per wall second, 8 runs of 30 s.
+
+Engines: ``processes`` and ``ray`` (a local Ray instance) through :mod:`wallclimb.simulation.executor`,
+summaries only (what ``sweep`` and ``optimize`` do), and ``compare``: the same executor writing each
+run's ``trajectory.npz`` + ``summary.json`` as ``wallclimb compare`` does. With ``PYTHONPATH`` set to an
+older checkout's ``src`` that has no executor, ``compare`` runs that checkout's own ``compare`` worker
+pool (``run_all``) instead, for a baseline. Each engine is timed ``--repeats`` times and the best is
+reported (the machine is shared)::
+
+    nice -n 10 .venv/bin/python benchmarks/throughput.py --engine processes --engine ray --engine compare
+    PYTHONPATH=/tmp/base/src nice -n 10 .venv/bin/python benchmarks/throughput.py --engine compare
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import tempfile
+import time
+from typing import Any
+
+RUNS: tuple[tuple[str, float, float], ...] = (
+    ("crosswise", 1.75, 70.0),
+    ("frog", 1.75, 70.0),
+    ("three-to-one", 1.75, 70.0),
+    ("async-frog", 1.75, 70.0),
+    ("leg-waiting-frog", 1.75, 70.0),
+    ("crosswise", 1.55, 50.0),
+    ("frog", 1.95, 100.0),
+    ("three-to-one", 1.55, 50.0),
+)
+"""Eight climbing runs (no strategy that falls: every run simulates its full duration)."""
+
+
+def _new_api(engine: str, duration: float, workers: int, tmp: str) -> float:
+    from wallclimb.simulation.executor import ProcessExecutor, RayExecutor, RunSpec
+
+    specs = [
+        RunSpec(
+            name=f"{i}",
+            source=s,
+            height_m=h,
+            mass_kg=m,
+            duration_s=duration,
+            out=f"{tmp}/{i}" if engine == "compare" else None,
+        )
+        for i, (s, h, m) in enumerate(RUNS)
+    ]
+    ex = RayExecutor(num_cpus=workers) if engine == "ray" else ProcessExecutor(workers)
+    with ex:
+        ex.map(specs[:workers])  # warm: workers started, imports done (as in a long sweep)
+        start = time.perf_counter()
+        results = ex.map(specs)
+        wall = time.perf_counter() - start
+    return sum(r["summary"]["duration_s"] for r in results) / wall
+
+
+def _old_compare(duration: float, workers: int, tmp: str) -> float:
+    from wallclimb.cli.compare import Job, run_all  # a checkout from before the executor
+
+    jobs = [
+        Job(
+            name=f"{i}",
+            source=s,
+            out=f"{tmp}/{i}",
+            duration_s=duration,
+            timestep_s=2e-3,
+            height_m=h,
+            mass_kg=m,
+            wall_height_m=10.0,
+        )
+        for i, (s, h, m) in enumerate(RUNS)
+    ]
+    for j in jobs:
+        os.makedirs(j.out, exist_ok=True)
+    start = time.perf_counter()
+    results, _ = run_all(jobs, workers, io.StringIO())
+    wall = time.perf_counter() - start
+    return sum(r["summary"]["duration_s"] for r in results.values()) / wall
+
+
+def measure(engine: str, duration: float, workers: int) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            return _new_api(engine, duration, workers, tmp)
+        except ImportError:
+            if engine != "compare":
+                raise
+            return _old_compare(duration, workers, tmp)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--engine", action="append", choices=("processes", "ray", "compare"), required=True)
+    p.add_argument("--duration", type=float, default=30.0)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--repeats", type=int, default=3)
+    args = p.parse_args()
+    out: dict[str, Any] = {}
+    for engine in args.engine:
+        rates = [measure(engine, args.duration, args.workers) for _ in range(args.repeats)]
+        out[engine] = {"best": max(rates), "all": rates, "load_average": os.getloadavg()[0]}
+        listed = ", ".join(f"{r:.1f}" for r in rates)
+        print(f"{engine:10s} best {max(rates):6.1f} climber-s per wall-s (all: {listed}; load {os.getloadavg()[0]:.1f})")  # fmt: skip
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
