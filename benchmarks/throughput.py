@@ -103,7 +103,9 @@ def main() -> None:
         rates = [measure(engine, args.duration, args.workers) for _ in range(args.repeats)]
         out[engine] = {"best": max(rates), "all": rates, "load_average": os.getloadavg()[0]}
         listed = ", ".join(f"{r:.1f}" for r in rates)
-        print(f"{engine:10s} best {max(rates):6.1f} climber-s per wall-s (all: {listed}; load {os.getloadavg()[0]:.1f})")  # fmt: skip
+        print(
+            f"{engine:10s} best {max(rates):6.1f} climber-s per wall-s (all: {listed}; load {os.getloadavg()[0]:.1f})"
+        )
     print(json.dumps(out))
 
 
