@@ -125,7 +125,7 @@ def handle(args: argparse.Namespace) -> int:
         )
 
         def progress(r: OptimizationResult) -> None:
-            write_results(out, r, settings, where)
+            write_results(out, r, settings, where, time.perf_counter() - start)
             g = r.evaluations[-1].generation
             print(
                 f"[{len(r.evaluations)}/{settings.budget}] generation {g}: best objective {r.best.objective:+.4f} "
@@ -138,7 +138,7 @@ def handle(args: argparse.Namespace) -> int:
     if not result.evaluations:
         print("wallclimb: interrupted before any evaluation finished", file=sys.stderr)
         return 128 + int(result.signum or 2)
-    write_results(out, result, settings, where)
+    write_results(out, result, settings, where, time.perf_counter() - start)
     plot_convergence(result, out / CONVERGENCE_FILE)
     best = result.best
     s = best.summary or {}

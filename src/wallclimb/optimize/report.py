@@ -55,10 +55,13 @@ def history_csv(result: OptimizationResult) -> str:
     return buf.getvalue()
 
 
-def summary_dict(result: OptimizationResult, settings: OptimizeSettings, engine: str) -> dict[str, Any]:
+def summary_dict(
+    result: OptimizationResult, settings: OptimizeSettings, engine: str, wall_time_s: float = 0.0
+) -> dict[str, Any]:
     """The content of ``summary.json``."""
     best = result.best
     return {
+        "wall_time_s": wall_time_s,
         "start_objective": result.start.objective,
         "best_objective": best.objective,
         "evaluations": len(result.evaluations),
@@ -85,13 +88,15 @@ def summary_dict(result: OptimizationResult, settings: OptimizeSettings, engine:
     }
 
 
-def write_results(out: Path, result: OptimizationResult, settings: OptimizeSettings, engine: str) -> None:
+def write_results(
+    out: Path, result: OptimizationResult, settings: OptimizeSettings, engine: str, wall_time_s: float = 0.0
+) -> None:
     """``best.toml``, ``history.csv`` and ``summary.json`` of everything evaluated so far."""
     if not result.evaluations:
         return
     write_text_atomic(out / BEST_FILE, result.best.strategy_toml)
     write_text_atomic(out / HISTORY_FILE, history_csv(result))
-    text = json.dumps(summary_dict(result, settings, engine), indent=2, sort_keys=True) + "\n"
+    text = json.dumps(summary_dict(result, settings, engine, wall_time_s), indent=2, sort_keys=True) + "\n"
     write_text_atomic(out / SUMMARY_FILE, text)
 
 
