@@ -31,15 +31,17 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--opt", type=Path, required=True, help="output folder of wallclimb optimize")
     p.add_argument("--duration", type=float, default=60.0)
+    p.add_argument("--wall-time-s", type=float, default=None, help="the search's wall time, if summary.json lacks it")
     args = p.parse_args()
     opt = json.loads((args.opt / "summary.json").read_text(encoding="utf-8"))
     st = opt["settings"]
+    wall_s = opt.get("wall_time_s", args.wall_time_s)
     base = st["strategy"]
     print(f"\n## Optimised `{base}` against the built-in ({args.duration:g} s)\n")
     print(
         f"`wallclimb optimize --strategy {base} --budget {st['budget']} --duration {st['duration_s']:g} "
         f"--seed {st['seed']}` ({st['parameters']} parameters: {', '.join(st['params'])}; {opt['evaluations']} "
-        f"evaluations on {st['executed_on']}, {opt['wall_time_s']:.0f} s wall time): objective "
+        f"evaluations on {st['executed_on']}, {wall_s:.0f} s wall time): objective "
         f"{opt['start_objective']:+.4f} -> {opt['best_objective']:+.4f} (best at evaluation {opt['best_evaluation']}). "
         f"Then {args.duration:g} s of each, measured with "
         f"`.venv/bin/python benchmarks/optimized_vs_builtin.py --opt {args.opt}`:\n"

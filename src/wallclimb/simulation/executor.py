@@ -256,8 +256,10 @@ class RayExecutor(Executor):
         self._owns = not ray.is_initialized()
         if self._owns:
             kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": "ERROR"}
-            if address is None:
-                kwargs.update(num_cpus=num_cpus or cpu_count(), object_store_memory=LOCAL_RAY_OBJECT_STORE_BYTES)
+            if address is None:  # "local": a new instance, even where a cluster was started on this machine
+                kwargs.update(
+                    address="local", num_cpus=num_cpus or cpu_count(), object_store_memory=LOCAL_RAY_OBJECT_STORE_BYTES
+                )
             else:
                 kwargs["address"] = address
             try:
