@@ -17,6 +17,8 @@ import argparse
 import io
 import json
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from typing import Any
@@ -91,6 +93,15 @@ def measure(engine: str, duration: float, workers: int) -> float:
             return _old_compare(duration, workers, tmp)
 
 
+def _in_child(engine: str, duration: float, workers: int) -> float:
+    """One measurement in a fresh interpreter (a process that ran Ray must not fork workers)."""
+    code = f"import benchmarks_throughput as b; print(b.measure({engine!r}, {duration!r}, {workers!r}))"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([os.path.dirname(__file__), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, "-c", code.replace("benchmarks_throughput", "throughput")], env=env,
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    return float(done.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--engine", action="append", choices=("processes", "ray", "compare"), required=True)
@@ -100,7 +111,7 @@ def main() -> None:
     args = p.parse_args()
     out: dict[str, Any] = {}
     for engine in args.engine:
-        rates = [measure(engine, args.duration, args.workers) for _ in range(args.repeats)]
+        rates = [_in_child(engine, args.duration, args.workers) for _ in range(args.repeats)]
         out[engine] = {"best": max(rates), "all": rates, "load_average": os.getloadavg()[0]}
         listed = ", ".join(f"{r:.1f}" for r in rates)
         print(

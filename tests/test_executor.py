@@ -65,6 +65,8 @@ def test_a_local_ray_instance_returns_the_same_results() -> None:
     import ray
 
     assert not ray.is_initialized()  # the executor started it, so it shut it down
+    with ProcessExecutor(1) as ex:  # a process that ran Ray cannot fork workers: they are spawned
+        assert _physics(ex.map(SPECS[:1])[0]["summary"]) == _here(SPECS[0])
 
 
 def test_missing_ray_is_one_clear_line(

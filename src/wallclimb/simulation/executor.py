@@ -23,6 +23,7 @@ import multiprocessing
 import os
 import signal
 import socket
+import sys
 from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -194,7 +195,10 @@ class ProcessExecutor(Executor):
         from wallclimb.simulation import simulator  # noqa: F401 - imported once, inherited by forked workers
 
         self.workers = workers
-        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+        # fork: workers start with everything imported. Not after Ray ran in this process: its threads
+        # and gRPC state do not survive a fork, so then (and where there is no fork) spawn.
+        forkable = "fork" in multiprocessing.get_all_start_methods() and "ray" not in sys.modules
+        method = "fork" if forkable else "spawn"
         self._pool = ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context(method), initializer=_worker_init
         )
