@@ -57,7 +57,10 @@ def plot_climb(traj: Trajectory, path: Path) -> Path:
     """Write ``climb.png``: COM height against time above one state strip per effector, grips marked."""
     summary = traj.summary
     w, h = CLIMB_SIZE_PX
-    fig = Figure(figsize=(w / DPI, h / DPI), dpi=DPI, layout="constrained")
+    # Fixed margins rather than layout="constrained": the same look for this fixed size and fixed
+    # labels, without the layout solver (a third of the plot's cost, which a short run feels).
+    fig = Figure(figsize=(w / DPI, h / DPI), dpi=DPI)
+    fig.subplots_adjust(left=0.048, right=0.99, top=0.967, bottom=0.105, hspace=0.05)
     ax, gantt = fig.subplots(2, 1, sharex=True, height_ratios=[3, 2])
     t, z = _decimate(np.asarray(traj.time_s), traj.com_height_m)
     ax.plot(t, z, color="#1f3b73", lw=1.6, label="whole-body COM")
@@ -93,7 +96,7 @@ def plot_climb(traj: Trajectory, path: Path) -> Path:
     handles = [Patch(color=state_rgb(s), label=state_label(s)) for s in EndEffectorState]
     if taken:
         handles.append(gantt.collections[-1])
-    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=9)
+    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.005), ncol=len(handles), fontsize=9)
     _save(fig, path)
     return Path(path)
 
