@@ -37,7 +37,8 @@ RUNS: tuple[tuple[str, float, float], ...] = (
 
 
 def _new_api(engine: str, duration: float, workers: int, tmp: str) -> float:
-    from wallclimb.simulation.executor import ProcessExecutor, RayExecutor, RunSpec
+    from wallclimb.simulation.executor import ProcessExecutor, RunSpec
+    from wallclimb.simulation.ray_executor import RayExecutor
 
     specs = [
         RunSpec(

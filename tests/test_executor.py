@@ -18,7 +18,8 @@ from wallclimb.climbing.loader import load_strategy
 from wallclimb.errors import WallclimbError
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.executor import ProcessExecutor, RayExecutor, RunSpec, make_executor
+from wallclimb.simulation.executor import ProcessExecutor, RunSpec, make_executor
+from wallclimb.simulation.ray_executor import RayExecutor
 from wallclimb.simulation.simulator import ClimbSimulation
 
 WALL_CLOCK = ("wall_time_s", "real_time_factor")
