@@ -1,8 +1,8 @@
 """A real two-node Ray cluster on this machine (``ray start --head`` + a second ``ray start`` node).
 
 A sweep sent there with ``--address`` runs on both nodes and gives exactly the local run's numbers;
-an optimisation there follows exactly the local one for the same seed. The fixture starts the
-cluster and always stops it (see ``_ray_cluster.py``); every step is bounded in time
+an optimisation there follows exactly the local one for the same seed. ``two_node_cluster`` starts
+the cluster and always stops it (see ``_ray_cluster.py``); every step is bounded in time
 (subprocess timeouts).
 """
 
@@ -13,19 +13,10 @@ import io
 import json
 import subprocess
 import sys
-from collections.abc import Iterator
 from pathlib import Path
-
-import pytest
 
 from _outputs_helpers import ok
 from _ray_cluster import RayCluster, two_node_cluster
-
-
-@pytest.fixture(scope="module")
-def cluster() -> Iterator[RayCluster]:
-    with two_node_cluster() as c:
-        yield c
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -43,7 +34,14 @@ def _node_ids(cluster: RayCluster) -> dict[str, bool]:
     return dict(json.loads(out.stdout.strip().splitlines()[-1]))
 
 
-def test_a_sweep_runs_on_both_nodes_with_the_local_results(cluster: RayCluster, tmp_path: Path) -> None:
+def test_on_a_two_node_cluster(tmp_path: Path) -> None:
+    """One test, one cluster: pytest-xdist would start a module fixture's cluster once per worker."""
+    with two_node_cluster() as cluster:
+        _sweep_runs_on_both_nodes_with_the_local_results(cluster, tmp_path / "sweep")
+        _optimisation_matches_the_local_one(cluster, tmp_path / "opt")
+
+
+def _sweep_runs_on_both_nodes_with_the_local_results(cluster: RayCluster, tmp_path: Path) -> None:
     grid = ["--strategies", "crosswise,frog", "--heights", "1.6,1.8", "--duration", "1.0"]
     ok("sweep", *grid, "--address", cluster.address, "--out", tmp_path / "ray", env=cluster.env, timeout=240)
     ok("sweep", *grid, "--out", tmp_path / "local")
@@ -56,7 +54,7 @@ def test_a_sweep_runs_on_both_nodes_with_the_local_results(cluster: RayCluster, 
             assert a[col] == b[col], col
 
 
-def test_an_optimisation_on_the_cluster_matches_the_local_one(cluster: RayCluster, tmp_path: Path) -> None:
+def _optimisation_matches_the_local_one(cluster: RayCluster, tmp_path: Path) -> None:
     args = ["optimize", "--budget", "7", "--popsize", "3", "--duration", "1.0", "--seed", "5", "--params", "delays"]
     ok(*args, "--address", cluster.address, "--out", tmp_path / "ray", env=cluster.env, timeout=240)
     ok(*args, "--out", tmp_path / "local")
