@@ -86,3 +86,16 @@ def test_missing_ray_is_one_clear_line(
 def test_an_empty_address_is_refused() -> None:
     with pytest.raises(WallclimbError, match="--address"):
         make_executor(address=" ")
+
+
+def test_a_local_worker_never_imports_ray() -> None:
+    """Importing Ray costs a worker about 0.4 s of CPU: only a Ray worker may have it loaded."""
+    import subprocess
+
+    code = (
+        "import sys; from wallclimb.simulation.executor import RunSpec, run_spec;"
+        "r = run_spec(RunSpec(name='a', source='frog', duration_s=0.05)); assert 'summary' in r, r;"
+        "print('ray' in sys.modules)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert done.stdout.strip() == "False"

@@ -59,13 +59,9 @@ class RunSpec:
 def worker_identity() -> dict[str, Any]:
     """Where this run executes: host, process id and (under Ray) the node id."""
     node = ""
-    try:
-        import ray  # only if a Ray worker imported it already
-
-        if ray.is_initialized():
-            node = ray.get_runtime_context().get_node_id()
-    except ImportError:
-        pass
+    ray = sys.modules.get("ray")  # never imported here: only a Ray worker has it loaded already
+    if ray is not None and ray.is_initialized():
+        node = ray.get_runtime_context().get_node_id()
     return {"host": socket.gethostname(), "pid": os.getpid(), "node": node}
 
 
