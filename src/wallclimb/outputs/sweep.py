@@ -62,10 +62,10 @@ class SweepCell:
 
     @property
     def status(self) -> str:
-        """``ok``, ``fell``, ``topped out``, ``diverged`` or ``failed``."""
+        """``ok``, ``fell``, ``topped out``, ``diverged``, ``interrupted`` or ``failed``."""
         s = self.summary
         if s is None:
-            return "failed"
+            return "interrupted" if self.result.get("error") == "interrupted" else "failed"
         if s["diverged"]:
             return "diverged"
         if s["fell"]:
@@ -107,7 +107,7 @@ def _strategies(cells: Sequence[SweepCell]) -> list[str]:
 def _cell_text(c: SweepCell) -> str:
     s = c.summary
     if s is None:
-        return "failed"
+        return c.status
     text = f"{s['height_gain_m']:+.2f}"
     return text + (" fell" if s["fell"] else " (top)" if s["topped_out"] else "")
 

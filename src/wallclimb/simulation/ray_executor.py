@@ -49,7 +49,8 @@ class RayExecutor(Executor):
         ray = self._ray
         self._pending = {self._remote.remote(s): i for i, s in enumerate(specs)}
         while self._pending:
-            done, _ = ray.wait(list(self._pending), num_returns=1)
+            # a short timeout: the loop returns to Python often, so Ctrl-C / SIGTERM act at once
+            done, _ = ray.wait(list(self._pending), num_returns=1, timeout=0.5)
             for ref in done:
                 i = self._pending.pop(ref)
                 try:
