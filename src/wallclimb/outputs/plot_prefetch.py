@@ -14,8 +14,12 @@ from __future__ import annotations
 
 import contextlib
 import os
+import select
 import signal
 from pathlib import Path
+
+REPLY_TIMEOUT_S = 60.0
+"""How long the parent waits for the helper's plot before drawing it itself."""
 
 
 class PlotPrefetch:
@@ -47,12 +51,15 @@ class PlotPrefetch:
         os.close(rep_w)
         return cls(pid, req_w, rep_r)
 
-    def plot(self, trajectory: Path, png: Path) -> bool:
-        """Ask the helper to draw ``png`` from ``trajectory``; whether it did."""
+    def plot(self, trajectory: Path, png: Path, timeout_s: float = REPLY_TIMEOUT_S) -> bool:
+        """Ask the helper to draw ``png`` from ``trajectory``; whether it did (within ``timeout_s``)."""
         try:
             os.write(self._requests, f"{trajectory}\0{png}\n".encode())
             os.close(self._requests)
             self._requests = -1
+            ready, _, _ = select.select([self._replies], [], [], timeout_s)
+            if not ready:
+                return False  # stuck: close() kills it, and the caller draws the plot itself
             with os.fdopen(self._replies, "rb") as f:
                 self._replies = -1
                 return f.read().strip() == b"ok"
