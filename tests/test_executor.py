@@ -99,3 +99,19 @@ def test_a_local_worker_never_imports_ray() -> None:
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
     assert done.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("command", ["sweep", "optimize", "compare"])
+def test_an_address_where_no_head_answers_is_one_line_before_any_work(command: str, tmp_path: Path) -> None:
+    import socket
+    import subprocess
+
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    out = tmp_path / "o"
+    cmd = [sys.executable, "-m", "wallclimb.cli.main", command, "--duration", "0.1", "--address", f"127.0.0.1:{port}"]
+    done = subprocess.run([*cmd, "--out", str(out)], capture_output=True, text=True, timeout=60, check=False)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert f"no Ray head answers at 127.0.0.1:{port}" in done.stderr
+    assert not out.exists()

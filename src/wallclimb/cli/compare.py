@@ -20,7 +20,7 @@ from wallclimb.cli.options import add_execution_options, add_sim_options, contro
 from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
 from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ
-from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, make_executor
+from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, check_engine, make_executor
 
 PAPER_STRATEGIES: tuple[str, ...] = ("crosswise", "frog", "three-to-one", "async-frog", "leg-waiting-frog")
 """The five strategies of the paper (Sec. VI); ``all-at-once`` is available with ``--strategies``."""
@@ -144,6 +144,7 @@ def handle(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     jobs = plan_jobs(args, out)
+    check_engine(args.address, args.ray)
     out = prepare_output_dir(out, force=args.force, outputs=(COMPARE_MD, COMPARE_CSV, COMPARE_PLOT_FILE))
     for j in jobs:
         prepare_output_dir(Path(str(j.out)), force=args.force, outputs=RUN_OUTPUTS)

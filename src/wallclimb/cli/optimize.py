@@ -97,9 +97,10 @@ def handle(args: argparse.Namespace) -> int:
     from wallclimb.optimize.params import parse_groups
     from wallclimb.optimize.report import CONVERGENCE_FILE, OPTIMIZE_OUTPUTS, plot_convergence, write_results
     from wallclimb.outputs.run_dir import prepare_output_dir
-    from wallclimb.simulation.executor import make_executor, require
+    from wallclimb.simulation.executor import check_engine, make_executor, require
 
     require("cma", "optimize")
+    check_engine(args.address, args.ray)
     base = load_strategy(args.strategy)
     settings = OptimizeSettings(
         source=str(args.strategy),

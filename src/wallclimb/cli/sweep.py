@@ -122,9 +122,10 @@ def handle(args: argparse.Namespace) -> int:
     """Run the grid and write the sweep files."""
     from wallclimb.outputs.run_dir import prepare_output_dir
     from wallclimb.outputs.sweep import SWEEP_OUTPUTS, SweepCell, write_sweep
-    from wallclimb.simulation.executor import StopSignals, make_executor
+    from wallclimb.simulation.executor import StopSignals, check_engine, make_executor
 
     cells = plan(args)
+    check_engine(args.address, args.ray)
     out = prepare_output_dir(Path(args.out), force=args.force, outputs=SWEEP_OUTPUTS)
     specs = [spec for _, spec in cells]
     results: dict[int, dict[str, Any]] = {}

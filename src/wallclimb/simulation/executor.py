@@ -235,6 +235,18 @@ def require(module: str, extra: str) -> Any:
         raise WallclimbError(f"{module} is not installed; install it with: pip install 'wallclimb[{extra}]'") from None
 
 
+def check_engine(address: str | None = None, ray: bool = False) -> None:
+    """Bad ``--address`` / ``--ray`` input as one line before any work: Ray missing, no head there."""
+    if address is not None and not address.strip():
+        raise InvalidParameterError("--address: give 'auto' or HOST:PORT of a Ray cluster's head")
+    if address is not None or ray:
+        require("ray", "ray")
+    if address is not None:
+        from wallclimb.simulation.ray_executor import probe_address
+
+        probe_address(address)
+
+
 def make_executor(workers: int | None = None, address: str | None = None, ray: bool = False, jobs: int = 0) -> Executor:
     """The executor a command's options ask for.
 

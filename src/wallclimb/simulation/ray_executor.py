@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import contextlib
+import os
+import socket
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -11,6 +13,26 @@ from wallclimb.simulation.executor import Executor, RunSpec, cpu_count, require,
 
 LOCAL_RAY_OBJECT_STORE_BYTES = 128 * 1024**2
 """Object store of a local Ray instance (results are small dicts; Ray's default takes 30 % of RAM)."""
+CONNECT_TIMEOUT_S = 5.0
+"""How long ``--address HOST:PORT`` may take to accept a connection (Ray itself retries for minutes)."""
+
+
+def probe_address(address: str) -> None:
+    """Fail fast, in one line, if the head at ``address`` (or ``$RAY_ADDRESS`` for ``auto``) is not there."""
+    target = os.environ.get("RAY_ADDRESS", "") if address == "auto" else address
+    target = target.removeprefix("ray://")
+    host, sep, port = target.rpartition(":")
+    if not sep or not port.isdigit():
+        if address != "auto":
+            raise WallclimbError(f"--address {address}: not HOST:PORT; allowed: 'auto' or HOST:PORT of a Ray head")
+        return  # Ray finds the cluster this machine belongs to (or says there is none) by itself
+    try:
+        socket.create_connection((host or "127.0.0.1", int(port)), timeout=CONNECT_TIMEOUT_S).close()
+    except OSError as exc:
+        raise WallclimbError(
+            f"--address {address}: no Ray head answers at {host}:{port} ({exc.strerror or exc}); "
+            "start one with 'ray start --head' or give its address"
+        ) from None
 
 
 class RayExecutor(Executor):
@@ -35,6 +57,7 @@ class RayExecutor(Executor):
                     address="local", num_cpus=num_cpus or cpu_count(), object_store_memory=LOCAL_RAY_OBJECT_STORE_BYTES
                 )
             else:
+                probe_address(address)
                 kwargs["address"] = address
             try:
                 ray.init(**kwargs)
