@@ -145,6 +145,15 @@ class ClimbController:
         self._metrics[i][kind] = metric
         self.hot.set_pose_metric(2 * i + POSE_KINDS.index(kind), metric)
 
+    def set_pose_target(self, effector: int, kind: str, pose_rad: Mapping[str, float]) -> None:
+        """Replace the PD target of effector ``effector``'s ``swing`` or ``hold`` pose (``{dof: rad}``).
+
+        It takes effect when the limb next enters Swinging (``swing``) or Moving (``hold``); the pose
+        metric that decides "reached" keeps the strategy's pose (used by the Gymnasium environment).
+        """
+        e = self.climber.effectors[effector]
+        self._pose_targets[effector][kind] = self.pd.pose(self.climber.model, e.chain, pose_rad)
+
     @property
     def states(self) -> list[EndEffectorState]:
         """Current state of each effector, in effector order."""

@@ -1,4 +1,9 @@
-"""Per-tick measurements of a run: height, falls, penetration, torso attitude, torques."""
+"""Per-tick measurements of a run: height, falls, penetration, torso attitude, torques, grip forces.
+
+A hand's grip force is the force of its ``connect`` equality constraint (MuJoCo's ``efc_force`` rows
+of that constraint: the wall's reaction at the grip, three components in the world frame), reported
+as a multiple of the body weight :math:`m g`.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +13,8 @@ import mujoco
 import numpy as np
 
 from wallclimb.model.climber import ClimberModel
+
+_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 
 
 class ClimbMetrics:
@@ -31,6 +38,7 @@ class ClimbMetrics:
         self._saturation_nm = 0.999 * climber.model.actuator_forcerange[:, 1]
         self.samples = 0
         self.saturated_samples = np.zeros(climber.nu, dtype=np.int64)
+        self.body_weight_n = float(np.sum(climber.model.body_mass) * -climber.model.opt.gravity[2])
 
     def update(self, data: mujoco.MjData) -> None:
         """Read one tick's state: height, fall, peak torques (every control tick)."""

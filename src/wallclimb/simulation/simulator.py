@@ -34,6 +34,7 @@ from wallclimb.simulation.grip_limits import GripLimitedController
 from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import FORMAT_VERSION, TrajectoryRecorder
 from wallclimb.simulation.route_controller import RouteController
+from wallclimb.simulation.scene_cache import prepared_scene
 
 _INSTABILITY_WARNINGS = np.array(
     [
@@ -87,21 +88,30 @@ class ClimbSimulation:
             spec, setup = route_scene(config)
         if scene is not None and scene.spec != spec:
             raise ValueError("the scene given was built for another body, wall, route or time step")
-        if scene is not None:
+        if data is not None:  # a live session's reset: the same model and data again
+            if scene is None:
+                raise ValueError("reusing data needs the scene it was built from")
             self.scene: BuiltScene = scene
+            self.model = data.model
+            self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
+            apply_gains(self.model, self.gains)
+            self.data = data
         elif config.route is None:
-            self.scene = build_scene(spec)
+            # Scene, keyframe and gains: built once per process and body, copied for this run.
+            prepared = prepared_scene(spec)
+            self.scene = prepared.scene
+            self.model = prepared.model_copy()
+            self.gains = prepared.gains
+            self.data = mujoco.MjData(self.model)
         else:
             try:
                 self.scene = build_scene(spec)
             except RuntimeError as exc:
                 raise RouteError(f"route {config.route.name!r}: the start holds are out of reach ({exc})") from None
-        self.model = self.scene.model
-        self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
-        apply_gains(self.model, self.gains)
-        if data is not None and data.model is not self.model:
-            raise ValueError("data must belong to the scene's model")
-        self.data = data if data is not None else mujoco.MjData(self.model)
+            self.model = self.scene.model
+            self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
+            apply_gains(self.model, self.gains)
+            self.data = mujoco.MjData(self.model)
         self._warning_number = self.data.warning.number  # live view of MuJoCo's warning counters
         self._qacc = self.data.qacc  # live view
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
@@ -185,6 +195,10 @@ class ClimbSimulation:
             self.topped_out = True
             return False
         return True
+
+    def at_top(self) -> bool:
+        """Whether a hand grips within ``top_margin_m`` of the wall's top (the run tops out)."""
+        return self._check_top()
 
     def _check_top(self) -> bool:
         if self.route_controller is not None:
