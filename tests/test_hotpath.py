@@ -73,3 +73,77 @@ def test_feedforward_is_not_trivial(states: list) -> None:
     """The compared torques are real: the body's weight is being carried (tens of N m)."""
     assert max(float(np.abs(c_out["ff"]).max()) for c_out, _ in states) > 20.0
     assert max(float(np.abs(c_out["grip"][:, 2]).sum()) for c_out, _ in states) > 500.0
+
+
+# --------------------------------------------------------------------------- edge cases, built states
+def _edge_sim() -> ClimbSimulation:
+    return ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=1.0))
+
+
+def _assert_same(sim: ClimbSimulation) -> None:
+    c_out, py_out = _compare(sim)
+    for key in ("ff", "ctrl", "grip", "metrics"):
+        scale = max(1.0, float(np.abs(py_out[key]).max()))
+        np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-9, atol=1e-9 * scale, err_msg=key)
+
+
+@pytest.mark.parametrize("angle_deg", [170.0, 181.0, 200.0, 270.0, 350.0, 359.0])
+def test_ball_targets_beyond_pi_take_the_short_way(angle_deg: float) -> None:
+    """A ball joint's target turned more than 180 degrees from its pose: the error is the geodesic
+    (MuJoCo's ``mju_subQuat``, through the Python reference), not the long way round."""
+    from _climber_helpers import axis_angle_quat, quat_mul
+
+    sim = _edge_sim()
+    pd = sim.controller.pd
+    rng = np.random.default_rng(int(angle_deg))
+    balls = sim.climber.ball_joints
+    pd.follow(np.arange(sim.climber.nu), False)  # every ball tracks its target
+    for k, b in enumerate(balls):
+        q = sim.data.qpos[b.qposadr : b.qposadr + 4]
+        pd.quat[k] = quat_mul(q, axis_angle_quat(rng.normal(size=3), np.radians(angle_deg)))
+    assert pd.ball_active.all()
+    _assert_same(sim)
+    # Beyond pi the two directions differ: the controls are not those of the long way round.
+    if angle_deg > 180.0:
+        assert np.abs(sim.data.ctrl).max() > 0.0
+
+
+@pytest.mark.parametrize(
+    "holding",
+    [
+        (True, False, False, False),  # one hand: a single point, the moment equations are singular
+        (False, False, False, True),  # one foot: toe and heel, a line
+        (True, True, False, False),  # two hands: a line
+        (False, False, True, True),  # two feet
+        (True, False, False, True),
+        (False, False, False, False),  # nothing holds: no support at all
+    ],
+)
+def test_singular_and_single_grip_layouts(holding: tuple[bool, ...]) -> None:
+    sim = _edge_sim()
+    c = sim.controller
+    c.holding[:] = holding
+    c._grips_changed()
+    _assert_same(sim)
+    c_out, _ = _compare(sim)
+    if any(holding):
+        assert np.abs(c_out["grip"][:, 2]).sum() > 100.0  # the weight is asked of the grips that hold
+        assert np.all(c_out["grip"][~np.array(holding)] == 0.0)
+    else:
+        assert np.all(c_out["grip"] == 0.0)
+
+
+def test_every_limb_reaching_at_once() -> None:
+    """All four touch-wall forces at once (the chain masks of four effectors)."""
+    sim = _edge_sim()
+    c = sim.controller
+    for i, e in enumerate(c.climber.effectors):
+        c.pd.follow(e.chain, True)
+        c.fsms[i].state = EndEffectorState.REACHED
+    c.hot.set_reaching([0, 1, 2, 3])
+    sim.data.qpos[0] -= 0.2  # away from the wall: every touch force is large
+    import mujoco
+
+    mujoco.mj_forward(sim.model, sim.data)
+    _assert_same(sim)
+    assert np.abs(c.hot.touch_forces).min(axis=0).max() > 0.0

@@ -118,6 +118,32 @@ def test_target_stays_on_the_wall_face() -> None:
     assert force[0] > 0
 
 
+@pytest.mark.parametrize(("axis", "side"), [(1, 1.0), (1, -1.0), (2, 1.0)], ids=["beyond +y", "beyond -y", "above top"])
+def test_target_is_clamped_to_the_face_beside_and_above_the_wall(axis: int, side: float) -> None:
+    """An effector beyond the wall's side edge (or above its top) is pulled back to the face, not
+    along the plane x = 0 where there is no wall. The face's extent: MuJoCo's wall box."""
+    model = fresh_model()
+    data = keyframe_data(model)
+    wall = model.geom("wall").id
+    centre, half = model.geom_pos[wall], model.geom_size[wall]
+    edge = centre[axis] + side * half[axis]
+    climber = ClimberModel(model)
+    e = climber.effector("right_hand")
+    data.qpos[axis] += edge - data.site_xpos[e.site][axis] + side * 0.3  # the hand 30 cm past the edge
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(model, data)
+    p = data.site_xpos[e.site].copy()
+    assert side * (p[axis] - edge) == pytest.approx(0.3)
+    force = TouchWallControl(climber, GAINS).force(data, e)
+    target = p + force / (GAINS.kp_per_kg * _limb_mass(model, "right_hand"))  # at rest: F = kp (target - p)
+    assert target[0] == pytest.approx(centre[0] - half[0], abs=1e-9)  # on the face
+    # on the face's extent, within 10 cm of its edge
+    assert side * (target[axis] - edge) <= 0.0
+    assert side * (target[axis] - edge) > -0.1
+    other = 3 - axis
+    assert target[other] == pytest.approx(p[other], abs=1e-9)  # the other coordinate is kept
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_touch_torques_are_jt_of_the_eq3_force(seed: int) -> None:
     model = fresh_model()
