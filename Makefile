@@ -4,9 +4,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 TEST_STAMP := $(VENV)/.installed-test
+MUT_STAMP := $(VENV)/.installed-mutation
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint format bench clean images system-deps
+.PHONY: demo test lint format bench clean images system-deps mutation
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +46,18 @@ system-deps:
 
 test: $(TEST_STAMP) system-deps lint
 	$(PY) -m pytest -n 2 tests
+
+$(MUT_STAMP): pyproject.toml src/wallclimb/control/_hotpath.c | $(PY)
+	$(PY) -m pip install --quiet -e '.[test,mutation]'
+	touch $@ $(TEST_STAMP) $(STAMP)
+
+# `make mutation`: mutmut over climbing/, control/ and simulation/metrics.py with their fast tests
+# ([tool.mutmut] in pyproject.toml). Not part of `make test` or CI (slow); run it before a release.
+# MUTANTS="wallclimb.simulation.metrics*" restricts it; results stay in mutants/ (incremental).
+MUTANTS ?=
+mutation: $(MUT_STAMP)
+	WALLCLIMB_FIXTURE_SCOPE=function nice -n 10 $(VENV)/bin/mutmut run $(MUTANTS)
+	$(VENV)/bin/mutmut results
 
 lint: $(TEST_STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks scripts

@@ -66,7 +66,14 @@ BUGS: tuple[Bug, ...] = (
         "pass",
         SUMMARY,
     ),
-    Bug("max-reach", "`max_reach_time_s` always 0", SIM, '"max_reach_time_s": max_reach,', '"max_reach_time_s": 0.0,', SUMMARY),
+    Bug(
+        "max-reach",
+        "`max_reach_time_s` always 0",
+        SIM,
+        '"max_reach_time_s": max_reach,',
+        '"max_reach_time_s": 0.0,',
+        SUMMARY,
+    ),
     Bug("top-stop", "the top-of-wall stop disabled", SIM, "if self._check_top():", "if False:", SUMMARY),
     Bug(
         "lateral-clamp",
@@ -94,11 +101,27 @@ BUGS: tuple[Bug, ...] = (
     ),
     # More: figures and conditions pinned by this work, and a few the issue found caught already.
     Bug("roll", "torso roll never updated", M, "self.max_torso_roll_deg = roll", "pass", SUMMARY, False),
-    Bug("peak", "peak torques never updated", M, "np.maximum(self.peak_torque, self._abs_force, out=self.peak_torque)", "pass", SUMMARY, False),
+    Bug(
+        "peak",
+        "peak torques never updated",
+        M,
+        "np.maximum(self.peak_torque, self._abs_force, out=self.peak_torque)",
+        "pass",
+        SUMMARY,
+        False,
+    ),
     Bug("fall", "a fall never detected", M, "self.fell = True", "pass", SUMMARY, False),
     Bug("max-height", "max height never raised", M, "self.max_com_z = z\n", "pass\n", SUMMARY, False),
     Bug("topped-flag", "`topped_out` never set", SIM, "self.topped_out = True", "pass", SUMMARY, False),
-    Bug("swings", "swings counted twice", "src/wallclimb/climbing/fsm.py", "self.swings += 1", "self.swings += 2", SUMMARY, False),
+    Bug(
+        "swings",
+        "swings counted twice",
+        "src/wallclimb/climbing/fsm.py",
+        "self.swings += 1",
+        "self.swings += 2",
+        SUMMARY,
+        False,
+    ),
     Bug(
         "give-ups",
         "give-ups never counted",
@@ -216,7 +239,9 @@ def main() -> int:
             target = tree / bug.path
             text = target.read_text()
             if text.count(bug.old) != 1:
-                raise SystemExit(f"planted_bugs: {bug.key}: the text to change occurs {text.count(bug.old)} times in {bug.path}")
+                raise SystemExit(
+                    f"planted_bugs: {bug.key}: the text to change occurs {text.count(bug.old)} times in {bug.path}"
+                )
             target.write_text(text.replace(bug.old, bug.new))
             if bug.path == HOTPATH_C:
                 _compile_hotpath(tree)

@@ -54,7 +54,9 @@ def wall_box(model: mujoco.MjModel) -> tuple[int, np.ndarray, np.ndarray]:
 
 def collides_with(model: mujoco.MjModel, a: int, b: int) -> bool:
     """MuJoCo's contype / conaffinity filter for a geom pair."""
-    return bool((model.geom_contype[a] & model.geom_conaffinity[b]) or (model.geom_contype[b] & model.geom_conaffinity[a]))
+    return bool(
+        (model.geom_contype[a] & model.geom_conaffinity[b]) or (model.geom_contype[b] & model.geom_conaffinity[a])
+    )
 
 
 def geom_depths_past_face(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
@@ -95,7 +97,10 @@ def max_penetration_m(model: mujoco.MjModel, data: mujoco.MjData) -> float:
 
 
 def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``v`` rotated by the unit quaternion ``q`` (w, x, y, z): :math:`v + 2w (u \\times v) + 2 u \\times (u \\times v)`."""
+    """``v`` rotated by the unit quaternion ``q`` (w, x, y, z).
+
+    :math:`v' = v + 2w (u \\times v) + 2 u \\times (u \\times v)`, ``u`` the vector part.
+    """
     w, u = q[0], q[1:]
     t = 2.0 * np.cross(u, v)
     return v + w * t + np.cross(u, t)

@@ -30,7 +30,6 @@ from _climber_helpers import (
     with_trunk_welded,
 )
 from wallclimb.control.gravity import GravityCompensation
-from wallclimb.control.jacobian import DofFrames
 from wallclimb.control.pd import apply_gains, reference_scaled_gains
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.pose import set_pose
@@ -55,9 +54,7 @@ def test_limb_torques_equal_mujoco_gravity(height_m: float, mass_kg: float, seed
         data.qpos[:] = random_qpos(model, np.random.default_rng(seed))
         mujoco.mj_fwdPosition(model, data)
     climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
-    tau = GravityCompensation(climber).limb_torques(data, frames)
+    tau = GravityCompensation(climber).limb_torques(data)
     expected = _gravity_torque_from_mujoco(model, data)
     assert np.abs(expected).max() > 1.0  # the pose is loaded: the comparison means something
     np.testing.assert_allclose(tau, expected, rtol=1e-9, atol=1e-9)
@@ -87,14 +84,12 @@ def _hold_limb(
     start = data.actuator_length.copy()
     trunk = [climber.root_body, climber.torso_body]
     trunk_pos, trunk_quat = data.xpos[trunk].copy(), data.xquat[trunk].copy()
-    frames = DofFrames(climber)
     gravity = GravityCompensation(climber)
     others = np.setdiff1d(np.arange(model.nu), chain)
     kp = model.actuator_gainprm[:, 0]
     worst = 0.0
     for _ in range(round(seconds / model.opt.timestep)):
-        frames.update(data)
-        tau = gravity.limb_torques(data, frames)
+        tau = gravity.limb_torques(data)
         data.ctrl[others] = start[others] + tau[others] / kp[others]  # the rest: PD + compensation
         data.ctrl[chain] = tau[chain] if compensate else 0.0
         mujoco.mj_step(model, data)

@@ -125,7 +125,21 @@ def test_no_force_on_the_root_or_any_body_during_a_climb() -> None:
         assert sim.step_tick()
         assert not d.qfrc_applied.any()
         assert not d.xfrc_applied.any()
-        assert not d.qfrc_actuator[:6].any()  # no actuator reaches the root's 6 DOFs
         holding_changes += int(np.any(sim.controller.holding != last))
         last = sim.controller.holding.copy()
     assert holding_changes >= 1  # grips were switched during the run (released for a swing)
+
+
+def test_no_actuator_can_act_on_the_root() -> None:
+    """Structurally: every actuator drives one hinge or ball joint of the body, none the free root
+    (so no controller output, whatever its value, can push the root; a root motor fails this)."""
+    model = fresh_model()
+    free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+    assert len(free) == 1
+    for a in range(model.nu):
+        assert int(model.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT), model.actuator(a).name
+        j = model.actuator_trnid[a, 0]
+        assert int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_BALL)), (
+            model.actuator(a).name
+        )
+        assert j not in free

@@ -49,11 +49,11 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     c_ff = hot.feedforward.copy()
     c_ctrl = d.ctrl.copy()
     c_grip = hot.grip_force.copy()
-    py_ff = c.gravity.limb_torques(d).copy() + c.support.torques(d, None, c.holding)
+    py_ff = c.gravity.limb_torques(d).copy() + c.support.torques(d, c.holding)
     for i, f in enumerate(c.fsms):
         if f.state.is_reaching:
             e = c.climber.effectors[i]
-            py_ff[e.chain] += c.touch.torques(d, None, e)
+            py_ff[e.chain] += c.touch.torques(d, e)
     py_ctrl = np.zeros_like(c_ctrl)
     c.pd.compose(py_ff, py_ctrl)
     d.ctrl[:] = ctrl_before

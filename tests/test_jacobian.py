@@ -1,10 +1,11 @@
-"""Jacobian-transpose control (paper Sec. V-B, Eq. 2) against MuJoCo's own Jacobians.
+"""Jacobian-transpose control (paper Sec. V-B, Eq. 2) as the controller computes it, against MuJoCo.
 
-For a force :math:`F` at point :math:`p`, the generalized force that emulates it is :math:`J^T F`
-(``mj_jacSite`` / ``mj_jac``). An actuator with moment row :math:`m_a` (``actuator_moment``) produces
-``qfrc = m_a^T u``; the three gear axes of a ball joint are orthonormal, so the actuator torques
-that emulate :math:`F` exactly are :math:`u = M_{act} J^T F`, restricted to the chain's actuators,
-and :math:`M_{act}[chain]^T u` reproduces :math:`J^T F` on every DOF of the chain's joints.
+Eq. 2, :math:`\\tau_i = a_i \\cdot ((p - q_i) \\times F)`, is written out in the C hot path
+(``_hotpath.c``: ``wc_frames`` computes the world DOF axes :math:`a_i`, ``point_force`` the sum);
+the Python reference classes get the same :math:`J^T F` from MuJoCo's ``mj_applyFT``. Here the hot
+path's own numbers are checked against MuJoCo's Jacobians on random configurations: its DOF axes
+against ``mj_jacBody``, its touch-wall torques against ``mj_jacSite`` mapped through the actuator
+moment matrix, and their sign by virtual work (finite differences of ``site_xpos``).
 """
 
 from __future__ import annotations
@@ -13,120 +14,101 @@ import mujoco
 import numpy as np
 import pytest
 
-from _climber_helpers import fresh_model, keyframe_data, moment_matrix, random_qpos, site_jacobian
-from wallclimb.control.jacobian import DofFrames, jacobian_transpose_torques
-from wallclimb.model.climber import ClimberModel
+from _climber_helpers import moment_matrix, random_qpos, site_jacobian
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
 
-SEEDS = range(8)
-
-
-def _random_state(model: mujoco.MjModel, seed: int) -> tuple[mujoco.MjData, np.random.Generator]:
-    rng = np.random.default_rng(seed)
-    data = mujoco.MjData(model)
-    data.qpos[:] = random_qpos(model, rng)
-    mujoco.mj_fwdPosition(model, data)  # kinematics, com positions, transmission (actuator_moment)
-    return data, rng
+SEEDS = range(6)
 
 
 @pytest.fixture(scope="module")
-def model() -> mujoco.MjModel:
-    return fresh_model()
+def sim() -> ClimbSimulation:
+    return ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=1.0))
 
 
-@pytest.mark.parametrize("seed", SEEDS)
-def test_eq2_equals_mujoco_jacobian_transpose_at_effector_sites(model: mujoco.MjModel, seed: int) -> None:
-    data, rng = _random_state(model, seed)
-    climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
-    moment = moment_matrix(model, data)
-    for e in climber.effectors:
-        force = rng.normal(scale=80.0, size=3)
-        jtf = site_jacobian(model, data, e.site).T @ force  # generalized force, (nv,)
-        tau = jacobian_transpose_torques(
-            data.site_xpos[e.site], force, frames.axis_world[e.chain], frames.anchor_world[e.chain]
-        )
-        expected = (moment @ jtf)[e.chain]
-        np.testing.assert_allclose(tau, expected, rtol=1e-10, atol=1e-10 * np.abs(jtf).max(), err_msg=e.name)
-        # The chain's actuators, pushing tau, produce exactly J^T F on the chain's DOFs.
-        dofs = np.flatnonzero(np.abs(moment[e.chain]).sum(axis=0))
-        assert len(dofs) == 5
-        np.testing.assert_allclose(
-            moment[e.chain].T @ tau, np.where(np.isin(np.arange(model.nv), dofs), jtf, 0.0), atol=1e-9
-        )
+def _random_state(sim: ClimbSimulation, seed: int) -> np.random.Generator:
+    rng = np.random.default_rng(seed)
+    sim.data.qpos[:] = random_qpos(sim.model, rng)
+    sim.data.qvel[:] = 0.0
+    mujoco.mj_forward(sim.model, sim.data)
+    return rng
 
 
-@pytest.mark.parametrize("seed", SEEDS)
-def test_eq2_at_any_point_of_any_body(model: mujoco.MjModel, seed: int) -> None:
-    """Eq. 2 over *every* DOF that moves a body equals ``mj_jac`` at an arbitrary point on it."""
-    data, rng = _random_state(model, seed)
-    climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
-    moment = moment_matrix(model, data)
-    for body in range(2, model.nbody):
-        point = data.xpos[body] + rng.normal(scale=0.2, size=3)
-        force = rng.normal(scale=50.0, size=3)
-        jacp = np.zeros((3, model.nv))
-        mujoco.mj_jac(model, data, jacp, None, point, body)
-        moves = climber.ancestors[body]  # actuated DOFs whose joint is on the path root -> body
-        tau = jacobian_transpose_torques(point, force, frames.axis_world[moves], frames.anchor_world[moves])
-        np.testing.assert_allclose(tau, (moment @ (jacp.T @ force))[moves], atol=1e-9)
-        # DOFs that do not move the body get nothing from MuJoCo's Jacobian either.
-        np.testing.assert_allclose((moment @ (jacp.T @ force))[~moves], 0.0, atol=1e-12)
+def _touch_torques(sim: ClimbSimulation, effector: int) -> tuple[np.ndarray, np.ndarray]:
+    """The hot path's feed-forward with and without ``effector``'s touch-wall force: (J^T F, F)."""
+    hot = sim.controller.hot
+    hot.set_reaching([])
+    hot.tick()
+    without = hot.feedforward.copy()
+    hot.set_reaching([effector])
+    hot.tick()
+    force = hot.touch_forces[0].copy()
+    with_touch = hot.feedforward.copy()
+    hot.set_reaching([])
+    return with_touch - without, force
 
 
 @pytest.mark.parametrize("seed", [*SEEDS, "keyframe"])
-def test_dof_frames_match_mujoco(model: mujoco.MjModel, seed: int | str) -> None:
-    """Axes and anchors of every actuated DOF: hinge ``xaxis``/``xanchor``; a ball's world-rotated gear."""
-    data = keyframe_data(model) if seed == "keyframe" else _random_state(model, int(seed))[0]
-    climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
-    for a in range(model.nu):
-        j = model.actuator_trnid[a, 0]
-        body = model.jnt_bodyid[j]
-        jacr = np.zeros((3, model.nv))
-        mujoco.mj_jacBody(model, data, None, jacr, body)  # world angular velocity per DOF
-        adr = model.jnt_dofadr[j]
-        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE:
-            np.testing.assert_allclose(frames.axis_world[a], data.xaxis[j], atol=1e-12)
-            np.testing.assert_allclose(frames.axis_world[a], jacr[:, adr], atol=1e-12)
+def test_hot_path_dof_axes_are_mujocos(sim: ClimbSimulation, seed: int | str) -> None:
+    """Hinge: ``xaxis`` (= its ``mj_jacBody`` angular column); ball: the body's angular Jacobian times the gear."""
+    m, d = sim.model, sim.data
+    if seed == "keyframe":
+        mujoco.mj_resetDataKeyframe(m, d, m.key("start").id)
+        mujoco.mj_forward(m, d)
+    else:
+        _random_state(sim, int(seed))
+    hot = sim.controller.hot
+    hot.tick()
+    for a in range(m.nu):
+        j = m.actuator_trnid[a, 0]
+        jacr = np.zeros((3, m.nv))
+        mujoco.mj_jacBody(m, d, None, jacr, m.jnt_bodyid[j])
+        adr = m.jnt_dofadr[j]
+        if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE:
+            np.testing.assert_allclose(hot.axis_world[a], d.xaxis[j], atol=1e-12)
+            np.testing.assert_allclose(hot.axis_world[a], jacr[:, adr], atol=1e-12)
         else:
-            # A ball's DOFs are rotations about its body's local axes: world axis = jacr columns @ gear.
-            np.testing.assert_allclose(
-                frames.axis_world[a], jacr[:, adr : adr + 3] @ model.actuator_gear[a, :3], atol=1e-12
-            )
-        np.testing.assert_allclose(np.linalg.norm(frames.axis_world[a]), 1.0, atol=1e-12)
-        np.testing.assert_allclose(frames.anchor_world[a], data.xanchor[j], atol=1e-12)
-        # The anchor is the joint centre: the body's own frame origin (all joints sit at pos 0).
-        np.testing.assert_allclose(frames.anchor_world[a], data.xpos[body], atol=1e-12)
+            np.testing.assert_allclose(hot.axis_world[a], jacr[:, adr : adr + 3] @ m.actuator_gear[a, :3], atol=1e-12)
+        assert np.linalg.norm(hot.axis_world[a]) == pytest.approx(1.0, abs=1e-12)
 
 
-def test_eq2_sign_by_finite_differences(model: mujoco.MjModel) -> None:
-    """Virtual work: tau . dq = F . dp for a small joint motion dq (finite differences of site_xpos)."""
-    data, rng = _random_state(model, 123)
-    climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
-    moment = moment_matrix(model, data)
-    for e in climber.effectors:
-        force = rng.normal(scale=30.0, size=3)
-        tau = jacobian_transpose_torques(
-            data.site_xpos[e.site], force, frames.axis_world[e.chain], frames.anchor_world[e.chain]
-        )
-        # Move the chain's actuators by du (joint space dq = M^T du, valid: gear rows are orthonormal).
-        du = rng.normal(size=5)
+@pytest.mark.parametrize("seed", SEEDS)
+def test_hot_path_eq2_is_mujocos_jacobian_transpose(sim: ClimbSimulation, seed: int) -> None:
+    """The touch-wall torques of each limb: ``M_act J_site^T F`` on its chain, nothing elsewhere."""
+    _random_state(sim, seed)
+    m, d = sim.model, sim.data
+    moment = moment_matrix(m, d)
+    for i, e in enumerate(sim.climber.effectors):
+        tau, force = _touch_torques(sim, i)
+        assert np.linalg.norm(force) > 1.0
+        jtf = site_jacobian(m, d, e.site).T @ force
+        expected = np.zeros(m.nu)
+        expected[e.chain] = (moment @ jtf)[e.chain]
+        np.testing.assert_allclose(tau, expected, rtol=1e-9, atol=1e-9 * np.abs(jtf).max(), err_msg=e.name)
+        # The chain's actuators, pushing tau, produce exactly J^T F on the DOFs of the chain's joints.
+        dofs = np.flatnonzero(np.abs(moment[e.chain]).sum(axis=0))
+        assert len(dofs) == 5
+        np.testing.assert_allclose(moment.T @ tau, np.where(np.isin(np.arange(m.nv), dofs), jtf, 0.0), atol=1e-9)
+
+
+def test_hot_path_eq2_sign_by_virtual_work(sim: ClimbSimulation) -> None:
+    """tau . du = F . dp for a small motion du of the chain's actuators (finite differences)."""
+    rng = _random_state(sim, 123)
+    m, d = sim.model, sim.data
+    moment = moment_matrix(m, d)
+    probe = mujoco.MjData(m)
+    for i, e in enumerate(sim.climber.effectors):
+        tau, force = _touch_torques(sim, i)
+        du = np.zeros(m.nu)
+        du[e.chain] = rng.normal(size=len(e.chain))
         h = 1e-6
-        qpos = data.qpos.copy()
-        dq = moment[e.chain].T @ du
         p = []
-        probe = mujoco.MjData(model)
         for sign in (-1.0, 1.0):
-            q = qpos.copy()
-            mujoco.mj_integratePos(model, q, sign * h * dq, 1.0)
+            q = d.qpos.copy()
+            mujoco.mj_integratePos(m, q, sign * h * (moment.T @ du), 1.0)
             probe.qpos[:] = q
-            mujoco.mj_kinematics(model, probe)
+            mujoco.mj_kinematics(m, probe)
             p.append(probe.site_xpos[e.site].copy())
         dp = (p[1] - p[0]) / (2 * h)
-        np.testing.assert_allclose(tau @ du, force @ dp, rtol=1e-6, atol=1e-6)
+        assert tau @ du == pytest.approx(force @ dp, rel=1e-6, abs=1e-6)

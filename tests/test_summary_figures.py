@@ -179,7 +179,9 @@ def test_wall_penetration_from_geom_positions_and_sizes(climb_run: RecordedRun) 
     (The recorded pose is one 2 ms step after the contacts MuJoCo measured: 1 mm of slack.)
     """
     s, t = climb_run.summary, climb_run.traj
-    depths = [max_penetration_m(climb_run.model, d) for d in replay_kinematics(climb_run.model, t.qpos[sampled_rows(t)])]
+    depths = [
+        max_penetration_m(climb_run.model, d) for d in replay_kinematics(climb_run.model, t.qpos[sampled_rows(t)])
+    ]
     assert s["max_wall_penetration_m"] == pytest.approx(max(depths), abs=1e-3)
     assert s["max_wall_penetration_m"] > 3e-3  # the climber leans on the wall: millimetres, not zero
 

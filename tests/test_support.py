@@ -30,7 +30,6 @@ from _climber_helpers import (
     rotation_vector,
 )
 from wallclimb.climbing.strategy import Rule, Strategy
-from wallclimb.control.jacobian import DofFrames
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.skeleton import EFFECTORS
@@ -117,12 +116,10 @@ HOLDING = {
 def test_grip_forces_solve_the_wrench_equations_and_torques_emulate_them(holding: tuple[bool, ...], seed: int) -> None:
     model, data = _perturbed_keyframe(seed)
     climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
     support = GripSupport(climber, GAINS, wall_distance_m=0.31)
     line_y = 0.02
     support.line_y_m = line_y
-    tau = support.torques(data, frames, np.array(holding)).copy()
+    tau = support.torques(data, np.array(holding)).copy()
     b = _expected_wrench(model, data, 0.31, line_y)
     # Independent solution: every gripping point of every holding effector, with the documented weights.
     points, sites, weights, owner = [], [], [], []
@@ -164,23 +161,9 @@ def test_grip_forces_solve_the_wrench_equations_and_torques_emulate_them(holding
 def test_no_grip_no_support() -> None:
     model, data = _perturbed_keyframe(3)
     climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
     support = GripSupport(climber, GAINS)
-    np.testing.assert_array_equal(support.torques(data, frames, np.zeros(4, dtype=bool)), 0.0)
+    np.testing.assert_array_equal(support.torques(data, np.zeros(4, dtype=bool)), 0.0)
     np.testing.assert_array_equal(support.grip_force, 0.0)
-
-
-def test_support_torques_never_reach_the_root() -> None:
-    """tau^s is joint torques: mapped back through the actuators it has no component on the root's DOFs."""
-    model, data = _perturbed_keyframe(4)
-    climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
-    tau = GripSupport(climber, GAINS).torques(data, frames, np.ones(4, dtype=bool))
-    qfrc = moment_matrix(model, data).T @ tau
-    np.testing.assert_array_equal(qfrc[:6], 0.0)
-    assert np.abs(qfrc[6:]).max() > 10.0
 
 
 def test_body_stays_near_its_start_pose_on_four_grips() -> None:

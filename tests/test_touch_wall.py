@@ -28,7 +28,6 @@ from _climber_helpers import (
     with_trunk_welded,
 )
 from wallclimb.control.gravity import GravityCompensation
-from wallclimb.control.jacobian import DofFrames
 from wallclimb.control.pd import apply_gains, reference_scaled_gains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
 from wallclimb.model.climber import ClimberModel
@@ -150,14 +149,12 @@ def test_touch_torques_are_jt_of_the_eq3_force(seed: int) -> None:
     rng = np.random.default_rng(100 + seed)
     data = _random_state_in_front_of_the_wall(model, rng)
     climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
     touch = TouchWallControl(climber, GAINS)
     moment = moment_matrix(model, data)
     for e in climber.effectors:
         force = touch.force(data, e)
         expected = (moment @ (site_jacobian(model, data, e.site).T @ force))[e.chain]
-        np.testing.assert_allclose(touch.torques(data, frames, e), expected, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(touch.torques(data, e), expected, rtol=1e-9, atol=1e-9)
 
 
 def _reach_for_wall(effector: str, gap_m: float, touch_on: bool, seconds: float = 0.5) -> tuple[float | None, float]:
@@ -185,16 +182,14 @@ def _reach_for_wall(effector: str, gap_m: float, touch_on: bool, seconds: float 
     data.eq_active[eqs] = 0  # let go with this effector only
     mujoco.mj_forward(model, data)
     gap = mujoco.mj_geomDistance(model, data, e.geom, climber.wall_geom, 1.0, None)
-    frames = DofFrames(climber)
     gravity = GravityCompensation(climber)
     touch = TouchWallControl(climber, GAINS)
     kp = model.actuator_gainprm[:, 0]
     hold = data.actuator_length.copy()  # the rest of the body: PD to its start pose
     for _ in range(round(seconds / model.opt.timestep)):
-        frames.update(data)
-        ff = gravity.limb_torques(data, frames).copy()
+        ff = gravity.limb_torques(data).copy()
         if touch_on:
-            ff[e.chain] += touch.torques(data, frames, e)
+            ff[e.chain] += touch.torques(data, e)
         target = hold.copy()
         target[e.chain] = data.actuator_length[e.chain]  # the reaching chain: damping only
         data.ctrl[:] = target + ff / kp  # actuator force = kp (ctrl - q) - kd qdot = ff - kd qdot on the chain

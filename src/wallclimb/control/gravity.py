@@ -19,7 +19,6 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from wallclimb.control.jacobian import DofFrames
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 
@@ -40,7 +39,7 @@ class GravityCompensation:
         mujoco.mj_jacSubtreeCom(c.model, data, self._jac, c.root_body)
         return np.multiply(self._jac_z, self._weight_n, out=qfrc)
 
-    def limb_torques(self, data: mujoco.MjData, frames: DofFrames | None = None) -> np.ndarray:
-        """:math:`\\tau^g`, shape (nu,), from MuJoCo's COM Jacobian (``frames`` is not needed)."""
+    def limb_torques(self, data: mujoco.MjData) -> np.ndarray:
+        """:math:`\\tau^g`, shape (nu,), from MuJoCo's COM Jacobian."""
         qfrc = self.generalized(data, self._qfrc)
         return np.matmul(self._c.dof_to_actuator, qfrc[6:], out=self.limb_torque)

@@ -38,7 +38,6 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from wallclimb.control.jacobian import DofFrames
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 _REGULARISATION = 1e-6
@@ -221,7 +220,7 @@ class GripSupport:
             self._layouts[holding] = cached
         return cached
 
-    def torques(self, data: mujoco.MjData, frames: DofFrames | None, holding: np.ndarray) -> np.ndarray:
+    def torques(self, data: mujoco.MjData, holding: np.ndarray) -> np.ndarray:
         """:math:`\\tau^s` for the effectors flagged in ``holding`` (bool per effector), shape (nu,)."""
         qfrc = self._qfrc
         qfrc[:] = 0.0

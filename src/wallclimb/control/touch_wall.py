@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from wallclimb.control.jacobian import DofFrames
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 
 WALL_PLANE_X_M = 0.0
@@ -67,7 +66,7 @@ class TouchWallControl:
         target[2] = min(max(target[2], self._z_range[0]), self._z_range[1])
         return self._kp[effector.name] * (target - p) - self._kd[effector.name] * self._vel[3:6]
 
-    def torques(self, data: mujoco.MjData, frames: DofFrames | None, effector: EffectorIndex) -> np.ndarray:
+    def torques(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray:
         """Joint torques of the effector's JT chain, shape (len(chain),).
 
         :math:`J^T F_v` by MuJoCo's ``mj_applyFT`` (Eq. 2), kept on the chain's DOFs only.
