@@ -51,13 +51,12 @@ $(MUT_STAMP): pyproject.toml src/wallclimb/control/_hotpath.c | $(PY)
 	$(PY) -m pip install --quiet -e '.[test,mutation]'
 	touch $@ $(TEST_STAMP) $(STAMP)
 
-# `make mutation`: mutmut over climbing/, control/ and simulation/metrics.py with their fast tests
-# ([tool.mutmut] in pyproject.toml). Not part of `make test` or CI (slow); run it before a release.
-# MUTANTS="wallclimb.simulation.metrics*" restricts it; results stay in mutants/ (incremental).
-MUTANTS ?=
+# `make mutation`: mutmut over climbing/, control/ and simulation/metrics.py, module group by module
+# group with the fast tests that pin each (scripts/mutation.py; copies in out/mutation/, incremental).
+# Not part of `make test` or CI (slow); run it before a release. GROUPS="--group metrics" restricts it.
+GROUPS ?=
 mutation: $(MUT_STAMP)
-	WALLCLIMB_FIXTURE_SCOPE=function nice -n 10 $(VENV)/bin/mutmut run $(MUTANTS)
-	$(VENV)/bin/mutmut results
+	nice -n 10 $(PY) scripts/mutation.py $(GROUPS)
 
 lint: $(TEST_STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks scripts

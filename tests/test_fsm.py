@@ -169,3 +169,12 @@ def test_every_event_name_is_a_declared_event_state() -> None:
     assert {s.event_name for s in S} | {"holding"} == set(EVENT_STATES)
     assert [s for s in S if s.is_holding] == [S.FIXED, S.MOVING]
     assert [s for s in S if s.is_reaching] == [S.REACHED, S.GAVE_UP]
+
+
+def test_a_machine_made_without_a_start_time_starts_at_zero_and_has_no_reach_yet() -> None:
+    """The defaults: holding since t = 0 (so ``move_after`` counts from 0), no reach episode open."""
+    fsm = EndEffectorStateMachine("left_foot", LimbTiming(move_after=0.5))
+    sensor = FakeSensor()
+    assert fsm.current_reach_s(3.0) == 0.0 and fsm.longest_reach_s == 0.0
+    assert fsm.update(0.49, sensor) == []
+    assert fsm.update(0.5, sensor) == ["moving"]
