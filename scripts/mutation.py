@@ -5,9 +5,9 @@ executes nearly every function of control/ and climbing/, so one run over everyt
 fast test costs hours on a small machine. The modules are therefore mutated in groups, each with
 the fast tests that pin it (:data:`GROUPS`): for each group the script copies the working tree
 into ``out/mutation/<group>/`` (``git ls-files``, plus the compiled hot path), writes that group's
-``[tool.mutmut]`` into the copy's ``pyproject.toml`` and runs ``mutmut run`` there, with the
-shared test runs of ``tests/conftest.py`` made per-test (``WALLCLIMB_FIXTURE_SCOPE=function``) so
-that mutmut sees which test runs which code. It then prints the score of each group and lists
+``[tool.mutmut]`` into the copy's ``pyproject.toml`` and runs ``mutmut run`` there (the shared
+test runs of ``tests/conftest.py`` are made anew for each mutant, and for each test during mutmut's
+``stats`` pass, so that mutmut sees which test runs which code). It then prints the score of each group and lists
 every surviving mutant (``mutmut show`` gives its diff). A copy is kept, so a rerun after a change
 is incremental (mutmut re-tests only what changed); ``--fresh`` starts over.
 
@@ -138,7 +138,7 @@ def main() -> int:
         return 0
     if not MUTMUT.exists():
         raise SystemExit(f"mutation: {MUTMUT} not found; install the extra: pip install -e '.[test,mutation]'")
-    env = dict(os.environ, WALLCLIMB_FIXTURE_SCOPE="function")
+    env = dict(os.environ)
     env.setdefault("MUJOCO_GL", "egl")
     rows = []
     survivors: list[tuple[str, str, str]] = []
