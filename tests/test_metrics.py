@@ -50,6 +50,19 @@ def test_penetration_is_the_deepest_geom_past_the_wall_face(push_m: float) -> No
     assert metrics.max_wall_penetration_m == pytest.approx(expected, abs=2e-4)
 
 
+def test_floor_contact_is_not_wall_penetration() -> None:
+    """The body sunk into the floor (its lowest geom centre at z = 0), away from the wall."""
+    model, data, climber = _setup()
+    lowest = min(data.geom_xpos[g][2] for g in range(model.ngeom) if model.geom_bodyid[g] > 0)
+    _move_root(model, data, (-0.5, 0.0, -lowest))
+    floor = model.geom("floor").id
+    depths = [-data.contact.dist[i] for i in range(data.ncon) if floor in data.contact.geom[i]]
+    assert depths and max(depths) > 0.02
+    metrics = ClimbMetrics(climber, data, 0.5)
+    metrics.sample(data)
+    assert metrics.max_wall_penetration_m == 0.0
+
+
 def test_no_contact_no_penetration() -> None:
     model, data, climber = _setup()
     _move_root(model, data, (-0.5, 0.0, 0.0))
@@ -76,6 +89,30 @@ def test_torso_yaw_and_roll_from_the_torso_quaternion(axis: tuple[int, int, int]
         assert yaw > abs(angle_deg) - 15.0  # the keyframe torso faces the wall within a few degrees
     elif axis == (1, 0, 0):
         assert roll > abs(angle_deg) - 15.0
+
+
+def test_roll_of_a_torso_on_its_side_is_90_degrees() -> None:
+    model, data, climber = _setup()
+    _move_root(model, data, (-1.0, 0.0, 0.0))
+    torso = data.xquat[climber.torso_body].copy()
+    # Turn the whole body so that the torso's lateral axis points straight up.
+    lateral = quat_mul(torso, np.array([0.0, 0.0, 1.0, 0.0]))
+    lateral = quat_mul(lateral, torso * np.array([1.0, -1.0, -1.0, -1.0]))[1:]
+    axis = np.cross(lateral, [0.0, 0.0, 1.0])
+    angle = np.arccos(np.clip(lateral @ [0.0, 0.0, 1.0], -1.0, 1.0))
+    _move_root(model, data, turn=axis_angle_quat(axis, angle))
+    metrics = ClimbMetrics(climber, data, 0.5)
+    metrics.sample(data)
+    assert metrics.max_torso_roll_deg == pytest.approx(90.0, abs=1e-6)
+
+
+def test_a_fresh_meter_reads_zero() -> None:
+    """Before any tick (a run stopped at once): no height gained, nothing sampled, nothing saturated."""
+    _, data, climber = _setup()
+    metrics = ClimbMetrics(climber, data, 0.5)
+    assert metrics.height_gain_m == 0.0 and metrics.max_height_gain_m == 0.0
+    assert metrics.samples == 0 and not metrics.saturated_fraction.any()
+    assert metrics.fell is False and metrics.fall_time_s is None
 
 
 def test_attitude_figures_are_maxima_over_samples() -> None:

@@ -60,8 +60,7 @@ class ClimbMetrics:
         R = data.xmat[c.torso_body]  # row-major 3x3: R[0], R[3], R[6] is the torso's x axis
         fx, fy = R[0], R[3]
         yaw = math.degrees(math.atan2(abs(fy), fx))  # forward axis turned away from +x (the wall)
-        lx, ly, lz = R[1], R[4], R[7]  # lateral axis
-        roll = math.degrees(math.asin(min(1.0, abs(lz)))) if abs(ly) > 1e-9 or abs(lx) > 1e-9 else 90.0
+        roll = math.degrees(math.asin(min(1.0, abs(R[7]))))  # lateral (y) axis tilted out of the horizontal
         if yaw > self.max_torso_yaw_deg:
             self.max_torso_yaw_deg = yaw
         if roll > self.max_torso_roll_deg:
