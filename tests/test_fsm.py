@@ -178,3 +178,24 @@ def test_a_machine_made_without_a_start_time_starts_at_zero_and_has_no_reach_yet
     assert fsm.current_reach_s(3.0) == 0.0 and fsm.longest_reach_s == 0.0
     assert fsm.update(0.49, sensor) == []
     assert fsm.update(0.5, sensor) == ["moving"]
+
+
+def test_swings_give_ups_and_reach_times_add_up_over_cycles() -> None:
+    """Three swings, two of them given up: the counters count every one, the longest reach is kept."""
+    fsm, sensor = _machine(give_up=0.5), FakeSensor()
+    t = 0.0
+    for cycle, (reach, touch_after) in enumerate(((False, 0.3), (True, 0.7), (False, 0.2))):
+        t += 1.0
+        _swing(fsm, sensor, t)
+        sensor.errors["swing"] = 0.1 if reach else 1.0
+        t += 0.5 if not reach else 0.2
+        assert fsm.update(t, sensor) == (["reached"] if reach else ["gave_up"]), cycle
+        sensor.touching = False
+        assert fsm.update(t + touch_after / 2, sensor) == []
+        sensor.touching = True
+        assert fsm.update(t + touch_after, sensor) == ["holding", "fixed"]
+        sensor.touching = False
+        sensor.errors["swing"] = 1.0
+        t += touch_after
+    assert fsm.swings == 3 and fsm.give_ups == 2
+    assert fsm.longest_reach_s == pytest.approx(0.7)
