@@ -197,3 +197,56 @@ def test_pd_tracks_a_target_on_a_held_limb() -> None:
     data.ctrl[:] = target
     mujoco.mj_step(model, data, nstep=1500)
     np.testing.assert_allclose(data.actuator_length[e.chain[3]], target[e.chain[3]], atol=0.02)
+
+
+@pytest.mark.parametrize(("height_m", "mass_kg"), [(1.75, 70.0), (1.4, 40.0), (2.1, 130.0), (1.4, 130.0)])
+def test_reference_gains_scale_by_dynamic_similarity(height_m: float, mass_kg: float) -> None:
+    """Under gravity torques scale with m g h and times with sqrt(h / g): kp / (m h) and kd / (m h^1.5)
+    are the same for every size, and the 1.75 m / 70 kg reference adult gets the paper's 200 and 20."""
+    from wallclimb.control.pd import size_scaled_reference_gains
+    from wallclimb.model.anthropometry import BodyDimensions
+
+    kp, kd = size_scaled_reference_gains(BodyDimensions(height_m, mass_kg))
+    assert kp / (mass_kg * height_m) == pytest.approx(200.0 / (70.0 * 1.75), rel=1e-12)
+    assert kd / (mass_kg * height_m**1.5) == pytest.approx(20.0 / (70.0 * 1.75**1.5), rel=1e-12)
+    # Hence the closed-loop time constant kd / kp scales as sqrt(h), the natural time of a pendulum.
+    assert (kd / kp) / np.sqrt(height_m) == pytest.approx(0.1 / np.sqrt(1.75), rel=1e-12)
+
+
+def test_following_joints_get_damping_only_and_captured_ones_hold() -> None:
+    """follow(on) makes a joint's target its current pose (the control equals its length, no pull);
+    capture of some joints holds just those at their captured pose and leaves the others following."""
+    model = fresh_model()
+    apply_gains(model, reference_scaled_gains(model))
+    data = keyframe_data(model)
+    climber = ClimberModel(model)
+    pd = PdTargets(climber, data)
+    everything = np.arange(model.nu)
+    pd.follow(everything, True)
+    arm = climber.effector("right_hand").chain
+    pd.capture(arm)
+    held_length = data.actuator_length.copy()
+    held_qpos = data.qpos.copy()
+    data.qpos[:] = random_qpos(model, np.random.default_rng(3), max_ball_angle_rad=0.4)
+    mujoco.mj_forward(model, data)
+    zero = np.zeros(model.nu)
+    pd.compose(zero, data.ctrl)
+    others = np.setdiff1d(everything, arm)
+    # Following: no pull, the control is the actuator's current length (its force is damping only).
+    np.testing.assert_allclose(data.ctrl[others], data.actuator_length[others], atol=1e-12)
+    # Captured: hinges target their captured angle, balls their captured orientation (geodesic error).
+    balls = [b for b in climber.ball_joints if set(b.actuators) <= set(arm.tolist())]
+    ball_acts = {int(a) for b in balls for a in b.actuators}
+    hinges = [int(a) for a in arm if int(a) not in ball_acts]
+    assert hinges and balls
+    np.testing.assert_allclose(data.ctrl[hinges], held_length[hinges], atol=1e-12)
+    for b in balls:
+        q = data.qpos[b.qposadr : b.qposadr + 4]
+        qd = held_qpos[b.qposadr : b.qposadr + 4]
+        err = rotation_vector(quat_mul(q * np.array([1.0, -1.0, -1.0, -1.0]), qd))
+        np.testing.assert_allclose(data.ctrl[b.actuators] - data.actuator_length[b.actuators], b.gear @ err, atol=1e-9)
+        assert np.linalg.norm(err) > 0.05
+    # And following again: the arm lets go too.
+    pd.follow(arm, True)
+    pd.compose(zero, data.ctrl)
+    np.testing.assert_allclose(data.ctrl, data.actuator_length, atol=1e-12)
