@@ -100,3 +100,35 @@ def test_other_limbs_do_not_count() -> None:
     for joint in ("left_elbow", "right_knee", "left_knee"):
         other[model.jnt_qposadr[model.joint(joint).id]] += 0.5
     assert metric(_xquat(model, other)) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_quaternion_product_is_mujocos() -> None:
+    """``quat_multiply`` (used for the desired relative orientations) equals ``mju_mulQuat``, broadcast."""
+    from wallclimb.control.pose_metric import quat_multiply
+
+    rng = np.random.default_rng(11)
+    a = np.array([random_unit_quat(rng) for _ in range(6)])
+    b = np.array([random_unit_quat(rng) for _ in range(6)])
+    np.testing.assert_allclose(quat_multiply(a, b), [quat_mul(x, y) for x, y in zip(a, b, strict=True)], atol=1e-15)
+    np.testing.assert_allclose(quat_multiply(a[0], b), [quat_mul(a[0], y) for y in b], atol=1e-15)
+
+
+@pytest.mark.parametrize("effector", ["left_hand", "right_foot"])
+def test_desired_orientations_from_any_base_pose(effector: str) -> None:
+    """Built on a base pose with the body turned anywhere, the metric is still 0 at the desired pose
+    and still the angle a joint is turned by (the keyframe's near-axis-aligned trunk hides sign errors)."""
+    model = fresh_model()
+    e = ClimberModel(model).effector(effector)
+    rng = np.random.default_rng(5)
+    base = model.key("start").qpos.copy()
+    base[3:7] = random_unit_quat(rng)
+    spine = model.jnt_qposadr[model.joint("spine").id]
+    base[spine : spine + 4] = axis_angle_quat(rng.normal(size=3), 0.5)
+    pose = resolve_poses()[effector].pose("hold")
+    metric = PoseMetric(e, relative_orientations(model, base, e, pose))
+    desired = base.copy()
+    set_pose(model, desired, pose)
+    assert metric(_xquat(model, desired)) == pytest.approx(0.0, abs=1e-6)
+    knee_or_elbow = model.joint(f"{effector.split('_')[0]}_{'elbow' if effector.endswith('hand') else 'knee'}").id
+    desired[model.jnt_qposadr[knee_or_elbow]] -= 0.25
+    assert metric(_xquat(model, desired)) == pytest.approx(0.25, rel=1e-6)
