@@ -71,6 +71,9 @@ GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
             "tests/test_grips.py",
             "tests/test_pd.py",
             "tests/test_pose_metric.py",
+            # PD targets, pose metrics and gravity reach the climb through the C hot path:
+            "tests/test_hotpath.py",
+            "tests/test_support.py",
         ),
     ),
     "support-and-hot-path": (
