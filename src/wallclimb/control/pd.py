@@ -93,7 +93,6 @@ class PdTargets:
         if np.any(self.kp <= 0):
             raise ValueError("every actuator needs kp > 0 (call apply_gains first)")
         self._inv_kp = 1.0 / self.kp
-        self._data = data
         self.angle = np.zeros(climber.nu)
         """Hinge targets, rad (entries of ball-joint actuators are unused)."""
         balls = climber.ball_joints

@@ -163,7 +163,6 @@ class GripSupport:
         self._couple = np.zeros(3)
         self._point = np.zeros(3)
         self._qfrc = np.zeros(climber.model.nv)
-        self._zero3 = np.zeros(3)
 
     def _views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Live views of what the solve reads: COM, COM velocity, torso frame and velocity."""
