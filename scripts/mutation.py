@@ -112,6 +112,7 @@ def _configure(tree: Path, mutate: tuple[str, ...], tests: tuple[str, ...]) -> N
     table = (
         f'\nsource_paths = ["src"]\nonly_mutate = [{quoted}]\n'
         f'pytest_add_cli_args = ["-p", "no:xdist"]\npytest_add_cli_args_test_selection = [{selection}]\n'
+        'also_copy = ["examples"]\n'  # tests/test_strategies_integration.py runs an example strategy
     )
     path.write_text(head + sep + table + tail)
 
