@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -26,8 +27,6 @@ LOW_WALL_M = 2.8
 """A wall low enough that crosswise tops out in a few seconds (its hands start at about 2.1 m)."""
 LOW_WALL_MARGIN_M = 0.5
 
-_RUNS: dict[tuple[str, str], RecordedRun] = {}
-
 
 def _run(tmp: Path, config: SimulationConfig) -> RecordedRun:
     sim = ClimbSimulation(config)
@@ -37,12 +36,20 @@ def _run(tmp: Path, config: SimulationConfig) -> RecordedRun:
     return load_run(summary, tmp, config, elapsed)
 
 
-def _shared(name: str, factory: pytest.TempPathFactory, config: Callable[[], SimulationConfig]) -> RecordedRun:
+_SHARED: dict[tuple[str, str], Any] = {}
+
+
+def per_mutant(name: str, make: Callable[[], Any]) -> Any:
+    """``make()`` once per process and active mutant; anew each call during mutmut's stats pass."""
     mutant = os.environ.get("MUTANT_UNDER_TEST", "")
     key = (name, mutant)
-    if mutant == "stats" or key not in _RUNS:
-        _RUNS[key] = _run(factory.mktemp(name), config())
-    return _RUNS[key]
+    if mutant == "stats" or key not in _SHARED:
+        _SHARED[key] = make()
+    return _SHARED[key]
+
+
+def _shared(name: str, factory: pytest.TempPathFactory, config: Callable[[], SimulationConfig]) -> RecordedRun:
+    return per_mutant(name, lambda: _run(factory.mktemp(name), config()))
 
 
 def _climb() -> SimulationConfig:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import per_mutant
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.simulation.config import SimulationConfig
@@ -18,9 +19,14 @@ from wallclimb.simulation.simulator import ClimbSimulation
 SAMPLE_TIMES_S = np.arange(0.1, 4.0, 0.13)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def states() -> list[tuple[float, np.ndarray, np.ndarray]]:
-    """(time, feed-forward from C, controls from C) and the simulation at each sample time."""
+    """(time, feed-forward from C, controls from C) and the simulation at each sample time (computed
+    once per process, see ``conftest.per_mutant``)."""
+    return per_mutant("hotpath-states", _live_states)
+
+
+def _live_states() -> list[tuple[float, np.ndarray, np.ndarray]]:
     sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=5.0))
     out = []
     seen = set()
