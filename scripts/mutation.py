@@ -174,7 +174,7 @@ def main() -> int:
         detail = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
         rows.append(f"| {name} | {len(mutate)} | {tested} | {killed} | {score:.1%} | {detail} | {minutes:.0f} min |")
         print(f"mutation: {name}: {score:.1%} of {tested} mutants killed ({detail}) in {minutes:.0f} min", flush=True)
-    print("\n| group | files | mutants tested | killed (incl. timeout) | score | statuses | time |")
+    print("\n| group | files | mutants tested | detected (killed, timeout, crash) | score | statuses | time |")
     print("|---|---|---|---|---|---|---|")
     print("\n".join(rows))
     print("\nSurviving mutants:\n")
