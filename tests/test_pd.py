@@ -250,3 +250,23 @@ def test_following_joints_get_damping_only_and_captured_ones_hold() -> None:
     pd.follow(arm, True)
     pd.compose(zero, data.ctrl)
     np.testing.assert_allclose(data.ctrl, data.actuator_length, atol=1e-12)
+
+
+def test_applying_a_pose_to_one_limb_leaves_a_following_limb_following() -> None:
+    """A leg entering Swinging (apply its pose) while an arm reaches (follows): the arm keeps damping only."""
+    model = fresh_model()
+    apply_gains(model, reference_scaled_gains(model))
+    data = keyframe_data(model)
+    climber = ClimberModel(model)
+    pd = PdTargets(climber, data)
+    pd.capture(np.arange(model.nu))
+    arm = climber.effector("left_hand").chain
+    leg = climber.effector("right_foot").chain
+    pd.follow(arm, True)
+    pd.apply(pd.pose(model, leg, {"right_knee_flex": 1.0, "right_hip_flex": 0.5}))
+    data.qpos[:] = random_qpos(model, np.random.default_rng(8), max_ball_angle_rad=0.4)
+    mujoco.mj_forward(model, data)
+    pd.compose(np.zeros(model.nu), data.ctrl)
+    np.testing.assert_allclose(data.ctrl[arm], data.actuator_length[arm], atol=1e-12)
+    knee = model.actuator("right_knee_flex").id
+    assert data.ctrl[knee] == pytest.approx(1.0)
