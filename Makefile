@@ -4,9 +4,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 TEST_STAMP := $(VENV)/.installed-test
+MUT_STAMP := $(VENV)/.installed-mutation
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint format bench clean images system-deps studio
+.PHONY: demo test lint format bench clean images system-deps studio mutation
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -49,6 +50,17 @@ system-deps:
 
 test: $(TEST_STAMP) system-deps lint
 	$(PY) -m pytest -n 2 tests
+
+$(MUT_STAMP): pyproject.toml src/wallclimb/control/_hotpath.c | $(PY)
+	$(PY) -m pip install --quiet -e '.[test,mutation]'
+	touch $@ $(TEST_STAMP) $(STAMP)
+
+# `make mutation`: mutmut over climbing/, control/ and simulation/metrics.py, module group by module
+# group with the fast tests that pin each (scripts/mutation.py; copies in out/mutation/, incremental).
+# Not part of `make test` or CI (slow); run it before a release. GROUPS="--group metrics" restricts it.
+GROUPS ?=
+mutation: $(MUT_STAMP)
+	nice -n 10 $(PY) scripts/mutation.py $(GROUPS)
 
 lint: $(TEST_STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks scripts

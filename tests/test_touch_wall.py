@@ -28,7 +28,6 @@ from _climber_helpers import (
     with_trunk_welded,
 )
 from wallclimb.control.gravity import GravityCompensation
-from wallclimb.control.jacobian import DofFrames
 from wallclimb.control.pd import apply_gains, reference_scaled_gains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
 from wallclimb.model.climber import ClimberModel
@@ -118,20 +117,44 @@ def test_target_stays_on_the_wall_face() -> None:
     assert force[0] > 0
 
 
+@pytest.mark.parametrize(("axis", "side"), [(1, 1.0), (1, -1.0), (2, 1.0)], ids=["beyond +y", "beyond -y", "above top"])
+def test_target_is_clamped_to_the_face_beside_and_above_the_wall(axis: int, side: float) -> None:
+    """An effector beyond the wall's side edge (or above its top) is pulled back to the face, not
+    along the plane x = 0 where there is no wall. The face's extent: MuJoCo's wall box."""
+    model = fresh_model()
+    data = keyframe_data(model)
+    wall = model.geom("wall").id
+    centre, half = model.geom_pos[wall], model.geom_size[wall]
+    edge = centre[axis] + side * half[axis]
+    climber = ClimberModel(model)
+    e = climber.effector("right_hand")
+    data.qpos[axis] += edge - data.site_xpos[e.site][axis] + side * 0.3  # the hand 30 cm past the edge
+    data.qvel[:] = 0.0
+    mujoco.mj_forward(model, data)
+    p = data.site_xpos[e.site].copy()
+    assert side * (p[axis] - edge) == pytest.approx(0.3)
+    force = TouchWallControl(climber, GAINS).force(data, e)
+    target = p + force / (GAINS.kp_per_kg * _limb_mass(model, "right_hand"))  # at rest: F = kp (target - p)
+    assert target[0] == pytest.approx(centre[0] - half[0], abs=1e-9)  # on the face
+    # on the face's extent, within 10 cm of its edge
+    assert side * (target[axis] - edge) <= 0.0
+    assert side * (target[axis] - edge) > -0.1
+    other = 3 - axis
+    assert target[other] == pytest.approx(p[other], abs=1e-9)  # the other coordinate is kept
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_touch_torques_are_jt_of_the_eq3_force(seed: int) -> None:
     model = fresh_model()
     rng = np.random.default_rng(100 + seed)
     data = _random_state_in_front_of_the_wall(model, rng)
     climber = ClimberModel(model)
-    frames = DofFrames(climber)
-    frames.update(data)
     touch = TouchWallControl(climber, GAINS)
     moment = moment_matrix(model, data)
     for e in climber.effectors:
         force = touch.force(data, e)
         expected = (moment @ (site_jacobian(model, data, e.site).T @ force))[e.chain]
-        np.testing.assert_allclose(touch.torques(data, frames, e), expected, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(touch.torques(data, e), expected, rtol=1e-9, atol=1e-9)
 
 
 def _reach_for_wall(effector: str, gap_m: float, touch_on: bool, seconds: float = 0.5) -> tuple[float | None, float]:
@@ -159,16 +182,14 @@ def _reach_for_wall(effector: str, gap_m: float, touch_on: bool, seconds: float 
     data.eq_active[eqs] = 0  # let go with this effector only
     mujoco.mj_forward(model, data)
     gap = mujoco.mj_geomDistance(model, data, e.geom, climber.wall_geom, 1.0, None)
-    frames = DofFrames(climber)
     gravity = GravityCompensation(climber)
     touch = TouchWallControl(climber, GAINS)
     kp = model.actuator_gainprm[:, 0]
     hold = data.actuator_length.copy()  # the rest of the body: PD to its start pose
     for _ in range(round(seconds / model.opt.timestep)):
-        frames.update(data)
-        ff = gravity.limb_torques(data, frames).copy()
+        ff = gravity.limb_torques(data).copy()
         if touch_on:
-            ff[e.chain] += touch.torques(data, frames, e)
+            ff[e.chain] += touch.torques(data, e)
         target = hold.copy()
         target[e.chain] = data.actuator_length[e.chain]  # the reaching chain: damping only
         data.ctrl[:] = target + ff / kp  # actuator force = kp (ctrl - q) - kd qdot = ff - kd qdot on the chain

@@ -119,7 +119,6 @@ class PdTargets:
         fraction = np.array([bounds.get(h.name, np.inf) for h in HINGES])
         self.spring_max = fraction * m.actuator_forcerange[:, 1] * self._inv_kp
         """Largest position error :math:`\\alpha_i \\bar\\tau_i / k_{p,i}` of each DOF's spring (inf: unbounded)."""
-        self._data = data
         self.angle = np.zeros(climber.nu)
         """Hinge targets, rad (entries of ball-joint actuators are unused)."""
         balls = climber.ball_joints

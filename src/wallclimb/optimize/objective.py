@@ -29,8 +29,9 @@ class ObjectiveWeights:
     """A fall (or a divergence): more than any climb rate this body reaches (about 0.1 to 0.2 m/s)."""
     diverged_mps: float = 0.5
     """Extra for a divergence (a numerical failure is worse than a fall)."""
-    saturation_mps: float = 0.5
-    """Per unit of mean joint saturation (0.1 of the run at the limit costs 0.05 m/s)."""
+    saturation_mps: float = 4.0
+    """Per unit of mean joint saturation (0.1 of the run at the limit costs 0.4 m/s, more than the climb
+    rate a faster strategy wins: a faster climb must not be bought with effort at the strength limit)."""
     grip_mps_per_bw: float = 0.02
     """Per body weight of hand grip force above one body weight, per hand."""
 
