@@ -64,6 +64,14 @@ PINNED = {
     "real_time_factor": "test_wall_time_and_real_time_factor",
     "interrupted": "test_flags_of_a_plain_run (and tests/test_signals.py)",
     "diverged": "test_flags_of_a_plain_run (and tests/test_divergence.py)",
+    "effort": "test_effort_and_work_from_the_recorded_torques_and_velocities",
+    "work_per_potential": "test_effort_and_work_from_the_recorded_torques_and_velocities",
+    "joints_at_limit": "test_effort_and_work_from_the_recorded_torques_and_velocities",
+    "peak_grip_force_bw": "test_grip_forces_bound_what_the_recorded_holds_must_carry "
+    "(and tests/test_grip_forces.py against the root's constraint force)",
+    "peak_grip_force_0p5s_bw": "test_grip_forces_bound_what_the_recorded_holds_must_carry",
+    "route": "test_free_wall_mode_figures (and tests/test_route_mode.py on routes)",
+    "wall_angle_deg": "test_free_wall_mode_figures (and tests/test_route_mode.py on tilted walls)",
 }
 
 
@@ -272,3 +280,66 @@ def test_low_wall_with_an_unreached_margin_runs_to_the_end(tmp_path) -> None:  #
     assert np.nanmax(z) > LOW_WALL_M - LOW_WALL_MARGIN_M - 0.3  # the hands did climb towards it
     assert s["topped_out"] is False
     assert math.isclose(s["duration_s"], 2.0, abs_tol=1e-9)
+
+
+def test_effort_and_work_from_the_recorded_torques_and_velocities(climb_run: RecordedRun) -> None:
+    """``effort`` is the time average of RMS(torque / strength) and ``work_per_potential`` the positive
+    joint work over m g (height gained), both over every control tick; the 100 Hz recording samples
+    the same signals, so recomputed from it (velocities from MuJoCo's own ``actuator_velocity`` of the
+    recorded states) they agree within sampling noise. ``joints_at_limit`` counts the joints whose peak
+    torque reached their strength: at least those seen at it in the recording."""
+    s, traj, m = climb_run.summary, climb_run.traj, climb_run.model
+    rows = sampled_rows(traj)
+    limits = _per_joint(s["torque_limit_nm"])
+    torque = traj.joint_torque_nm[rows]
+    rms = np.sqrt(np.mean((torque / limits) ** 2, axis=1))
+    assert s["effort"] > 0.05  # a climb works its joints
+    assert s["effort"] == pytest.approx(float(rms.mean()), rel=0.05)
+    d = mujoco.MjData(m)
+    power = []
+    for q, v, tau in zip(traj.qpos[rows], traj.qvel[rows], torque, strict=True):
+        d.qpos[:], d.qvel[:] = q, v
+        mujoco.mj_forward(m, d)
+        power.append(np.maximum(0.0, tau * d.actuator_velocity).sum())
+    period = 1.0 / float(traj.metadata["record_rate_hz"])
+    work_j = float(np.sum(power)) * period
+    weight_n = float(m.body_mass.sum()) * -float(m.opt.gravity[2])
+    assert s["height_gain_m"] > 0.05
+    assert s["work_per_potential"] > 1.0  # more work than the potential energy gained: muscles are not springs
+    assert s["work_per_potential"] == pytest.approx(work_j / (weight_n * s["height_gain_m"]), rel=0.15)
+    seen = int((np.abs(traj.joint_torque_nm) >= 0.999 * limits).any(axis=0).sum())
+    peaks = _per_joint(s["peak_torque_nm"])
+    assert s["joints_at_limit"] == int(np.sum(peaks >= 0.999 * limits))
+    assert seen <= s["joints_at_limit"] <= len(HINGES)
+
+
+def test_grip_forces_bound_what_the_recorded_holds_must_carry(climb_run: RecordedRun) -> None:
+    """Newton on the whole body: the grips and the wall's contacts together carry the weight and the
+    change of momentum, m (g + a_com). At the recorded instants when only grips touch the wall the
+    holding effectors' grip forces add up to at least that; so the largest of them is at least the
+    share of one effector, a quarter of the least such load, and every figure is finite and positive
+    for an effector that held."""
+    s, traj, m = climb_run.summary, climb_run.traj, climb_run.model
+    peaks = s["peak_grip_force_bw"]
+    averages = s["peak_grip_force_0p5s_bw"]
+    assert list(peaks) == list(EFFECTORS) == list(averages)
+    held = traj.holding.any(axis=0)
+    for k, e in enumerate(EFFECTORS):
+        if held[k]:
+            assert 0.0 < averages[e] <= peaks[e] < 20.0
+    g = -float(m.opt.gravity[2])
+    t = traj.time_s
+    com_z = traj.com_m[:, 2]
+    acc = np.gradient(np.gradient(com_z, t), t)  # vertical COM acceleration from the recorded COM
+    need_bw = (g + acc) / g  # what all supports together carry, in body weights
+    assert max(peaks.values()) >= 0.25 * float(np.percentile(need_bw, 5)) > 0.0
+    assert sum(peaks.values()) >= 0.95  # the four grips held the body up (at different times, at least 1 bw)
+
+
+def test_free_wall_mode_figures(climb_run: RecordedRun) -> None:
+    """On the paper's free wall there is no route and the wall is vertical, as the model's wall box says."""
+    s, m = climb_run.summary, climb_run.model
+    assert s["route"] is None
+    wall = m.geom("wall").id
+    np.testing.assert_allclose(m.geom_quat[wall], [1.0, 0.0, 0.0, 0.0], atol=1e-12)  # not tilted
+    assert s["wall_angle_deg"] == 0.0
