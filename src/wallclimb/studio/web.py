@@ -24,7 +24,8 @@ from wallclimb.simulation.live import LiveSession
 from wallclimb.studio.panel import StudioPanel
 from wallclimb.studio.scene import StudioScene
 
-SCENE_HZ = 30.0
+SCENE_HZ = 32.0
+"""Scene frames per second asked of the render thread: a little over 30 so that jitter keeps it >= 30."""
 READOUT_HZ = 5.0
 PLOT_HZ = 2.0
 
@@ -123,7 +124,9 @@ class Studio:
             if now < next_frame:
                 self._stop.wait(next_frame - now)
                 continue
-            next_frame = max(next_frame + period, now)
+            next_frame += period  # drift-free: a late frame does not push the later ones back
+            if now - next_frame > period:  # more than a frame behind (a stall): start counting again
+                next_frame = now + period
             snap = self.session.snapshot
             try:
                 if snap.frame != last_frame:
