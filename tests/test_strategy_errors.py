@@ -363,3 +363,30 @@ def test_error_lines_are_single_lines_for_every_case() -> None:
     for _, doc, _ in CASES:
         message = _err(doc)
         assert re.fullmatch(r"[^\x00-\x1f\x7f]+", message), message
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"name": 123}, "name: must be a non-empty string"),
+        ({"name": "   "}, "name: must be a non-empty string"),
+        ({"name": "two\nlines"}, "name: must be one line of printable text"),
+        ({"description": 5}, "description: must be a string"),
+        ({"rules": "start"}, "rule: must be a sequence of Rule objects"),
+        ({"rules": ()}, "rule: a strategy needs at least one [[rule]]"),
+        ({"rules": ("not a rule",)}, "rule[0]: must be a Rule"),
+        ({"defaults": {"give_up": 1.0}}, "defaults: must be a LimbTiming"),
+        ({"limbs": []}, "limb: must be a table"),
+        ({"poses": []}, "pose: must be a table"),
+    ],
+)
+def test_strategy_objects_built_in_python_are_validated(kwargs: dict[str, object], message: str) -> None:
+    """The Python API checks what the TOML loader never lets through (gaps found by mutation testing)."""
+    from wallclimb.climbing.strategy import Rule, Strategy
+    from wallclimb.errors import StrategyError
+
+    args: dict[str, object] = {"name": "t", "rules": (Rule(when=("start",), then=("left_hand:swing",)),)}
+    args.update(kwargs)
+    with pytest.raises(StrategyError) as info:
+        Strategy(**args)  # type: ignore[arg-type]
+    assert str(info.value).startswith(message)

@@ -86,3 +86,23 @@ def test_a_null_override_is_a_clear_error_not_a_broken_file() -> None:
     )
     with pytest.raises(StrategyError, match=r"limb.left_hand.move_after: None cannot be written"):
         dump_strategy(s)
+
+
+def test_awkward_values_round_trip_exactly() -> None:
+    strategy = Strategy(
+        name='my "frog" \u00e9 \\ back-slash',
+        description="line with 'quotes' and # not a comment",
+        defaults=LimbTiming(give_up=0.1 + 0.2, move_after=None, move_limit=1e-5, reach_tolerance=3.0),
+        limbs={"left_foot": {"give_up": 2, "move_after": 0.0}, "right_hand": {}},
+        rules=(
+            Rule(when=("start",), then=("left_hand:swing", "right_foot:swing"), delay=1 / 3),
+            Rule(when=("left_hand:holding",), then=("left_hand:move",), delay=0),
+        ),
+        poses={"hands": {"swing": {"elbow_flex": 12.345678901234567}}, "left_foot": {"hold": {"knee_flex": -5}}},
+    )
+    text = dump_strategy(strategy)
+    back = parse_strategy(text)
+    assert back == strategy
+    assert back.defaults.give_up == 0.1 + 0.2  # the same double, not a rounded print
+    assert back.rules[0].delay == 1 / 3
+    assert tomllib.loads(text)["limb"]["left_foot"]["give_up"] == 2  # ints stay ints
