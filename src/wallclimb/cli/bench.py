@@ -6,9 +6,9 @@ import argparse
 import json
 from typing import Any
 
-from wallclimb.cli.options import control_rate_type, duration_type, timestep_type
+from wallclimb.cli.options import add_control_rate_option, duration_type, timestep_type
 from wallclimb.errors import InvalidParameterError
-from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, DEFAULT_TIMESTEP_S
+from wallclimb.simulation.config import DEFAULT_TIMESTEP_S
 
 
 def add_parser(sub: Any) -> None:
@@ -22,13 +22,7 @@ def add_parser(sub: Any) -> None:
         help=f"physics step (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)",
     )
     p.add_argument("--seconds", type=duration_type, default=5.0, metavar="S", help="simulated seconds per measurement")
-    p.add_argument(
-        "--control-rate-hz",
-        type=control_rate_type,
-        default=DEFAULT_CONTROL_RATE_HZ,
-        metavar="HZ",
-        help="controller rate (default %(default)g Hz; at most one tick per physics step)",
-    )
+    add_control_rate_option(p)
     p.add_argument(
         "--repeat",
         type=int,

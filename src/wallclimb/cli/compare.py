@@ -16,10 +16,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from wallclimb.cli.options import add_execution_options, add_sim_options, control_rate_type, wall_height_type
+from wallclimb.cli.options import (
+    add_control_rate_option,
+    add_execution_options,
+    add_sim_options,
+    add_wall_height_option,
+)
 from wallclimb.errors import InvalidParameterError, WallclimbError
-from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
-from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ
 from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, check_engine, make_executor
 
 PAPER_STRATEGIES: tuple[str, ...] = ("crosswise", "frog", "three-to-one", "async-frog", "leg-waiting-frog")
@@ -41,20 +44,8 @@ def add_parser(sub: Any) -> None:
         help="comma-separated built-in names or .toml files (default: the paper's five)",
     )
     add_sim_options(p, default_duration=DEFAULT_DURATION_S)
-    p.add_argument(
-        "--wall-height-m",
-        type=wall_height_type,
-        default=WallSpec().height_m,
-        metavar="H",
-        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m)",
-    )
-    p.add_argument(
-        "--control-rate-hz",
-        type=control_rate_type,
-        default=DEFAULT_CONTROL_RATE_HZ,
-        metavar="HZ",
-        help="rate of state machines, strategy and feed-forward torques (default %(default)g Hz)",
-    )
+    add_wall_height_option(p)
+    add_control_rate_option(p)
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     add_execution_options(p, "worker processes (default: one per CPU core, at most one per strategy)")
     p.add_argument(

@@ -15,9 +15,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from wallclimb.cli.options import add_execution_options, add_sim_options, control_rate_type, wall_height_type
-from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
-from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ
+from wallclimb.cli.options import (
+    add_control_rate_option,
+    add_execution_options,
+    add_sim_options,
+    add_wall_height_option,
+)
 
 
 def _int_type(flag: str, low: int, high: int) -> Any:
@@ -70,20 +73,8 @@ def add_parser(sub: Any) -> None:
         metavar="P",
         help="candidates per generation (default: CMA-ES's 4 + 3 ln n)",
     )
-    p.add_argument(
-        "--wall-height-m",
-        type=wall_height_type,
-        default=WallSpec().height_m,
-        metavar="H",
-        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m)",
-    )
-    p.add_argument(
-        "--control-rate-hz",
-        type=control_rate_type,
-        default=DEFAULT_CONTROL_RATE_HZ,
-        metavar="HZ",
-        help="controller rate (default %(default)g Hz)",
-    )
+    add_wall_height_option(p)
+    add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")

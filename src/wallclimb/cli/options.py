@@ -126,3 +126,30 @@ def add_execution_options(p: argparse.ArgumentParser, workers_help: str) -> None
         help="run on a Ray cluster: 'auto' (the cluster this machine belongs to) or HOST:PORT of its head",
     )
     p.add_argument("--ray", action="store_true", help="run on a local Ray instance instead of local processes")
+
+
+def add_wall_height_option(p: argparse.ArgumentParser) -> None:
+    """``--wall-height-m`` with the default wall's height (``run`` has its own: a route may set it)."""
+    from wallclimb.model.mjcf import WallSpec
+
+    p.add_argument(
+        "--wall-height-m",
+        type=wall_height_type,
+        default=WallSpec().height_m,
+        metavar="H",
+        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m)",
+    )
+
+
+def add_control_rate_option(p: argparse.ArgumentParser) -> None:
+    """``--control-rate-hz``."""
+    from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ
+
+    p.add_argument(
+        "--control-rate-hz",
+        type=control_rate_type,
+        default=DEFAULT_CONTROL_RATE_HZ,
+        metavar="HZ",
+        help="rate of state machines, strategy and feed-forward torques (default %(default)g Hz, at most one "
+        "tick per physics step; PD runs every step)",
+    )

@@ -16,18 +16,17 @@ from pathlib import Path
 from typing import Any
 
 from wallclimb.cli.options import (
+    add_control_rate_option,
     add_execution_options,
-    control_rate_type,
+    add_wall_height_option,
     duration_type,
     height_type,
     mass_type,
     timestep_type,
-    wall_height_type,
 )
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG
-from wallclimb.model.mjcf import WallSpec
-from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, DEFAULT_TIMESTEP_S
+from wallclimb.simulation.config import DEFAULT_TIMESTEP_S
 
 
 def _list_of(flag: str, parse: Callable[[str], float]) -> Callable[[str], tuple[float, ...]]:
@@ -70,20 +69,8 @@ def add_parser(sub: Any) -> None:
         metavar="DT",
         help=f"physics step (default {DEFAULT_TIMESTEP_S:g} s)",
     )
-    p.add_argument(
-        "--wall-height-m",
-        type=wall_height_type,
-        default=WallSpec().height_m,
-        metavar="H",
-        help="wall height (default %(default)g m)",
-    )
-    p.add_argument(
-        "--control-rate-hz",
-        type=control_rate_type,
-        default=DEFAULT_CONTROL_RATE_HZ,
-        metavar="HZ",
-        help="controller rate (default %(default)g Hz)",
-    )
+    add_wall_height_option(p)
+    add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
