@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import queue
+import threading
 import time
 from collections.abc import Callable
 
@@ -23,6 +24,7 @@ from wallclimb.simulation.live import SPEEDS, LiveSession
 from wallclimb.studio.keys import _BACKSPACE, _EQUAL, _MINUS, _N, _PUSH_KEYS, _RIGHT, _SPACE, KEYS, PUSH_N
 
 VIEW_HZ = 60.0
+_VIEWER_JOIN_S = 10.0  # how long to wait for the viewer's thread to tear its window down
 
 
 class NoDisplayError(WallclimbError):
@@ -87,6 +89,7 @@ class DesktopView:
         import mujoco.viewer
 
         s = self.session
+        before = set(threading.enumerate())
         try:
             handle = mujoco.viewer.launch_passive(
                 s.model, s.data, key_callback=self._on_key, show_left_ui=False, show_right_ui=False
@@ -94,6 +97,9 @@ class DesktopView:
         except Exception as exc:
             raise NoDisplayError(f"cannot open a window on display {os.environ.get('DISPLAY', '')!r}: {exc}") from None
         self.handle = handle
+        # The viewer renders on its own daemon thread; ``Handle.close`` only asks it to stop. Joining it
+        # before returning keeps its GLFW teardown from racing the session's close and interpreter exit.
+        viewer_threads = [t for t in threading.enumerate() if t not in before]
         actions = self._actions()
         geoms = [state_geoms(s.model, e.name) for e in s.sim.climber.effectors]
         for g in geoms:
@@ -120,7 +126,9 @@ class DesktopView:
                             action()
                     handle.set_texts(self._texts())
                     time.sleep(max(0.0, period - (time.perf_counter() - start)))
-        finally:
+        finally:  # ``with handle`` has asked the viewer to close
+            for thread in viewer_threads:
+                thread.join(timeout=_VIEWER_JOIN_S)
             self.handle = None
 
     def _texts(self) -> list[tuple[int | None, int | None, str | None, str | None]]:
