@@ -23,8 +23,9 @@ from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
 SOURCE = "fuzz.toml"
-PARSE_BUDGET_S = 1.0
-"""No document of these sizes may take longer than this to accept or reject."""
+PARSE_BUDGET_S = 5.0
+"""No document of these sizes may take longer than this to accept or reject: parsing takes milliseconds, so
+this only catches pathological (e.g. exponential) behaviour, with room for a loaded CI machine."""
 
 FAST = settings(max_examples=100, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 

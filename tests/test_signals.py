@@ -95,7 +95,9 @@ def test_signal_mid_run_subprocess(tmp_path: Path, signum: int, code: int) -> No
             proc.kill()
             proc.communicate()
     assert proc.returncode == code, stderr
-    assert took < 5.0, f"took {took:.2f} s to stop"  # typically < 1 s; generous for a loaded machine
+    # Typically < 1 s. The rest of the 600 s run would take minutes even on a quiet machine (about 17 s at
+    # 35x real time), so 15 s tells "stopped at the signal" from "ran on" on a loaded CI machine too.
+    assert took < 15.0, f"took {took:.2f} s to stop"
     assert "Traceback" not in stderr
     name = signal.Signals(signum).name
     assert any(line.startswith(f"wallclimb: interrupted by {name} at t=") for line in stderr.splitlines()), stderr
