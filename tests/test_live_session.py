@@ -249,3 +249,74 @@ def test_a_route_session_replays_after_reset(tmp_path: Path) -> None:
     batch.run()
     assert batch.data.time == t
     assert batch.data.qpos.tobytes() == qpos.tobytes()
+
+
+def test_a_route_session_publishes_each_swinging_limbs_target_hold(tmp_path: Path) -> None:
+    """On a tilted route the snapshot carries, per limb, the hold it reaches for: a hold of the route on the
+    tilted face, usable by that limb; the studio's scene rings exactly those points (scaled 0 elsewhere)."""
+    import viser
+
+    from wallclimb.routes import load_route
+    from wallclimb.studio.scene import StudioScene
+
+    route = load_route("ladder")
+    angle = 15.0
+    a = math.radians(angle)
+    up, across = np.array([-math.sin(a), 0.0, math.cos(a)]), np.array([0.0, 1.0, 0.0])
+    holds = {h.id: h.y_m * across + h.z_m * up for h in route.holds}  # the face tilted about its bottom edge
+    config = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=3600.0, route=route, wall_angle_deg=angle)
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        with LiveSession(config, strategies_dir=tmp_path, out_dir=tmp_path / "runs") as s:
+            assert s.wall_angle_deg == angle
+            scene = StudioScene(server, s.model, s.wall_angle_deg)
+            _tick_until(s, lambda: any(p is not None for p in s.snapshot.target_points))
+            snap = s.snapshot
+            assert len(snap.target_points) == 4
+            effectors = [e.name for e in s.sim.climber.effectors]
+            for name, state, point in zip(effectors, snap.states, snap.target_points, strict=True):
+                if point is None:
+                    continue
+                assert state in (S.SWINGING, S.REACHED, S.GAVE_UP), (name, state)
+                match = [hid for hid, p in holds.items() if np.allclose(point, p, atol=1e-9)]
+                assert len(match) == 1, (name, point)
+                assert next(h for h in route.holds if h.id == match[0]).usable_by(name)
+            scene.update(snap)
+            shown = np.asarray(scene._targets.batched_scales)
+            assert shown.tolist() == [float(p is not None) for p in snap.target_points]
+            pelvis = snap.xpos[s.sim.climber.root_body]
+            for k, p in enumerate(snap.target_points):
+                if p is not None:  # drawn where the hold is, in the follow camera's shifted scene
+                    np.testing.assert_allclose(np.asarray(scene._targets.batched_positions)[k], np.asarray(p) - pelvis, atol=1e-5)
+    finally:
+        server.stop()
+
+
+def test_off_routes_there_are_no_targets(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        s.tick(400)
+        assert s.snapshot.target_points == ()
+
+
+def test_the_desktop_viewer_draws_a_disc_on_the_face_at_each_target_hold(tmp_path: Path) -> None:
+    import mujoco
+
+    from wallclimb.routes import load_route
+    from wallclimb.studio.desktop import DesktopView
+
+    angle = -20.0
+    config = SimulationConfig(
+        strategy=load_strategy("frog"), duration_s=3600.0, route=load_route("ladder"), wall_angle_deg=angle
+    )
+    with LiveSession(config, strategies_dir=tmp_path, out_dir=tmp_path / "runs") as s:
+        _tick_until(s, lambda: any(p is not None for p in s.snapshot.target_points))
+        scn = mujoco.MjvScene(s.model, maxgeom=16)
+        DesktopView(s)._draw_targets(scn)
+        targets = [np.asarray(p) for p in s.snapshot.target_points if p is not None]
+        assert scn.ngeom == len(targets)
+        a = math.radians(angle)
+        normal = np.array([-math.cos(a), 0.0, -math.sin(a)])
+        for geom, p in zip(scn.geoms[: scn.ngeom], targets, strict=True):
+            assert geom.type == mujoco.mjtGeom.mjGEOM_CYLINDER
+            assert np.linalg.norm(geom.pos - p) < 0.01  # at the hold, a few mm in front of the face
+            np.testing.assert_allclose(geom.mat[:, 2], -normal, atol=1e-9)  # its axis across the face

@@ -43,6 +43,7 @@ from wallclimb.simulation.live_record import new_record_folder, write_record
 from wallclimb.simulation.live_snapshot import HISTORY_S, ComHistory, LiveSnapshot, RateWindow
 from wallclimb.simulation.push import PUSH_DURATION_S, Push, push_force
 from wallclimb.simulation.recorder import TrajectoryRecorder
+from wallclimb.simulation.route_controller import RouteController
 from wallclimb.simulation.simulator import ClimbSimulation
 
 T = TypeVar("T")
@@ -83,6 +84,8 @@ class LiveSession:
         self.editor = StrategyEditor(config.strategy)
         self._edit_lock = threading.Lock()  # edits are validated on the callers' threads, one at a time
         self._config = config
+        self.wall_angle_deg = config.effective_wall_angle_deg
+        """Tilt of the session's wall (deg, > 0 overhanging); it stays through resets and strategy changes."""
         self.strategy_source = strategy_source or config.strategy.name
         self.lock = threading.RLock()
         """Held by the physics thread while it computes; a viewer that reads MuJoCo data takes it."""
@@ -422,6 +425,7 @@ class LiveSession:
             status=self._status(),
             strategy=self.editor.strategy.name,
             pushing=self._push is not None,
+            target_points=_target_points(c),
             frame=self._frame,
         )
 
@@ -461,3 +465,13 @@ class LiveSession:
             self.error = f"{type(exc).__name__}: {exc}"
             self._finished = "error"
             self._publish()
+
+
+def _target_points(controller: object) -> tuple[tuple[float, float, float] | None, ...]:
+    """Route mode: the world point of each effector's target hold (``None`` where it has none)."""
+    if not isinstance(controller, RouteController):
+        return ()
+    return tuple(
+        None if j < 0 else tuple(float(v) for v in controller.hold_points[j])  # type: ignore[misc]
+        for j in controller.target.tolist()
+    )

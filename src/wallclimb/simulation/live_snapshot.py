@@ -39,6 +39,8 @@ class LiveSnapshot:
     """``climbing``, ``paused``, ``fell``, ``topped out`` or ``diverged``."""
     strategy: str
     pushing: bool = False
+    target_points: tuple[tuple[float, float, float] | None, ...] = ()
+    """Route mode: world point of the hold each effector reaches for (``None``: no target; empty off routes)."""
     frame: int = 0
     """Increases with every snapshot published."""
 

@@ -16,6 +16,8 @@ import threading
 import time
 from collections.abc import Callable
 
+import numpy as np
+
 from wallclimb.errors import WallclimbError
 from wallclimb.model.figure import state_geoms
 from wallclimb.model.skeleton import EFFECTORS
@@ -119,6 +121,7 @@ class DesktopView:
                         s.data.xfrc_applied[:] = 0.0  # the mouse's force lasts while it drags; pushes re-apply
                         for geom, code in zip(geoms, s.snapshot.states, strict=True):
                             s.model.geom_rgba[geom, :3] = state_rgb(code)
+                        self._draw_targets(handle.user_scn)
                         handle.sync()
                     while not self._keys.empty():  # after sync: MuJoCo's own reset has already happened
                         action = actions.get(self._keys.get())
@@ -130,6 +133,27 @@ class DesktopView:
             for thread in viewer_threads:
                 thread.join(timeout=_VIEWER_JOIN_S)
             self.handle = None
+
+    def _draw_targets(self, scn: object) -> None:
+        """Route mode: a disc in the limb's colour on the face around each limb's target hold, as in the video."""
+        import mujoco
+
+        snap = self.session.snapshot
+        assert isinstance(scn, mujoco.MjvScene)
+        scn.ngeom = 0
+        a = np.radians(self.session.wall_angle_deg)
+        normal = np.array([-np.cos(a), 0.0, -np.sin(a)])
+        on_wall = np.array([[np.sin(a), 0.0, np.cos(a)], [0.0, 1.0, 0.0], [-np.cos(a), 0.0, np.sin(a)]]).ravel()
+        for point, code in zip(snap.target_points, snap.states, strict=False):
+            if point is None or scn.ngeom >= scn.maxgeom:
+                continue
+            p = np.asarray(point)
+            pos = p - float(p @ normal) * normal + 0.003 * normal  # on the face, just in front of it
+            rgba = np.array([*state_rgb(code), 0.55], dtype=np.float32)
+            mujoco.mjv_initGeom(
+                scn.geoms[scn.ngeom], mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.09, 0.0015, 0.0]), pos, on_wall, rgba
+            )
+            scn.ngeom += 1
 
     def _texts(self) -> list[tuple[int | None, int | None, str | None, str | None]]:
         import mujoco

@@ -5,7 +5,8 @@ ellipsoids, boxes, the wall and the floor) through ``mjviser``, a MuJoCo scene l
 posed from the bodies' ``xpos`` / ``xquat``. The bodies of the four end effectors (hands and feet) are
 drawn here instead, one mesh per geom, so that their colour can follow the effector's state (the
 video's colours, :mod:`wallclimb.outputs.palette`). A grip point is a small disc-like sphere on the
-wall while the effector holds.
+wall while the effector holds; on a route, a ring in the limb's colour lies on the face around the
+hold each limb reaches for, as in the video.
 
 The camera follows the climber: the whole scene is shifted so that the pelvis stays at the origin of
 the viewer's orbit (mjviser's body tracking), which every browser tab sees the same way and which
@@ -27,6 +28,8 @@ from wallclimb.outputs.palette import rgb255, state_rgb
 from wallclimb.simulation.live_snapshot import LiveSnapshot
 
 _GRIP_RADIUS_M = 0.03
+_TARGET_RING_M = (0.09, 0.012)
+"""Major and minor radius of the ring drawn around a limb's target hold."""
 
 
 def _quat_to_mat(quats: np.ndarray) -> np.ndarray:
@@ -39,7 +42,7 @@ def _quat_to_mat(quats: np.ndarray) -> np.ndarray:
 class StudioScene:
     """Builds the scene once for a model, then poses it from :class:`LiveSnapshot` objects."""
 
-    def __init__(self, server: viser.ViserServer, model: mujoco.MjModel) -> None:
+    def __init__(self, server: viser.ViserServer, model: mujoco.MjModel, wall_angle_deg: float = 0.0) -> None:
         self.server = server
         climber = ClimberModel(model)
         self._root = climber.root_body
@@ -89,9 +92,28 @@ class StudioScene:
             batched_colors=np.full((n, 3), 255, dtype=np.uint8),
             lod="off",
         )
+        ring: trimesh.Trimesh = trimesh.creation.torus(*_TARGET_RING_M, major_sections=32, minor_sections=8)
+        # The torus lies in its xy plane: turn its axis (z) onto the wall's outward normal.
+        a = np.radians(wall_angle_deg)
+        normal = np.array([-np.cos(a), 0.0, -np.sin(a)])
+        wxyz = np.zeros(4)
+        mujoco.mju_quatZ2Vec(wxyz, normal)
+        self._target_wxyz = wxyz
+        self._targets = server.scene.add_batched_meshes_simple(
+            "/wallclimb/targets",
+            np.asarray(ring.vertices, dtype=np.float32),
+            np.asarray(ring.faces, dtype=np.uint32),
+            batched_wxyzs=np.tile(wxyz, (n, 1)),
+            batched_positions=np.zeros((n, 3)),
+            batched_scales=np.zeros(n),
+            batched_colors=np.full((n, 3), 255, dtype=np.uint8),
+            lod="off",
+        )
         self._states: tuple[int, ...] = ()
         self._holding: tuple[bool, ...] = ()
+        self._targeted: tuple[bool, ...] = ()
         self._grip_positions = np.zeros((n, 3))
+        self._target_positions = np.zeros((n, 3))
 
     def update(self, snap: LiveSnapshot) -> None:
         """Pose every body from ``snap`` and colour the limbs by state."""
@@ -120,6 +142,17 @@ class StudioScene:
                 self._grips.batched_scales = np.array(holding, dtype=np.float32)
             if recolour:
                 self._grips.batched_colors = colours
+            if snap.target_points:  # route mode
+                targeted = tuple(p is not None for p in snap.target_points)
+                for k, p in enumerate(snap.target_points):
+                    if p is not None:
+                        self._target_positions[k] = p
+                self._targets.batched_positions = (self._target_positions + offset).astype(np.float32)
+                if targeted != self._targeted:
+                    self._targets.batched_scales = np.array(targeted, dtype=np.float32)
+                    self._targeted = targeted
+                if recolour:
+                    self._targets.batched_colors = colours
             self._states, self._holding = snap.states, holding
         self.server.flush()
 

@@ -81,7 +81,7 @@ class Studio:
         self.host = host
         self.port = port
         self.server.scene.set_up_direction("+z")
-        self.scene = StudioScene(self.server, session.model)
+        self.scene = StudioScene(self.server, session.model, session.wall_angle_deg)
         # The scene is shifted so that the pelvis stays at the origin: this camera follows the climber,
         # from behind and a little to its right, as in the video.
         self.server.initial_camera.position = (-2.6, -1.3, 0.7)
