@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import signal
-import threading
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from wallclimb.cli.options import add_body_options, add_grip_limits_option, add_route_options, timestep_type
@@ -80,32 +77,6 @@ def session_from(args: argparse.Namespace) -> Any:
     return LiveSession(
         config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out, plot=plot_run
     )
-
-
-class StopSignal:
-    """SIGINT / SIGTERM set an event instead of raising, so the front-end can save and stop cleanly."""
-
-    def __init__(self) -> None:
-        self.event = threading.Event()
-        self.signum: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        self.signum = signum
-        self.event.set()
-
-    def __enter__(self) -> StopSignal:
-        for s in (signal.SIGINT, signal.SIGTERM):
-            self._old[s] = signal.signal(s, self._handle)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        for s, h in self._old.items():
-            signal.signal(s, h)
-
-    @property
-    def exit_code(self) -> int:
-        return 128 + (self.signum or signal.SIGINT)
 
 
 def save_on_exit(session: Any) -> str:

@@ -25,6 +25,7 @@ from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
 from wallclimb.outputs.atomic import write_text_atomic
 from wallclimb.outputs.run_dir import prepare_output_dir
 from wallclimb.routes import load_route
+from wallclimb.signals import SignalHandlers
 from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, SimulationConfig
 
 if TYPE_CHECKING:  # mujoco and the simulator load in handle(), so that `wallclimb --help` stays quick
@@ -98,7 +99,7 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
-class SignalStop:
+class SignalStop(SignalHandlers):
     """Context manager: SIGINT / SIGTERM stop the run cleanly; remembers which signal came.
 
     While a simulation is attached (:attr:`sim`), the first signal asks it to stop after the current
@@ -111,11 +112,10 @@ class SignalStop:
     """
 
     def __init__(self, sim: ClimbSimulation | None = None, grace_s: float = 1.0) -> None:
+        super().__init__()
         self.sim = sim
-        self.signum: int | None = None
         self.grace_s = grace_s
         self._detached = False
-        self._old: dict[int, Any] = {}
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if self.signum is not None:  # a second signal: stop now
@@ -140,21 +140,12 @@ class SignalStop:
         self.sim = None
         self._detached = True
 
-    def __enter__(self) -> SignalStop:
-        for s in (signal.SIGINT, signal.SIGTERM):
-            self._old[s] = signal.signal(s, self._handle)
-        self._old[signal.SIGALRM] = signal.signal(signal.SIGALRM, self._deadline)
-        return self
+    def _handlers(self) -> dict[int, Any]:
+        return {**super()._handlers(), signal.SIGALRM: self._deadline}
 
     def __exit__(self, *exc: object) -> None:
         signal.setitimer(signal.ITIMER_REAL, 0)
-        for s, h in self._old.items():
-            signal.signal(s, h)
-
-    @property
-    def exit_code(self) -> int | None:
-        """128 + signal number when a signal stopped the run."""
-        return None if self.signum is None else 128 + self.signum
+        super().__exit__(*exc)
 
 
 class MujocoWarnings:

@@ -6,7 +6,8 @@ import argparse
 import sys
 from typing import Any
 
-from wallclimb.cli.live import StopSignal, add_live_options, save_on_exit, session_from
+from wallclimb.cli.live import add_live_options, save_on_exit, session_from
+from wallclimb.signals import StopEvent
 
 
 def _port_type(text: str) -> int:
@@ -41,7 +42,7 @@ def handle(args: argparse.Namespace) -> int:
     from wallclimb.studio.web import Studio, check_port_free
 
     check_port_free(args.host, args.port)
-    with StopSignal() as stop:
+    with StopEvent() as stop:
         session = session_from(args)
         try:
             studio = Studio(session, host=args.host, port=args.port)
@@ -53,4 +54,4 @@ def handle(args: argparse.Namespace) -> int:
             print(save_on_exit(session), file=sys.stderr)
         finally:
             session.close()
-    return stop.exit_code
+    return stop.exit_code or 0  # the loop above ends only on a signal

@@ -6,7 +6,8 @@ import argparse
 import sys
 from typing import Any
 
-from wallclimb.cli.live import StopSignal, add_live_options, save_on_exit, session_from
+from wallclimb.cli.live import add_live_options, save_on_exit, session_from
+from wallclimb.signals import StopEvent
 
 
 def add_parser(sub: Any) -> None:
@@ -28,7 +29,7 @@ def handle(args: argparse.Namespace) -> int:
     from wallclimb.studio.desktop import DesktopView, require_display
 
     require_display()
-    with StopSignal() as stop:
+    with StopEvent() as stop:
         session = session_from(args)
         try:
             DesktopView(session).run(stop=stop.event.is_set)
@@ -36,4 +37,4 @@ def handle(args: argparse.Namespace) -> int:
                 print(save_on_exit(session), file=sys.stderr)
         finally:
             session.close()
-    return 0 if stop.signum is None else stop.exit_code
+    return stop.exit_code or 0

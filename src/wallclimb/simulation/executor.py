@@ -27,10 +27,10 @@ from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from wallclimb.errors import InvalidParameterError, WallclimbError
+from wallclimb.signals import StopByKeyboardInterrupt
 from wallclimb.simulation.config import DEFAULT_CONTROL_RATE_HZ, DEFAULT_TIMESTEP_S
 
 
@@ -112,26 +112,8 @@ def cpu_count() -> int:
         return os.cpu_count() or 1
 
 
-class StopSignals:
-    """SIGINT / SIGTERM in the parent: remember the signal and unwind with ``KeyboardInterrupt``."""
-
-    def __init__(self) -> None:
-        self.signum: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.signum is None:
-            self.signum = signum
-            raise KeyboardInterrupt
-
-    def __enter__(self) -> StopSignals:
-        for s in (signal.SIGINT, signal.SIGTERM):
-            self._old[s] = signal.signal(s, self._handle)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        for s, h in self._old.items():
-            signal.signal(s, h)
+StopSignals = StopByKeyboardInterrupt
+"""SIGINT / SIGTERM in the parent: remember the signal and unwind with ``KeyboardInterrupt``."""
 
 
 class Executor:
