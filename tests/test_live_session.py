@@ -287,7 +287,9 @@ def test_a_route_session_publishes_each_swinging_limbs_target_hold(tmp_path: Pat
             pelvis = snap.xpos[s.sim.climber.root_body]
             for k, p in enumerate(snap.target_points):
                 if p is not None:  # drawn where the hold is, in the follow camera's shifted scene
-                    np.testing.assert_allclose(np.asarray(scene._targets.batched_positions)[k], np.asarray(p) - pelvis, atol=1e-5)
+                    np.testing.assert_allclose(
+                        np.asarray(scene._targets.batched_positions)[k], np.asarray(p) - pelvis, atol=1e-5
+                    )
     finally:
         server.stop()
 

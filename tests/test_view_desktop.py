@@ -127,3 +127,23 @@ def test_the_viewers_keys_drive_the_session(tmp_path: Path) -> None:
         assert s.strategy.name != "crosswise"
         actions[keys._SPACE]()
         assert not s.paused
+
+
+@pytest.mark.slow
+def test_the_viewers_mouse_perturbation_pushes_the_selected_body_only_while_dragging(
+    display: str, tmp_path: Path
+) -> None:
+    import json
+    import sys
+
+    env = {**os.environ, "DISPLAY": display}
+    script = Path(__file__).with_name("_view_perturb.py")
+    done = subprocess.run(
+        [sys.executable, str(script), str(tmp_path)], env=env, capture_output=True, text=True, timeout=180
+    )
+    assert done.returncode == 0, done.stderr
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    assert got["on_body_n"] > 1.0, got  # the drag reaches the torso as a force ...
+    assert got["direction"][0] < -0.7, got  # ... towards where the mouse dragged it (away from the wall)
+    assert got["other_n"] == 0.0, got  # on no other body
+    assert got["after_n"] == 0.0, got  # and not once it is released
