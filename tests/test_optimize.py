@@ -128,8 +128,44 @@ def test_ctrl_c_keeps_everything_evaluated(tmp_path: Path) -> None:
         (["--params", "speed"], "unknown group 'speed'"),
         (["--budget", "1"], "--budget"),
         (["--strategy", "nope"], "unknown strategy"),
+        (["--wall-angle-deg", "10"], "a tilted wall needs --route"),
+        (["--route", "nowhere"], "unknown route 'nowhere'"),
+        (["--route", "ladder", "--wall-angle-deg", "45"], "--wall-angle-deg: 45 is out of range"),
     ],
 )
 def test_bad_input_is_one_line(tmp_path: Path, args: list[str], message: str) -> None:
     done = wallclimb("optimize", "--duration", "0.1", "--out", tmp_path / "o", *args)
     assert done.returncode == 2 and message in done.stderr and done.stderr.count("\n") == 1
+
+
+def test_on_a_route_best_toml_reproduces_with_run_route(tmp_path: Path) -> None:
+    out = tmp_path / "o"
+    done = ok("optimize", "--strategy", "crosswise", "--route", "ladder", "--wall-angle-deg", "10", "--budget", 4,
+              "--popsize", 2, "--duration", "0.6", "--params", "delays", "--out", out, "--workers", 2)  # fmt: skip
+    s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert s["settings"]["route"] == "ladder" and s["settings"]["wall_angle_deg"] == 10.0
+    best = s["best_summary"]
+    assert best["route"] == "ladder" and best["wall_angle_deg"] == 10.0 and best["grip_limits"] is True
+    row = _history(out)[s["best_evaluation"]]
+    assert row["grip_breaks"] == str(sum(best["grip_breaks"].values()))
+    assert row["topped_out"] == str(best["topped_out"]).lower()
+    assert objective(best) == s["best_objective"]
+    assert "--route ladder --wall-angle-deg 10" in done.stdout
+    ok("run", "--strategy", out / "best.toml", "--route", "ladder", "--wall-angle-deg", "10", "--duration", "0.6",
+       "--out", tmp_path / "r", "--no-video")  # fmt: skip
+    assert _physics(summary(tmp_path / "r")) == _physics(best)
+
+
+def test_route_terms_of_the_objective() -> None:
+    """A grip break costs ``grip_break_mps``, topping out without a fall earns ``topped_out_mps``."""
+    from wallclimb.optimize.objective import ObjectiveWeights
+
+    w = ObjectiveWeights()
+    base = {"climb_rate_mps": 0.1, "fell": False, "diverged": False, "topped_out": False,
+            "torque_saturated_fraction": {"a": 0.0}, "peak_grip_force_bw": {"right_hand": 0.5}}  # fmt: skip
+    assert objective(base) == 0.1
+    assert math.isclose(
+        objective(base | {"grip_breaks": {"right_hand": 2, "left_foot": 1}}), 0.1 - 3 * w.grip_break_mps
+    )
+    assert math.isclose(objective(base | {"topped_out": True}), 0.1 + w.topped_out_mps)
+    assert math.isclose(objective(base | {"topped_out": True, "fell": True}), 0.1 - w.fall_mps)

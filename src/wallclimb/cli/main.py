@@ -23,7 +23,9 @@ EXIT_SIGINT = 130
 EXIT_SIGTERM = 143
 
 
-_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-(?:inf|nan)$", re.IGNORECASE)
+_NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|nan"
+# A negative number, or a comma-separated list starting with one ("--wall-angles -20,0,15").
+_NEGATIVE_NUMBER = re.compile(rf"^-(?:{_NUMBER})(?:,\s*-?(?:{_NUMBER}))*,?$", re.IGNORECASE)
 
 
 def one_line(message: object) -> str:

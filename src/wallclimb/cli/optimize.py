@@ -18,6 +18,7 @@ from typing import Any
 from wallclimb.cli.options import (
     add_control_rate_option,
     add_execution_options,
+    add_route_options,
     add_sim_options,
     add_wall_height_option,
 )
@@ -41,11 +42,13 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "optimize",
         help="find a faster strategy with CMA-ES (writes best.toml)",
-        description="CMA-ES over a strategy's rule delays, per-limb timings and desired poses; writes "
-        "best.toml, history.csv, summary.json, convergence.png.",
+        description="CMA-ES over a strategy's rule delays, per-limb timings and desired poses, on the free "
+        "wall or on a route (--route, --wall-angle-deg); writes best.toml, history.csv, summary.json, "
+        "convergence.png.",
     )
     p.add_argument("--strategy", default="crosswise", metavar="NAME|FILE", help="start strategy (default %(default)s)")
     add_sim_options(p, default_duration=30.0)
+    add_route_options(p)
     p.add_argument(
         "--budget",
         type=_int_type("--budget", 2, 1_000_000),
@@ -81,6 +84,23 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(handler=handle)
 
 
+def reproduce_command(settings: Any, out: Path) -> str:
+    """The ``wallclimb run`` command line that reproduces ``best_summary``."""
+    s = settings
+    parts = ["wallclimb run", f"--strategy {out / 'best.toml'}", f"--duration {s.duration_s:g}"]
+    parts += [f"--height-m {s.height_m:g}", f"--mass-kg {s.mass_kg:g}", f"--timestep {s.timestep_s:g}"]
+    from wallclimb.model.mjcf import WallSpec
+
+    # on a route, the default wall height means "the route's own" (as in `wallclimb run`)
+    parts += (
+        [f"--wall-height-m {s.wall_height_m:g}"] if s.route is None or s.wall_height_m != WallSpec().height_m else []
+    )
+    parts += [f"--route {s.route}"] if s.route is not None else []
+    parts += [f"--wall-angle-deg {s.wall_angle_deg:g}"] if s.wall_angle_deg is not None else []
+    parts += [f"--control-rate-hz {s.control_rate_hz:g}", "--no-video", "--out DIR"]
+    return " ".join(parts)
+
+
 def handle(args: argparse.Namespace) -> int:
     """Run the search and write its files."""
     from wallclimb.climbing.loader import load_strategy
@@ -93,6 +113,10 @@ def handle(args: argparse.Namespace) -> int:
     require("cma", "optimize")
     check_engine(args.address, args.ray)
     base = load_strategy(args.strategy)
+    if args.route is not None:
+        from wallclimb.routes import load_route
+
+        load_route(args.route)  # a bad route: one line now, not one failed run per candidate
     settings = OptimizeSettings(
         source=str(args.strategy),
         budget=args.budget,
@@ -105,6 +129,8 @@ def handle(args: argparse.Namespace) -> int:
         timestep_s=args.timestep,
         wall_height_m=args.wall_height_m,
         control_rate_hz=args.control_rate_hz,
+        route=args.route,
+        wall_angle_deg=args.wall_angle_deg,
     )
     out = prepare_output_dir(Path(args.out), force=args.force, outputs=OPTIMIZE_OUTPUTS)
     start = time.perf_counter()
@@ -141,6 +167,7 @@ def handle(args: argparse.Namespace) -> int:
     )
     for name in OPTIMIZE_OUTPUTS:
         print(f"  wrote {out / name}")
+    print(f"  reproduce the best run: {reproduce_command(settings, out)}")
     if result.interrupted:
         return 128 + int(result.signum or 2)
     return 0

@@ -1,8 +1,12 @@
-"""``wallclimb sweep``: a grid of runs (strategies x heights x masses) on local processes or Ray.
+"""``wallclimb sweep``: a grid of runs (strategies x bodies x routes x wall angles) on processes or Ray.
 
-Writes ``sweep.csv`` (one row per run), ``sweep.md`` (height gained, strategy x body), ``sweep.json``
-(every run's full summary and where it ran) and the heatmap ``sweep.png``. A run that fails is a cell
-saying so, not the end of the sweep; Ctrl-C keeps what finished (exit 130).
+The grid is strategy x (height x mass) x route x wall angle: ``--routes`` (built-in names, route
+files, ``random:SEED``) and ``--wall-angles`` add the last two axes (without ``--routes``: the free
+wall, which is vertical). Writes ``sweep.csv`` (one row per run, with its route and angle),
+``sweep.md`` (height gained, one row per strategy x route x angle, one column per body),
+``sweep.json`` (every run's full summary and where it ran) and the heatmap ``sweep.png`` (the same
+table). A run that fails is a cell saying so, not the end of the sweep; Ctrl-C keeps what finished
+(exit 130).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from wallclimb.cli.options import (
     height_type,
     mass_type,
     timestep_type,
+    wall_angle_type,
 )
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG
@@ -43,8 +48,9 @@ def add_parser(sub: Any) -> None:
     """Register ``sweep``."""
     p = sub.add_parser(
         "sweep",
-        help="run a grid of strategies x body sizes in parallel (processes or Ray)",
-        description="Run every strategy for every height x mass; write sweep.csv, sweep.md, sweep.json, sweep.png.",
+        help="run a grid of strategies x body sizes (x routes x wall angles) in parallel (processes or Ray)",
+        description="Run every strategy for every height x mass (x route x wall angle); write sweep.csv, "
+        "sweep.md, sweep.json, sweep.png.",
     )
     p.add_argument("--strategies", default="crosswise,frog", metavar="A,B,...", help="built-in names or .toml files")
     p.add_argument(
@@ -69,12 +75,59 @@ def add_parser(sub: Any) -> None:
         metavar="DT",
         help=f"physics step (default {DEFAULT_TIMESTEP_S:g} s)",
     )
+    p.add_argument(
+        "--routes",
+        default=None,
+        metavar="R,...",
+        help="routes to climb: built-in names (`wallclimb routes`), random:SEED, or .toml route files "
+        "(default: the paper's free wall)",
+    )
+    p.add_argument(
+        "--wall-angles",
+        type=_list_of("--wall-angles", wall_angle_type),
+        default=None,
+        metavar="A,...",
+        help="wall tilts in degrees (> 0 overhanging; needs --routes unless 0); default each route's own angle",
+    )
     add_wall_height_option(p)
     add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
     p.set_defaults(handler=handle)
+
+
+def _routes(args: argparse.Namespace) -> list[str | None]:
+    """The route axis: ``[None]`` (free wall) or each ``--routes`` item, loaded once here to check it."""
+    from wallclimb.routes import load_route
+
+    if args.routes is None:
+        return [None]
+    items = [r.strip() for r in str(args.routes).split(",") if r.strip()]
+    if not items:
+        raise InvalidParameterError("--routes: give at least one route (a built-in name, random:SEED or a .toml file)")
+    for item in dict.fromkeys(items):
+        load_route(item)  # RouteError: one line naming the route and what is allowed
+    return list(dict.fromkeys(items))
+
+
+def _angles(args: argparse.Namespace, routes: list[str | None]) -> list[float | None]:
+    """The wall-angle axis: ``[None]`` (each route's own) or ``--wall-angles``."""
+    if args.wall_angles is None:
+        return [None]
+    if routes == [None] and any(a != 0.0 for a in args.wall_angles):
+        raise InvalidParameterError(
+            f"--wall-angles {','.join(f'{a:g}' for a in args.wall_angles)}: a tilted wall needs --routes "
+            "(the paper's free wall is vertical); allowed without --routes: 0"
+        )
+    return list(args.wall_angles)
+
+
+def cell_name(label: str, h: float, m: float, route: str | None, angle: float | None) -> str:
+    """A cell's run name, e.g. ``crosswise 1.75 m / 70 kg on ladder at 15 deg``."""
+    where = "" if route is None else f" on {route}"
+    tilt = "" if angle is None else f" at {angle:g} deg"
+    return f"{label} {h:g} m / {m:g} kg{where}{tilt}"
 
 
 def plan(args: argparse.Namespace) -> list[tuple[str, Any]]:
@@ -89,10 +142,12 @@ def plan(args: argparse.Namespace) -> list[tuple[str, Any]]:
     for src in dict.fromkeys(sources):
         strategy = load_strategy(src)
         labels[src] = strategy.name if src.endswith(".toml") else src
+    routes = _routes(args)
+    angles = _angles(args, routes)
     cells = []
-    for src, h, m in itertools.product(labels, args.heights, args.masses):
+    for src, route, angle, h, m in itertools.product(labels, routes, angles, args.heights, args.masses):
         spec = RunSpec(
-            name=f"{labels[src]} {h:g} m / {m:g} kg",
+            name=cell_name(labels[src], h, m, route, angle),
             source=src,
             duration_s=args.duration,
             timestep_s=args.timestep,
@@ -100,6 +155,8 @@ def plan(args: argparse.Namespace) -> list[tuple[str, Any]]:
             mass_kg=m,
             wall_height_m=args.wall_height_m,
             control_rate_hz=args.control_rate_hz,
+            route=route,
+            wall_angle_deg=angle,
         )
         cells.append((labels[src], spec))
     return cells
@@ -135,13 +192,22 @@ def handle(args: argparse.Namespace) -> int:
             executor.terminate()
             signum = stop.signum or 2
     done = [
-        SweepCell(label, spec.height_m, spec.mass_kg, results.get(i, {"error": "interrupted"}))
+        SweepCell(
+            label,
+            spec.height_m,
+            spec.mass_kg,
+            results.get(i, {"error": "interrupted"}),
+            route=spec.route,
+            wall_angle_deg=spec.wall_angle_deg,
+        )
         for i, (label, spec) in enumerate(cells)
     ]
     settings = {
         "duration": f"{args.duration:g} s",
         "timestep": f"{args.timestep:g} s",
-        "wall": f"{args.wall_height_m:g} m",
+        "wall": f"{args.wall_height_m:g} m" if args.routes is None else "each route's own height",
+        **({"routes": str(args.routes)} if args.routes is not None else {}),
+        **({"wall angles": ", ".join(f"{a:g} deg" for a in args.wall_angles)} if args.wall_angles else {}),
         "executed on": where,
         "wall time": f"{time.perf_counter() - start:.1f} s",
     }

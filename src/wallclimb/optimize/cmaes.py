@@ -47,6 +47,10 @@ class OptimizeSettings:
     timestep_s: float = 2e-3
     wall_height_m: float = 10.0
     control_rate_hz: float = 1000.0
+    route: str | None = None
+    """A route (built-in name, ``random:SEED`` or file, as ``--route`` takes); ``None``: the free wall."""
+    wall_angle_deg: float | None = None
+    """Wall tilt (needs ``route``); ``None``: the route's own angle, or 0."""
     weights: ObjectiveWeights = field(default_factory=ObjectiveWeights)
 
     def __post_init__(self) -> None:
@@ -58,6 +62,11 @@ class OptimizeSettings:
             raise InvalidParameterError(f"sigma0={self.sigma0} is out of range; allowed: 0 < sigma0 <= 1")
         if self.popsize is not None and not 2 <= self.popsize <= 10_000:
             raise InvalidParameterError(f"--popsize={self.popsize} is out of range; allowed: 2..10000")
+        if self.route is None and self.wall_angle_deg not in (None, 0.0):
+            raise InvalidParameterError(
+                f"--wall-angle-deg {self.wall_angle_deg:g}: a tilted wall needs --route (the paper's free wall is "
+                "vertical); allowed without --route: 0"
+            )
 
 
 @dataclass
@@ -105,6 +114,8 @@ def _spec(settings: OptimizeSettings, index: int, toml: str) -> RunSpec:
         mass_kg=s.mass_kg,
         wall_height_m=s.wall_height_m,
         control_rate_hz=s.control_rate_hz,
+        route=s.route,
+        wall_angle_deg=s.wall_angle_deg,
     )
 
 
@@ -123,7 +134,10 @@ def optimize(
     result = OptimizationResult(space, [])
     description = (
         f"CMA-ES from {base.name!r} ({settings.budget} evaluations of {settings.duration_s:g} s, seed {settings.seed}, "
-        f"{settings.height_m:g} m / {settings.mass_kg:g} kg)"
+        f"{settings.height_m:g} m / {settings.mass_kg:g} kg"
+        + (f", route {settings.route}" if settings.route else "")
+        + (f" at {settings.wall_angle_deg:g} deg" if settings.wall_angle_deg is not None else "")
+        + ")"
     )
     opts: dict[str, Any] = {
         "bounds": [0.0, 1.0],

@@ -4,12 +4,18 @@
 
     J = r - w_f\\,[\\mathrm{fell} \\lor \\mathrm{diverged}] - w_d\\,[\\mathrm{diverged}]
         - w_s\\,\\bar s - w_g \\sum_{h \\in \\mathrm{hands}} \\max(0, F_h / (m g) - 1)
+        - w_b\\, B + w_t\\,[\\mathrm{topped\\_out} \\land \\lnot\\mathrm{fell}]
 
 with :math:`r` = ``climb_rate_mps`` (height gained / simulated time), :math:`\\bar s` the mean over
 joints of ``torque_saturated_fraction`` (the fraction of the run each joint spends at its strength
 limit) and :math:`F_h / (m g)` = ``peak_grip_force_bw`` of a hand (its largest grip force in body
-weights). A run that fails outright (no summary) scores :data:`FAILED_OBJECTIVE`: every candidate is
-scored, none is lost.
+weights). The last two terms matter most on routes: :math:`B` is the total of ``grip_breaks``
+(a hold overloaded until it let go, summed over the four effectors; grips have a strength in route
+mode and with ``--grip-limits``, else the key is absent and :math:`B = 0`), and ``topped_out`` (a
+hand on the route's top hold, or gripping near the free wall's top) without a fall earns
+:math:`w_t`: a run that tops out stops early, and its climb rate alone would not tell it from one
+that went as fast but stopped short. A run that fails outright (no summary) scores
+:data:`FAILED_OBJECTIVE`: every candidate is scored, none is lost.
 """
 
 from __future__ import annotations
@@ -34,6 +40,11 @@ class ObjectiveWeights:
     rate a faster strategy wins: a faster climb must not be bought with effort at the strength limit)."""
     grip_mps_per_bw: float = 0.02
     """Per body weight of hand grip force above one body weight, per hand."""
+    grip_break_mps: float = 0.02
+    """Per grip break (``grip_breaks``): a lost hold costs a re-reach, and often the climb."""
+    topped_out_mps: float = 0.1
+    """Reaching the top (``topped_out``) without a fall: about one body's climb rate, so the search prefers
+    finishing the route to climbing fast and stopping short."""
 
     def as_dict(self) -> dict[str, float]:
         """The weights, for ``summary.json``."""
@@ -52,6 +63,11 @@ def grip_excess_bw(summary: dict[str, Any]) -> float:
     return sum(max(0.0, f - 1.0) for name, f in grips.items() if name.endswith("hand"))
 
 
+def grip_breaks(summary: dict[str, Any]) -> int:
+    """Total of ``grip_breaks`` over the effectors (0 without grip strength)."""
+    return int(sum(summary.get("grip_breaks", {}).values()))
+
+
 def objective(summary: dict[str, Any] | None, weights: ObjectiveWeights | None = None) -> float:
     """:math:`J` of a run's summary (:data:`FAILED_OBJECTIVE` for ``None``)."""
     if summary is None:
@@ -65,4 +81,6 @@ def objective(summary: dict[str, Any] | None, weights: ObjectiveWeights | None =
         - w.diverged_mps * diverged
         - w.saturation_mps * mean_saturation(summary)
         - w.grip_mps_per_bw * grip_excess_bw(summary)
+        - w.grip_break_mps * grip_breaks(summary)
+        + w.topped_out_mps * (bool(summary["topped_out"]) and not fell)
     )

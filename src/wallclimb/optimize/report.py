@@ -2,9 +2,9 @@
 
 ``history.csv`` has one row per evaluation: ``evaluation``, ``generation``, ``objective``, the summary
 figures the objective uses (``climb_rate_mps``, ``height_gain_m``, ``fell``, ``diverged``,
-``mean_torque_saturated_fraction``, ``grip_excess_bw``), ``error``, then every parameter by its key
-path. Every file is rewritten atomically after each generation, so an interrupted or killed search
-leaves consistent files of everything evaluated so far.
+``mean_torque_saturated_fraction``, ``grip_excess_bw``, ``topped_out``, ``grip_breaks``),
+``error``, then every parameter by its key path. Every file is rewritten atomically after each
+generation, so an interrupted or killed search leaves consistent files of everything evaluated so far.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from wallclimb.optimize.cmaes import OptimizationResult, OptimizeSettings
-from wallclimb.optimize.objective import grip_excess_bw, mean_saturation
+from wallclimb.optimize.objective import grip_breaks, grip_excess_bw, mean_saturation
 from wallclimb.outputs.atomic import atomic_path, write_text_atomic
 
 BEST_FILE = "best.toml"
@@ -31,6 +31,8 @@ FIGURE_COLUMNS = (
     "diverged",
     "mean_torque_saturated_fraction",
     "grip_excess_bw",
+    "topped_out",
+    "grip_breaks",
 )
 
 
@@ -50,6 +52,8 @@ def history_csv(result: OptimizationResult) -> str:
                 str(s["diverged"]).lower(),
                 repr(mean_saturation(s)),
                 repr(grip_excess_bw(s)),
+                str(s["topped_out"]).lower(),
+                str(grip_breaks(s)),
             ]
         w.writerow([e.index, e.generation, repr(e.objective), *figures, e.error or "", *map(repr, e.values)])
     return buf.getvalue()
@@ -83,6 +87,8 @@ def summary_dict(
             "timestep_s": settings.timestep_s,
             "wall_height_m": settings.wall_height_m,
             "control_rate_hz": settings.control_rate_hz,
+            "route": settings.route,
+            "wall_angle_deg": settings.wall_angle_deg,
             "executed_on": engine,
         },
     }

@@ -54,6 +54,10 @@ class RunSpec:
     """Also draw the run's own ``climb.png`` (needs ``out``)."""
     strategy_toml: str | None = None
     """The strategy itself as TOML text (an optimiser's candidate); wins over ``source``."""
+    route: str | None = None
+    """A route (built-in name, ``random:SEED`` or route file, as ``--route`` takes); ``None``: the free wall."""
+    wall_angle_deg: float | None = None
+    """Wall tilt (needs ``route``); ``None``: the route's angle, or 0."""
 
 
 def worker_identity() -> dict[str, Any]:
@@ -71,6 +75,7 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
     from wallclimb.model.anthropometry import BodyDimensions
     from wallclimb.model.mjcf import WallSpec
     from wallclimb.outputs.atomic import write_text_atomic
+    from wallclimb.routes import load_route
     from wallclimb.simulation.config import SimulationConfig
     from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -86,6 +91,8 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
             body=BodyDimensions(spec.height_m, spec.mass_kg),
             wall=WallSpec(height_m=spec.wall_height_m),
             control_rate_hz=spec.control_rate_hz,
+            route=load_route(spec.route) if spec.route is not None else None,
+            wall_angle_deg=spec.wall_angle_deg,
         )
         out = Path(spec.out) if spec.out is not None else None
         summary = ClimbSimulation(config, strategy_source=spec.source).run(out_dir=out)
