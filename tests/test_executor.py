@@ -17,6 +17,7 @@ from wallclimb.cli.main import main
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.errors import WallclimbError
 from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.executor import ProcessExecutor, RunSpec, make_executor
 from wallclimb.simulation.ray_executor import RayExecutor
@@ -26,6 +27,7 @@ WALL_CLOCK = ("wall_time_s", "real_time_factor")
 SPECS = [
     RunSpec(name="a", source="crosswise", duration_s=1.0),
     RunSpec(name="b", source="frog", duration_s=1.0, height_m=1.6, mass_kg=55.0),
+    RunSpec(name="route", source="crosswise", duration_s=0.5, route="random:2", wall_angle_deg=-5.0),
     RunSpec(name="bad", source="no-such-strategy", duration_s=1.0),
 ]
 
@@ -39,15 +41,18 @@ def _here(spec: RunSpec) -> dict[str, Any]:
         strategy=load_strategy(spec.source),
         duration_s=spec.duration_s,
         body=BodyDimensions(spec.height_m, spec.mass_kg),
+        route=load_route(spec.route) if spec.route else None,
+        wall_angle_deg=spec.wall_angle_deg,
     )
     return _physics(ClimbSimulation(config).run())
 
 
 def _check(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    for spec, res in zip(SPECS[:2], results[:2], strict=True):
+    for spec, res in zip(SPECS[:3], results[:3], strict=True):
         assert _physics(res["summary"]) == _here(spec)
         assert res["worker"]["pid"] != os.getpid()
-    assert "unknown strategy" in results[2]["error"] and "summary" not in results[2]
+    assert results[2]["summary"]["route"] == "random:2" and results[2]["summary"]["wall_angle_deg"] == -5.0
+    assert "unknown strategy" in results[3]["error"] and "summary" not in results[3]
     return results
 
 
