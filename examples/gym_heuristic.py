@@ -4,6 +4,10 @@ Whenever all four limbs hold and have held for ``--wait`` seconds, swing the nex
 (left hand + right foot, then right hand + left foot). Run::
 
     .venv/bin/python examples/gym_heuristic.py --duration 20
+    .venv/bin/python examples/gym_heuristic.py --duration 20 --route ladder   # on a route of holds
+
+With a route, the observation also holds each limb's nearest holds (``wallclimb.gym.holds``); this
+policy does not look at them: the route planner picks where each swing goes.
 """
 
 from __future__ import annotations
@@ -31,8 +35,9 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=20.0)
     p.add_argument("--wait", type=float, default=0.15, help="seconds all four limbs hold before the next swing")
+    p.add_argument("--route", default=None, help="a route: built-in name, random:SEED or .toml file")
     args = p.parse_args()
-    env = gym.make(wallclimb.gym.ENV_ID, duration_s=args.duration)
+    env = gym.make(wallclimb.gym.ENV_ID, duration_s=args.duration, route=args.route)
     obs, _ = env.reset(seed=0)
     sim = env.unwrapped.sim
     n_q_v = sim.model.nq + sim.model.nv

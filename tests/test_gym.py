@@ -6,12 +6,15 @@ identical action sequences, and the physics: swinging the limbs moves the body, 
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils.env_checker import check_env
 
 import wallclimb.gym
 from wallclimb.gym.env import ClimbEnv
+from wallclimb.gym.holds import FEATURES
 
 
 def test_registered_and_checked_by_gymnasium() -> None:
@@ -68,3 +71,66 @@ def test_the_example_heuristic_policy_climbs() -> None:
     assert done.returncode == 0, done.stderr
     gained = float(re.search(r"height gained ([-+0-9.]+) m", done.stdout).group(1))  # type: ignore[union-attr]
     assert gained > 0.3 and "FELL" not in done.stdout
+
+
+SMALL_ROUTE = """
+name = "four-and-one"
+start = ["rh", "lh", "rf", "lf"]
+[[hold]]
+id = "rh"
+y = -0.3
+z = 2.0
+[[hold]]
+id = "lh"
+y = 0.3
+z = 2.0
+kind = "crimp"
+[[hold]]
+id = "rf"
+y = -0.15
+z = 0.25
+kind = "foot"
+[[hold]]
+id = "lf"
+y = 0.15
+z = 0.25
+kind = "foot"
+"""
+
+
+def test_with_a_route_checked_by_gymnasium_and_deterministic() -> None:
+    env = gym.make(wallclimb.gym.ENV_ID, duration_s=0.6, route="random:4", wall_angle_deg=10.0)
+    check_env(env.unwrapped, skip_render_check=True)
+    plain = ClimbEnv(duration_s=0.6)
+    assert env.observation_space.shape == (plain.observation_space.shape[0] + 4 * 3 * len(FEATURES),)
+    actions = np.random.default_rng(1).uniform(-1, 1, (30, 24)).astype(np.float32)
+    a, ra = _rollout(env.unwrapped, actions)
+    b, rb = _rollout(env.unwrapped, actions)
+    assert a.tobytes() == b.tobytes() and ra == rb
+
+
+def test_the_nearest_holds_are_the_routes_own_in_the_wall_frame(tmp_path: Path) -> None:
+    """Recomputed from the route file's coordinates and MuJoCo's effector sites, by brute force."""
+    route = tmp_path / "r.toml"
+    route.write_text(SMALL_ROUTE, encoding="utf-8")
+    angle = -12.0
+    env = ClimbEnv(duration_s=0.5, route=str(route), wall_angle_deg=angle, nearest_holds=3)
+    obs, _ = env.reset(seed=0)
+    holds = obs[-4 * 3 * len(FEATURES) :].reshape(4, 3, len(FEATURES))
+    a = np.radians(angle)
+    across, up, out = np.array([0, 1.0, 0]), np.array([-np.sin(a), 0, np.cos(a)]), np.array([-np.cos(a), 0, -np.sin(a)])
+    spec = [(-0.3, 2.0, 1.0, True), (0.3, 2.0, 0.5, True), (-0.15, 0.25, 0.0, False), (0.15, 0.25, 0.0, False)]
+    sim = env.sim
+    for i, e in enumerate(sim.climber.effectors):
+        p = sim.data.site_xpos[e.site]
+        want = []
+        for y, z, pull, hand_ok in spec:
+            if e.name.endswith("hand") and not hand_ok:
+                continue  # a hand cannot use a foot hold
+            d = y * across + z * up - p  # world offset to the hold, on the face
+            want.append((float(np.hypot(d @ across, d @ up)), [d @ across, d @ up, d @ out, pull, 1.0]))
+        want.sort(key=lambda w: w[0])
+        rows = np.array([w[1] for w in want[:3]] + [[0.0] * 5] * (3 - len(want[:3])))
+        np.testing.assert_allclose(holds[i], rows, atol=1e-5)
+        assert abs(holds[i, 0, 0]) < 0.02 and abs(holds[i, 0, 1]) < 0.02  # it starts on its start hold
+    assert holds[0, 2, 4] == 0.0 and holds[2, 2, 4] == 1.0  # hands: two usable holds, padded; feet: four

@@ -16,15 +16,24 @@ wallclimb run; the strategy's rules do not (the policy decides), its timings and
 **Observation** (``Box(-inf, inf, (n,), float32)``): ``qpos`` (root position, root quaternion, joint
 angles), ``qvel``, the centre of mass (3), then per effector the one-hot state (5), whether it holds,
 the time in its state (s) and its position relative to the COM (3), and the elapsed fraction of the
-episode (1). (There are no routes, so no holds to observe yet.)
+episode (1). With a route (``route=``, as ``--route`` takes: a built-in name, ``random:SEED`` or a
+route file; ``wall_angle_deg=`` tilts the wall), then per effector its ``nearest_holds`` (default 3)
+nearest usable holds, 5 numbers each: the offset from the effector to the hold in the wall's frame
+(across, up and out of the face; m), the hold's hand pull strength (body weights) and a "present" flag,
+zeros where the route has fewer holds (:mod:`wallclimb.gym.holds`). In route mode a swing goes to the
+hold the route planner picks, and grips have a strength (they break when overloaded).
 
 **Reward** per step, so that an episode's return is ``duration_s`` times the optimiser's objective
 (:mod:`wallclimb.optimize.objective`) up to sampling:
 
-.. math:: r = \\Delta z_{com} - w_s\\, s\\, \\Delta t - w_g\\, e\\, \\Delta t - w_f T [\\text{fell now}]
+.. math::
+
+    r = \\Delta z_{com} - w_s\\, s\\, \\Delta t - w_g\\, e\\, \\Delta t - w_f T [\\text{fell now}]
+        - w_b T\\, \\Delta B + w_t T [\\text{topped out now, no fall}]
 
 with :math:`s` the fraction of joints at their strength limit, :math:`e` the hands' grip force above
-one body weight (in body weights), :math:`T` = ``duration_s``.
+one body weight (in body weights), :math:`\\Delta B` the grips that broke during the step (route
+mode), :math:`T` = ``duration_s``.
 
 **Ends.** ``terminated`` on a fall, a divergence or reaching the top; ``truncated`` at ``duration_s``.
 ``reset(seed=...)`` is deterministic (the simulation itself has no randomness).
@@ -45,8 +54,11 @@ from wallclimb.climbing.poses import POSE_KINDS, chain_keys, resolve_poses
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import MAX_TIMING_S, Rule, Strategy
 from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.gym.holds import DEFAULT_NEAREST_HOLDS, NearestHolds
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.optimize.objective import ObjectiveWeights
+from wallclimb.routes import load_route
+from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -83,8 +95,13 @@ class ClimbEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         mass_kg: float = 70.0,
         ticks_per_step: int = 10,
         weights: ObjectiveWeights | None = None,
+        route: str | None = None,
+        wall_angle_deg: float | None = None,
+        nearest_holds: int = DEFAULT_NEAREST_HOLDS,
     ) -> None:
         self.base = load_strategy(strategy)
+        self.route = load_route(route) if route is not None else None
+        self.wall_angle_deg = wall_angle_deg
         self.strategy = policy_strategy(self.base)
         self.duration_s = float(duration_s)
         self.body = BodyDimensions(height_m, mass_kg)
@@ -101,17 +118,33 @@ class ClimbEnv(gymnasium.Env[np.ndarray, np.ndarray]):
                 )
         self._n_pose = sum(len(p[3]) for p in self._nominal)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(len(EFFECTORS) + self._n_pose,), dtype=np.float32)
+        self.holds: NearestHolds | None = None
+        """The route part of the observation, ``None`` on the free wall."""
         self.sim = self._new_sim()
+        if self.route is not None:
+            self.holds = NearestHolds(self.route, WallFrame(self.sim.config.effective_wall_angle_deg), nearest_holds)
         n_obs = len(self._observe())
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float32)
 
     def _new_sim(self) -> ClimbSimulation:
-        config = SimulationConfig(strategy=self.strategy, duration_s=self.duration_s, body=self.body)
+        config = SimulationConfig(
+            strategy=self.strategy,
+            duration_s=self.duration_s,
+            body=self.body,
+            route=self.route,
+            wall_angle_deg=self.wall_angle_deg,
+        )
         sim = ClimbSimulation(config)
         self._offsets = np.zeros(self._n_pose)
         self._last_z = sim.metrics.com_z
         self._was_fallen = False
+        self._was_topped = False
+        self._breaks = 0
         return sim
+
+    def _grip_breaks(self) -> int:
+        g = self.sim.grip_limited
+        return 0 if g is None else int(sum(g.grip_breaks))
 
     # ---------------------------------------------------------------- observation
     def _observe(self) -> np.ndarray:
@@ -125,7 +158,10 @@ class ClimbEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             onehot = np.zeros(N_STATES)
             onehot[int(fsm.state)] = 1.0
             limbs += [onehot, [float(c.holding[i]), t - fsm.entered_s], d.site_xpos[e.site] - com]
-        return np.concatenate([d.qpos, d.qvel, com, *map(np.ravel, limbs), [t / self.duration_s]]).astype(np.float32)
+        parts = [d.qpos, d.qvel, com, *map(np.ravel, limbs), [t / self.duration_s]]
+        if self.holds is not None:
+            parts.append(self.holds.observe(d.site_xpos[[e.site for e in sim.climber.effectors]]))
+        return np.concatenate(parts).astype(np.float32)
 
     # ---------------------------------------------------------------- gymnasium API
     def reset(
@@ -178,11 +214,21 @@ class ClimbEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self._was_fallen = m.fell
         reward = (m.com_z - self._last_z) - w.saturation_mps * sat * dt - w.grip_mps_per_bw * excess * dt
         reward -= w.fall_mps * self.duration_s * fell_now
-        self._last_z = m.com_z
+        breaks = self._grip_breaks()
         topped = sim.at_top()
+        reward -= w.grip_break_mps * self.duration_s * (breaks - self._breaks)
+        reward += w.topped_out_mps * self.duration_s * (topped and not self._was_topped and not m.fell)
+        self._breaks, self._was_topped = breaks, topped
+        self._last_z = m.com_z
         terminated = bool(m.fell or not ok or topped)
         truncated = bool(not terminated and sim.data.time >= self.duration_s - 1e-9)
-        info = {"time_s": float(sim.data.time), "height_gain_m": m.height_gain_m, "fell": m.fell, "topped_out": topped}
+        info = {
+            "time_s": float(sim.data.time),
+            "height_gain_m": m.height_gain_m,
+            "fell": m.fell,
+            "topped_out": topped,
+            "grip_breaks": breaks,
+        }
         return self._observe(), float(reward), terminated, truncated, info
 
     def _grip_bw_now(self) -> list[float]:
