@@ -53,8 +53,8 @@ from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.poses import POSE_KINDS, chain_keys, resolve_poses
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import MAX_TIMING_S, Rule, Strategy
-from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.gym.holds import DEFAULT_NEAREST_HOLDS, NearestHolds
+from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.optimize.objective import ObjectiveWeights
 from wallclimb.routes import load_route
