@@ -12,8 +12,8 @@ effector's distance in front of the face).
 The :data:`features <FEATURES>` of the ``k`` holds with the smallest on-face distance
 :math:`\\lVert(\\Delta_{j,y}, \\Delta_{j,z})\\rVert` (ties: the lower hold index) are, nearest
 first: :math:`\\Delta_j` (3, m), the hold's hand pull strength (its kind's ``hand_pull_bw``, body
-weights; 0 for a foot hold) and 1 ("present"). When the route has fewer than ``k`` usable holds, the rest is zeros, "present"
-included. Effectors in the order of :data:`~wallclimb.model.skeleton.EFFECTORS`.
+weights; 0 for a foot hold) and 1 ("present"). When the route has fewer than ``k`` usable holds,
+the rest is zeros, "present" included. Effectors in the order of :data:`~wallclimb.model.skeleton.EFFECTORS`.
 """
 
 from __future__ import annotations
