@@ -12,6 +12,7 @@ from PIL import Image
 
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.outputs.climb_png import COM_RGB, nice_ticks
 from wallclimb.outputs.palette import rgb255, state_rgb
 from wallclimb.outputs.plots import CLIMB_SIZE_PX, COMPARE_SIZE_PX, _decimate, plot_climb, plot_compare
 from wallclimb.outputs.timeline import grips, state_runs
@@ -101,3 +102,35 @@ def test_decimation_keeps_extremes_and_ends() -> None:
     assert len(tt) <= 20_002
     assert yy.max() == 5.0 and yy.min() == -7.0
     assert tt[-1] == t[-1] and np.all(np.diff(tt) >= 0)
+
+
+def test_climb_png_com_line_spans_the_data_with_five_percent_margins(traj: Trajectory, tmp_path: Path) -> None:
+    """The dark-blue COM curve fills 1/1.1 of the COM axes' height (matplotlib's 5 % margins)."""
+    img = np.asarray(Image.open(plot_climb(traj, tmp_path / "climb.png")).convert("RGB")).astype(int)
+    black = (img.sum(axis=-1) < 450).mean(axis=1) > 0.8  # rows that are mostly dark: the axes frames
+    frame_rows = np.flatnonzero(black)
+    groups = np.split(frame_rows, np.flatnonzero(np.diff(frame_rows) > 1) + 1)
+    top, bottom = groups[0][-1], groups[1][0]  # the COM axes' top and bottom spines
+    blue = np.abs(img - np.array(COM_RGB)).sum(axis=-1) < 40
+    blue[: top + 80, :300] = False  # the legend's sample of the line, top left
+    blue = blue[top + 1 : bottom]
+    rows = np.flatnonzero(blue.any(axis=1))
+    z = np.asarray(traj.com_height_m)
+    start = traj.summary["start_com_height_m"]
+    span = max(z.max(), start) - min(z.min(), start)
+    assert span > 0.1
+    assert (rows[-1] - rows[0]) / (bottom - top) == pytest.approx(1 / 1.1, abs=0.02)
+
+
+def test_nice_ticks_are_evenly_spaced_round_numbers_inside_the_range() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        lo = float(rng.uniform(-50, 50))
+        hi = lo + float(10 ** rng.uniform(-3, 2))
+        ticks, decimals = nice_ticks(lo, hi, 9)
+        assert 2 <= len(ticks) <= 10 and ticks[0] >= lo - 1e-9 and ticks[-1] <= hi + 1e-9
+        step = float(np.diff(ticks).mean())
+        mantissa = step / 10 ** np.floor(np.log10(step))
+        assert min(abs(mantissa - m) for m in (1, 2, 2.5, 5, 10)) < 1e-6
+        labels = [f"{v:.{decimals}f}" for v in ticks]
+        assert len(set(labels)) == len(labels)  # enough decimals to tell the ticks apart

@@ -8,6 +8,8 @@ Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 3 the si
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import re
 import signal
 import sys
@@ -73,8 +75,34 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _prepare_run(argv: Sequence[str], whole_process: bool) -> None:
+    """Before anything heavy is imported: ``wallclimb run --no-video`` loads MuJoCo without OpenGL.
+
+    Only in a process that is the command itself (``argv`` from the command line), which renders
+    nothing (:func:`wallclimb.outputs.gl.import_mujoco_without_gl`).
+    """
+    if whole_process and argv[:1] == ["run"] and "--no-video" in argv:
+        from wallclimb.outputs.gl import import_mujoco_without_gl
+
+        import_mujoco_without_gl()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    _prepare_run(words, whole_process=argv is None)
+    code = _main(words)
+    if argv is None and words[:1] == ["run"]:
+        # `wallclimb run` is done and every file is written and closed: skip the interpreter's
+        # teardown of NumPy and MuJoCo (several hundredths of a second of a short run).
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(BrokenPipeError, OSError, ValueError):  # a closed pipe: nothing more to say
+                stream.flush()
+        os._exit(code)
+    return code
+
+
+def _main(argv: Sequence[str]) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -215,19 +215,6 @@ def handle(args: argparse.Namespace) -> int:
     ``trajectory.npz`` and ``summary.json`` are written first (also after a signal or a divergence),
     then the derived files; every file is written atomically.
     """
-    from wallclimb.outputs.plot_prefetch import PlotPrefetch
-
-    # First of all: a helper that loads matplotlib on the other core while this process loads MuJoCo
-    # and climbs (matplotlib costs a short run as much as everything else together).
-    helper = PlotPrefetch.start()
-    try:
-        return _handle(args, helper)
-    finally:
-        if helper is not None:
-            helper.close()
-
-
-def _handle(args: argparse.Namespace, helper: Any) -> int:
     from wallclimb.cli.main import EXIT_DIVERGED
     from wallclimb.outputs.export import RUN_EXPORT_FILES, write_run_exports
     from wallclimb.outputs.progress import make_progress
@@ -252,7 +239,6 @@ def _handle(args: argparse.Namespace, helper: Any) -> int:
             video=not args.no_video and stop.signum is None,
             video_options=video_options_from(args),
             cancel=lambda: stop.signum is not None,  # a signal while rendering: drop the video, keep the rest
-            plotter=helper.plot if helper is not None else None,
         )
         files += write_run_exports(out, args.export if stop.signum is None else ())
     files.insert(0, out / "summary.json")

@@ -24,6 +24,12 @@ INSTALL_HINT = (
 )
 
 
+_defaulted = False
+"""Whether :func:`configure_default` chose the backend (the user did not)."""
+_imported_without_gl = False
+"""Whether :func:`import_mujoco_without_gl` imported MuJoCo in this process."""
+
+
 def configure_default() -> None:
     """Make ``MUJOCO_GL=egl`` the default on Linux when the user has not chosen a backend.
 
@@ -32,12 +38,38 @@ def configure_default() -> None:
     """
     if "mujoco" in sys.modules:
         return
+    global _defaulted
     if sys.platform.startswith("linux") and not os.environ.get("MUJOCO_GL"):
         os.environ["MUJOCO_GL"] = "egl"
+        _defaulted = True
+
+
+def import_mujoco_without_gl() -> None:
+    """Import MuJoCo without its OpenGL backend, for a process that renders nothing.
+
+    ``wallclimb run --no-video`` draws no frame, yet ``import mujoco`` loads PyOpenGL's EGL bindings
+    (tens of milliseconds of a short run's start-up). When wallclimb chose the backend (the user set
+    no ``MUJOCO_GL``), MuJoCo is imported here with ``MUJOCO_GL=disable``; the variable is then put
+    back, so that child processes render as usual. Should this process render after all, MuJoCo's
+    renderer fails and :mod:`wallclimb.outputs.video` renders in a child process
+    (:func:`current_backend` says ``disable``).
+    """
+    global _imported_without_gl
+    if "mujoco" in sys.modules or not _defaulted:
+        return
+    chosen = os.environ["MUJOCO_GL"]
+    os.environ["MUJOCO_GL"] = "disable"
+    try:
+        import mujoco  # noqa: F401 - the import is the point
+    finally:
+        os.environ["MUJOCO_GL"] = chosen
+    _imported_without_gl = True
 
 
 def current_backend() -> str:
     """The backend MuJoCo was (or will be) imported with in this process."""
+    if _imported_without_gl:
+        return "disable"
     return os.environ.get("MUJOCO_GL", "").strip().lower() or "glfw"
 
 

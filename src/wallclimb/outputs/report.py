@@ -18,7 +18,7 @@ from wallclimb.outputs.video import VIDEO_FILE, VideoOptions
 
 TRAJECTORY_FILE = "trajectory.npz"
 PLOT_FILE = "climb.png"
-"""``wallclimb.outputs.plots.PLOT_FILE``, not imported from there: that module loads matplotlib."""
+"""``wallclimb.outputs.climb_png.PLOT_FILE``."""
 
 
 def write_run_artifacts(
@@ -29,12 +29,8 @@ def write_run_artifacts(
     video_options: VideoOptions | None = None,
     log: IO[str] | None = None,
     cancel: Callable[[], bool] | None = None,
-    plotter: Callable[[Path, Path], bool] | None = None,
 ) -> list[Path]:
     """Plot (and video) of a finished run; returns the files written besides the summary.
-
-    ``plotter(trajectory, png)`` may draw the plot elsewhere (``wallclimb run``'s prefetched helper,
-    :mod:`wallclimb.outputs.plot_prefetch`); when it is missing or returns false, it is drawn here.
 
     A failed video does not lose the run: a warning goes to ``log`` and the other files stay.
     ``cancel`` (asked before each video frame, e.g. "has a signal come?") drops the video the same way.
@@ -46,10 +42,9 @@ def write_run_artifacts(
     if not path.is_file():
         return []
     files = [path]
-    if plotter is None or not plotter(path, out / PLOT_FILE):
-        from wallclimb.outputs.plots import plot_climb  # matplotlib
+    from wallclimb.outputs.climb_png import plot_climb  # Pillow, not matplotlib
 
-        plot_climb(load_trajectory(path), out / PLOT_FILE)
+    plot_climb(load_trajectory(path), out / PLOT_FILE)
     files.append(out / PLOT_FILE)
     mp4 = out / VIDEO_FILE
     made = False
@@ -72,7 +67,7 @@ def write_run_artifacts(
 
 def plot_run(trajectory: Path) -> Path:
     """``climb.png`` beside a ``trajectory.npz``, drawn from the file (what the live session records)."""
-    from wallclimb.outputs.plots import plot_climb  # matplotlib
+    from wallclimb.outputs.climb_png import plot_climb
 
     path = Path(trajectory)
     return plot_climb(load_trajectory(path), path.parent / PLOT_FILE)

@@ -99,7 +99,7 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
         if out is not None:
             traj_path = out / "trajectory.npz"
             if spec.plot and traj_path.is_file():
-                from wallclimb.outputs.plots import PLOT_FILE, plot_climb  # matplotlib: only when asked
+                from wallclimb.outputs.climb_png import PLOT_FILE, plot_climb  # only when asked
                 from wallclimb.outputs.trajectory import load_trajectory
 
                 plot_climb(load_trajectory(traj_path), out / PLOT_FILE)
