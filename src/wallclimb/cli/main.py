@@ -48,30 +48,30 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"wallclimb: error: {one_line(message)}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand."""
-    from wallclimb.cli import (
-        bench,
-        compare,
-        export,
-        model,
-        optimize,
-        replay,
-        routes,
-        run,
-        strategies,
-        studio,
-        sweep,
-        view,
-    )
+COMMANDS = ("run", "compare", "replay", "export", "model", "strategies", "routes", "bench", "optimize", "sweep",
+            "studio", "view")  # fmt: skip
+"""The subcommands; each is the module ``wallclimb.cli.<name>`` with an ``add_parser(sub)``."""
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser with every subcommand.
+
+    With ``only`` (the command about to run), just that subcommand's module is imported and its
+    options built; the others are bare stand-ins (named, so that a typo still lists them all), which
+    spares a short ``wallclimb run`` importing and building the eleven other parsers.
+    """
+    import importlib
 
     parser = _Parser(prog="wallclimb", description="Physics-based vertical wall climbing on MuJoCo.")
     from wallclimb import __version__
 
     parser.add_argument("--version", action="version", version=f"wallclimb {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in (run, compare, replay, export, model, strategies, routes, bench, optimize, sweep, studio, view):
-        module.add_parser(sub)
+    for name in COMMANDS:
+        if only is None or name == only:
+            importlib.import_module(f"wallclimb.cli.{name}").add_parser(sub)
+        else:
+            sub.add_parser(name, add_help=False)
     return parser
 
 
@@ -103,7 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(argv: Sequence[str]) -> int:
-    parser = build_parser()
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
     try:
         return int(args.handler(args))
