@@ -5,7 +5,7 @@ Runs the command ``--runs`` times, alternating with a baseline checkout if ``--b
 wall time and CPU time (user + sys of the command and its children) of each. On a shared machine the
 minimum is the least disturbed figure; alternating keeps both sides under the same load::
 
-    git archive 309a5fb src | tar -x -C /tmp/base
+    git archive f4633e8 src | tar -x -C /tmp/base
     cp src/wallclimb/control/_hotpath*.so /tmp/base/src/wallclimb/control/
     nice -n 10 .venv/bin/python benchmarks/startup.py --runs 15 --base /tmp/base/src
 """

@@ -43,8 +43,8 @@ class ObjectiveWeights:
     grip_break_mps: float = 0.02
     """Per grip break (``grip_breaks``): a lost hold costs a re-reach, and often the climb."""
     topped_out_mps: float = 0.1
-    """Reaching the top (``topped_out``) without a fall: about one body's climb rate, so the search prefers
-    finishing the route to climbing fast and stopping short."""
+    """Reaching the top (``topped_out``) without a fall: more than the best climb rate measured on a route
+    (docs/route-results.md), so the search prefers finishing the route to climbing fast and stopping short."""
 
     def as_dict(self) -> dict[str, float]:
         """The weights, for ``summary.json``."""
