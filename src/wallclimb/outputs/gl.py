@@ -24,8 +24,6 @@ INSTALL_HINT = (
 )
 
 
-_defaulted = False
-"""Whether :func:`configure_default` chose the backend (the user did not)."""
 _imported_without_gl = False
 """Whether :func:`import_mujoco_without_gl` imported MuJoCo in this process."""
 
@@ -38,31 +36,32 @@ def configure_default() -> None:
     """
     if "mujoco" in sys.modules:
         return
-    global _defaulted
     if sys.platform.startswith("linux") and not os.environ.get("MUJOCO_GL"):
         os.environ["MUJOCO_GL"] = "egl"
-        _defaulted = True
 
 
 def import_mujoco_without_gl() -> None:
     """Import MuJoCo without its OpenGL backend, for a process that renders nothing.
 
     ``wallclimb run --no-video`` draws no frame, yet ``import mujoco`` loads PyOpenGL's EGL bindings
-    (tens of milliseconds of a short run's start-up). When wallclimb chose the backend (the user set
-    no ``MUJOCO_GL``), MuJoCo is imported here with ``MUJOCO_GL=disable``; the variable is then put
-    back, so that child processes render as usual. Should this process render after all, MuJoCo's
-    renderer fails and :mod:`wallclimb.outputs.video` renders in a child process
-    (:func:`current_backend` says ``disable``).
+    (tens of milliseconds of a short run's start-up). MuJoCo is imported here with
+    ``MUJOCO_GL=disable``, whatever backend was chosen (by the user or by :func:`configure_default`);
+    the variable is then put back, so that child processes render with that backend. Should this
+    process render after all, MuJoCo's renderer fails and :mod:`wallclimb.outputs.video` renders in
+    a child process (:func:`current_backend` says ``disable``).
     """
     global _imported_without_gl
-    if "mujoco" in sys.modules or not _defaulted:
+    if "mujoco" in sys.modules:
         return
-    chosen = os.environ["MUJOCO_GL"]
+    chosen = os.environ.get("MUJOCO_GL")
     os.environ["MUJOCO_GL"] = "disable"
     try:
         import mujoco  # noqa: F401 - the import is the point
     finally:
-        os.environ["MUJOCO_GL"] = chosen
+        if chosen is None:
+            del os.environ["MUJOCO_GL"]
+        else:
+            os.environ["MUJOCO_GL"] = chosen
     _imported_without_gl = True
 
 
