@@ -169,3 +169,12 @@ def test_route_terms_of_the_objective() -> None:
     )
     assert math.isclose(objective(base | {"topped_out": True}), 0.1 + w.topped_out_mps)
     assert math.isclose(objective(base | {"topped_out": True, "fell": True}), 0.1 - w.fall_mps)
+
+
+def test_a_route_the_start_cannot_reach_stops_at_once(tmp_path: Path) -> None:
+    far = tmp_path / "far.toml"
+    holds = [("a", -2.5, 6.0), ("b", 2.5, 6.0), ("c", -2.5, 0.2), ("d", 2.5, 0.2)]  # 5 m apart: out of reach
+    far.write_text('name = "far"\n' + "".join(f'[[hold]]\nid = "{i}"\ny = {y}\nz = {z}\n' for i, y, z in holds))
+    done = wallclimb("optimize", "--route", far, "--budget", 50, "--duration", "0.1", "--out", tmp_path / "o")
+    assert done.returncode == 2, done.stderr
+    assert "start holds are out of reach" in done.stderr.splitlines()[-1]

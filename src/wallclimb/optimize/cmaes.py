@@ -19,7 +19,7 @@ import numpy as np
 
 from wallclimb.climbing.strategy import Strategy
 from wallclimb.climbing.writer import dump_strategy
-from wallclimb.errors import InvalidParameterError
+from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.optimize.objective import ObjectiveWeights, objective
 from wallclimb.optimize.params import PARAM_GROUPS, ParameterSpace
 from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, require
@@ -171,7 +171,10 @@ def optimize(
 
     with StopSignals() as stop:
         try:
-            evaluate([space.start_vector()], 0)
+            (start,) = evaluate([space.start_vector()], 0)
+            if start.summary is None and not stop.signum:
+                # e.g. a route whose start holds are out of reach: every candidate would fail the same way
+                raise WallclimbError(f"the start strategy's run failed, nothing to optimise from: {start.error}")
             generation = 0
             while len(result.evaluations) < settings.budget:
                 generation += 1
