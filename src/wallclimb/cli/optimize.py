@@ -76,7 +76,7 @@ def add_parser(sub: Any) -> None:
         metavar="P",
         help="candidates per generation (default: CMA-ES's 4 + 3 ln n)",
     )
-    add_wall_height_option(p)
+    add_wall_height_option(p, routes=True)
     add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")

@@ -128,16 +128,20 @@ def add_execution_options(p: argparse.ArgumentParser, workers_help: str) -> None
     p.add_argument("--ray", action="store_true", help="run on a local Ray instance instead of local processes")
 
 
-def add_wall_height_option(p: argparse.ArgumentParser) -> None:
-    """``--wall-height-m`` with the default wall's height (``run`` has its own: a route may set it)."""
+def add_wall_height_option(p: argparse.ArgumentParser, routes: bool = False) -> None:
+    """``--wall-height-m`` with the default wall's height (``run`` has its own: a route may set it).
+
+    ``routes``: the command takes routes, whose own height applies while the option keeps its default.
+    """
     from wallclimb.model.mjcf import WallSpec
 
+    note = "; on a route: the route's own height unless given" if routes else ""
     p.add_argument(
         "--wall-height-m",
         type=wall_height_type,
         default=WallSpec().height_m,
         metavar="H",
-        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m)",
+        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m{note})",
     )
 
 

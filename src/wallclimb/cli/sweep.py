@@ -89,7 +89,7 @@ def add_parser(sub: Any) -> None:
         metavar="A,...",
         help="wall tilts in degrees (> 0 overhanging; needs --routes unless 0); default each route's own angle",
     )
-    add_wall_height_option(p)
+    add_wall_height_option(p, routes=True)
     add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
