@@ -37,3 +37,24 @@ def test_a_body_is_built_once_and_reused_bit_identically() -> None:
     np.testing.assert_array_equal(cached.site_pos, fresh.site_pos)
     np.testing.assert_array_equal(cached.key_qpos, fresh.key_qpos)
     assert sim1.model is not sim2.model
+
+
+def test_a_route_scene_is_cached_per_route_and_angle_and_runs_bit_identically() -> None:
+    from wallclimb.routes import load_route
+
+    def run(route: str, angle: float) -> tuple[bytes, dict[str, object]]:
+        config = SimulationConfig(
+            strategy=load_strategy("crosswise"), duration_s=0.8, route=load_route(route), wall_angle_deg=angle
+        )
+        sim = ClimbSimulation(config)
+        s = sim.run(out_dir=None)
+        return sim.data.qpos.tobytes(), {k: v for k, v in s.items() if k not in ("wall_time_s", "real_time_factor")}
+
+    clear_cache()
+    first = run("ladder", 10.0)  # built here: the truth of an uncached run
+    assert cache_info() == (0, 1)
+    assert run("ladder", 10.0) == first
+    assert cache_info() == (1, 1)
+    run("ladder", -10.0)  # another angle: another scene
+    run("beginner", 10.0)
+    assert cache_info() == (1, 3)

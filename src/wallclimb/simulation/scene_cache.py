@@ -1,18 +1,20 @@
-"""Per-process cache of the compiled scene, start keyframe and PD gains of a body.
+"""Per-process cache of the compiled scene, start keyframe and PD gains of a body (and route).
 
 A sweep or an optimisation runs many short simulations of the same body in one worker process. The
 scene (two MJCF passes, the start-pose solve, two compilations) and the size-scaled gains depend only
-on :class:`~wallclimb.model.builder.SceneSpec`, so they are built once per worker and every run gets
-its own *copy* of the compiled model (runs mutate the model: grips move their world sites). A copy
-holds the same numbers as a fresh compilation, so a cached run is bit-identical to an uncached one
-(``tests/test_scene_cache.py``).
+on :class:`~wallclimb.model.builder.SceneSpec` (body, wall, step, and on a route its holds and start
+grips), so they are built once per worker and every run gets its own *copy* of the compiled model
+(runs mutate the model: grips move their world sites). A copy holds the same numbers as a fresh
+compilation, so a cached run is bit-identical to an uncached one (``tests/test_scene_cache.py``).
+The least recently used of more than :data:`CACHE_SIZE` scenes is dropped.
 """
 
 from __future__ import annotations
 
 import copy
+from collections import OrderedDict
+from collections.abc import Hashable
 from dataclasses import dataclass
-from functools import lru_cache
 
 import mujoco
 
@@ -36,21 +38,44 @@ class PreparedScene:
         return copy.copy(self.scene.model)
 
 
-@lru_cache(maxsize=CACHE_SIZE)
+_cache: OrderedDict[Hashable, PreparedScene] = OrderedDict()
+_stats = [0, 0]  # hits, misses
+
+
+def _key(spec: SceneSpec) -> Hashable:
+    """``spec`` as a dictionary key (its start grips, a mapping, as sorted items)."""
+    grips = None if spec.start_grips is None else tuple(sorted(spec.start_grips.items()))
+    return (spec.body, spec.wall, spec.layout, spec.timestep_s, spec.holds_xml, grips)
+
+
 def prepared_scene(spec: SceneSpec) -> PreparedScene:
-    """The scene of ``spec`` with size-scaled gains, built on the first call in this process."""
+    """The scene of ``spec`` with size-scaled gains, built on the first call in this process.
+
+    Raises what :func:`~wallclimb.model.builder.build_scene` raises (``RuntimeError`` when the start
+    pose cannot reach its grips); nothing is cached then.
+    """
+    key = _key(spec)
+    hit = _cache.get(key)
+    if hit is not None:
+        _cache.move_to_end(key)
+        _stats[0] += 1
+        return hit
+    _stats[1] += 1
     scene = build_scene(spec)
     gains = reference_scaled_gains(scene.model, *size_scaled_reference_gains(spec.body))
     apply_gains(scene.model, gains)
-    return PreparedScene(scene, gains)
+    _cache[key] = prepared = PreparedScene(scene, gains)
+    if len(_cache) > CACHE_SIZE:
+        _cache.popitem(last=False)
+    return prepared
 
 
 def cache_info() -> tuple[int, int]:
     """(hits, misses) of this process's cache."""
-    info = prepared_scene.cache_info()
-    return info.hits, info.misses
+    return _stats[0], _stats[1]
 
 
 def clear_cache() -> None:
     """Forget every cached scene (tests)."""
-    prepared_scene.cache_clear()
+    _cache.clear()
+    _stats[0] = _stats[1] = 0

@@ -22,7 +22,7 @@ from wallclimb import __version__
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
 from wallclimb.errors import RouteError
-from wallclimb.model.builder import BuiltScene, SceneSpec, build_scene
+from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.skeleton import EFFECTORS, HINGES
 from wallclimb.routes.geometry import WallFrame
@@ -96,21 +96,17 @@ class ClimbSimulation:
             self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
             apply_gains(self.model, self.gains)
             self.data = data
-        elif config.route is None:
-            # Scene, keyframe and gains: built once per process and body, copied for this run.
-            prepared = prepared_scene(spec)
+        else:
+            # Scene, keyframe and gains: built once per process, body (and route), copied for this run.
+            try:
+                prepared = prepared_scene(spec)
+            except RuntimeError as exc:
+                if config.route is None:
+                    raise
+                raise RouteError(f"route {config.route.name!r}: the start holds are out of reach ({exc})") from None
             self.scene = prepared.scene
             self.model = prepared.model_copy()
             self.gains = prepared.gains
-            self.data = mujoco.MjData(self.model)
-        else:
-            try:
-                self.scene = build_scene(spec)
-            except RuntimeError as exc:
-                raise RouteError(f"route {config.route.name!r}: the start holds are out of reach ({exc})") from None
-            self.model = self.scene.model
-            self.gains = reference_scaled_gains(self.model, *size_scaled_reference_gains(config.body))
-            apply_gains(self.model, self.gains)
             self.data = mujoco.MjData(self.model)
         self._warning_number = self.data.warning.number  # live view of MuJoCo's warning counters
         self._qacc = self.data.qacc  # live view
