@@ -8,6 +8,8 @@ Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 3 the si
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import re
 import signal
 import sys
@@ -23,7 +25,9 @@ EXIT_SIGINT = 130
 EXIT_SIGTERM = 143
 
 
-_NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-(?:inf|nan)$", re.IGNORECASE)
+_NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|nan"
+# A negative number, or a comma-separated list starting with one ("--wall-angles -20,0,15").
+_NEGATIVE_NUMBER = re.compile(rf"^-(?:{_NUMBER})(?:,\s*-?(?:{_NUMBER}))*,?$", re.IGNORECASE)
 
 
 def one_line(message: object) -> str:
@@ -44,36 +48,62 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"wallclimb: error: {one_line(message)}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand."""
-    from wallclimb.cli import (
-        bench,
-        compare,
-        export,
-        model,
-        optimize,
-        replay,
-        routes,
-        run,
-        strategies,
-        studio,
-        sweep,
-        view,
-    )
+COMMANDS = ("run", "compare", "replay", "export", "model", "strategies", "routes", "bench", "optimize", "sweep",
+            "studio", "view")  # fmt: skip
+"""The subcommands; each is the module ``wallclimb.cli.<name>`` with an ``add_parser(sub)``."""
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser with every subcommand.
+
+    With ``only`` (the command about to run), just that subcommand's module is imported and its
+    options built; the others are bare stand-ins (named, so that a typo still lists them all), which
+    spares a short ``wallclimb run`` importing and building the eleven other parsers.
+    """
+    import importlib
 
     parser = _Parser(prog="wallclimb", description="Physics-based vertical wall climbing on MuJoCo.")
     from wallclimb import __version__
 
     parser.add_argument("--version", action="version", version=f"wallclimb {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module in (run, compare, replay, export, model, strategies, routes, bench, optimize, sweep, studio, view):
-        module.add_parser(sub)
+    for name in COMMANDS:
+        if only is None or name == only:
+            importlib.import_module(f"wallclimb.cli.{name}").add_parser(sub)
+        else:
+            sub.add_parser(name, add_help=False)
     return parser
+
+
+def _prepare_run(argv: Sequence[str], whole_process: bool) -> None:
+    """Before anything heavy is imported: ``wallclimb run --no-video`` loads MuJoCo without OpenGL.
+
+    Only in a process that is the command itself (``argv`` from the command line), which renders
+    nothing (:func:`wallclimb.outputs.gl.import_mujoco_without_gl`).
+    """
+    if whole_process and argv[:1] == ["run"] and "--no-video" in argv:
+        from wallclimb.outputs.gl import import_mujoco_without_gl
+
+        import_mujoco_without_gl()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
-    parser = build_parser()
+    words = list(sys.argv[1:] if argv is None else argv)
+    _prepare_run(words, whole_process=argv is None)
+    code = _main(words)
+    if argv is None and words[:1] == ["run"]:
+        # `wallclimb run` is done and every file is written and closed: skip the interpreter's
+        # teardown of NumPy and MuJoCo (several hundredths of a second of a short run).
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(BrokenPipeError, OSError, ValueError):  # a closed pipe: nothing more to say
+                stream.flush()
+        os._exit(code)
+    return code
+
+
+def _main(argv: Sequence[str]) -> int:
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
     try:
         return int(args.handler(args))

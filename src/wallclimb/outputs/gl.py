@@ -24,6 +24,10 @@ INSTALL_HINT = (
 )
 
 
+_imported_without_gl = False
+"""Whether :func:`import_mujoco_without_gl` imported MuJoCo in this process."""
+
+
 def configure_default() -> None:
     """Make ``MUJOCO_GL=egl`` the default on Linux when the user has not chosen a backend.
 
@@ -36,8 +40,35 @@ def configure_default() -> None:
         os.environ["MUJOCO_GL"] = "egl"
 
 
+def import_mujoco_without_gl() -> None:
+    """Import MuJoCo without its OpenGL backend, for a process that renders nothing.
+
+    ``wallclimb run --no-video`` draws no frame, yet ``import mujoco`` loads PyOpenGL's EGL bindings
+    (tens of milliseconds of a short run's start-up). MuJoCo is imported here with
+    ``MUJOCO_GL=disable``, whatever backend was chosen (by the user or by :func:`configure_default`);
+    the variable is then put back, so that child processes render with that backend. Should this
+    process render after all, MuJoCo's renderer fails and :mod:`wallclimb.outputs.video` renders in
+    a child process (:func:`current_backend` says ``disable``).
+    """
+    global _imported_without_gl
+    if "mujoco" in sys.modules:
+        return
+    chosen = os.environ.get("MUJOCO_GL")
+    os.environ["MUJOCO_GL"] = "disable"
+    try:
+        import mujoco  # noqa: F401 - the import is the point
+    finally:
+        if chosen is None:
+            del os.environ["MUJOCO_GL"]
+        else:
+            os.environ["MUJOCO_GL"] = chosen
+    _imported_without_gl = True
+
+
 def current_backend() -> str:
     """The backend MuJoCo was (or will be) imported with in this process."""
+    if _imported_without_gl:
+        return "disable"
     return os.environ.get("MUJOCO_GL", "").strip().lower() or "glfw"
 
 
