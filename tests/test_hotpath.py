@@ -19,15 +19,19 @@ from wallclimb.simulation.simulator import ClimbSimulation
 SAMPLE_TIMES_S = np.arange(0.1, 4.0, 0.13)
 
 
-@pytest.fixture
-def states() -> list[tuple[float, np.ndarray, np.ndarray]]:
+@pytest.fixture(params=["free wall", "grip limits"])
+def states(request: pytest.FixtureRequest) -> list[tuple[float, np.ndarray, np.ndarray]]:
     """(time, feed-forward from C, controls from C) and the simulation at each sample time (computed
-    once per process, see ``conftest.per_mutant``)."""
-    return per_mutant("hotpath-states", _live_states)
+    once per process, see ``conftest.per_mutant``). With grip limits the effort solve has the feet's
+    ledge rows and the hands' caps of a jug (``--grip-limits``)."""
+    limits = request.param == "grip limits"
+    return per_mutant(f"hotpath-states-{request.param}", lambda: _live_states(limits))
 
 
-def _live_states() -> list[tuple[float, np.ndarray, np.ndarray]]:
-    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=5.0))
+def _live_states(grip_limits: bool = False) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    sim = ClimbSimulation(
+        SimulationConfig(strategy=load_strategy("crosswise"), duration_s=5.0, grip_limits=grip_limits)
+    )
     out = []
     seen = set()
     for t in SAMPLE_TIMES_S:
@@ -65,16 +69,42 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     d.ctrl[:] = ctrl_before
     spring = c_ctrl - d.actuator_length - c_ff / c.pd.kp
     clipped = np.abs(spring) >= c.pd.spring_max * (1 - 1e-9)
+    # Limits the effort solve had to respect (a linear row or a cap): its C solve ran sweeps.
+    bound = hot._h.sweeps > 1
     return (
-        {"metrics": c_metrics, "ff": c_ff, "ctrl": c_ctrl, "grip": c_grip, "clipped": clipped},
+        {"metrics": c_metrics, "ff": c_ff, "ctrl": c_ctrl, "grip": c_grip, "clipped": clipped, "bound": bound},
         {"metrics": py_metrics, "ff": py_ff, "ctrl": py_ctrl, "grip": c.support.grip_force.copy()},
     )
 
 
 @pytest.mark.parametrize("key", ["metrics", "ff", "ctrl", "grip"])
 def test_hot_path_equals_python_reference(states: list, key: str) -> None:
+    # The effort solve's projected Gauss-Seidel stops at a tolerance of 1e-9 body weights: C and numpy
+    # round differently, so their forces agree to about that (1e-6 N), not to the last bit.
+    tol = 1e-9 if key == "metrics" else 1e-6
     for c_out, py_out in states:
-        np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(c_out[key], py_out[key], rtol=tol, atol=tol)
+
+
+def test_samples_include_bound_grip_forces() -> None:
+    """With grip limits some sampled states have a grip at a limit (a cap or a ledge row), so the
+    comparison covers the constrained solve, and some have none."""
+    states = per_mutant("hotpath-states-grip limits", lambda: _live_states(True))
+    bound = [c_out["bound"] for c_out, _ in states]
+    assert any(bound) and not all(bound)
+
+
+def test_least_norm_distribution_equals_python_reference() -> None:
+    """``SupportGains(distribution="least-norm")``: the C hot path's other support solve."""
+    from wallclimb.control.support import SupportGains
+
+    sim = _edge_sim()
+    c = sim.controller
+    c.support.gains = SupportGains(distribution="least-norm")
+    c.hot._h.distribution = 0
+    for _ in range(30):
+        sim.step_tick()
+    _assert_same(sim)
 
 
 def test_samples_include_bounded_springs(states: list) -> None:
@@ -98,7 +128,7 @@ def _assert_same(sim: ClimbSimulation) -> None:
     c_out, py_out = _compare(sim)
     for key in ("ff", "ctrl", "grip", "metrics"):
         scale = max(1.0, float(np.abs(py_out[key]).max()))
-        np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-9, atol=1e-9 * scale, err_msg=key)
+        np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-6, atol=1e-9 * scale, err_msg=key)
 
 
 @pytest.mark.parametrize("angle_deg", [170.0, 181.0, 200.0, 270.0, 350.0, 359.0])

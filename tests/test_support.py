@@ -37,6 +37,7 @@ from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
 GAINS = SupportGains(
+    distribution="least-norm",
     leg_weight=2.5,
     wall_distance_kp=18.0,
     wall_distance_kd=5.0,

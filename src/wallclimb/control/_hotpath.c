@@ -3,7 +3,8 @@
  * One call per control tick computes, from the live MjData arrays:
  *   1. the world axis a_i of every actuated DOF (hinge axis or ball gear, in its child body frame);
  *   2. gravity compensation, Sec. V-C:      tau_i  = a_i . ((c_i - q_i) x (M_i |g| z))
- *   3. grip support (control/support.py):   f = least-norm grip forces for the desired wrench b,
+ *   3. grip support (control/support.py):   f = effort-optimal (wc_distribute) or least-norm grip forces
+ *                                           for the desired wrench b,
  *                                           tau_i -= a_i . ((p_k - q_i) x f_k) over each grip's path
  *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += a_i . ((p - q_i) x F) over the limb chain
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
@@ -15,6 +16,12 @@
 
 #define WC_MAX_EFFECTORS 4
 #define WC_MAX_NU 64
+#define WC_MAX_VARS 24      /* 3 x the hot path's 8 gripping points */
+#define WC_MAX_ROWS 48      /* linear rows plus the cuts of every capped effector */
+#define WC_MAX_CUTS 6       /* grip_distribution.MAX_CUTS */
+#define WC_MAX_SWEEPS 300   /* grip_distribution.MAX_SWEEPS */
+#define WC_TOLERANCE_BW 1e-9
+#define WC_CUT_TOLERANCE 1e-9
 
 typedef struct {
   int nu;     /* actuated DOFs */
@@ -76,6 +83,19 @@ typedef struct {
   double* feedforward;         /* nu */
   double* grip_force;          /* neff x 3 */
   double* wrench;              /* 6 */
+  /* effort-optimal distribution (control/grip_distribution.py is the reference) */
+  int distribution;            /* 0: least-norm (wc_support), 1: effort (wc_distribute) */
+  const double* inv_limit;     /* nu: 1 / strength */
+  const double* wrench_weights;/* 6: (priority / scale)^2 */
+  double regularisation;       /* rho / (M g)^2, divided by each point's weight */
+  double effort_weight;        /* alpha of the layout: 1, or two_grip_effort_weight with two grips */
+  int nrows;                   /* linear rows on effector totals */
+  const int* row_effector;     /* nrows */
+  const double* row_dir;       /* nrows x 3 */
+  const double* row_bound;     /* nrows */
+  const double* caps;          /* neff: magnitude cap, N (inf: none) */
+  double* point_force;         /* out: npoints x 3 */
+  int sweeps;                  /* out: projected Gauss-Seidel sweeps of the last solve */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -151,6 +171,172 @@ void wc_support(wc_hot* h) {
   }
 }
 
+/* x = (L L^T)^-1 b for the lower Cholesky factor L (n x n, row-major). */
+static void chol_solve(const double* L, int n, const double* b, double* x) {
+  for (int i = 0; i < n; i++) {
+    double s = b[i];
+    for (int k = 0; k < i; k++) s -= L[i * n + k] * x[k];
+    x[i] = s / L[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double s = x[i];
+    for (int k = i + 1; k < n; k++) s -= L[k * n + i] * x[k];
+    x[i] = s / L[i * n + i];
+  }
+}
+
+typedef struct {
+  int n, nrows;
+  double c[WC_MAX_ROWS][WC_MAX_VARS];
+  double v[WC_MAX_ROWS][WC_MAX_VARS];
+  double q[WC_MAX_ROWS], bound[WC_MAX_ROWS], lam[WC_MAX_ROWS];
+} wc_rows;
+
+static void add_row(wc_rows* R, const wc_hot* h, const double* L, int e, const double* dir, double bound) {
+  if (R->nrows >= WC_MAX_ROWS) return;
+  int j = R->nrows++;
+  double* c = R->c[j];
+  for (int v = 0; v < R->n; v++) c[v] = 0.0;
+  for (int k = 0; k < h->npoints; k++)
+    if (h->point_effector[k] == e) {
+      c[3 * k] = dir[0];
+      c[3 * k + 1] = dir[1];
+      c[3 * k + 2] = dir[2];
+    }
+  chol_solve(L, R->n, c, R->v[j]);
+  double q = 0.0;
+  for (int v = 0; v < R->n; v++) q += c[v] * R->v[j][v];
+  R->q[j] = q;
+  R->bound[j] = bound;
+  R->lam[j] = 0.0;
+}
+
+/* Effort-optimal grip forces: min alpha sum_i ((tau_g,i - g_i . f) / tau_max,i)^2 + |W (A f - b)|^2 + sum_k rho/w_k |f_k|^2
+ * subject to C f <= d (linear rows, then cutting planes of the magnitude caps); Cholesky for the
+ * unconstrained optimum, projected Gauss-Seidel on the dual. grip_distribution.solve is the reference. */
+void wc_distribute(wc_hot* h) {
+  memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
+  h->sweeps = 0;
+  int np = h->npoints, nu = h->nu, n = 3 * np;
+  if (np <= 0) return;
+  static __thread double G[WC_MAX_NU][WC_MAX_VARS];
+  static __thread wc_rows R;
+  double A[6][WC_MAX_VARS], H[WC_MAX_VARS * WC_MAX_VARS], L[WC_MAX_VARS * WC_MAX_VARS], r[WC_MAX_VARS];
+  double f[WC_MAX_VARS], w[WC_MAX_NU];
+  const double* com = h->subtree_com + 3 * h->root_body;
+  for (int i = 0; i < nu; i++) {
+    w[i] = h->inv_limit[i] * h->inv_limit[i];
+    for (int v = 0; v < n; v++) G[i][v] = 0.0;
+  }
+  for (int k = 0; k < np; k++) {
+    const double* p = h->points + 3 * k;
+    const unsigned char* mask = h->path_mask + nu * h->point_effector[k];
+    for (int i = 0; i < nu; i++) {
+      if (!mask[i]) continue;
+      const double* a = h->axis_world + 3 * i;
+      const double* q = h->xanchor + 3 * h->dof_joint[i];
+      double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
+      G[i][3 * k] = a[1] * rz - a[2] * ry; /* a x (p - q) */
+      G[i][3 * k + 1] = a[2] * rx - a[0] * rz;
+      G[i][3 * k + 2] = a[0] * ry - a[1] * rx;
+    }
+    double rx = p[0] - com[0], ry = p[1] - com[1], rz = p[2] - com[2];
+    for (int row = 0; row < 6; row++) A[row][3 * k] = A[row][3 * k + 1] = A[row][3 * k + 2] = 0.0;
+    A[0][3 * k] = A[1][3 * k + 1] = A[2][3 * k + 2] = 1.0;
+    A[3][3 * k + 1] = -rz;
+    A[3][3 * k + 2] = ry;
+    A[4][3 * k] = rz;
+    A[4][3 * k + 2] = -rx;
+    A[5][3 * k] = -ry;
+    A[5][3 * k + 1] = rx;
+  }
+  const double* ww = h->wrench_weights;
+  const double* b = h->wrench;
+  double alpha = h->effort_weight;
+  for (int u = 0; u < n; u++) {
+    for (int v = 0; v <= u; v++) {
+      double s = 0.0;
+      for (int i = 0; i < nu; i++) s += w[i] * G[i][u] * G[i][v];
+      s *= alpha;
+      for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * A[row][v];
+      if (u == v) s += h->regularisation / h->weights[u / 3];
+      H[u * n + v] = H[v * n + u] = s;
+    }
+    double s = 0.0;
+    for (int i = 0; i < nu; i++) s += w[i] * h->feedforward[i] * G[i][u]; /* feedforward = tau_g here */
+    s *= alpha;
+    for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * b[row];
+    r[u] = s;
+  }
+  for (int j = 0; j < n; j++) {
+    double s = H[j * n + j];
+    for (int k = 0; k < j; k++) s -= L[j * n + k] * L[j * n + k];
+    L[j * n + j] = sqrt(s);
+    for (int i = j + 1; i < n; i++) {
+      double t = H[i * n + j];
+      for (int k = 0; k < j; k++) t -= L[i * n + k] * L[j * n + k];
+      L[i * n + j] = t / L[j * n + j];
+    }
+  }
+  chol_solve(L, n, r, f);
+  R.n = n;
+  R.nrows = 0;
+  for (int j = 0; j < h->nrows; j++) add_row(&R, h, L, h->row_effector[j], h->row_dir + 3 * j, h->row_bound[j]);
+  double tol = WC_TOLERANCE_BW * h->weight_n;
+  for (int round = 0; round <= WC_MAX_CUTS; round++) {
+    for (int sweep = 0; sweep < WC_MAX_SWEEPS; sweep++) {
+      double change = 0.0;
+      h->sweeps++;
+      for (int j = 0; j < R.nrows; j++) {
+        double viol = -R.bound[j];
+        for (int v = 0; v < n; v++) viol += R.c[j][v] * f[v];
+        double nl = R.lam[j] + viol / R.q[j];
+        if (nl < 0.0) nl = 0.0;
+        double dl = nl - R.lam[j];
+        if (dl != 0.0) {
+          for (int v = 0; v < n; v++) f[v] -= R.v[j][v] * dl;
+          R.lam[j] = nl;
+          double c = fabs(dl) * R.q[j];
+          if (c > change) change = c;
+        }
+      }
+      if (change < tol) break;
+    }
+    if (round == WC_MAX_CUTS) break;
+    int added = 0;
+    for (int e = 0; e < WC_MAX_EFFECTORS; e++) {
+      double cap = h->caps[e];
+      if (!isfinite(cap)) continue;
+      double t[3] = {0.0, 0.0, 0.0};
+      for (int k = 0; k < np; k++)
+        if (h->point_effector[k] == e) {
+          t[0] += f[3 * k];
+          t[1] += f[3 * k + 1];
+          t[2] += f[3 * k + 2];
+        }
+      double mag = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+      if (mag > cap * (1.0 + WC_CUT_TOLERANCE)) {
+        double dir[3] = {t[0] / mag, t[1] / mag, t[2] / mag};
+        add_row(&R, h, L, e, dir, cap);
+        added = 1;
+      }
+    }
+    if (!added) break;
+  }
+  for (int k = 0; k < np; k++) {
+    const double* p = h->points + 3 * k;
+    int e = h->point_effector[k];
+    double* out = h->point_force + 3 * k;
+    out[0] = f[3 * k];
+    out[1] = f[3 * k + 1];
+    out[2] = f[3 * k + 2];
+    h->grip_force[3 * e] += out[0];
+    h->grip_force[3 * e + 1] += out[1];
+    h->grip_force[3 * e + 2] += out[2];
+    point_force(h, p, out, -1.0, h->path_mask + nu * e); /* the reaction, through the support path */
+  }
+}
+
 void wc_touch(wc_hot* h) {
   for (int k = 0; k < h->ntouch; k++)
     point_force(h, h->touch_points + 3 * k, h->touch_forces + 3 * k, 1.0, h->touch_mask + h->nu * k);
@@ -221,7 +407,10 @@ void wc_tick(wc_hot* h) {
   wc_frames(h);
   wc_gravity(h);
   wc_wrench(h);
-  wc_support(h);
+  if (h->distribution)
+    wc_distribute(h);
+  else
+    wc_support(h);
   wc_touch(h);
   wc_compose(h);
 }

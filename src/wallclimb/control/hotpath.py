@@ -26,6 +26,7 @@ from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 _P = ctypes.c_void_p
 _MAX_POINTS = 8
 _MAX_NU = 64  # WC_MAX_NU in _hotpath.c
+_MAX_ROWS = 48  # WC_MAX_ROWS
 
 
 class _Hot(ctypes.Structure):
@@ -87,6 +88,18 @@ class _Hot(ctypes.Structure):
         ("feedforward", _P),
         ("grip_force", _P),
         ("wrench", _P),
+        ("distribution", ctypes.c_int),
+        ("inv_limit", _P),
+        ("wrench_weights", _P),
+        ("regularisation", ctypes.c_double),
+        ("effort_weight", ctypes.c_double),
+        ("nrows", ctypes.c_int),
+        ("row_effector", _P),
+        ("row_dir", _P),
+        ("row_bound", _P),
+        ("caps", _P),
+        ("point_force", _P),
+        ("sweeps", ctypes.c_int),
     ]
 
 
@@ -207,6 +220,24 @@ class HotPath:
         self.wrench = np.zeros(6)
         for name in ("axis_world", "feedforward", "grip_force", "wrench"):
             setattr(h, name, _ptr(getattr(self, name)))
+        h.distribution = 1 if support.gains.distribution == "effort" else 0
+        h.inv_limit = own(support.inv_limit, np.float64)
+        h.wrench_weights = own(support.wrench_weights, np.float64)
+        h.regularisation = support.regularisation
+        self._row_effector = np.zeros(_MAX_ROWS, dtype=np.int32)
+        self._row_dir = np.zeros((_MAX_ROWS, 3))
+        self._row_bound = np.zeros(_MAX_ROWS)
+        self._caps = np.full(neff, np.inf)
+        self.point_force = np.zeros((_MAX_POINTS, 3))
+        """The effort solve's force at each gripping point of the layout (N, world)."""
+        for name, arr in (
+            ("row_effector", self._row_effector),
+            ("row_dir", self._row_dir),
+            ("row_bound", self._row_bound),
+            ("caps", self._caps),
+            ("point_force", self.point_force),
+        ):
+            setattr(h, name, _ptr(arr))
         metrics = pose_metrics or []
         h.xquat = _ptr(data.xquat)
         h.npose = len(metrics)
@@ -244,6 +275,17 @@ class HotPath:
         self._weights[:n] = layout.weights
         for i, _, first, count in layout.groups:
             self._point_effector[first : first + count] = i
+        rows = layout.rows
+        # Linear rows, then room for the cuts (WC_MAX_CUTS = 6 per capped effector).
+        if len(rows) + 6 * len(self._caps) > _MAX_ROWS:
+            raise ValueError(f"{len(rows)} grip rows exceed the hot path's buffer of {_MAX_ROWS}")
+        for j, (e, direction, bound) in enumerate(rows):
+            self._row_effector[j] = e
+            self._row_dir[j] = direction
+            self._row_bound[j] = bound
+        h.nrows = len(rows)
+        self._caps[:] = layout.caps
+        h.effort_weight = layout.effort_weight
         self._centroid[:] = layout.centroid
         i00, i01, i02, i11, i12, i22 = layout.inverse
         self._inverse[:] = (i00, i01, i02, i11, i12, i22)

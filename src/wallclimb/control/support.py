@@ -29,15 +29,24 @@ and emulate the *reaction* through every DOF between the root and each grip (Eq.
 These are joint torques only: nothing is applied to the root. With one or two grips the equations
 hold only in the least-squares sense (no moment about the line through two grips), and the wall's
 contact carries the rest.
+
+That weighted least-norm distribution is :attr:`SupportGains.distribution` ``"least-norm"``. The
+default, ``"effort"``, takes instead the grip forces that need the least joint effort relative to
+each joint's strength, within each grip's limits (:mod:`wallclimb.control.grip_distribution`).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from wallclimb.control import grip_distribution as gd
+from wallclimb.control.gravity import GravityCompensation
+from wallclimb.control.grip_distribution import EffectorLimit
+from wallclimb.errors import InvalidParameterError
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 _REGULARISATION = 1e-6
@@ -61,6 +70,50 @@ class SupportGains:
     """:math:`k_r` per kg, N m/rad/kg: keeps the torso upright and facing the wall."""
     orientation_kd: float = 2.4
     """:math:`d_r` per kg, N m s/rad/kg."""
+    distribution: str = "effort"
+    """``"effort"``: least joint effort within the grips' limits; ``"least-norm"``: the weighted
+    least-norm forces (legs :attr:`leg_weight` times the hands), the controller before issue 13."""
+    support_priority: float = 1000.0
+    """:math:`\\pi` of the vertical force row of the effort solve (carrying the weight comes first)."""
+    posture_priority: float = 300.0
+    """:math:`\\pi` of the horizontal force rows (posture: wall distance, start line)."""
+    moment_priority: float = 30.0
+    """:math:`\\pi` of the moment rows (posture: the torso upright and facing the wall)."""
+    force_regularisation: float = 1e-3
+    """:math:`\\rho`: cost of a force of one body weight at a point, in the units of a joint at its strength."""
+    hand_cap_bw: float = 1.0
+    """Largest force the effort solve asks of a hand, body weights (issue 13: peaks <= 1.2; inf: none)."""
+    foot_cap_bw: float = 1.3
+    """Largest force the effort solve asks of a foot, body weights (issue 13: peaks <= 1.5; inf: none)."""
+    effort_weight: float = 1.0
+    """:math:`\\alpha` of the effort term while three or four effectors hold (0: least-norm within the limits)."""
+    two_grip_effort_weight: float = 1.0
+    """:math:`\\alpha` of the effort term while only two effectors hold (1: effort-optimal as with three
+    or four; 0: least-norm within the limits)."""
+    hold_margin: float = 0.8
+    """With grip strength: a hand is asked at most this share of its hold's pull, a foot's ledge
+    friction is this share of the hold's."""
+
+    def __post_init__(self) -> None:
+        if self.distribution not in ("effort", "least-norm"):
+            raise InvalidParameterError(
+                f"support distribution must be 'effort' or 'least-norm', got {self.distribution!r}"
+            )
+        for name in (
+            "support_priority",
+            "posture_priority",
+            "moment_priority",
+            "force_regularisation",
+            "hand_cap_bw",
+            "foot_cap_bw",
+        ):
+            if not getattr(self, name) > 0.0:
+                raise InvalidParameterError(f"support gain {name} must be > 0, got {getattr(self, name)}")
+        for name in ("effort_weight", "two_grip_effort_weight"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise InvalidParameterError(f"support {name} must lie in [0, 1], got {getattr(self, name)}")
+        if not 0.0 < self.hold_margin <= 1.0:
+            raise InvalidParameterError(f"support hold_margin must lie in (0, 1], got {self.hold_margin}")
 
 
 class _Layout:
@@ -107,6 +160,14 @@ class _Layout:
         c22 = qxx * qyy - qxy * qxy
         det = qxx * c00 + qxy * c01 + qxz * c02
         self.inverse = tuple(v / det for v in (c00, c01, c02, c11, c12, c22))
+        self.point_effector = np.zeros(len(points), dtype=np.int32)
+        """Effector of each point (set by :meth:`GripSupport._layout`)."""
+        self.rows: list[tuple[int, np.ndarray, float]] = []
+        """The effort solve's linear rows ``(effector, direction, bound)`` on effector totals."""
+        self.effort_weight = 1.0
+        """:math:`\\alpha` of the effort solve for this layout."""
+        self.caps = np.full(4, math.inf)
+        """The effort solve's magnitude cap of each effector (N; inf: none or not holding)."""
 
     def forces(self, com: list[float], b: list[float]) -> list[tuple[float, float, float]]:
         """:math:`f_e` for the whole-body COM ``com`` and desired wrench ``b``."""
@@ -163,6 +224,37 @@ class GripSupport:
         self._couple = np.zeros(3)
         self._point = np.zeros(3)
         self._qfrc = np.zeros(climber.model.nv)
+        # The effort solve (grip_distribution): strengths, wrench weights, limits, wall frame.
+        self.inv_limit = 1.0 / climber.model.actuator_forcerange[:, 1].copy()
+        self.wrench_weights = gd.wrench_weights(
+            self._weight_n, self.gains.support_priority, self.gains.posture_priority, self.gains.moment_priority
+        )
+        self.regularisation = self.gains.force_regularisation / self._weight_n**2
+        self.human_caps_n = np.where(leg, self.gains.foot_cap_bw, self.gains.hand_cap_bw) * self._weight_n
+        """Issue 13's caps on what the solve asks of each effector (N)."""
+        self.limits: list[EffectorLimit] = [EffectorLimit(float(cap)) for cap in self.human_caps_n]
+        """What the solve may ask of each effector now (:meth:`set_limits`)."""
+        self.normal = np.array([-1.0, 0.0, 0.0])
+        self.up = np.array([0.0, 0.0, 1.0])
+        self.lateral = np.array([0.0, 1.0, 0.0])
+        self._gravity = GravityCompensation(climber)
+        self._jacp = np.zeros((3, climber.model.nv))
+
+    def set_limits(self, holds: list[EffectorLimit | None], normal: np.ndarray, up: np.ndarray) -> None:
+        """Grip strength for the effort solve: per effector its hold's limit (None: the human cap only).
+
+        A hold's cap is combined with the human cap (the smaller counts); call before the grips' layout
+        is taken (it invalidates the cached layouts).
+        """
+        self.normal = np.asarray(normal, dtype=float).copy()
+        self.up = np.asarray(up, dtype=float).copy()
+        self.limits = [
+            EffectorLimit(float(cap))
+            if hold is None
+            else EffectorLimit(min(float(cap), hold.cap_n), hold.ledge_friction)
+            for cap, hold in zip(self.human_caps_n, holds, strict=True)
+        ]
+        self.invalidate()
 
     def _views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Live views of what the solve reads: COM, COM velocity, torso frame and velocity."""
@@ -216,6 +308,20 @@ class GripSupport:
                         points.append(site_pos[grip_site].tolist())
                         weights.append(w)
             cached = _Layout(points, weights, groups)
+            effector_of_point = np.zeros(len(points), dtype=np.int32)
+            for i, _, first, count in groups:
+                effector_of_point[first : first + count] = i
+            cached.point_effector = effector_of_point
+            cached.rows = [
+                (i, direction, bound)
+                for i, held in enumerate(holding)
+                if held
+                for direction, bound in gd.effector_rows(self.limits[i], self.normal, self.up, self.lateral)
+            ]
+            cached.effort_weight = self.gains.effort_weight if sum(holding) >= 3 else self.gains.two_grip_effort_weight
+            cached.caps = np.array(
+                [lim.cap_n if held else math.inf for lim, held in zip(self.limits, holding, strict=True)]
+            )
             self._layouts[holding] = cached
         return cached
 
@@ -239,7 +345,10 @@ class GripSupport:
         if layout is None:
             return
         c = self._c
-        forces = layout.forces(self._views(data)[0].tolist(), self.desired_wrench(data))
+        if self.gains.distribution == "effort":
+            forces = self.effort_forces(data, layout)
+        else:
+            forces = layout.forces(self._views(data)[0].tolist(), self.desired_wrench(data))
         points = layout.points
         reaction, couple, point = self._reaction, self._couple, self._point
         grip_force = self._grip_force_rows
@@ -258,3 +367,39 @@ class GripSupport:
             couple[0], couple[1], couple[2] = -tx, -ty, -tz
             point[0], point[1], point[2] = px, py, pz
             mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
+
+    def effort_forces(self, data: mujoco.MjData, layout: _Layout) -> list[tuple[float, float, float]]:
+        """The effort-optimal point forces (:func:`grip_distribution.solve`), from MuJoCo's Jacobians.
+
+        :math:`g_{ik}` is the actuator row of ``mj_jac`` at each point on its effector's body (the
+        reaction's Jacobian transpose), :math:`\\tau_g` :class:`GravityCompensation`'s
+        ``mj_jacSubtreeCom``: the C hot path writes both out by cross products.
+        """
+        c = self._c
+        m = c.model
+        points = np.array(layout.points)
+        jac_t = np.zeros((c.nu, 3 * len(points)))
+        jacp = self._jacp
+        for _, body, first, count in layout.groups:
+            for k in range(first, first + count):
+                mujoco.mj_jac(m, data, jacp, None, points[k], body)
+                jac_t[:, 3 * k : 3 * k + 3] = c.dof_to_actuator @ jacp[:, 6:].T
+        tau_g = self._gravity.limb_torques(data).copy()
+        com = self._views(data)[0].copy()
+        b = np.array(self.desired_wrench(data))
+        f = gd.solve(
+            jac_t,
+            tau_g,
+            self.inv_limit,
+            gd.wrench_matrix(points, com),
+            b,
+            self.wrench_weights,
+            self.regularisation,
+            np.array(layout.weights),
+            layout.effort_weight,
+            layout.rows,
+            layout.point_effector,
+            layout.caps,
+            self._weight_n,
+        )
+        return [(float(x), float(y), float(z)) for x, y, z in f.tolist()]

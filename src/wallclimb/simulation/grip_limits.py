@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.strategy import Strategy
+from wallclimb.control.grip_distribution import EffectorLimit
 from wallclimb.control.grip_load import GripLoad
 from wallclimb.control.grip_strength import FOOT_BREAK_S, FOOT_TOLERANCE_BW, HAND_BREAK_S, foot_excess, hand_excess
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
@@ -71,6 +72,25 @@ class GripLimitedController(ClimbController):
 
     def _after_break(self, i: int, e: EffectorIndex, t_s: float) -> None:
         """What the limb reaches for after its grip broke (the free wall: the nearest wall point)."""
+
+    def _grips_changed(self) -> None:
+        """Give the effort solve each grip's strength before it takes the new layout.
+
+        A hand is asked at most ``hold_margin`` of its hold's pull; a foot only pushes on its ledge,
+        within ``hold_margin`` of the hold's friction (:mod:`wallclimb.control.grip_distribution`).
+        """
+        margin = self.support.gains.hold_margin
+        holds: list[EffectorLimit | None] = []
+        for i, e in enumerate(self.climber.effectors):
+            limits = self._limits(i) if self.holding[i] else None
+            if limits is None:
+                holds.append(None)
+            elif e.name.endswith("hand"):
+                holds.append(EffectorLimit(cap_n=margin * limits[0]))
+            else:
+                holds.append(EffectorLimit(ledge_friction=margin * limits[1]))
+        self.support.set_limits(holds, self.frame.normal, self.frame.up)
+        super()._grips_changed()
 
     # ------------------------------------------------------------------- tick
     def tick(self) -> None:
