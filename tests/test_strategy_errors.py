@@ -155,6 +155,11 @@ CASES: list[tuple[str, str, tuple[str, ...]]] = [
     ),
     ("move-limit-string", OK + '[defaults]\nmove_limit = "1"\n', ("defaults.move_limit (line 6): must be a number",)),
     (
+        "move-ramp-negative",
+        OK + "[defaults]\nmove_ramp = -0.3\n",
+        ("defaults.move_ramp (line 6): -0.3 is out of range",),
+    ),
+    (
         "reach-negative",
         OK + "[defaults]\nreach_tolerance = -1\n",
         ("defaults.reach_tolerance (line 6)", "allowed: 0 <"),

@@ -98,6 +98,9 @@ class LimbTiming:
     """s > 0: Moving -> Fixed at the latest after this."""
     reach_tolerance: float = 0.2
     """rad > 0: pose metric under which a pose counts as reached."""
+    move_ramp: float = 0.0
+    """s >= 0: Moving approaches the holding pose along a minimum-jerk ramp of this length (0: a step,
+    as in the paper; not in the paper, issue 13: a step jolts the grips and the joints to their limits)."""
 
     def __post_init__(self) -> None:
         self.validate("defaults")
@@ -123,6 +126,8 @@ def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
         if key == "move_after":
             if value is not None:
                 _duration(path, value, positive=False)
+        elif key == "move_ramp":
+            _duration(path, value, positive=False)
         elif key == "reach_tolerance":
             v = as_number(value)
             if v is None or not math.isfinite(v) or not 0 < v <= MAX_REACH_TOLERANCE_RAD:

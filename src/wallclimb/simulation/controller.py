@@ -5,8 +5,9 @@ One control tick (at :attr:`ClimbController.control_dt_s`):
 1. advance each end effector's state machine and feed its events to the strategy manager, whose
    due actions are handed back to the state machines;
 2. switch grips on state changes (hold on entering Holding, release on leaving it);
-3. set each limb's PD target from its state (Fixed: pose on entering Fixed; Moving: holding pose;
-   Swinging: swinging pose; Reached / Gave-Up: the current pose, i.e. damping only);
+3. set each limb's PD target from its state (Fixed: pose on entering Fixed; Moving: holding pose,
+   as a step or, with the strategy's ``move_ramp`` > 0, along a minimum-jerk ramp from the pose
+   it had; Swinging: swinging pose; Reached / Gave-Up: the current pose, i.e. damping only);
 4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
    body, and the touch-wall Jacobian-transpose torques of Reached / Gave-Up effectors;
 5. write the actuators' controls. PD itself then runs inside every physics step.
@@ -32,6 +33,7 @@ from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
 from wallclimb.model.climber import ClimberModel, EffectorIndex
+from wallclimb.simulation.move_ramp import MoveRamp
 
 S = EndEffectorState
 POSE_KINDS = ("swing", "hold")
@@ -123,6 +125,9 @@ class ClimbController:
         """Every (time, effector, event) so far."""
         self._next_pose: list[dict[str, Mapping[str, float]]] = [{} for _ in climber.effectors]
         """Desired poses edited live, per effector and kind, taken at the next entry into their state."""
+        self._move_ramps: dict[int, MoveRamp] = {}
+        """Moving limbs on a ramp to the holding pose: start time, actuators, start and goal targets."""
+        self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
@@ -181,6 +186,7 @@ class ClimbController:
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         d = self.data
+        self._move_ramps.pop(i, None)
         if state == S.FIXED:
             if not self.holding[i]:
                 self.grips.hold(d, e)
@@ -190,7 +196,12 @@ class ClimbController:
         elif state == S.MOVING:
             if self._next_pose[i]:
                 self._take_pose(i, e, "hold")
+            # (a subclass with its own Moving ramp, route mode's ``_start_ramp``, keeps it)
+            ramp = self.fsms[i].timing.move_ramp > 0.0 and not hasattr(self, "_start_ramp")
+            start = self._start_pose(e) if ramp else None
             self.pd.apply(self._pose_targets[i]["hold"])
+            if start is not None:
+                self._start_move_ramp(i, start)
         elif state == S.SWINGING:
             self.grips.release(d, e)
             self.holding[i] = False
@@ -200,6 +211,37 @@ class ClimbController:
             self.pd.apply(self._pose_targets[i]["swing"])
         elif state.is_reaching:
             self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb
+
+    def _start_pose(self, e: EffectorIndex) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The limb's pose now: hinge angles of its chain and its ball joints' quaternions."""
+        d = self.data
+        acts, _, balls, _ = self._pose_targets[_EFFECTOR_INDEX[e.name]]["hold"]
+        bj = self.climber.ball_joints
+        return d.actuator_length[acts].copy(), [d.qpos[bj[k].qposadr : bj[k].qposadr + 4].copy() for k in balls]
+
+    def _start_move_ramp(self, i: int, start: tuple[np.ndarray, list[np.ndarray]]) -> None:
+        """Moving: from ``start`` (the pose on entering) to the holding pose over ``move_ramp`` s."""
+        acts, angles, balls, quats = self._pose_targets[i]["hold"]
+        hinge = ~np.isin(acts, self._ball_actuators)
+        a0, q0 = start
+        ramp = MoveRamp(
+            float(self.data.time),
+            self.fsms[i].timing.move_ramp,
+            acts[hinge],
+            a0[hinge],
+            np.asarray(angles)[hinge],
+            list(balls),
+            q0,
+            [np.asarray(q) for q in quats],
+        )
+        self._move_ramps[i] = ramp
+        ramp.advance(self.pd, float(self.data.time))
+
+    def _advance_move_ramps(self, t_s: float) -> None:
+        """Move every ramp's targets to time ``t_s``; drop the ramps that arrived."""
+        for i, ramp in list(self._move_ramps.items()):
+            if ramp.advance(self.pd, t_s):
+                del self._move_ramps[i]
 
     def _observe_reaching(self) -> None:
         """Whether each reaching effector has arrived: here, real contact with the wall."""
@@ -247,6 +289,8 @@ class ClimbController:
                 for effector_name, action in manager.due_actions(t):
                     fsms[_EFFECTOR_INDEX[effector_name]].request(action)
 
+        if self._move_ramps:
+            self._advance_move_ramps(t)
         # Feed-forward torques (gravity compensation, grip support, touch-wall) and the PD controls,
         # in one C call (control/hotpath.py; the Python classes are its reference).
         self.hot.tick()

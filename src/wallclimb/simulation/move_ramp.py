@@ -1,0 +1,62 @@
+"""Moving's minimum-jerk ramp: the PD targets go smoothly from the pose a limb had to its holding pose.
+
+The paper's Moving state steps a limb's PD target to the holding pose; the whole pose error then
+drives the joints at once (often at their strength limit) and jolts the grips (issue 13 measured
+the grip forces peaking within 0.05 s of a limb entering Moving). With a strategy's ``move_ramp``
+:math:`T > 0` the target follows the minimum-jerk profile
+
+.. math:: s(\\tau) = 10\\tau^3 - 15\\tau^4 + 6\\tau^5, \\qquad \\tau = \\min(1, (t - t_0) / T)
+
+(zero velocity and acceleration at both ends): hinge targets :math:`q_0 + s (q_1 - q_0)`, ball-joint
+targets along the great circle, :math:`\\mathrm{slerp}(q_0, q_1, s)`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from wallclimb.control.pd import PdTargets
+
+
+def minimum_jerk(tau: float) -> float:
+    """:math:`s(\\tau)` of the module docstring, for :math:`\\tau` in [0, 1]."""
+    return tau * tau * tau * (10.0 + tau * (6.0 * tau - 15.0))
+
+
+def slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
+    """Spherical interpolation of unit quaternions ``a`` -> ``b``, the short way (``s`` in [0, 1])."""
+    d = float(a @ b)
+    if d < 0.0:
+        b, d = -b, -d
+    if d > 0.9995:
+        q = a + s * (b - a)
+        return q / np.linalg.norm(q)
+    th = math.acos(d)
+    return (math.sin((1.0 - s) * th) * a + math.sin(s * th) * b) / math.sin(th)
+
+
+@dataclass
+class MoveRamp:
+    """One limb's ramp: start time and length, hinge actuators with start / goal angles, ball joints
+    (indices into :attr:`PdTargets.quat`) with start / goal quaternions."""
+
+    t0_s: float
+    length_s: float
+    hinges: np.ndarray
+    start_rad: np.ndarray
+    goal_rad: np.ndarray
+    balls: list[int]
+    start_quat: list[np.ndarray]
+    goal_quat: list[np.ndarray]
+
+    def advance(self, pd: PdTargets, t_s: float) -> bool:
+        """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived."""
+        tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
+        s = minimum_jerk(tau)
+        pd.angle[self.hinges] = self.start_rad + s * (self.goal_rad - self.start_rad)
+        for k, qa, qb in zip(self.balls, self.start_quat, self.goal_quat, strict=True):
+            pd.quat[k] = slerp(qa, qb, s)
+        return tau >= 1.0

@@ -1,0 +1,86 @@
+"""Moving's minimum-jerk ramp (a strategy's ``move_ramp``, ``simulation/controller.py``).
+
+Truths: the limb's own pose (MuJoCo's ``actuator_length``, ``qpos``) when it enters Moving, the
+holding pose it ramps to, the properties of a minimum-jerk profile (it starts and ends at rest and
+passes the midpoint at half time), and the grip forces MuJoCo's constraint solver reports.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+RAMP_S = 0.5
+
+
+def _sim(ramp_s: float, duration_s: float = 6.0) -> ClimbSimulation:
+    s = load_strategy("crosswise")
+    s = dataclasses.replace(s, defaults=dataclasses.replace(s.defaults, move_ramp=ramp_s))
+    return ClimbSimulation(SimulationConfig(strategy=s, duration_s=duration_s))
+
+
+def test_moving_targets_follow_a_minimum_jerk_ramp_from_the_pose_it_had() -> None:
+    sim = _sim(RAMP_S)
+    c = sim.controller
+    prev = [f.state for f in c.fsms]
+    entered: tuple[int, float] | None = None
+    while entered is None:
+        before = sim.data.actuator_length.copy(), sim.data.qpos.copy()
+        assert sim.step_tick()
+        for i, f in enumerate(c.fsms):
+            if f.state is EndEffectorState.MOVING and prev[i] is not EndEffectorState.MOVING:
+                entered = i, float(sim.data.time)
+        prev = [f.state for f in c.fsms]
+    i, t0 = entered
+    acts, goal, balls, goal_quats = c._pose_targets[i]["hold"]
+    hinge = np.array([a not in c._ball_actuators for a in acts])
+    start = sim.data.actuator_length[acts][hinge].copy()
+    # At entry the target is where the limb is (no step; the entering tick's physics already ran).
+    np.testing.assert_allclose(c.pd.angle[acts][hinge], start, atol=1e-12)
+    for k in balls:
+        b = sim.climber.ball_joints[k]
+        q = sim.data.qpos[b.qposadr : b.qposadr + 4]
+        assert abs(abs(float(c.pd.quat[k] @ q)) - 1.0) < 1e-12
+    samples: dict[float, np.ndarray] = {}
+    dt = sim.config.control_dt_s
+    while sim.data.time < t0 + RAMP_S + 2 * dt:
+        assert sim.step_tick()
+        if c.fsms[i].state is not EndEffectorState.MOVING:
+            break
+        samples[round(float(sim.data.time) - t0, 9)] = c.pd.angle[acts][hinge].copy()
+    assert c.fsms[i].state is EndEffectorState.MOVING, "the limb must stay in Moving for the whole ramp"
+    span = np.asarray(goal)[hinge] - start
+    assert np.abs(span).max() > 0.05  # a real motion, or the checks below prove nothing
+    times = sorted(samples)
+    # starts at rest: after one tick it has moved by a tiny fraction (tau^3 ~ 1e-6), ...
+    assert np.abs(samples[times[0]] - start).max() < 1e-4 * np.abs(span).max()
+    # ... passes the midpoint at half time, ...
+    half = min(times, key=lambda t: abs(t - RAMP_S / 2))
+    assert abs(half - RAMP_S / 2) < 1e-9
+    np.testing.assert_allclose(samples[half], start + 0.5 * span, atol=1e-9)
+    # ... is symmetric about it (s(1 - tau) = 1 - s(tau)) and arrives at the holding pose.
+    t = min(times, key=lambda t: abs(t - 0.2 * RAMP_S))
+    mirror = min(times, key=lambda u: abs(u - (RAMP_S - t)))
+    np.testing.assert_allclose(samples[t] - start, span - (samples[mirror] - start), atol=1e-9)
+    np.testing.assert_allclose(samples[times[-1]], np.asarray(goal)[hinge], atol=1e-12)
+    for k, q in zip(balls, goal_quats, strict=True):
+        assert abs(abs(float(c.pd.quat[k] @ q)) - 1.0) < 1e-12
+
+
+def _peak_hand_grip_bw(sim: ClimbSimulation) -> float:
+    sim.run(write_outputs=False)
+    peaks = sim.grip_meter.peak_bw()
+    return max(peaks["right_hand"], peaks["left_hand"])
+
+
+def test_ramp_lowers_the_grip_force_peaks() -> None:
+    """The step of the paper's Moving jolts the grips (MuJoCo's grip constraint forces peak right after
+    a limb enters Moving); the ramp spreads the same motion over time."""
+    step, ramp = _peak_hand_grip_bw(_sim(0.0)), _peak_hand_grip_bw(_sim(0.4))
+    assert ramp < 0.85 * step
