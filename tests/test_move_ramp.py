@@ -31,7 +31,6 @@ def test_moving_targets_follow_a_minimum_jerk_ramp_from_the_pose_it_had() -> Non
     prev = [f.state for f in c.fsms]
     entered: tuple[int, float] | None = None
     while entered is None:
-        before = sim.data.actuator_length.copy(), sim.data.qpos.copy()
         assert sim.step_tick()
         for i, f in enumerate(c.fsms):
             if f.state is EndEffectorState.MOVING and prev[i] is not EndEffectorState.MOVING:
