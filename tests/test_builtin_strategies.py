@@ -10,6 +10,8 @@ the manager test checks that the delays act as delays.
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from wallclimb.climbing.loader import builtin_names, load_strategy
@@ -31,6 +33,10 @@ def _do(action: str, *effectors: str) -> tuple[str, ...]:
 
 PAPER_TIMING = LimbTiming(give_up=1.5, move_limit=1.5, reach_tolerance=0.2)
 """Give-up 1.5 s, Moving at most 1.5 s, pose reached within 0.2 rad: the same for every built-in."""
+
+MOVE_RAMP_S = {"crosswise": 0.6, "frog": 0.3, "three-to-one": 0.6, "async-frog": 0.6, "leg-waiting-frog": 0.5}
+"""Not in the paper (issue 13, docs/effort.md): each strategy's minimum-jerk ramp of Moving, chosen
+per strategy from a 60 s sweep; all-at-once keeps the paper's step."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.
@@ -108,7 +114,7 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
     assert s.name == name
     assert [(tuple(r.when), float(r.delay), tuple(r.then)) for r in s.rules] == spec["rules"]
     for e in EFFECTORS:
-        assert s.timing(e) == spec["timing"][e], e
+        assert s.timing(e) == dataclasses.replace(spec["timing"][e], move_ramp=MOVE_RAMP_S.get(name, 0.0)), e
 
 
 def _swing_delays(name: str) -> dict[str, set[float]]:

@@ -253,21 +253,39 @@ void wc_distribute(wc_hot* h) {
   const double* ww = h->wrench_weights;
   const double* b = h->wrench;
   double alpha = h->effort_weight;
+  /* H = alpha G^T diag(w) G + A^T diag(ww) A + diag(rho / w_k); r = alpha G^T diag(w) tau_g + A^T diag(ww) b.
+   * G is sparse (a DOF moves only the points whose support path holds it): each DOF adds its
+   * outer product over its nonzero columns only. */
   for (int u = 0; u < n; u++) {
     for (int v = 0; v <= u; v++) {
       double s = 0.0;
-      for (int i = 0; i < nu; i++) s += w[i] * G[i][u] * G[i][v];
-      s *= alpha;
       for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * A[row][v];
       if (u == v) s += h->regularisation / h->weights[u / 3];
-      H[u * n + v] = H[v * n + u] = s;
+      H[u * n + v] = s;
     }
     double s = 0.0;
-    for (int i = 0; i < nu; i++) s += w[i] * h->feedforward[i] * G[i][u]; /* feedforward = tau_g here */
-    s *= alpha;
     for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * b[row];
     r[u] = s;
   }
+  for (int i = 0; i < nu; i++) {
+    int nz[WC_MAX_VARS], m = 0;
+    for (int k = 0; k < np; k++)
+      if (h->path_mask[nu * h->point_effector[k] + i]) {
+        nz[m++] = 3 * k;
+        nz[m++] = 3 * k + 1;
+        nz[m++] = 3 * k + 2;
+      }
+    if (!m) continue;
+    double wi = alpha * w[i], gt = wi * h->feedforward[i]; /* feedforward = tau_g here */
+    for (int a = 0; a < m; a++) {
+      int u = nz[a];
+      double gu = wi * G[i][u];
+      r[u] += gt * G[i][u];
+      for (int c = 0; c <= a; c++) H[u * n + nz[c]] += gu * G[i][nz[c]];
+    }
+  }
+  for (int u = 0; u < n; u++)
+    for (int v = 0; v < u; v++) H[v * n + u] = H[u * n + v];
   for (int j = 0; j < n; j++) {
     double s = H[j * n + j];
     for (int k = 0; k < j; k++) s -= L[j * n + k] * L[j * n + k];
