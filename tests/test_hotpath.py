@@ -13,6 +13,7 @@ import pytest
 from conftest import per_mutant
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.support import SupportGains
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -22,8 +23,8 @@ SAMPLE_TIMES_S = np.arange(0.1, 4.0, 0.13)
 @pytest.fixture(params=["free wall", "grip limits"])
 def states(request: pytest.FixtureRequest) -> list[tuple[float, np.ndarray, np.ndarray]]:
     """(time, feed-forward from C, controls from C) and the simulation at each sample time (computed
-    once per process, see ``conftest.per_mutant``). With grip limits the effort solve has the feet's
-    ledge rows and the hands' caps of a jug (``--grip-limits``)."""
+    once per process, see ``conftest.per_mutant``). With grip limits the effort solve has the hands'
+    caps of a jug (``--grip-limits``) and the feet's ledge rows (``SupportGains.foot_ledge``)."""
     limits = request.param == "grip limits"
     return per_mutant(f"hotpath-states-{request.param}", lambda: _live_states(limits))
 
@@ -32,6 +33,9 @@ def _live_states(grip_limits: bool = False) -> list[tuple[float, np.ndarray, np.
     sim = ClimbSimulation(
         SimulationConfig(strategy=load_strategy("crosswise"), duration_s=5.0, grip_limits=grip_limits)
     )
+    if grip_limits:  # the feet's one-sided ledge rows too (SupportGains.foot_ledge)
+        sim.controller.support.gains = SupportGains(foot_ledge=True)
+        sim.controller._grips_changed()
     out = []
     seen = set()
     for t in SAMPLE_TIMES_S:
@@ -69,8 +73,8 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     d.ctrl[:] = ctrl_before
     spring = c_ctrl - d.actuator_length - c_ff / c.pd.kp
     clipped = np.abs(spring) >= c.pd.spring_max * (1 - 1e-9)
-    # Limits the effort solve had to respect (a linear row or a cap): its C solve ran sweeps.
-    bound = hot._h.sweeps > 1
+    # Limits the effort solve had to respect (a linear row or a cap): its active set took rows in.
+    bound = hot._h.sweeps > 0
     return (
         {"metrics": c_metrics, "ff": c_ff, "ctrl": c_ctrl, "grip": c_grip, "clipped": clipped, "bound": bound},
         {"metrics": py_metrics, "ff": py_ff, "ctrl": py_ctrl, "grip": c.support.grip_force.copy()},
@@ -79,8 +83,8 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
 
 @pytest.mark.parametrize("key", ["metrics", "ff", "ctrl", "grip"])
 def test_hot_path_equals_python_reference(states: list, key: str) -> None:
-    # The effort solve's projected Gauss-Seidel stops at a tolerance of 1e-9 body weights: C and numpy
-    # round differently, so their forces agree to about that (1e-6 N), not to the last bit.
+    # The effort solve's linear algebra (Cholesky, elimination) runs in another order in C than in
+    # numpy: their forces agree to rounding (well under 1e-6 N), not to the last bit.
     tol = 1e-9 if key == "metrics" else 1e-6
     for c_out, py_out in states:
         np.testing.assert_allclose(c_out[key], py_out[key], rtol=tol, atol=tol)
@@ -96,8 +100,6 @@ def test_samples_include_bound_grip_forces() -> None:
 
 def test_least_norm_distribution_equals_python_reference() -> None:
     """``SupportGains(distribution="least-norm")``: the C hot path's other support solve."""
-    from wallclimb.control.support import SupportGains
-
     sim = _edge_sim()
     c = sim.controller
     c.support.gains = SupportGains(distribution="least-norm")

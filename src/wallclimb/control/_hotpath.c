@@ -19,8 +19,9 @@
 #define WC_MAX_VARS 24      /* 3 x the hot path's 8 gripping points */
 #define WC_MAX_ROWS 48      /* linear rows plus the cuts of every capped effector */
 #define WC_MAX_CUTS 6       /* grip_distribution.MAX_CUTS */
-#define WC_MAX_SWEEPS 300   /* grip_distribution.MAX_SWEEPS */
+#define WC_MAX_STEPS 64     /* grip_distribution.MAX_STEPS */
 #define WC_TOLERANCE_BW 1e-9
+#define WC_RIDGE 1e-12
 #define WC_CUT_TOLERANCE 1e-9
 
 typedef struct {
@@ -95,7 +96,7 @@ typedef struct {
   const double* row_bound;     /* nrows */
   const double* caps;          /* neff: magnitude cap, N (inf: none) */
   double* point_force;         /* out: npoints x 3 */
-  int sweeps;                  /* out: projected Gauss-Seidel sweeps of the last solve */
+  int sweeps;                  /* out: rows the active set took in during the last solve */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -186,11 +187,102 @@ static void chol_solve(const double* L, int n, const double* b, double* x) {
 }
 
 typedef struct {
-  int n, nrows;
+  int n, nrows, nact;
   double c[WC_MAX_ROWS][WC_MAX_VARS];
   double v[WC_MAX_ROWS][WC_MAX_VARS];
-  double q[WC_MAX_ROWS], bound[WC_MAX_ROWS], lam[WC_MAX_ROWS];
+  double q[WC_MAX_ROWS], bound[WC_MAX_ROWS];
+  int act[WC_MAX_ROWS];
+  double Q[WC_MAX_ROWS * WC_MAX_ROWS];
 } wc_rows;
+
+static double dot(const double* a, const double* b, int n) {
+  double s = 0.0;
+  for (int i = 0; i < n; i++) s += a[i] * b[i];
+  return s;
+}
+
+/* x = M^-1 b by Gaussian elimination with partial pivoting (M: m x m, overwritten; b overwritten). */
+static void gauss_solve(double* M, double* b, int m, double* x) {
+  for (int k = 0; k < m; k++) {
+    int p = k;
+    for (int i = k + 1; i < m; i++)
+      if (fabs(M[i * m + k]) > fabs(M[p * m + k])) p = i;
+    if (p != k) {
+      for (int j = 0; j < m; j++) {
+        double t = M[k * m + j];
+        M[k * m + j] = M[p * m + j];
+        M[p * m + j] = t;
+      }
+      double t = b[k];
+      b[k] = b[p];
+      b[p] = t;
+    }
+    for (int i = k + 1; i < m; i++) {
+      double l = M[i * m + k] / M[k * m + k];
+      for (int j = k; j < m; j++) M[i * m + j] -= l * M[k * m + j];
+      b[i] -= l * b[k];
+    }
+  }
+  for (int i = m - 1; i >= 0; i--) {
+    double s = b[i];
+    for (int j = i + 1; j < m; j++) s -= M[i * m + j] * x[j];
+    x[i] = s / M[i * m + i];
+  }
+}
+
+/* f = f0 - sum_A lam_j H^-1 c_j, lam >= 0 from the active rows' dual system; the rows of negative
+ * multipliers leave the active set, most negative first (grip_distribution._multipliers_times). */
+static void multipliers_times(wc_rows* R, const double* f0, double* f) {
+  int n = R->n;
+  double lam[WC_MAX_ROWS], rhs[WC_MAX_ROWS];
+  int m;
+  while ((m = R->nact) > 0) {
+    double maxd = 0.0;
+    for (int a = 0; a < m; a++) {
+      for (int b = 0; b < m; b++) R->Q[a * m + b] = dot(R->c[R->act[a]], R->v[R->act[b]], n);
+      if (R->Q[a * m + a] > maxd) maxd = R->Q[a * m + a];
+    }
+    for (int a = 0; a < m; a++) {
+      R->Q[a * m + a] += WC_RIDGE * maxd;
+      rhs[a] = dot(R->c[R->act[a]], f0, n) - R->bound[R->act[a]];
+    }
+    gauss_solve(R->Q, rhs, m, lam);
+    int k = 0;
+    for (int a = 1; a < m; a++)
+      if (lam[a] < lam[k]) k = a;
+    if (lam[k] >= 0.0) break;
+    for (int a = k; a < m - 1; a++) R->act[a] = R->act[a + 1];
+    R->nact--;
+  }
+  for (int v = 0; v < n; v++) f[v] = f0[v];
+  for (int a = 0; a < R->nact; a++)
+    for (int v = 0; v < n; v++) f[v] -= lam[a] * R->v[R->act[a]][v];
+}
+
+/* The dual active set of grip_distribution._active_set: take in the most violated row until none is
+ * violated by more than tol. */
+static void active_set(wc_rows* R, const double* f0, double* f, double tol, int* steps) {
+  multipliers_times(R, f0, f);
+  for (int it = 0; it < WC_MAX_STEPS; it++) {
+    double worst = tol;
+    int wj = -1;
+    for (int j = 0; j < R->nrows; j++) {
+      int in = 0;
+      for (int a = 0; a < R->nact; a++)
+        if (R->act[a] == j) in = 1;
+      if (in) continue;
+      double viol = dot(R->c[j], f, R->n) - R->bound[j];
+      if (viol > worst) {
+        worst = viol;
+        wj = j;
+      }
+    }
+    if (wj < 0) break;
+    R->act[R->nact++] = wj;
+    (*steps)++;
+    multipliers_times(R, f0, f);
+  }
+}
 
 static void add_row(wc_rows* R, const wc_hot* h, const double* L, int e, const double* dir, double bound) {
   if (R->nrows >= WC_MAX_ROWS) return;
@@ -208,12 +300,11 @@ static void add_row(wc_rows* R, const wc_hot* h, const double* L, int e, const d
   for (int v = 0; v < R->n; v++) q += c[v] * R->v[j][v];
   R->q[j] = q;
   R->bound[j] = bound;
-  R->lam[j] = 0.0;
 }
 
 /* Effort-optimal grip forces: min alpha sum_i ((tau_g,i - g_i . f) / tau_max,i)^2 + |W (A f - b)|^2 + sum_k rho/w_k |f_k|^2
  * subject to C f <= d (linear rows, then cutting planes of the magnitude caps); Cholesky for the
- * unconstrained optimum, projected Gauss-Seidel on the dual. grip_distribution.solve is the reference. */
+ * unconstrained optimum, a dual active set for the rows. grip_distribution.solve is the reference. */
 void wc_distribute(wc_hot* h) {
   memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
   h->sweeps = 0;
@@ -301,25 +392,11 @@ void wc_distribute(wc_hot* h) {
   R.nrows = 0;
   for (int j = 0; j < h->nrows; j++) add_row(&R, h, L, h->row_effector[j], h->row_dir + 3 * j, h->row_bound[j]);
   double tol = WC_TOLERANCE_BW * h->weight_n;
+  double f0[WC_MAX_VARS];
+  for (int v = 0; v < n; v++) f0[v] = f[v];
+  R.nact = 0;
   for (int round = 0; round <= WC_MAX_CUTS; round++) {
-    for (int sweep = 0; sweep < WC_MAX_SWEEPS; sweep++) {
-      double change = 0.0;
-      h->sweeps++;
-      for (int j = 0; j < R.nrows; j++) {
-        double viol = -R.bound[j];
-        for (int v = 0; v < n; v++) viol += R.c[j][v] * f[v];
-        double nl = R.lam[j] + viol / R.q[j];
-        if (nl < 0.0) nl = 0.0;
-        double dl = nl - R.lam[j];
-        if (dl != 0.0) {
-          for (int v = 0; v < n; v++) f[v] -= R.v[j][v] * dl;
-          R.lam[j] = nl;
-          double c = fabs(dl) * R.q[j];
-          if (c > change) change = c;
-        }
-      }
-      if (change < tol) break;
-    }
+    active_set(&R, f0, f, tol, &h->sweeps);
     if (round == WC_MAX_CUTS) break;
     int added = 0;
     for (int e = 0; e < WC_MAX_EFFECTORS; e++) {

@@ -37,9 +37,11 @@ The inequalities :math:`C f \\le d` act on an effector's total :math:`F_e = \\su
   solve goes on, at most :data:`MAX_CUTS` rounds.
 
 Solution: with :math:`H f^* = r` the unconstrained optimum (Cholesky), the dual
-:math:`\\min_{\\lambda \\ge 0} \\tfrac12 \\lambda^T C H^{-1} C^T \\lambda - \\lambda^T (C f^* - d)` by projected
-Gauss-Seidel, :math:`f = f^* - H^{-1} C^T \\lambda`. This module is the reference; the C hot path
-(``_hotpath.c``, ``wc_distribute``) does the same, and the tests check both and the KKT conditions.
+:math:`\\min_{\\lambda \\ge 0} \\tfrac12 \\lambda^T C H^{-1} C^T \\lambda - \\lambda^T (C f^* - d)` by a dual
+active set (:func:`_active_set`: exact, unlike projected Gauss-Seidel, which stalls when the rows
+of two feet oppose each other through the wrench rows), :math:`f = f^* - H^{-1} C^T \\lambda`.
+This module is the reference; the C hot path (``_hotpath.c``, ``wc_distribute``) does the same,
+and the tests check both and the KKT conditions.
 """
 
 from __future__ import annotations
@@ -51,10 +53,12 @@ import numpy as np
 
 MAX_CUTS = 6
 """Cutting-plane rounds of the magnitude caps."""
-MAX_SWEEPS = 300
-"""Projected Gauss-Seidel sweeps per round, at most."""
+MAX_STEPS = 64
+"""Rows the active set may take in, per round, at most."""
 TOLERANCE_BW = 1e-9
-"""A sweep whose largest change of a constraint's value is below this (body weights) ends the round."""
+"""A row violated by less than this (body weights) counts as met."""
+RIDGE = 1e-12
+"""Relative ridge of the active rows' dual matrix (rows that depend on each other stay solvable)."""
 CUT_TOLERANCE = 1e-9
 """Relative excess over a cap that earns a cut."""
 MOMENT_ARM_M = 1.0
@@ -159,36 +163,22 @@ def solve(
     dirs: list[np.ndarray] = []
     bounds: list[float] = []
     vs: list[np.ndarray] = []
-    qs: list[float] = []
-    lam: list[float] = []
 
     def add(e: int, direction: np.ndarray, bound: float) -> None:
         c = np.zeros(n)
         for k in np.flatnonzero(point_effector == e):
             c[3 * k : 3 * k + 3] = direction
-        v = h_solve(c)
         dirs.append(c)
         bounds.append(bound)
-        vs.append(v)
-        qs.append(float(c @ v))
-        lam.append(0.0)
+        vs.append(h_solve(c))
 
     for e, direction, bound in rows:
         add(e, direction, bound)
     tol = TOLERANCE_BW * weight_n
+    f0 = f
+    active: list[int] = []
     for cut_round in range(MAX_CUTS + 1):
-        for _ in range(MAX_SWEEPS):
-            change = 0.0
-            for j in range(len(dirs)):
-                viol = float(dirs[j] @ f) - bounds[j]
-                new = max(0.0, lam[j] + viol / qs[j])
-                dl = new - lam[j]
-                if dl != 0.0:
-                    f = f - vs[j] * dl
-                    lam[j] = new
-                    change = max(change, abs(dl) * qs[j])
-            if change < tol:
-                break
+        f = _active_set(f0, dirs, bounds, vs, active, tol)
         if cut_round == MAX_CUTS:
             break
         added = False
@@ -204,3 +194,49 @@ def solve(
         if not added:
             break
     return f.reshape(-1, 3)
+
+
+def _active_set(
+    f0: np.ndarray, dirs: list[np.ndarray], bounds: list[float], vs: list[np.ndarray], active: list[int], tol: float
+) -> np.ndarray:
+    """:math:`\\min \\tfrac12 f^T H f - r^T f` s.t. :math:`c_j \\cdot f \\le d_j`, from the unconstrained
+    optimum ``f0`` (``vs[j]`` = :math:`H^{-1} c_j`), by a dual active set (updated in place).
+
+    Each step adds the most violated row to the active set :math:`\\mathcal A`, solves
+    :math:`(C_{\\mathcal A} H^{-1} C_{\\mathcal A}^T + \\epsilon I) \\lambda = C_{\\mathcal A} f_0 - d_{\\mathcal A}`
+    (:data:`RIDGE` times the largest diagonal entry as :math:`\\epsilon`), drops the row of the most
+    negative multiplier until all are :math:`\\ge 0`, and sets
+    :math:`f = f_0 - \\sum_{\\mathcal A} \\lambda_j H^{-1} c_j`.
+    It stops when no row is violated by more than ``tol`` (or after :data:`MAX_STEPS` steps).
+    """
+    f = f0 - _multipliers_times(f0, dirs, bounds, vs, active)
+    for _ in range(MAX_STEPS):
+        worst, worst_j = tol, -1
+        for j in range(len(dirs)):
+            if j in active:
+                continue
+            viol = float(dirs[j] @ f) - bounds[j]
+            if viol > worst:
+                worst, worst_j = viol, j
+        if worst_j < 0:
+            break
+        active.append(worst_j)
+        f = f0 - _multipliers_times(f0, dirs, bounds, vs, active)
+    return f
+
+
+def _multipliers_times(
+    f0: np.ndarray, dirs: list[np.ndarray], bounds: list[float], vs: list[np.ndarray], active: list[int]
+) -> np.ndarray:
+    """:math:`\\sum_{\\mathcal A} \\lambda_j H^{-1} c_j` with :math:`\\lambda \\ge 0` (rows of negative
+    multipliers leave ``active``, most negative first)."""
+    while active:
+        q = np.array([[float(dirs[i] @ vs[j]) for j in active] for i in active])
+        q += RIDGE * float(np.max(np.diag(q))) * np.eye(len(active))
+        rhs = np.array([float(dirs[i] @ f0) - bounds[i] for i in active])
+        lam = np.linalg.solve(q, rhs)
+        k = int(np.argmin(lam))
+        if lam[k] >= 0.0:
+            return sum(lam[a] * vs[j] for a, j in enumerate(active))
+        del active[k]
+    return np.zeros_like(f0)

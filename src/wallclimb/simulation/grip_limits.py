@@ -76,8 +76,9 @@ class GripLimitedController(ClimbController):
     def _grips_changed(self) -> None:
         """Give the effort solve each grip's strength before it takes the new layout.
 
-        A hand is asked at most ``hold_margin`` of its hold's pull; a foot only pushes on its ledge,
-        within ``hold_margin`` of the hold's friction (:mod:`wallclimb.control.grip_distribution`).
+        A hand is asked at most ``hold_margin`` of its hold's pull; with ``SupportGains.foot_ledge`` a
+        foot only pushes on its ledge, within ``hold_margin`` of the hold's friction
+        (:mod:`wallclimb.control.grip_distribution`).
         """
         margin = self.support.gains.hold_margin
         holds: list[EffectorLimit | None] = []
@@ -87,8 +88,10 @@ class GripLimitedController(ClimbController):
                 holds.append(None)
             elif e.name.endswith("hand"):
                 holds.append(EffectorLimit(cap_n=margin * limits[0]))
-            else:
+            elif self.support.gains.foot_ledge:
                 holds.append(EffectorLimit(ledge_friction=margin * limits[1]))
+            else:
+                holds.append(None)
         self.support.set_limits(holds, self.frame.normal, self.frame.up)
         super()._grips_changed()
 
