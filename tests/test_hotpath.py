@@ -24,7 +24,7 @@ SAMPLE_TIMES_S = np.arange(0.1, 4.0, 0.13)
 def states(request: pytest.FixtureRequest) -> list[tuple[float, np.ndarray, np.ndarray]]:
     """(time, feed-forward from C, controls from C) and the simulation at each sample time (computed
     once per process, see ``conftest.per_mutant``). With grip limits the effort solve has the hands'
-    caps of a jug (``--grip-limits``) and the feet's ledge rows (``SupportGains.foot_ledge``)."""
+    caps of a jug (``--grip-limits``) and the feet's ledge rows (``GripLimitedController.foot_ledge_rows``)."""
     limits = request.param == "grip limits"
     return per_mutant(f"hotpath-states-{request.param}", lambda: _live_states(limits))
 
@@ -33,8 +33,8 @@ def _live_states(grip_limits: bool = False) -> list[tuple[float, np.ndarray, np.
     sim = ClimbSimulation(
         SimulationConfig(strategy=load_strategy("crosswise"), duration_s=5.0, grip_limits=grip_limits)
     )
-    if grip_limits:  # the feet's one-sided ledge rows too (SupportGains.foot_ledge)
-        sim.controller.support.gains = SupportGains(foot_ledge=True)
+    if grip_limits:  # the feet's one-sided ledge rows too, as in route mode
+        sim.controller.foot_ledge_rows = True  # type: ignore[attr-defined]
         sim.controller._grips_changed()
     out = []
     seen = set()

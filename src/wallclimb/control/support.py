@@ -89,11 +89,6 @@ class SupportGains:
     two_grip_effort_weight: float = 1.0
     """:math:`\\alpha` of the effort term while only two effectors hold (1: effort-optimal as with three
     or four; 0: least-norm within the limits)."""
-    foot_ledge: bool = False
-    """With grip strength: ask a foot on a hold only to push, within the ledge's friction (the
-    one-sided rows of :mod:`wallclimb.control.grip_distribution`). Off by default: measured, the
-    request alone does not make the real grip push (docs/effort.md), and the feet came off 5-10 times
-    as often."""
     hold_margin: float = 0.8
     """With grip strength: a hand is asked at most this share of its hold's pull, a foot's ledge
     friction is this share of the hold's."""

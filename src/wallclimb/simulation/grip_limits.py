@@ -42,6 +42,12 @@ from wallclimb.simulation.controller import ClimbController
 class GripLimitedController(ClimbController):
     """:class:`ClimbController` whose grips hold only what they can (see the module docstring)."""
 
+    foot_ledge_rows = False
+    """Whether the effort solve asks a holding foot only to push, within its ledge's friction. Route
+    mode (a foot on a real foothold) sets it. On the free wall it is off: measured on 30 s crosswise
+    with ``--grip-limits``, the request alone did not make the real grip push, and the feet came off
+    ten times as often (docs/effort.md); in route mode it halved the grip breaks."""
+
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, frame: WallFrame) -> None:
         super().__init__(climber, data, strategy)
         self.frame = frame
@@ -76,8 +82,8 @@ class GripLimitedController(ClimbController):
     def _grips_changed(self) -> None:
         """Give the effort solve each grip's strength before it takes the new layout.
 
-        A hand is asked at most ``hold_margin`` of its hold's pull; with ``SupportGains.foot_ledge`` a
-        foot only pushes on its ledge, within ``hold_margin`` of the hold's friction
+        A hand is asked at most ``hold_margin`` of its hold's pull; with :attr:`foot_ledge_rows` a foot
+        only pushes on its ledge, within ``hold_margin`` of the hold's friction
         (:mod:`wallclimb.control.grip_distribution`).
         """
         margin = self.support.gains.hold_margin
@@ -88,7 +94,7 @@ class GripLimitedController(ClimbController):
                 holds.append(None)
             elif e.name.endswith("hand"):
                 holds.append(EffectorLimit(cap_n=margin * limits[0]))
-            elif self.support.gains.foot_ledge:
+            elif self.foot_ledge_rows:
                 holds.append(EffectorLimit(ledge_friction=margin * limits[1]))
             else:
                 holds.append(None)

@@ -88,6 +88,8 @@ class _GatedMachine(EndEffectorStateMachine):
 class RouteController(GripLimitedController):
     """:class:`ClimbController` on a route (see the module docstring)."""
 
+    foot_ledge_rows = True  # the effort solve asks a foot on a foothold only to push (grip_limits.py)
+
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, setup: RouteSetup) -> None:
         super().__init__(climber, data, strategy, setup.frame)
         self.setup = setup
