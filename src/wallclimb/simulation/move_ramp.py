@@ -52,11 +52,27 @@ class MoveRamp:
     start_quat: list[np.ndarray]
     goal_quat: list[np.ndarray]
 
+    def __post_init__(self) -> None:
+        self._span_rad = self.goal_rad - self.start_rad
+        # slerp's constants per ball joint: the goal on the start's hemisphere and the angle between
+        self._arcs = []
+        for qa, qb in zip(self.start_quat, self.goal_quat, strict=True):
+            d = float(qa @ qb)
+            if d < 0.0:
+                qb, d = -qb, -d
+            th = math.acos(d) if d <= 0.9995 else 0.0  # above: nearly the same orientation
+            self._arcs.append((qa, qb, th, math.sin(th)))
+
     def advance(self, pd: PdTargets, t_s: float) -> bool:
         """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived."""
         tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
         s = minimum_jerk(tau)
-        pd.angle[self.hinges] = self.start_rad + s * (self.goal_rad - self.start_rad)
-        for k, qa, qb in zip(self.balls, self.start_quat, self.goal_quat, strict=True):
-            pd.quat[k] = slerp(qa, qb, s)
+        pd.angle[self.hinges] = self.start_rad + s * self._span_rad
+        quat = pd.quat
+        for k, (qa, qb, th, sin_th) in zip(self.balls, self._arcs, strict=True):
+            if th == 0.0:  # nearly the same orientation: a normalised linear blend (as slerp)
+                q = qa + s * (qb - qa)
+                quat[k] = q / np.linalg.norm(q)
+            else:
+                quat[k] = (math.sin((1.0 - s) * th) * qa + math.sin(s * th) * qb) / sin_th
         return tau >= 1.0
