@@ -3,7 +3,8 @@
  * One call per control tick computes, from the live MjData arrays:
  *   1. the world axis a_i of every actuated DOF (hinge axis or ball gear, in its child body frame);
  *   2. gravity compensation, Sec. V-C:      tau_i  = a_i . ((c_i - q_i) x (M_i |g| z))
- *   3. grip support (control/support.py):   f = least-norm grip forces for the desired wrench b,
+ *   3. grip support (control/support.py):   f = effort-optimal (wc_distribute) or least-norm grip forces
+ *                                           for the desired wrench b,
  *                                           tau_i -= a_i . ((p_k - q_i) x f_k) over each grip's path
  *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += a_i . ((p - q_i) x F) over the limb chain
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
@@ -15,6 +16,13 @@
 
 #define WC_MAX_EFFECTORS 4
 #define WC_MAX_NU 64
+#define WC_MAX_VARS 24      /* 3 x the hot path's 8 gripping points */
+#define WC_MAX_ROWS 48      /* linear rows plus the cuts of every capped effector */
+#define WC_MAX_CUTS 6       /* grip_distribution.MAX_CUTS */
+#define WC_MAX_STEPS 64     /* grip_distribution.MAX_STEPS */
+#define WC_TOLERANCE_BW 1e-9
+#define WC_RIDGE 1e-12
+#define WC_CUT_TOLERANCE 1e-9
 
 typedef struct {
   int nu;     /* actuated DOFs */
@@ -76,6 +84,19 @@ typedef struct {
   double* feedforward;         /* nu */
   double* grip_force;          /* neff x 3 */
   double* wrench;              /* 6 */
+  /* effort-optimal distribution (control/grip_distribution.py is the reference) */
+  int distribution;            /* 0: least-norm (wc_support), 1: effort (wc_distribute) */
+  const double* inv_limit;     /* nu: 1 / strength */
+  const double* wrench_weights;/* 6: (priority / scale)^2 */
+  double regularisation;       /* rho / (M g)^2, divided by each point's weight */
+  double effort_weight;        /* alpha of the layout: 1, or two_grip_effort_weight with two grips */
+  int nrows;                   /* linear rows on effector totals */
+  const int* row_effector;     /* nrows */
+  const double* row_dir;       /* nrows x 3 */
+  const double* row_bound;     /* nrows */
+  const double* caps;          /* neff: magnitude cap, N (inf: none) */
+  double* point_force;         /* out: npoints x 3 */
+  int sweeps;                  /* out: rows the active set took in during the last solve */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -151,6 +172,266 @@ void wc_support(wc_hot* h) {
   }
 }
 
+/* x = (L L^T)^-1 b for the lower Cholesky factor L (n x n, row-major). */
+static void chol_solve(const double* L, int n, const double* b, double* x) {
+  for (int i = 0; i < n; i++) {
+    double s = b[i];
+    for (int k = 0; k < i; k++) s -= L[i * n + k] * x[k];
+    x[i] = s / L[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double s = x[i];
+    for (int k = i + 1; k < n; k++) s -= L[k * n + i] * x[k];
+    x[i] = s / L[i * n + i];
+  }
+}
+
+typedef struct {
+  int n, nrows, nact;
+  double c[WC_MAX_ROWS][WC_MAX_VARS];
+  double v[WC_MAX_ROWS][WC_MAX_VARS];
+  double q[WC_MAX_ROWS], bound[WC_MAX_ROWS];
+  int act[WC_MAX_ROWS];
+  double Q[WC_MAX_ROWS * WC_MAX_ROWS];
+} wc_rows;
+
+static double dot(const double* a, const double* b, int n) {
+  double s = 0.0;
+  for (int i = 0; i < n; i++) s += a[i] * b[i];
+  return s;
+}
+
+/* x = M^-1 b by Gaussian elimination with partial pivoting (M: m x m, overwritten; b overwritten). */
+static void gauss_solve(double* M, double* b, int m, double* x) {
+  for (int k = 0; k < m; k++) {
+    int p = k;
+    for (int i = k + 1; i < m; i++)
+      if (fabs(M[i * m + k]) > fabs(M[p * m + k])) p = i;
+    if (p != k) {
+      for (int j = 0; j < m; j++) {
+        double t = M[k * m + j];
+        M[k * m + j] = M[p * m + j];
+        M[p * m + j] = t;
+      }
+      double t = b[k];
+      b[k] = b[p];
+      b[p] = t;
+    }
+    for (int i = k + 1; i < m; i++) {
+      double l = M[i * m + k] / M[k * m + k];
+      for (int j = k; j < m; j++) M[i * m + j] -= l * M[k * m + j];
+      b[i] -= l * b[k];
+    }
+  }
+  for (int i = m - 1; i >= 0; i--) {
+    double s = b[i];
+    for (int j = i + 1; j < m; j++) s -= M[i * m + j] * x[j];
+    x[i] = s / M[i * m + i];
+  }
+}
+
+/* f = f0 - sum_A lam_j H^-1 c_j, lam >= 0 from the active rows' dual system; the rows of negative
+ * multipliers leave the active set, most negative first (grip_distribution._multipliers_times). */
+static void multipliers_times(wc_rows* R, const double* f0, double* f) {
+  int n = R->n;
+  double lam[WC_MAX_ROWS], rhs[WC_MAX_ROWS];
+  int m;
+  while ((m = R->nact) > 0) {
+    double maxd = 0.0;
+    for (int a = 0; a < m; a++) {
+      for (int b = 0; b < m; b++) R->Q[a * m + b] = dot(R->c[R->act[a]], R->v[R->act[b]], n);
+      if (R->Q[a * m + a] > maxd) maxd = R->Q[a * m + a];
+    }
+    for (int a = 0; a < m; a++) {
+      R->Q[a * m + a] += WC_RIDGE * maxd;
+      rhs[a] = dot(R->c[R->act[a]], f0, n) - R->bound[R->act[a]];
+    }
+    gauss_solve(R->Q, rhs, m, lam);
+    int k = 0;
+    for (int a = 1; a < m; a++)
+      if (lam[a] < lam[k]) k = a;
+    if (lam[k] >= 0.0) break;
+    for (int a = k; a < m - 1; a++) R->act[a] = R->act[a + 1];
+    R->nact--;
+  }
+  for (int v = 0; v < n; v++) f[v] = f0[v];
+  for (int a = 0; a < R->nact; a++)
+    for (int v = 0; v < n; v++) f[v] -= lam[a] * R->v[R->act[a]][v];
+}
+
+/* The dual active set of grip_distribution._active_set: take in the most violated row until none is
+ * violated by more than tol. */
+static void active_set(wc_rows* R, const double* f0, double* f, double tol, int* steps) {
+  multipliers_times(R, f0, f);
+  for (int it = 0; it < WC_MAX_STEPS; it++) {
+    double worst = tol;
+    int wj = -1;
+    for (int j = 0; j < R->nrows; j++) {
+      int in = 0;
+      for (int a = 0; a < R->nact; a++)
+        if (R->act[a] == j) in = 1;
+      if (in) continue;
+      double viol = dot(R->c[j], f, R->n) - R->bound[j];
+      if (viol > worst) {
+        worst = viol;
+        wj = j;
+      }
+    }
+    if (wj < 0) break;
+    R->act[R->nact++] = wj;
+    (*steps)++;
+    multipliers_times(R, f0, f);
+  }
+}
+
+static void add_row(wc_rows* R, const wc_hot* h, const double* L, int e, const double* dir, double bound) {
+  if (R->nrows >= WC_MAX_ROWS) return;
+  int j = R->nrows++;
+  double* c = R->c[j];
+  for (int v = 0; v < R->n; v++) c[v] = 0.0;
+  for (int k = 0; k < h->npoints; k++)
+    if (h->point_effector[k] == e) {
+      c[3 * k] = dir[0];
+      c[3 * k + 1] = dir[1];
+      c[3 * k + 2] = dir[2];
+    }
+  chol_solve(L, R->n, c, R->v[j]);
+  double q = 0.0;
+  for (int v = 0; v < R->n; v++) q += c[v] * R->v[j][v];
+  R->q[j] = q;
+  R->bound[j] = bound;
+}
+
+/* Effort-optimal grip forces: min alpha sum_i ((tau_g,i - g_i . f) / tau_max,i)^2 + |W (A f - b)|^2 + sum_k rho/w_k |f_k|^2
+ * subject to C f <= d (linear rows, then cutting planes of the magnitude caps); Cholesky for the
+ * unconstrained optimum, a dual active set for the rows. grip_distribution.solve is the reference. */
+void wc_distribute(wc_hot* h) {
+  memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
+  h->sweeps = 0;
+  int np = h->npoints, nu = h->nu, n = 3 * np;
+  if (np <= 0) return;
+  static __thread double G[WC_MAX_NU][WC_MAX_VARS];
+  static __thread wc_rows R;
+  double A[6][WC_MAX_VARS], H[WC_MAX_VARS * WC_MAX_VARS], L[WC_MAX_VARS * WC_MAX_VARS], r[WC_MAX_VARS];
+  double f[WC_MAX_VARS], w[WC_MAX_NU];
+  const double* com = h->subtree_com + 3 * h->root_body;
+  for (int i = 0; i < nu; i++) {
+    w[i] = h->inv_limit[i] * h->inv_limit[i];
+    for (int v = 0; v < n; v++) G[i][v] = 0.0;
+  }
+  for (int k = 0; k < np; k++) {
+    const double* p = h->points + 3 * k;
+    const unsigned char* mask = h->path_mask + nu * h->point_effector[k];
+    for (int i = 0; i < nu; i++) {
+      if (!mask[i]) continue;
+      const double* a = h->axis_world + 3 * i;
+      const double* q = h->xanchor + 3 * h->dof_joint[i];
+      double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
+      G[i][3 * k] = a[1] * rz - a[2] * ry; /* a x (p - q) */
+      G[i][3 * k + 1] = a[2] * rx - a[0] * rz;
+      G[i][3 * k + 2] = a[0] * ry - a[1] * rx;
+    }
+    double rx = p[0] - com[0], ry = p[1] - com[1], rz = p[2] - com[2];
+    for (int row = 0; row < 6; row++) A[row][3 * k] = A[row][3 * k + 1] = A[row][3 * k + 2] = 0.0;
+    A[0][3 * k] = A[1][3 * k + 1] = A[2][3 * k + 2] = 1.0;
+    A[3][3 * k + 1] = -rz;
+    A[3][3 * k + 2] = ry;
+    A[4][3 * k] = rz;
+    A[4][3 * k + 2] = -rx;
+    A[5][3 * k] = -ry;
+    A[5][3 * k + 1] = rx;
+  }
+  const double* ww = h->wrench_weights;
+  const double* b = h->wrench;
+  double alpha = h->effort_weight;
+  /* H = alpha G^T diag(w) G + A^T diag(ww) A + diag(rho / w_k); r = alpha G^T diag(w) tau_g + A^T diag(ww) b.
+   * G is sparse (a DOF moves only the points whose support path holds it): each DOF adds its
+   * outer product over its nonzero columns only. */
+  for (int u = 0; u < n; u++) {
+    for (int v = 0; v <= u; v++) {
+      double s = 0.0;
+      for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * A[row][v];
+      if (u == v) s += h->regularisation / h->weights[u / 3];
+      H[u * n + v] = s;
+    }
+    double s = 0.0;
+    for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * b[row];
+    r[u] = s;
+  }
+  for (int i = 0; i < nu; i++) {
+    int nz[WC_MAX_VARS], m = 0;
+    for (int k = 0; k < np; k++)
+      if (h->path_mask[nu * h->point_effector[k] + i]) {
+        nz[m++] = 3 * k;
+        nz[m++] = 3 * k + 1;
+        nz[m++] = 3 * k + 2;
+      }
+    if (!m) continue;
+    double wi = alpha * w[i], gt = wi * h->feedforward[i]; /* feedforward = tau_g here */
+    for (int a = 0; a < m; a++) {
+      int u = nz[a];
+      double gu = wi * G[i][u];
+      r[u] += gt * G[i][u];
+      for (int c = 0; c <= a; c++) H[u * n + nz[c]] += gu * G[i][nz[c]];
+    }
+  }
+  for (int u = 0; u < n; u++)
+    for (int v = 0; v < u; v++) H[v * n + u] = H[u * n + v];
+  for (int j = 0; j < n; j++) {
+    double s = H[j * n + j];
+    for (int k = 0; k < j; k++) s -= L[j * n + k] * L[j * n + k];
+    L[j * n + j] = sqrt(s);
+    for (int i = j + 1; i < n; i++) {
+      double t = H[i * n + j];
+      for (int k = 0; k < j; k++) t -= L[i * n + k] * L[j * n + k];
+      L[i * n + j] = t / L[j * n + j];
+    }
+  }
+  chol_solve(L, n, r, f);
+  R.n = n;
+  R.nrows = 0;
+  for (int j = 0; j < h->nrows; j++) add_row(&R, h, L, h->row_effector[j], h->row_dir + 3 * j, h->row_bound[j]);
+  double tol = WC_TOLERANCE_BW * h->weight_n;
+  double f0[WC_MAX_VARS];
+  for (int v = 0; v < n; v++) f0[v] = f[v];
+  R.nact = 0;
+  for (int round = 0; round <= WC_MAX_CUTS; round++) {
+    active_set(&R, f0, f, tol, &h->sweeps);
+    if (round == WC_MAX_CUTS) break;
+    int added = 0;
+    for (int e = 0; e < WC_MAX_EFFECTORS; e++) {
+      double cap = h->caps[e];
+      if (!isfinite(cap)) continue;
+      double t[3] = {0.0, 0.0, 0.0};
+      for (int k = 0; k < np; k++)
+        if (h->point_effector[k] == e) {
+          t[0] += f[3 * k];
+          t[1] += f[3 * k + 1];
+          t[2] += f[3 * k + 2];
+        }
+      double mag = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+      if (mag > cap * (1.0 + WC_CUT_TOLERANCE)) {
+        double dir[3] = {t[0] / mag, t[1] / mag, t[2] / mag};
+        add_row(&R, h, L, e, dir, cap);
+        added = 1;
+      }
+    }
+    if (!added) break;
+  }
+  for (int k = 0; k < np; k++) {
+    const double* p = h->points + 3 * k;
+    int e = h->point_effector[k];
+    double* out = h->point_force + 3 * k;
+    out[0] = f[3 * k];
+    out[1] = f[3 * k + 1];
+    out[2] = f[3 * k + 2];
+    h->grip_force[3 * e] += out[0];
+    h->grip_force[3 * e + 1] += out[1];
+    h->grip_force[3 * e + 2] += out[2];
+    point_force(h, p, out, -1.0, h->path_mask + nu * e); /* the reaction, through the support path */
+  }
+}
+
 void wc_touch(wc_hot* h) {
   for (int k = 0; k < h->ntouch; k++)
     point_force(h, h->touch_points + 3 * k, h->touch_forces + 3 * k, 1.0, h->touch_mask + h->nu * k);
@@ -221,7 +502,10 @@ void wc_tick(wc_hot* h) {
   wc_frames(h);
   wc_gravity(h);
   wc_wrench(h);
-  wc_support(h);
+  if (h->distribution)
+    wc_distribute(h);
+  else
+    wc_support(h);
   wc_touch(h);
   wc_compose(h);
 }

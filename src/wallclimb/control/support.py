@@ -29,18 +29,26 @@ and emulate the *reaction* through every DOF between the root and each grip (Eq.
 These are joint torques only: nothing is applied to the root. With one or two grips the equations
 hold only in the least-squares sense (no moment about the line through two grips), and the wall's
 contact carries the rest.
+
+That weighted least-norm distribution is :attr:`SupportGains.distribution` ``"least-norm"``. The
+default, ``"effort"``, takes instead the grip forces that need the least joint effort relative to
+each joint's strength, within each grip's limits (:mod:`wallclimb.control.grip_distribution`).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from wallclimb.control import grip_distribution as gd
+from wallclimb.control.gravity import GravityCompensation
+from wallclimb.control.grip_distribution import EffectorLimit
+from wallclimb.control.grip_layout import GripLayout
+from wallclimb.errors import InvalidParameterError
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
-
-_REGULARISATION = 1e-6
 
 
 @dataclass(frozen=True)
@@ -61,71 +69,50 @@ class SupportGains:
     """:math:`k_r` per kg, N m/rad/kg: keeps the torso upright and facing the wall."""
     orientation_kd: float = 2.4
     """:math:`d_r` per kg, N m s/rad/kg."""
+    distribution: str = "effort"
+    """``"effort"``: least joint effort within the grips' limits; ``"least-norm"``: the weighted
+    least-norm forces (legs :attr:`leg_weight` times the hands), the controller before issue 13."""
+    support_priority: float = 1000.0
+    """:math:`\\pi` of the vertical force row of the effort solve (carrying the weight comes first)."""
+    posture_priority: float = 300.0
+    """:math:`\\pi` of the horizontal force rows (posture: wall distance, start line)."""
+    moment_priority: float = 30.0
+    """:math:`\\pi` of the moment rows (posture: the torso upright and facing the wall)."""
+    force_regularisation: float = 1e-3
+    """:math:`\\rho`: cost of a force of one body weight at a point, in the units of a joint at its strength."""
+    hand_cap_bw: float = 1.0
+    """Largest force the effort solve asks of a hand, body weights (issue 13: peaks <= 1.2; inf: none)."""
+    foot_cap_bw: float = 1.3
+    """Largest force the effort solve asks of a foot, body weights (issue 13: peaks <= 1.5; inf: none)."""
+    effort_weight: float = 1.0
+    """:math:`\\alpha` of the effort term while three or four effectors hold (0: least-norm within the limits)."""
+    two_grip_effort_weight: float = 1.0
+    """:math:`\\alpha` of the effort term while only two effectors hold (1: effort-optimal as with three
+    or four; 0: least-norm within the limits)."""
+    hold_margin: float = 0.8
+    """With grip strength: a hand is asked at most this share of its hold's pull, a foot's ledge
+    friction is this share of the hold's."""
 
-
-class _Layout:
-    """The part of the grip-force solve that depends only on the gripping points and their weights.
-
-    About the weighted grip centroid :math:`\\bar p = \\sum w p / \\sum w` the normal equations of
-    :math:`f = W A^T (A W A^T)^{-1} b` decouple: with :math:`r_e = p_e - \\bar p`,
-    :math:`\\delta = \\bar p - c`,
-
-    .. math:: y_f = b_f / \\textstyle\\sum w, \\quad
-              \\Big(\\sum_e w_e (|r_e|^2 I - r_e r_e^T) + \\epsilon I\\Big)\\, y_m = b_m - \\delta \\times b_f,
-              \\quad f_e = w_e (y_f + y_m \\times r_e)
-
-    The 3x3 matrix and its inverse are computed once per set of grips; a tick costs a few dozen
-    float operations (at most six points: plain floats beat numpy's per-call overhead).
-    """
-
-    def __init__(self, points: list[list[float]], weights: list[float], groups: list[tuple[int, int, int, int]]):
-        self.points = points
-        self.weights = weights
-        self.groups = groups
-        sw = sum(weights)
-        self.sw = sw
-        px = sum(w * p[0] for w, p in zip(weights, points, strict=True)) / sw
-        py = sum(w * p[1] for w, p in zip(weights, points, strict=True)) / sw
-        pz = sum(w * p[2] for w, p in zip(weights, points, strict=True)) / sw
-        self.centroid = (px, py, pz)
-        self.rel = [(p[0] - px, p[1] - py, p[2] - pz) for p in points]
-        qxx = qyy = qzz = _REGULARISATION
-        qxy = qxz = qyz = 0.0
-        for w, (x, y, z) in zip(weights, self.rel, strict=True):
-            qxx += w * (y * y + z * z)
-            qyy += w * (x * x + z * z)
-            qzz += w * (x * x + y * y)
-            qxy -= w * x * y
-            qxz -= w * x * z
-            qyz -= w * y * z
-        # Symmetric 3x3 inverse by cofactors.
-        c00 = qyy * qzz - qyz * qyz
-        c01 = qxz * qyz - qxy * qzz
-        c02 = qxy * qyz - qxz * qyy
-        c11 = qxx * qzz - qxz * qxz
-        c12 = qxy * qxz - qxx * qyz
-        c22 = qxx * qyy - qxy * qxy
-        det = qxx * c00 + qxy * c01 + qxz * c02
-        self.inverse = tuple(v / det for v in (c00, c01, c02, c11, c12, c22))
-
-    def forces(self, com: list[float], b: list[float]) -> list[tuple[float, float, float]]:
-        """:math:`f_e` for the whole-body COM ``com`` and desired wrench ``b``."""
-        px, py, pz = self.centroid
-        dx, dy, dz = px - com[0], py - com[1], pz - com[2]
-        fx, fy, fz = b[0], b[1], b[2]
-        m0 = b[3] - (dy * fz - dz * fy)
-        m1 = b[4] - (dz * fx - dx * fz)
-        m2 = b[5] - (dx * fy - dy * fx)
-        i00, i01, i02, i11, i12, i22 = self.inverse
-        yx = i00 * m0 + i01 * m1 + i02 * m2
-        yy = i01 * m0 + i11 * m1 + i12 * m2
-        yz = i02 * m0 + i12 * m1 + i22 * m2
-        sw = self.sw
-        gx, gy, gz = fx / sw, fy / sw, fz / sw
-        return [
-            (w * (yy * z - yz * y + gx), w * (yz * x - yx * z + gy), w * (yx * y - yy * x + gz))
-            for w, (x, y, z) in zip(self.weights, self.rel, strict=True)
-        ]
+    def __post_init__(self) -> None:
+        if self.distribution not in ("effort", "least-norm"):
+            raise InvalidParameterError(
+                f"support distribution must be 'effort' or 'least-norm', got {self.distribution!r}"
+            )
+        for name in (
+            "support_priority",
+            "posture_priority",
+            "moment_priority",
+            "force_regularisation",
+            "hand_cap_bw",
+            "foot_cap_bw",
+        ):
+            if not getattr(self, name) > 0.0:
+                raise InvalidParameterError(f"support gain {name} must be > 0, got {getattr(self, name)}")
+        for name in ("effort_weight", "two_grip_effort_weight"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise InvalidParameterError(f"support {name} must lie in [0, 1], got {getattr(self, name)}")
+        if not 0.0 < self.hold_margin <= 1.0:
+            raise InvalidParameterError(f"support hold_margin must lie in (0, 1], got {self.hold_margin}")
 
 
 class GripSupport:
@@ -155,7 +142,7 @@ class GripSupport:
         for e, is_leg in zip(climber.effectors, leg, strict=True):
             weight = (self.gains.leg_weight if is_leg else 1.0) / len(e.grip_world_sites)
             self._points.append([(site, e.body, weight) for site in e.grip_world_sites])
-        self._layouts: dict[tuple[bool, ...], _Layout | None] = {}
+        self._layouts: dict[tuple[bool, ...], GripLayout | None] = {}
         self._bound: mujoco.MjData | None = None
         self._bound_views: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = ()  # type: ignore[assignment]
         self._grip_force_rows = [self.grip_force[i] for i in range(len(climber.effectors))]
@@ -163,6 +150,37 @@ class GripSupport:
         self._couple = np.zeros(3)
         self._point = np.zeros(3)
         self._qfrc = np.zeros(climber.model.nv)
+        # The effort solve (grip_distribution): strengths, wrench weights, limits, wall frame.
+        self.inv_limit = 1.0 / climber.model.actuator_forcerange[:, 1].copy()
+        self.wrench_weights = gd.wrench_weights(
+            self._weight_n, self.gains.support_priority, self.gains.posture_priority, self.gains.moment_priority
+        )
+        self.regularisation = self.gains.force_regularisation / self._weight_n**2
+        self.human_caps_n = np.where(leg, self.gains.foot_cap_bw, self.gains.hand_cap_bw) * self._weight_n
+        """Issue 13's caps on what the solve asks of each effector (N)."""
+        self.limits: list[EffectorLimit] = [EffectorLimit(float(cap)) for cap in self.human_caps_n]
+        """What the solve may ask of each effector now (:meth:`set_limits`)."""
+        self.normal = np.array([-1.0, 0.0, 0.0])
+        self.up = np.array([0.0, 0.0, 1.0])
+        self.lateral = np.array([0.0, 1.0, 0.0])
+        self._gravity = GravityCompensation(climber)
+        self._jacp = np.zeros((3, climber.model.nv))
+
+    def set_limits(self, holds: list[EffectorLimit | None], normal: np.ndarray, up: np.ndarray) -> None:
+        """Grip strength for the effort solve: per effector its hold's limit (None: the human cap only).
+
+        A hold's cap is combined with the human cap (the smaller counts); call before the grips' layout
+        is taken (it invalidates the cached layouts).
+        """
+        self.normal = np.asarray(normal, dtype=float).copy()
+        self.up = np.asarray(up, dtype=float).copy()
+        self.limits = [
+            EffectorLimit(float(cap))
+            if hold is None
+            else EffectorLimit(min(float(cap), hold.cap_n), hold.ledge_friction)
+            for cap, hold in zip(self.human_caps_n, holds, strict=True)
+        ]
+        self.invalidate()
 
     def _views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Live views of what the solve reads: COM, COM velocity, torso frame and velocity."""
@@ -201,7 +219,7 @@ class GripSupport:
         """Forget the cached grip layouts (call whenever a grip is taken or released)."""
         self._layouts.clear()
 
-    def _layout(self, holding: tuple[bool, ...]) -> _Layout | None:
+    def _layout(self, holding: tuple[bool, ...]) -> GripLayout | None:
         """The gripping points of a holding pattern and everything of the solve that depends only on them."""
         cached = self._layouts.get(holding)
         if cached is None and any(holding):
@@ -215,7 +233,21 @@ class GripSupport:
                     for grip_site, _, w in self._points[i]:
                         points.append(site_pos[grip_site].tolist())
                         weights.append(w)
-            cached = _Layout(points, weights, groups)
+            cached = GripLayout(points, weights, groups)
+            effector_of_point = np.zeros(len(points), dtype=np.int32)
+            for i, _, first, count in groups:
+                effector_of_point[first : first + count] = i
+            cached.point_effector = effector_of_point
+            cached.rows = [
+                (i, direction, bound)
+                for i, held in enumerate(holding)
+                if held
+                for direction, bound in gd.effector_rows(self.limits[i], self.normal, self.up, self.lateral)
+            ]
+            cached.effort_weight = self.gains.effort_weight if sum(holding) >= 3 else self.gains.two_grip_effort_weight
+            cached.caps = np.array(
+                [lim.cap_n if held else math.inf for lim, held in zip(self.limits, holding, strict=True)]
+            )
             self._layouts[holding] = cached
         return cached
 
@@ -239,7 +271,10 @@ class GripSupport:
         if layout is None:
             return
         c = self._c
-        forces = layout.forces(self._views(data)[0].tolist(), self.desired_wrench(data))
+        if self.gains.distribution == "effort":
+            forces = self.effort_forces(data, layout)
+        else:
+            forces = layout.forces(self._views(data)[0].tolist(), self.desired_wrench(data))
         points = layout.points
         reaction, couple, point = self._reaction, self._couple, self._point
         grip_force = self._grip_force_rows
@@ -258,3 +293,39 @@ class GripSupport:
             couple[0], couple[1], couple[2] = -tx, -ty, -tz
             point[0], point[1], point[2] = px, py, pz
             mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
+
+    def effort_forces(self, data: mujoco.MjData, layout: GripLayout) -> list[tuple[float, float, float]]:
+        """The effort-optimal point forces (:func:`grip_distribution.solve`), from MuJoCo's Jacobians.
+
+        :math:`g_{ik}` is the actuator row of ``mj_jac`` at each point on its effector's body (the
+        reaction's Jacobian transpose), :math:`\\tau_g` :class:`GravityCompensation`'s
+        ``mj_jacSubtreeCom``: the C hot path writes both out by cross products.
+        """
+        c = self._c
+        m = c.model
+        points = np.array(layout.points)
+        jac_t = np.zeros((c.nu, 3 * len(points)))
+        jacp = self._jacp
+        for _, body, first, count in layout.groups:
+            for k in range(first, first + count):
+                mujoco.mj_jac(m, data, jacp, None, points[k], body)
+                jac_t[:, 3 * k : 3 * k + 3] = c.dof_to_actuator @ jacp[:, 6:].T
+        tau_g = self._gravity.limb_torques(data).copy()
+        com = self._views(data)[0].copy()
+        b = np.array(self.desired_wrench(data))
+        f = gd.solve(
+            jac_t,
+            tau_g,
+            self.inv_limit,
+            gd.wrench_matrix(points, com),
+            b,
+            self.wrench_weights,
+            self.regularisation,
+            np.array(layout.weights),
+            layout.effort_weight,
+            layout.rows,
+            layout.point_effector,
+            layout.caps,
+            self._weight_n,
+        )
+        return [(float(x), float(y), float(z)) for x, y, z in f.tolist()]

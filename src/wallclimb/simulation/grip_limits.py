@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.strategy import Strategy
+from wallclimb.control.grip_distribution import EffectorLimit
 from wallclimb.control.grip_load import GripLoad
 from wallclimb.control.grip_strength import FOOT_BREAK_S, FOOT_TOLERANCE_BW, HAND_BREAK_S, foot_excess, hand_excess
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
@@ -40,6 +41,12 @@ from wallclimb.simulation.controller import ClimbController
 
 class GripLimitedController(ClimbController):
     """:class:`ClimbController` whose grips hold only what they can (see the module docstring)."""
+
+    foot_ledge_rows = False
+    """Whether the effort solve asks a holding foot only to push, within its ledge's friction. Route
+    mode (a foot on a real foothold) sets it. On the free wall it is off: measured on 30 s crosswise
+    with ``--grip-limits``, the request alone did not make the real grip push, and the feet came off
+    ten times as often (docs/effort.md); in route mode it halved the grip breaks."""
 
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, frame: WallFrame) -> None:
         super().__init__(climber, data, strategy)
@@ -71,6 +78,28 @@ class GripLimitedController(ClimbController):
 
     def _after_break(self, i: int, e: EffectorIndex, t_s: float) -> None:
         """What the limb reaches for after its grip broke (the free wall: the nearest wall point)."""
+
+    def _grips_changed(self) -> None:
+        """Give the effort solve each grip's strength before it takes the new layout.
+
+        A hand is asked at most ``hold_margin`` of its hold's pull; with :attr:`foot_ledge_rows` a foot
+        only pushes on its ledge, within ``hold_margin`` of the hold's friction
+        (:mod:`wallclimb.control.grip_distribution`).
+        """
+        margin = self.support.gains.hold_margin
+        holds: list[EffectorLimit | None] = []
+        for i, e in enumerate(self.climber.effectors):
+            limits = self._limits(i) if self.holding[i] else None
+            if limits is None:
+                holds.append(None)
+            elif e.name.endswith("hand"):
+                holds.append(EffectorLimit(cap_n=margin * limits[0]))
+            elif self.foot_ledge_rows:
+                holds.append(EffectorLimit(ledge_friction=margin * limits[1]))
+            else:
+                holds.append(None)
+        self.support.set_limits(holds, self.frame.normal, self.frame.up)
+        super()._grips_changed()
 
     # ------------------------------------------------------------------- tick
     def tick(self) -> None:
