@@ -96,7 +96,7 @@ class RouteController(GripLimitedController):
         self.touch = self.target_touch
         self.hot._touch = self.target_touch  # the hot path asks this one for each reaching effector's force
         self.fsms = [
-            _GatedMachine(f.name, f.timing, data.time, partial(self._plan, i)) for i, f in enumerate(self.fsms)
+            _GatedMachine(f.name, f.timing, data.time, partial(self._may_swing, i)) for i, f in enumerate(self.fsms)
         ]
         m = climber.model
         self.hold_points = hold_points(route, frame)
@@ -107,6 +107,7 @@ class RouteController(GripLimitedController):
         self.hold_pull_n = np.array([k.hand_pull_bw for k in kinds]) * self.weight_n
         self._usable = [np.array([h.usable_by(e.name) for h in route.holds]) for e in climber.effectors]
         self._effector_radius = np.array([float(m.geom_size[e.geom, 0]) for e in climber.effectors])
+        self._is_hand = [e.name.endswith("hand") for e in climber.effectors]
         self._root_joint = [int(climber.dof_joint[e.chain[0]]) for e in climber.effectors]
         self.reach_m = self._straight_reach(m)
         """Distance from each limb's root joint to its effector site with the limb straight (m)."""
@@ -125,6 +126,9 @@ class RouteController(GripLimitedController):
         self.stuck_s = np.zeros(neff)
         """Time each limb waited, holding, for a reachable hold to swing to (s)."""
         self._planned_s = np.zeros(neff)
+        self._support_wait_since: list[float | None] = [None] * neff
+        self.support_wait_s = np.zeros(neff)
+        """Time each limb's swing waited for the other limbs to hold firmly (s)."""
         self._ramps: dict[int, tuple[Any, ...]] = {}
         """Moving limbs on their way to the holding pose: start time, actuators, start and goal targets."""
         self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
@@ -142,6 +146,33 @@ class RouteController(GripLimitedController):
         )
 
     # ----------------------------------------------------------------- planning
+    def _may_swing(self, i: int, t_s: float) -> bool:
+        """Whether limb ``i`` may let go now: the others carry the body, and the planner finds a hold."""
+        if not self._supported_without(i):
+            if self._support_wait_since[i] is None:
+                self._support_wait_since[i] = t_s
+            return False
+        since = self._support_wait_since[i]
+        if since is not None:
+            self.support_wait_s[i] += t_s - since
+            self._support_wait_since[i] = None
+        return self._plan(i, t_s)
+
+    def _supported_without(self, i: int) -> bool:
+        """Whether the limbs other than ``i`` hold firmly enough to carry the body without it.
+
+        *Firmly*: in Holding (not reaching) with a grip that is not over-loaded now. The firm limbs
+        must be three, or both hands, or both feet: a diagonal hand and foot (or one side's pair)
+        lets the body swing about the line through its two grips (a barn door), and one limb alone
+        cannot carry it.
+        """
+        firm = [
+            k
+            for k, f in enumerate(self.fsms)
+            if k != i and self.holding[k] and f.state.is_holding and self._over_s[k] == 0.0
+        ]
+        return len(firm) >= 3 or (len(firm) == 2 and self._is_hand[firm[0]] == self._is_hand[firm[1]])
+
     def _plan(self, i: int, t_s: float, nearest: bool = False, avoid: int = -1) -> bool:
         """Choose effector ``i``'s target hold now; ``False`` (and count the wait) if none is in reach.
 
@@ -322,5 +353,9 @@ class RouteController(GripLimitedController):
             "stuck": bool(self.stuck_now()),
             "stuck_limbs": self.stuck_now(),
             "stuck_swings": dict(zip(names, self.stuck_swings, strict=True)),
+            "support_wait_s": {
+                n: float(s + (0.0 if w is None else t_s - w))
+                for n, s, w in zip(names, self.support_wait_s, self._support_wait_since, strict=True)
+            },
             "stuck_s": {n: float(s + w) for n, s, w in zip(names, self.stuck_s, waiting, strict=True)},
         }
