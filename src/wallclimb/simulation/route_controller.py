@@ -32,16 +32,21 @@ import numpy as np
 from wallclimb.climbing.fsm import EndEffectorStateMachine, LimbSensor
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
-from wallclimb.control.touch_target import TouchTargetControl
+from wallclimb.control.reach_pose import ReachPose
+from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
-from wallclimb.routes.planner import LimbGeometry, choose_hold
+from wallclimb.routes.planner import REREACH_FRACTION, LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
 from wallclimb.simulation.grip_limits import GripLimitedController
 
 S = EndEffectorState
 REREACH_S = 1.5
 """A reach that has not arrived after this long re-plans for the nearest usable hold."""
+AIM_EVERY_S = 0.05
+"""A reaching limb's pose towards its hold is solved again this often (the body moves under it)."""
+AIM_STANDOFF_M = 0.01
+"""Once over its hold, the pose aims the effector this far in front of the hold's grip point."""
 MOVING_RAMP_S = 0.6
 """Moving approaches the holding pose along a ramp of this length (a step jolts the grips)."""
 
@@ -93,6 +98,8 @@ class RouteController(GripLimitedController):
         self.setup = setup
         route, frame = setup.route, setup.frame
         self.target_touch = TouchTargetControl(climber)
+        self.reach_pose = ReachPose(climber)
+        self._aimed_s = np.full(len(climber.effectors), -np.inf)
         self.touch = self.target_touch
         self.hot._touch = self.target_touch  # the hot path asks this one for each reaching effector's force
         self.fsms = [
@@ -219,6 +226,13 @@ class RouteController(GripLimitedController):
         self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal, frame.normal)
         return True
 
+    def _in_reach(self, i: int, j: int) -> bool:
+        """Whether hold ``j`` lies within a re-reach's reach of limb ``i``'s root joint now."""
+        if j < 0:
+            return False
+        gap = self.hold_points[j] - self.data.xanchor[self._root_joint[i]]
+        return float(np.sqrt(gap @ gap)) <= REREACH_FRACTION * float(self.reach_m[i])
+
     def _observe_reaching(self) -> None:
         """A reaching effector has arrived when its site is within its target hold's capture radius."""
         d = self.data
@@ -251,12 +265,40 @@ class RouteController(GripLimitedController):
                 self.holds_used.add(j)
         elif state == S.SWINGING:
             self.held[i] = -1
-        elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
-            self._plan(i, float(self.data.time))
+        elif state == S.REACHED and not self._in_reach(i, int(self.target[i])):
+            self._plan(i, float(self.data.time))  # the body has moved the hold out of reach: the best from here
         super()._on_enter(i, e, state)
         self._ramps.pop(i, None)
+        if state.is_reaching:
+            self._aim(i, float(self.data.time))
         if state == S.MOVING:
             self._start_ramp(i)
+
+    def _aim(self, i: int, t_s: float) -> None:
+        """Set reaching limb ``i``'s PD targets to the chain pose that puts its effector at its hold.
+
+        The aim point is the target point (:mod:`wallclimb.control.touch_target`) moved out along the
+        face normal: by :data:`~wallclimb.control.touch_target.STANDOFF_M` while the effector is
+        farther than :data:`~wallclimb.control.touch_target.APPROACH_M` from it along the face (it
+        travels clear of the face), by :data:`AIM_STANDOFF_M` once over it (the target force brings
+        it onto the hold). Solved by :class:`~wallclimb.control.reach_pose.ReachPose`.
+        """
+        self._aimed_s[i] = t_s
+        e = self.climber.effectors[i]
+        target = self.target_touch.targets.get(e.name)
+        if target is None:
+            return
+        n = self.setup.frame.normal
+        gap = target - self.data.site_xpos[e.site]
+        along = gap - float(gap @ n) * n
+        out = STANDOFF_M if float(along @ along) > APPROACH_M**2 else AIM_STANDOFF_M
+        hinges, balls, _ = self.reach_pose.solve(self.data, i, target + out * n)
+        pd = self.pd
+        pd.follow(e.chain, False)
+        for act, angle in hinges:
+            pd.angle[act] = angle
+        for k, q in balls:
+            pd.quat[k] = q
 
     def _start_ramp(self, i: int) -> None:
         """Moving: go from the pose now to the holding pose over :data:`MOVING_RAMP_S`.
@@ -300,8 +342,12 @@ class RouteController(GripLimitedController):
         :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
         """
         d = self.data
+        t = float(d.time)
         if self._ramps:
-            self._advance_ramps(float(d.time))
+            self._advance_ramps(t)
+        for i in self._reaching:
+            if t - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
+                self._aim(i, t)
         a = math.radians(self.setup.frame.angle_deg)
         if a:
             z = float(d.subtree_com[self.climber.root_body][2])

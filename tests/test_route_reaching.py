@@ -1,0 +1,94 @@
+"""Route mode's reaching against MuJoCo's own data: the pose aimed at a hold puts the effector there,
+a limb lets go only while the others carry the body, and a reaching hand takes a higher hold."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.control.reach_pose import ReachPose
+from wallclimb.routes import load_route
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+
+def _sim(route: str = "ladder", strategy: str = "crosswise", duration_s: float = 4.0, **kw: object) -> ClimbSimulation:
+    config = SimulationConfig(strategy=load_strategy(strategy), duration_s=duration_s, route=load_route(route), **kw)  # type: ignore[arg-type]
+    return ClimbSimulation(config)
+
+
+@pytest.mark.parametrize("effector", [0, 3])
+def test_the_pose_aimed_at_a_point_puts_the_effector_there_and_moves_only_its_limb(effector: int) -> None:
+    sim = _sim(duration_s=0.1)
+    m, d = sim.model, sim.data
+    mujoco.mj_forward(m, d)
+    e = sim.climber.effectors[effector]
+    aim = d.site_xpos[e.site] + np.array([-0.05, 0.04, 0.10])  # 10 cm up, 4 cm across, 5 cm off the wall
+    hinges, balls, miss = ReachPose(sim.climber).solve(d, effector, aim)
+    assert miss < 3e-3
+    # Independent check: write the solved joint values into a copy of the pose, run MuJoCo's kinematics.
+    check = mujoco.MjData(m)
+    check.qpos[:] = d.qpos
+    for act, angle in hinges:
+        check.qpos[m.jnt_qposadr[m.actuator_trnid[act, 0]]] = angle
+    for k, q in balls:
+        adr = sim.climber.ball_joints[k].qposadr
+        check.qpos[adr : adr + 4] = q
+    mujoco.mj_kinematics(m, check)
+    assert np.linalg.norm(check.site_xpos[e.site] - aim) < 3e-3
+    others = [o for o in sim.climber.effectors if o.name != e.name]
+    for o in others:  # the rest of the body stays where it is
+        np.testing.assert_allclose(check.site_xpos[o.site], d.site_xpos[o.site], atol=1e-9)
+    for act, _ in hinges:  # within the joints' ranges
+        lo, hi = m.jnt_range[m.actuator_trnid[act, 0]]
+        assert lo - 1e-9 <= check.qpos[m.jnt_qposadr[m.actuator_trnid[act, 0]]] <= hi + 1e-9
+
+
+def test_a_limb_lets_go_only_while_three_others_or_both_hands_or_both_feet_hold() -> None:
+    for strategy in ("crosswise", "frog"):
+        sim = _sim(strategy=strategy, duration_s=5.0)
+        c = sim.controller
+        names = [e.name for e in sim.climber.effectors]
+        seen = 0
+        checked = 0
+        for _ in range(round(sim.config.duration_s / sim.config.control_dt_s)):
+            if not sim.advance(None):
+                break
+            for t, name, ev in c.events[seen:]:
+                if ev != "swinging" or t != sim.data.time:
+                    continue
+                # MuJoCo's own grip constraints: which of the other effectors hold now
+                holding = [
+                    o
+                    for o, e in zip(names, sim.climber.effectors, strict=True)
+                    if o != name and all(sim.data.eq_active[q] for q in e.grip_eqs)
+                ]
+                hands = sum(o.endswith("hand") for o in holding)
+                assert len(holding) >= 3 or (len(holding) == 2 and hands in (0, 2)), (t, name, holding)
+                checked += 1
+            seen = len(c.events)
+        assert checked >= 3, strategy
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 15.0])
+def test_the_first_reaching_foot_takes_the_hold_chosen_at_its_swing_start_within_a_second(angle_deg: float) -> None:
+    sim = _sim(duration_s=2.0, wall_angle_deg=angle_deg)
+    rc = sim.route_controller
+    assert rc is not None
+    chosen = -1
+    t_swing = None
+    i = 2  # the right foot: crosswise's first pair is the left hand and the right foot
+    while sim.advance(None) and (t_swing is None or rc.fsms[i].state.name != "FIXED"):
+        if t_swing is None and rc.fsms[i].state.name == "SWINGING":
+            t_swing, chosen = float(sim.data.time), int(rc.target[i])
+    assert t_swing is not None and sim.data.time < 2.0
+    assert chosen >= 0 and chosen != rc.setup.start[i]
+    assert rc.setup.route.holds[chosen].z_m > rc.setup.route.holds[rc.setup.start[i]].z_m  # a step up
+    assert sim.data.time - t_swing < 1.0
+    assert int(rc.held[i]) == chosen
+    # the grip formed within the hold's capture radius, measured on MuJoCo's site and grip point
+    e = sim.climber.effectors[i]
+    point = rc.hold_points[chosen] + sim.model.geom_size[e.geom, 0] * rc.setup.frame.normal
+    assert np.linalg.norm(sim.data.site_xpos[e.site] - point) <= rc.hold_radius_m[chosen]
