@@ -1,5 +1,5 @@
 """Route mode's reaching against MuJoCo's own data: the pose aimed at a hold puts the effector there,
-a limb lets go only while the others carry the body, and a reaching hand takes a higher hold."""
+a limb lets go only while three others hold, and a reaching hand takes a higher hold."""
 
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ def test_the_pose_aimed_at_a_point_puts_the_effector_there_and_moves_only_its_li
         assert lo - 1e-9 <= check.qpos[m.jnt_qposadr[m.actuator_trnid[act, 0]]] <= hi + 1e-9
 
 
-def test_a_limb_lets_go_only_while_three_others_or_both_hands_or_both_feet_hold() -> None:
+def test_a_limb_lets_go_only_while_three_others_hold() -> None:
     for strategy in ("crosswise", "frog"):
         sim = _sim(strategy=strategy, duration_s=5.0)
         c = sim.controller
@@ -65,8 +65,7 @@ def test_a_limb_lets_go_only_while_three_others_or_both_hands_or_both_feet_hold(
                     for o, e in zip(names, sim.climber.effectors, strict=True)
                     if o != name and all(sim.data.eq_active[q] for q in e.grip_eqs)
                 ]
-                hands = sum(o.endswith("hand") for o in holding)
-                assert len(holding) >= 3 or (len(holding) == 2 and hands in (0, 2)), (t, name, holding)
+                assert len(holding) >= 3, (t, name, holding)
                 checked += 1
             seen = len(c.events)
         assert checked >= 3, strategy

@@ -12,7 +12,7 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with five change
 2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
 3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
-4. **Moving ramps** to the holding pose over :data:`MOVING_RAMP_S` instead of a step.
+4. **Moving ramps** to the holding pose instead of a step (:mod:`wallclimb.simulation.moving_ramp`).
 5. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
    sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
    broke. A reach that has not arrived after :data:`REREACH_S` re-plans likewise.
@@ -36,31 +36,25 @@ from wallclimb.control.reach_pose import ReachPose
 from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
-from wallclimb.routes.planner import REREACH_FRACTION, LimbGeometry, choose_hold
+from wallclimb.routes.planner import LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
 from wallclimb.simulation.grip_limits import GripLimitedController
+from wallclimb.simulation.moving_ramp import MovingRamps
 
 S = EndEffectorState
 REREACH_S = 1.5
 """A reach that has not arrived after this long re-plans for the nearest usable hold."""
+MIN_FIRM_HOLDERS = 3
+"""A limb lets go only while this many other limbs hold firmly (a climber's three points of contact)."""
+REGRIP_AFTER_BREAK_S = 0.25
+"""A limb whose grip broke grips again no sooner than this (a hand cannot hang on by re-grabbing at
+every tick: each grab's constraint impulse would carry the body a little)."""
+FIRM_AFTER_S = 0.3
+"""A grip counts as firm this long after it formed."""
 AIM_EVERY_S = 0.05
 """A reaching limb's pose towards its hold is solved again this often (the body moves under it)."""
 AIM_STANDOFF_M = 0.01
 """Once over its hold, the pose aims the effector this far in front of the hold's grip point."""
-MOVING_RAMP_S = 0.6
-"""Moving approaches the holding pose along a ramp of this length (a step jolts the grips)."""
-
-
-def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
-    """Spherical interpolation of unit quaternions, shortest way (``s`` in [0, 1])."""
-    d = float(a @ b)
-    if d < 0.0:
-        b, d = -b, -d
-    if d > 0.9995:
-        q = a + s * (b - a)
-        return q / np.linalg.norm(q)
-    th = math.acos(d)
-    return (math.sin((1.0 - s) * th) * a + math.sin(s * th) * b) / math.sin(th)
 
 
 @dataclass(frozen=True)
@@ -100,6 +94,8 @@ class RouteController(GripLimitedController):
         self.target_touch = TouchTargetControl(climber)
         self.reach_pose = ReachPose(climber)
         self._aimed_s = np.full(len(climber.effectors), -np.inf)
+        self._broke_s = np.full(len(climber.effectors), -np.inf)
+        """When each effector's grip last broke."""
         self.touch = self.target_touch
         self.hot._touch = self.target_touch  # the hot path asks this one for each reaching effector's force
         self.fsms = [
@@ -114,7 +110,6 @@ class RouteController(GripLimitedController):
         self.hold_pull_n = np.array([k.hand_pull_bw for k in kinds]) * self.weight_n
         self._usable = [np.array([h.usable_by(e.name) for h in route.holds]) for e in climber.effectors]
         self._effector_radius = np.array([float(m.geom_size[e.geom, 0]) for e in climber.effectors])
-        self._is_hand = [e.name.endswith("hand") for e in climber.effectors]
         self._root_joint = [int(climber.dof_joint[e.chain[0]]) for e in climber.effectors]
         self.reach_m = self._straight_reach(m)
         """Distance from each limb's root joint to its effector site with the limb straight (m)."""
@@ -136,9 +131,8 @@ class RouteController(GripLimitedController):
         self._support_wait_since: list[float | None] = [None] * neff
         self.support_wait_s = np.zeros(neff)
         """Time each limb's swing waited for the other limbs to hold firmly (s)."""
-        self._ramps: dict[int, tuple[Any, ...]] = {}
-        """Moving limbs on their way to the holding pose: start time, actuators, start and goal targets."""
-        self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
+        self.ramps = MovingRamps(climber, self.pd)
+        """Moving limbs on their way to the holding pose."""
         self.max_capture_ratio = 0.0
         """Largest distance from its hold at which a grip formed, over the hold's capture radius."""
 
@@ -166,19 +160,27 @@ class RouteController(GripLimitedController):
         return self._plan(i, t_s)
 
     def _supported_without(self, i: int) -> bool:
-        """Whether the limbs other than ``i`` hold firmly enough to carry the body without it.
+        """Whether at least :data:`MIN_FIRM_HOLDERS` limbs other than ``i`` hold firmly.
 
-        *Firmly*: in Holding (not reaching) with a grip that is not over-loaded now. The firm limbs
-        must be three, or both hands, or both feet: a diagonal hand and foot (or one side's pair)
-        lets the body swing about the line through its two grips (a barn door), and one limb alone
-        cannot carry it.
+        *Firmly*: in Holding (not reaching) for at least :data:`FIRM_AFTER_S` (the body's load has
+        moved onto a new grip), with a grip that is not over-loaded now. Two limbs are
+        not enough under these grip limits: a diagonal hand and foot lets the body swing about the
+        line through their grips (a barn door), and two feet or two hands alone carry the whole
+        body on holds that carry at most one body weight per hand and push only for a foot
+        (measured: docs/routes.md).
         """
-        firm = [
-            k
-            for k, f in enumerate(self.fsms)
-            if k != i and self.holding[k] and f.state.is_holding and self._over_s[k] == 0.0
-        ]
-        return len(firm) >= 3 or (len(firm) == 2 and self._is_hand[firm[0]] == self._is_hand[firm[1]])
+        t = float(self.data.time)
+        firm = 0
+        for k, f in enumerate(self.fsms):
+            if (
+                k != i
+                and self.holding[k]
+                and f.state.is_holding
+                and self._over_s[k] == 0.0
+                and t - f.holding_since_s >= FIRM_AFTER_S - 1e-9
+            ):
+                firm += 1
+        return firm >= MIN_FIRM_HOLDERS
 
     def _plan(self, i: int, t_s: float, nearest: bool = False, avoid: int = -1) -> bool:
         """Choose effector ``i``'s target hold now; ``False`` (and count the wait) if none is in reach.
@@ -226,13 +228,6 @@ class RouteController(GripLimitedController):
         self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal, frame.normal)
         return True
 
-    def _in_reach(self, i: int, j: int) -> bool:
-        """Whether hold ``j`` lies within a re-reach's reach of limb ``i``'s root joint now."""
-        if j < 0:
-            return False
-        gap = self.hold_points[j] - self.data.xanchor[self._root_joint[i]]
-        return float(np.sqrt(gap @ gap)) <= REREACH_FRACTION * float(self.reach_m[i])
-
     def _observe_reaching(self) -> None:
         """A reaching effector has arrived when its site is within its target hold's capture radius."""
         d = self.data
@@ -249,7 +244,9 @@ class RouteController(GripLimitedController):
             gap = (
                 d.site_xpos[self.climber.effectors[i].site] - self.target_touch.targets[self.climber.effectors[i].name]
             )
-            sensor.touching = float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j]
+            sensor.touching = (
+                float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j] and t - self._broke_s[i] >= REGRIP_AFTER_BREAK_S
+            )
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         if state == S.FIXED and not self.holding[i]:
@@ -265,14 +262,14 @@ class RouteController(GripLimitedController):
                 self.holds_used.add(j)
         elif state == S.SWINGING:
             self.held[i] = -1
-        elif state == S.REACHED and not self._in_reach(i, int(self.target[i])):
-            self._plan(i, float(self.data.time))  # the body has moved the hold out of reach: the best from here
+        elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
+            self._plan(i, float(self.data.time))
         super()._on_enter(i, e, state)
-        self._ramps.pop(i, None)
+        self.ramps.stop(i)
         if state.is_reaching:
             self._aim(i, float(self.data.time))
         if state == S.MOVING:
-            self._start_ramp(i)
+            self.ramps.start(i, self.data, self._pose_targets[i]["hold"])
 
     def _aim(self, i: int, t_s: float) -> None:
         """Set reaching limb ``i``'s PD targets to the chain pose that puts its effector at its hold.
@@ -300,33 +297,6 @@ class RouteController(GripLimitedController):
         for k, q in balls:
             pd.quat[k] = q
 
-    def _start_ramp(self, i: int) -> None:
-        """Moving: go from the pose now to the holding pose over :data:`MOVING_RAMP_S`.
-
-        Hinge targets move linearly, ball-joint targets along the great circle (slerp). A step to the
-        holding pose (the free wall's Moving) accelerates the body at several body weights at once,
-        more than the holds can take.
-        """
-        d = self.data
-        acts, angles, balls, quats = self._pose_targets[i]["hold"]
-        start_angles = d.actuator_length[acts].copy()
-        start_quats = [
-            d.qpos[self.climber.ball_joints[k].qposadr : self.climber.ball_joints[k].qposadr + 4].copy() for k in balls
-        ]
-        self._ramps[i] = (float(d.time), acts, start_angles, np.asarray(angles), balls, start_quats, list(quats))
-        self._advance_ramps(float(d.time))
-
-    def _advance_ramps(self, t_s: float) -> None:
-        pd = self.pd
-        for i, (t0, acts, a0, a1, balls, q0, q1) in list(self._ramps.items()):
-            s = min(1.0, (t_s - t0) / MOVING_RAMP_S)
-            hinge = ~np.isin(acts, self._ball_actuators)
-            pd.angle[acts[hinge]] = a0[hinge] + s * (a1[hinge] - a0[hinge])
-            for k, qa, qb in zip(balls, q0, q1, strict=True):
-                pd.quat[k] = _slerp(qa, np.asarray(qb), s)
-            if s >= 1.0:
-                del self._ramps[i]
-
     def start(self) -> None:
         """As the free wall's start; remember the centre of mass's distance from the (tilted) face."""
         d = self.data
@@ -343,8 +313,8 @@ class RouteController(GripLimitedController):
         """
         d = self.data
         t = float(d.time)
-        if self._ramps:
-            self._advance_ramps(t)
+        if self.ramps:
+            self.ramps.advance(t)
         for i in self._reaching:
             if t - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
                 self._aim(i, t)
@@ -368,6 +338,7 @@ class RouteController(GripLimitedController):
         """Re-reach for the nearest usable hold other than the one that broke (if any is in reach)."""
         broken = int(self.held[i])
         self.held[i] = -1
+        self._broke_s[i] = t_s
         if not self._plan(i, t_s, nearest=True, avoid=broken):
             self.target[i] = -1
             self.target_touch.set_target(e, None)
