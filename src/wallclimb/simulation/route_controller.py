@@ -46,7 +46,7 @@ REREACH_S = 1.5
 """A reach that has not arrived after this long re-plans for the nearest usable hold."""
 MIN_FIRM_HOLDERS = 3
 """A limb lets go only while this many other limbs hold firmly (a climber's three points of contact)."""
-REGRIP_AFTER_BREAK_S = 0.25
+REGRIP_AFTER_BREAK_S = 0.1
 """A limb whose grip broke grips again no sooner than this (a hand cannot hang on by re-grabbing at
 every tick: each grab's constraint impulse would carry the body a little)."""
 FIRM_AFTER_S = 0.3
