@@ -27,8 +27,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-REACH_FRACTION = 1.0
-"""A hold is within reach up to this fraction of the straight limb's length."""
+REACH_FRACTION = 1.1
+"""A hold is within reach up to this fraction of the straight limb's length from the root joint where it
+is now: the body moves towards the hold while the limb swings and reaches (the spine bends, the other
+limbs' Moving lifts it), which the straight limb from the root joint's current position does not count.
+Measured on the route matrix: 0.9 and 1.0 reached for holds too close to climb well (3 and 12 of 60 runs
+passed), 1.1 and 1.2 passed 24 and 25 (docs/routes.md)."""
 REREACH_FRACTION = 1.15
 """A re-reach (the body may move towards the hold while it reaches) looks this far."""
 FOOT_BELOW_HIP = 0.35
