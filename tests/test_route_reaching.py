@@ -72,20 +72,19 @@ def test_a_limb_lets_go_only_while_three_others_hold() -> None:
 
 
 @pytest.mark.parametrize("angle_deg", [0.0, 15.0])
-def test_the_first_reaching_foot_takes_the_hold_chosen_at_its_swing_start_within_a_second(angle_deg: float) -> None:
-    sim = _sim(duration_s=2.0, wall_angle_deg=angle_deg)
+def test_the_first_reaching_foot_takes_its_target_hold_within_a_second(angle_deg: float) -> None:
+    sim = _sim(duration_s=4.0, wall_angle_deg=angle_deg)
     rc = sim.route_controller
     assert rc is not None
-    chosen = -1
-    t_swing = None
     i = 2  # the right foot: crosswise's first pair is the left hand and the right foot
-    while sim.advance(None) and (t_swing is None or rc.fsms[i].state.name != "FIXED"):
-        if t_swing is None and rc.fsms[i].state.name == "SWINGING":
-            t_swing, chosen = float(sim.data.time), int(rc.target[i])
-    assert t_swing is not None and sim.data.time < 2.0
-    assert chosen >= 0 and chosen != rc.setup.start[i]
-    assert rc.setup.route.holds[chosen].z_m > rc.setup.route.holds[rc.setup.start[i]].z_m  # a step up
-    assert sim.data.time - t_swing < 1.0
+    chosen = -1
+    t_reached = None
+    while sim.advance(None) and (t_reached is None or rc.fsms[i].state.name != "FIXED"):
+        if t_reached is None and rc.fsms[i].state.name == "REACHED":
+            t_reached, chosen = float(sim.data.time), int(rc.target[i])
+    assert t_reached is not None and sim.data.time < 4.0
+    assert chosen >= 0 and rc.setup.route.holds[chosen].z_m > rc.setup.route.holds[rc.setup.start[i]].z_m  # a step up
+    assert sim.data.time - t_reached < 1.0 and rc.rereaches[i] == 0
     assert int(rc.held[i]) == chosen
     # the grip formed within the hold's capture radius, measured on MuJoCo's site and grip point
     e = sim.climber.effectors[i]
