@@ -1,21 +1,27 @@
 """Route mode: the climbing controller on a route of holds, with contact-before-motion and grip strength.
 
-It is :class:`~wallclimb.simulation.controller.ClimbController` with five changes, all switched on by
+It is :class:`~wallclimb.simulation.controller.ClimbController` with these changes, all switched on by
 ``SimulationConfig(route=...)`` (the free-wall path is untouched):
 
-1. **Target hold at swing start.** A limb's swing starts only when the planner
+1. **Three points of contact.** A requested swing waits until at least :data:`MIN_FIRM_HOLDERS` other
+   limbs hold firmly (in Holding for :data:`FIRM_AFTER_S`, load within its limit now); the wait is
+   counted (``support_wait_s``).
+2. **Target hold at swing start.** A limb's swing starts only when the planner
    (:mod:`wallclimb.routes.planner`) finds a hold within reach. If no other hold is in reach it takes
    its own hold again (so that the strategy goes on; counted in ``stuck_swings``); if none at all, the
    swing stays pending, the limb keeps holding, and the time it waits is counted (``stuck_s``).
    ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the
    swing pose is reached the body has moved, and the planner chooses again from there.
-2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
-3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
+3. **Reaching drives the effector to the hold**: Eq. 3 generalised (:mod:`wallclimb.control.touch_target`)
+   and PD targets on a pose of the limb solved onto the hold every :data:`AIM_EVERY_S`
+   (:mod:`wallclimb.control.reach_pose`).
+4. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
-4. **Moving ramps** to the holding pose instead of a step (:mod:`wallclimb.simulation.moving_ramp`).
-5. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
+5. **Moving ramps** to the holding pose instead of a step (:mod:`wallclimb.simulation.moving_ramp`).
+6. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
    sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
-   broke. A reach that has not arrived after :data:`REREACH_S` re-plans likewise.
+   broke, gripping no sooner than :data:`REGRIP_AFTER_BREAK_S`. A reach that has not arrived after
+   :data:`REREACH_S` re-plans likewise.
 """
 
 from __future__ import annotations
