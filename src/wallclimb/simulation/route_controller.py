@@ -1,21 +1,27 @@
 """Route mode: the climbing controller on a route of holds, with contact-before-motion and grip strength.
 
-It is :class:`~wallclimb.simulation.controller.ClimbController` with five changes, all switched on by
+It is :class:`~wallclimb.simulation.controller.ClimbController` with these changes, all switched on by
 ``SimulationConfig(route=...)`` (the free-wall path is untouched):
 
-1. **Target hold at swing start.** A limb's swing starts only when the planner
+1. **Three points of contact.** A requested swing waits until at least :data:`MIN_FIRM_HOLDERS` other
+   limbs hold firmly (in Holding for :data:`FIRM_AFTER_S`, load within its limit now); the wait is
+   counted (``support_wait_s``).
+2. **Target hold at swing start.** A limb's swing starts only when the planner
    (:mod:`wallclimb.routes.planner`) finds a hold within reach. If no other hold is in reach it takes
    its own hold again (so that the strategy goes on; counted in ``stuck_swings``); if none at all, the
    swing stays pending, the limb keeps holding, and the time it waits is counted (``stuck_s``).
    ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the
    swing pose is reached the body has moved, and the planner chooses again from there.
-2. **Reaching drives the effector to the hold** (Eq. 3 generalised, :mod:`wallclimb.control.touch_target`).
-3. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
+3. **Reaching drives the effector to the hold**: Eq. 3 generalised (:mod:`wallclimb.control.touch_target`)
+   and PD targets on a pose of the limb solved onto the hold every :data:`AIM_EVERY_S`
+   (:mod:`wallclimb.control.reach_pose`).
+4. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
-4. **Moving ramps** to the holding pose over :data:`MOVING_RAMP_S` instead of a step.
-5. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
+5. **Moving ramps** to the holding pose instead of a step (:mod:`wallclimb.simulation.moving_ramp`).
+6. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
    sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
-   broke. A reach that has not arrived after :data:`REREACH_S` re-plans likewise.
+   broke, gripping no sooner than :data:`REGRIP_AFTER_BREAK_S`. A reach that has not arrived after
+   :data:`REREACH_S` re-plans likewise.
 """
 
 from __future__ import annotations
@@ -32,30 +38,29 @@ import numpy as np
 from wallclimb.climbing.fsm import EndEffectorStateMachine, LimbSensor
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
-from wallclimb.control.touch_target import TouchTargetControl
+from wallclimb.control.reach_pose import ReachPose
+from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
 from wallclimb.routes.planner import LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
 from wallclimb.simulation.grip_limits import GripLimitedController
+from wallclimb.simulation.moving_ramp import MovingRamps
 
 S = EndEffectorState
 REREACH_S = 1.5
 """A reach that has not arrived after this long re-plans for the nearest usable hold."""
-MOVING_RAMP_S = 0.6
-"""Moving approaches the holding pose along a ramp of this length (a step jolts the grips)."""
-
-
-def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
-    """Spherical interpolation of unit quaternions, shortest way (``s`` in [0, 1])."""
-    d = float(a @ b)
-    if d < 0.0:
-        b, d = -b, -d
-    if d > 0.9995:
-        q = a + s * (b - a)
-        return q / np.linalg.norm(q)
-    th = math.acos(d)
-    return (math.sin((1.0 - s) * th) * a + math.sin(s * th) * b) / math.sin(th)
+MIN_FIRM_HOLDERS = 3
+"""A limb lets go only while this many other limbs hold firmly (a climber's three points of contact)."""
+REGRIP_AFTER_BREAK_S = 0.1
+"""A limb whose grip broke grips again no sooner than this (a hand cannot hang on by re-grabbing at
+every tick: each grab's constraint impulse would carry the body a little)."""
+FIRM_AFTER_S = 0.3
+"""A grip counts as firm this long after it formed."""
+AIM_EVERY_S = 0.05
+"""A reaching limb's pose towards its hold is solved again this often (the body moves under it)."""
+AIM_STANDOFF_M = 0.01
+"""Once over its hold, the pose aims the effector this far in front of the hold's grip point."""
 
 
 @dataclass(frozen=True)
@@ -95,10 +100,14 @@ class RouteController(GripLimitedController):
         self.setup = setup
         route, frame = setup.route, setup.frame
         self.target_touch = TouchTargetControl(climber)
+        self.reach_pose = ReachPose(climber)
+        self._aimed_s = np.full(len(climber.effectors), -np.inf)
+        self._broke_s = np.full(len(climber.effectors), -np.inf)
+        """When each effector's grip last broke."""
         self.touch = self.target_touch
         self.hot._touch = self.target_touch  # the hot path asks this one for each reaching effector's force
         self.fsms = [
-            _GatedMachine(f.name, f.timing, data.time, partial(self._plan, i)) for i, f in enumerate(self.fsms)
+            _GatedMachine(f.name, f.timing, data.time, partial(self._may_swing, i)) for i, f in enumerate(self.fsms)
         ]
         m = climber.model
         self.hold_points = hold_points(route, frame)
@@ -127,9 +136,11 @@ class RouteController(GripLimitedController):
         self.stuck_s = np.zeros(neff)
         """Time each limb waited, holding, for a reachable hold to swing to (s)."""
         self._planned_s = np.zeros(neff)
-        self._ramps: dict[int, tuple[Any, ...]] = {}
-        """Moving limbs on their way to the holding pose: start time, actuators, start and goal targets."""
-        self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
+        self._support_wait_since: list[float | None] = [None] * neff
+        self.support_wait_s = np.zeros(neff)
+        """Time each limb's swing waited for the other limbs to hold firmly (s)."""
+        self.ramps = MovingRamps(climber, self.pd)
+        """Moving limbs on their way to the holding pose."""
         self.max_capture_ratio = 0.0
         """Largest distance from its hold at which a grip formed, over the hold's capture radius."""
 
@@ -144,6 +155,41 @@ class RouteController(GripLimitedController):
         )
 
     # ----------------------------------------------------------------- planning
+    def _may_swing(self, i: int, t_s: float) -> bool:
+        """Whether limb ``i`` may let go now: the others carry the body, and the planner finds a hold."""
+        if not self._supported_without(i):
+            if self._support_wait_since[i] is None:
+                self._support_wait_since[i] = t_s
+            return False
+        since = self._support_wait_since[i]
+        if since is not None:
+            self.support_wait_s[i] += t_s - since
+            self._support_wait_since[i] = None
+        return self._plan(i, t_s)
+
+    def _supported_without(self, i: int) -> bool:
+        """Whether at least :data:`MIN_FIRM_HOLDERS` limbs other than ``i`` hold firmly.
+
+        *Firmly*: in Holding (not reaching) for at least :data:`FIRM_AFTER_S` (the body's load has
+        moved onto a new grip), with a grip that is not over-loaded now. Two limbs are
+        not enough under these grip limits: a diagonal hand and foot lets the body swing about the
+        line through their grips (a barn door), and two feet or two hands alone carry the whole
+        body on holds that carry at most one body weight per hand and push only for a foot
+        (measured: docs/routes.md).
+        """
+        t = float(self.data.time)
+        firm = 0
+        for k, f in enumerate(self.fsms):
+            if (
+                k != i
+                and self.holding[k]
+                and f.state.is_holding
+                and self._over_s[k] == 0.0
+                and t - f.holding_since_s >= FIRM_AFTER_S - 1e-9
+            ):
+                firm += 1
+        return firm >= MIN_FIRM_HOLDERS
+
     def _plan(self, i: int, t_s: float, nearest: bool = False, avoid: int = -1) -> bool:
         """Choose effector ``i``'s target hold now; ``False`` (and count the wait) if none is in reach.
 
@@ -206,7 +252,9 @@ class RouteController(GripLimitedController):
             gap = (
                 d.site_xpos[self.climber.effectors[i].site] - self.target_touch.targets[self.climber.effectors[i].name]
             )
-            sensor.touching = float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j]
+            sensor.touching = (
+                float(np.sqrt(gap @ gap)) <= self.hold_radius_m[j] and t - self._broke_s[i] >= REGRIP_AFTER_BREAK_S
+            )
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         if state == S.FIXED and not self.holding[i]:
@@ -225,36 +273,37 @@ class RouteController(GripLimitedController):
         elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
             self._plan(i, float(self.data.time))
         super()._on_enter(i, e, state)
-        self._ramps.pop(i, None)
+        self.ramps.stop(i)
+        if state.is_reaching:
+            self._aim(i, float(self.data.time))
         if state == S.MOVING:
-            self._start_ramp(i)
+            self.ramps.start(i, self.data, self._pose_targets[i]["hold"])
 
-    def _start_ramp(self, i: int) -> None:
-        """Moving: go from the pose now to the holding pose over :data:`MOVING_RAMP_S`.
+    def _aim(self, i: int, t_s: float) -> None:
+        """Set reaching limb ``i``'s PD targets to the chain pose that puts its effector at its hold.
 
-        Hinge targets move linearly, ball-joint targets along the great circle (slerp). A step to the
-        holding pose (the free wall's Moving) accelerates the body at several body weights at once,
-        more than the holds can take.
+        The aim point is the target point (:mod:`wallclimb.control.touch_target`) moved out along the
+        face normal: by :data:`~wallclimb.control.touch_target.STANDOFF_M` while the effector is
+        farther than :data:`~wallclimb.control.touch_target.APPROACH_M` from it along the face (it
+        travels clear of the face), by :data:`AIM_STANDOFF_M` once over it (the target force brings
+        it onto the hold). Solved by :class:`~wallclimb.control.reach_pose.ReachPose`.
         """
-        d = self.data
-        acts, angles, balls, quats = self._pose_targets[i]["hold"]
-        start_angles = d.actuator_length[acts].copy()
-        start_quats = [
-            d.qpos[self.climber.ball_joints[k].qposadr : self.climber.ball_joints[k].qposadr + 4].copy() for k in balls
-        ]
-        self._ramps[i] = (float(d.time), acts, start_angles, np.asarray(angles), balls, start_quats, list(quats))
-        self._advance_ramps(float(d.time))
-
-    def _advance_ramps(self, t_s: float) -> None:
+        self._aimed_s[i] = t_s
+        e = self.climber.effectors[i]
+        target = self.target_touch.targets.get(e.name)
+        if target is None:
+            return
+        n = self.setup.frame.normal
+        gap = target - self.data.site_xpos[e.site]
+        along = gap - float(gap @ n) * n
+        out = STANDOFF_M if float(along @ along) > APPROACH_M**2 else AIM_STANDOFF_M
+        hinges, balls, _ = self.reach_pose.solve(self.data, i, target + out * n)
         pd = self.pd
-        for i, (t0, acts, a0, a1, balls, q0, q1) in list(self._ramps.items()):
-            s = min(1.0, (t_s - t0) / MOVING_RAMP_S)
-            hinge = ~np.isin(acts, self._ball_actuators)
-            pd.angle[acts[hinge]] = a0[hinge] + s * (a1[hinge] - a0[hinge])
-            for k, qa, qb in zip(balls, q0, q1, strict=True):
-                pd.quat[k] = _slerp(qa, np.asarray(qb), s)
-            if s >= 1.0:
-                del self._ramps[i]
+        pd.follow(e.chain, False)
+        for act, angle in hinges:
+            pd.angle[act] = angle
+        for k, q in balls:
+            pd.quat[k] = q
 
     def start(self) -> None:
         """As the free wall's start; remember the centre of mass's distance from the (tilted) face."""
@@ -271,8 +320,12 @@ class RouteController(GripLimitedController):
         :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
         """
         d = self.data
-        if self._ramps:
-            self._advance_ramps(float(d.time))
+        t = float(d.time)
+        if self.ramps:
+            self.ramps.advance(t)
+        for i in self._reaching:
+            if t - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
+                self._aim(i, t)
         a = math.radians(self.setup.frame.angle_deg)
         if a:
             z = float(d.subtree_com[self.climber.root_body][2])
@@ -293,6 +346,7 @@ class RouteController(GripLimitedController):
         """Re-reach for the nearest usable hold other than the one that broke (if any is in reach)."""
         broken = int(self.held[i])
         self.held[i] = -1
+        self._broke_s[i] = t_s
         if not self._plan(i, t_s, nearest=True, avoid=broken):
             self.target[i] = -1
             self.target_touch.set_target(e, None)
@@ -324,5 +378,9 @@ class RouteController(GripLimitedController):
             "stuck": bool(self.stuck_now()),
             "stuck_limbs": self.stuck_now(),
             "stuck_swings": dict(zip(names, self.stuck_swings, strict=True)),
+            "support_wait_s": {
+                n: float(s + (0.0 if w is None else t_s - w))
+                for n, s, w in zip(names, self.support_wait_s, self._support_wait_since, strict=True)
+            },
             "stuck_s": {n: float(s + w) for n, s, w in zip(names, self.stuck_s, waiting, strict=True)},
         }
