@@ -15,7 +15,7 @@ One control tick (at :attr:`ClimbController.control_dt_s`):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import mujoco
 import numpy as np
@@ -33,7 +33,7 @@ from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
 from wallclimb.model.climber import ClimberModel, EffectorIndex
-from wallclimb.simulation.move_ramp import MoveRamp
+from wallclimb.simulation.move_ramp import MoveRamp, minimum_jerk
 
 S = EndEffectorState
 POSE_KINDS = ("swing", "hold")
@@ -196,12 +196,11 @@ class ClimbController:
         elif state == S.MOVING:
             if self._next_pose[i]:
                 self._take_pose(i, e, "hold")
-            # (a subclass with its own Moving ramp, route mode's ``_start_ramp``, keeps it)
-            ramp = self.fsms[i].timing.move_ramp > 0.0 and not hasattr(self, "_start_ramp")
-            start = self._start_pose(e) if ramp else None
+            length_s, profile = self._moving_ramp(i)
+            start = self._start_pose(e) if length_s > 0.0 else None
             self.pd.apply(self._pose_targets[i]["hold"])
             if start is not None:
-                self._start_move_ramp(i, start)
+                self._start_move_ramp(i, start, length_s, profile)
         elif state == S.SWINGING:
             self.grips.release(d, e)
             self.holding[i] = False
@@ -219,20 +218,27 @@ class ClimbController:
         bj = self.climber.ball_joints
         return d.actuator_length[acts].copy(), [d.qpos[bj[k].qposadr : bj[k].qposadr + 4].copy() for k in balls]
 
-    def _start_move_ramp(self, i: int, start: tuple[np.ndarray, list[np.ndarray]]) -> None:
-        """Moving: from ``start`` (the pose on entering) to the holding pose over ``move_ramp`` s."""
+    def _moving_ramp(self, i: int) -> tuple[float, Callable[[float], float]]:
+        """Length (s; 0: a step, as in the paper) and profile of limb ``i``'s ramp to its holding pose."""
+        return self.fsms[i].timing.move_ramp, minimum_jerk
+
+    def _start_move_ramp(
+        self, i: int, start: tuple[np.ndarray, list[np.ndarray]], length_s: float, profile: Callable[[float], float]
+    ) -> None:
+        """Moving: from ``start`` (the pose on entering) to the holding pose over ``length_s``."""
         acts, angles, balls, quats = self._pose_targets[i]["hold"]
         hinge = ~np.isin(acts, self._ball_actuators)
         a0, q0 = start
         ramp = MoveRamp(
             float(self.data.time),
-            self.fsms[i].timing.move_ramp,
+            length_s,
             acts[hinge],
             a0[hinge],
             np.asarray(angles)[hinge],
             list(balls),
             q0,
             [np.asarray(q) for q in quats],
+            profile,
         )
         self._move_ramps[i] = ramp
         ramp.advance(self.pd, float(self.data.time))

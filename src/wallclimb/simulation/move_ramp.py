@@ -14,6 +14,7 @@ targets along the great circle, :math:`\\mathrm{slerp}(q_0, q_1, s)`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,16 +27,9 @@ def minimum_jerk(tau: float) -> float:
     return tau * tau * tau * (10.0 + tau * (6.0 * tau - 15.0))
 
 
-def slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
-    """Spherical interpolation of unit quaternions ``a`` -> ``b``, the short way (``s`` in [0, 1])."""
-    d = float(a @ b)
-    if d < 0.0:
-        b, d = -b, -d
-    if d > 0.9995:
-        q = a + s * (b - a)
-        return q / np.linalg.norm(q)
-    th = math.acos(d)
-    return (math.sin((1.0 - s) * th) * a + math.sin(s * th) * b) / math.sin(th)
+def linear(tau: float) -> float:
+    """:math:`s(\\tau) = \\tau`: route mode's ramp (:mod:`wallclimb.simulation.route_controller`)."""
+    return tau
 
 
 @dataclass
@@ -51,6 +45,8 @@ class MoveRamp:
     balls: list[int]
     start_quat: list[np.ndarray]
     goal_quat: list[np.ndarray]
+    profile: Callable[[float], float] = minimum_jerk
+    """:math:`s(\\tau)`: :func:`minimum_jerk` (the strategies' ``move_ramp``) or :func:`linear` (route mode)."""
 
     def __post_init__(self) -> None:
         self._span_rad = self.goal_rad - self.start_rad
@@ -66,7 +62,7 @@ class MoveRamp:
     def advance(self, pd: PdTargets, t_s: float) -> bool:
         """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived."""
         tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
-        s = minimum_jerk(tau)
+        s = self.profile(tau)
         pd.angle[self.hinges] = self.start_rad + s * self._span_rad
         quat = pd.quat
         for k, (qa, qb, th, sin_th) in zip(self.balls, self._arcs, strict=True):

@@ -17,7 +17,8 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with these chang
    (:mod:`wallclimb.control.reach_pose`).
 4. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
-5. **Moving ramps** to the holding pose instead of a step (:mod:`wallclimb.simulation.moving_ramp`).
+5. **Moving ramps** to the holding pose instead of a step (:data:`MOVING_RAMP_S`, linear;
+   :mod:`wallclimb.simulation.move_ramp`).
 6. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
    sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
    broke, gripping no sooner than :data:`REGRIP_AFTER_BREAK_S`. A reach that has not arrived after
@@ -45,7 +46,7 @@ from wallclimb.routes.geometry import WallFrame, hold_points
 from wallclimb.routes.planner import LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
 from wallclimb.simulation.grip_limits import GripLimitedController
-from wallclimb.simulation.moving_ramp import MovingRamps
+from wallclimb.simulation.move_ramp import linear
 
 S = EndEffectorState
 REREACH_S = 1.5
@@ -61,6 +62,10 @@ AIM_EVERY_S = 0.05
 """A reaching limb's pose towards its hold is solved again this often (the body moves under it)."""
 AIM_STANDOFF_M = 0.01
 """Once over its hold, the pose aims the effector this far in front of the hold's grip point."""
+
+
+MOVING_RAMP_S = 0.6
+"""Route mode's Moving approaches the holding pose along a linear ramp of this length (a step jolts the grips)."""
 
 
 @dataclass(frozen=True)
@@ -139,7 +144,6 @@ class RouteController(GripLimitedController):
         self._support_wait_since: list[float | None] = [None] * neff
         self.support_wait_s = np.zeros(neff)
         """Time each limb's swing waited for the other limbs to hold firmly (s)."""
-        self.ramps = MovingRamps(climber, self.pd)
         """Moving limbs on their way to the holding pose."""
         self.max_capture_ratio = 0.0
         """Largest distance from its hold at which a grip formed, over the hold's capture radius."""
@@ -273,11 +277,14 @@ class RouteController(GripLimitedController):
         elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
             self._plan(i, float(self.data.time))
         super()._on_enter(i, e, state)
-        self.ramps.stop(i)
         if state.is_reaching:
             self._aim(i, float(self.data.time))
-        if state == S.MOVING:
-            self.ramps.start(i, self.data, self._pose_targets[i]["hold"])
+
+    def _moving_ramp(self, i: int) -> tuple[float, Callable[[float], float]]:
+        """Route mode's Moving: a linear ramp of :data:`MOVING_RAMP_S` to the holding pose, whatever the
+        strategy's ``move_ramp`` (the free wall's step accelerates the body at three to four body weights
+        at once, more than the holds can take)."""
+        return MOVING_RAMP_S, linear
 
     def _aim(self, i: int, t_s: float) -> None:
         """Set reaching limb ``i``'s PD targets to the chain pose that puts its effector at its hold.
@@ -321,8 +328,6 @@ class RouteController(GripLimitedController):
         """
         d = self.data
         t = float(d.time)
-        if self.ramps:
-            self.ramps.advance(t)
         for i in self._reaching:
             if t - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
                 self._aim(i, t)
