@@ -33,6 +33,7 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.control.grip_distribution import EffectorLimit
 from wallclimb.control.grip_load import GripLoad
 from wallclimb.control.grip_strength import FOOT_BREAK_S, FOOT_TOLERANCE_BW, HAND_BREAK_S, foot_excess, hand_excess
+from wallclimb.control.support import SupportGains
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame
 from wallclimb.routes.route import DEFAULT_KINDS
@@ -48,8 +49,15 @@ class GripLimitedController(ClimbController):
     with ``--grip-limits``, the request alone did not make the real grip push, and the feet came off
     ten times as often (docs/effort.md); in route mode it halved the grip breaks."""
 
-    def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, frame: WallFrame) -> None:
-        super().__init__(climber, data, strategy)
+    def __init__(
+        self,
+        climber: ClimberModel,
+        data: mujoco.MjData,
+        strategy: Strategy,
+        frame: WallFrame,
+        support_gains: SupportGains | None = None,
+    ) -> None:
+        super().__init__(climber, data, strategy, support_gains=support_gains)
         self.frame = frame
         neff = len(climber.effectors)
         self.weight_n = climber.total_mass_kg * GRAVITY_MPS2

@@ -40,6 +40,7 @@ from wallclimb.climbing.fsm import EndEffectorStateMachine, LimbSensor
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
 from wallclimb.control.reach_pose import ReachPose
+from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
@@ -63,6 +64,13 @@ AIM_EVERY_S = 0.05
 AIM_STANDOFF_M = 0.01
 """Once over its hold, the pose aims the effector this far in front of the hold's grip point."""
 
+
+ROUTE_SUPPORT = SupportGains(distribution="least-norm")
+"""Route mode's grip support: the weighted least-norm split (feet three times the hands), not the free
+wall's effort solve. Measured on the route matrix (benchmarks/route_matrix.py, 120 s, docs/routes.md):
+least-norm 24 of 60 runs pass; the effort solve 15 with its foot ledge rows, 8 without, 14 as
+least-norm within the limits, 13 with a 0.6 hold margin. The grips' physical limits (a hand's pull,
+a foot that only pushes) are judged on MuJoCo's constraint forces either way (grip_limits.py)."""
 
 MOVING_RAMP_S = 0.6
 """Route mode's Moving approaches the holding pose along a linear ramp of this length (a step jolts the grips)."""
@@ -98,10 +106,10 @@ class _GatedMachine(EndEffectorStateMachine):
 class RouteController(GripLimitedController):
     """:class:`ClimbController` on a route (see the module docstring)."""
 
-    foot_ledge_rows = True  # the effort solve asks a foot on a foothold only to push (grip_limits.py)
+    foot_ledge_rows = True  # with the effort solve: a foot on a foothold is asked only to push (grip_limits.py)
 
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, setup: RouteSetup) -> None:
-        super().__init__(climber, data, strategy, setup.frame)
+        super().__init__(climber, data, strategy, setup.frame, ROUTE_SUPPORT)
         self.setup = setup
         route, frame = setup.route, setup.frame
         self.target_touch = TouchTargetControl(climber)
