@@ -3,7 +3,7 @@ perturbation (select a body, Ctrl + drag, here set through the viewer's own ``pe
 mouse handler would) reaches the climber as a force on that body while it lasts, and only then.
 
 Prints one JSON line: the largest force on the selected body, its direction, the largest force on any
-other body during the drag, and the largest force after it was released.
+other body during the drag, the force once released, and how long after the release it was gone.
 """
 
 from __future__ import annotations
@@ -60,16 +60,30 @@ def main(folder: str) -> None:
             if np.linalg.norm(f) > on_body:
                 on_body, direction = float(np.linalg.norm(f)), f / np.linalg.norm(f)
             other = max(other, float(np.abs(rest).max()))
-        with handle.lock():
-            handle.perturb.active = 0
-            handle.perturb.select = 0
-        time.sleep(0.3)
-        after = 0.0
-        for _ in range(10):
-            time.sleep(0.025)
+        # The mouse button comes up: the viewer may still apply the force of a sync already under way,
+        # so poll (the button staying up) until a tick carries no force, within a generous deadline.
+        after, released_s, start = float("inf"), float("inf"), time.monotonic()
+        while time.monotonic() - start < 10.0:
+            with handle.lock():
+                handle.perturb.active = 0
+                handle.perturb.select = 0
+            time.sleep(0.05)
             with session.lock:
-                after = max(after, float(np.abs(data.xfrc_applied).max()))
-        print(json.dumps({"on_body_n": on_body, "direction": direction.tolist(), "other_n": other, "after_n": after}))
+                after = float(np.abs(data.xfrc_applied).max())
+            if after == 0.0:
+                released_s = time.monotonic() - start
+                break
+        print(
+            json.dumps(
+                {
+                    "on_body_n": on_body,
+                    "direction": direction.tolist(),
+                    "other_n": other,
+                    "after_n": after,
+                    "released_s": released_s,
+                }
+            )
+        )
     finally:
         stop.set()
         thread.join(timeout=30)

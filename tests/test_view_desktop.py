@@ -146,4 +146,5 @@ def test_the_viewers_mouse_perturbation_pushes_the_selected_body_only_while_drag
     assert got["on_body_n"] > 1.0, got  # the drag reaches the torso as a force ...
     assert got["direction"][0] < -0.7, got  # ... towards where the mouse dragged it (away from the wall)
     assert got["other_n"] == 0.0, got  # on no other body
-    assert got["after_n"] == 0.0, got  # and not once it is released
+    assert got["after_n"] == 0.0, got  # and none once it is released ...
+    assert got["released_s"] < 10.0, got  # ... within a moment (typically the next viewer frame)
