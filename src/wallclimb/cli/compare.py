@@ -19,6 +19,7 @@ from typing import Any
 from wallclimb.cli.options import (
     add_control_rate_option,
     add_execution_options,
+    add_force_option,
     add_sim_options,
     add_wall_height_option,
 )
@@ -53,7 +54,7 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="also draw each strategy's own climb.png (off by default: it costs each worker about a second)",
     )
-    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+    add_force_option(p)
     p.set_defaults(handler=handle)
 
 

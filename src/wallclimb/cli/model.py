@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from wallclimb.cli.options import add_body_options, add_route_options
+from wallclimb.cli.options import add_body_options, add_force_option, add_route_options
 
 
 def add_parser(sub: Any) -> None:
@@ -15,7 +15,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     add_body_options(p)
     add_route_options(p)
-    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+    add_force_option(p)
     p.set_defaults(handler=handle)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 from wallclimb.cli.options import (
     add_control_rate_option,
     add_execution_options,
+    add_force_option,
     add_route_options,
     add_sim_options,
     add_wall_height_option,
@@ -80,7 +81,7 @@ def add_parser(sub: Any) -> None:
     add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
-    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+    add_force_option(p)
     p.set_defaults(handler=handle)
 
 

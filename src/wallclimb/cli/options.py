@@ -114,6 +114,11 @@ def workers_type(text: str) -> int:
     return n
 
 
+def add_force_option(p: argparse.ArgumentParser) -> None:
+    """``--force``: write into an output directory that wallclimb did not create (``outputs.run_dir``)."""
+    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+
+
 def add_execution_options(p: argparse.ArgumentParser, workers_help: str) -> None:
     """``--workers`` (alias ``--jobs``), ``--address`` and ``--ray``: where the runs execute."""
     p.add_argument(

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 from wallclimb.cli.export import add_export_option
 from wallclimb.cli.options import (
+    add_force_option,
     add_grip_limits_option,
     add_route_options,
     add_sim_options,
@@ -66,7 +67,7 @@ def add_parser(sub: Any) -> None:
         help="rate of state machines, strategy and feed-forward torques (default %(default)g Hz, at most "
         "one tick per physics step; PD runs every step)",
     )
-    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+    add_force_option(p)
     p.set_defaults(handler=handle)
 
 

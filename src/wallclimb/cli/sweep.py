@@ -22,6 +22,7 @@ from typing import Any
 from wallclimb.cli.options import (
     add_control_rate_option,
     add_execution_options,
+    add_force_option,
     add_wall_height_option,
     duration_type,
     height_type,
@@ -93,7 +94,7 @@ def add_parser(sub: Any) -> None:
     add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
-    p.add_argument("--force", action="store_true", help="write into an existing directory wallclimb did not create")
+    add_force_option(p)
     p.set_defaults(handler=handle)
 
 
