@@ -15,6 +15,7 @@ from wallclimb.outputs.overlay import draw_overlay
 from wallclimb.outputs.palette import state_rgb
 from wallclimb.outputs.timeline import Grip, grips
 from wallclimb.outputs.trajectory import Trajectory, rebuild_model
+from wallclimb.routes.geometry import WallFrame
 
 _CHALK_RGBA = np.array([0.97, 0.97, 0.93, 0.85], dtype=np.float32)
 _MAX_OLD_GRIPS = 300
@@ -89,10 +90,9 @@ class ClimbRenderer:
         self.option = mujoco.MjvOption()
         self._grips: list[Grip] = grips(traj)
         self._grip_times = np.array([g.time_s for g in self._grips])
-        a = np.radians(float(traj.metadata.get("wall_angle_deg", 0.0) or 0.0))
-        self._normal = np.array([-np.cos(a), 0.0, -np.sin(a)])  # out of the wall face
-        # Rotation taking a disc's z axis onto the face's inward normal (columns: its x, y, z axes).
-        self._on_wall = np.array([[np.sin(a), 0.0, np.cos(a)], [0.0, 1.0, 0.0], [-np.cos(a), 0.0, np.sin(a)]]).ravel()
+        wall = WallFrame(float(traj.metadata.get("wall_angle_deg", 0.0) or 0.0))
+        self._normal = wall.normal  # out of the wall face
+        self._on_wall = wall.disc_mat  # a disc's z axis onto the face's inward normal
         start = traj.summary.get("start_com_height_m")
         self._start_com_z = float(start) if start is not None else float(traj.com_m[0, 2])
 

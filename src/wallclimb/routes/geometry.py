@@ -42,6 +42,13 @@ class WallFrame:
         a = math.radians(self.angle_deg)
         return np.array([-math.cos(a), 0.0, -math.sin(a)])
 
+    @property
+    def disc_mat(self) -> np.ndarray:
+        """Row-major 3x3 rotation (9 values) with columns :math:`(-\\hat u, \\hat y, -\\hat n)`: a disc's z axis
+        onto the face's inward normal, so that a marker lies flat on the face (the video, the viewer)."""
+        a = math.radians(self.angle_deg)
+        return np.array([[math.sin(a), 0.0, math.cos(a)], [0.0, 1.0, 0.0], [-math.cos(a), 0.0, math.sin(a)]]).ravel()
+
     def world(self, y_m: float, z_m: float, out_m: float = 0.0) -> np.ndarray:
         """World point at face coordinates ``(y, z)``, ``out_m`` in front of the face."""
         return np.array([0.0, y_m, 0.0]) + z_m * self.up + out_m * self.normal

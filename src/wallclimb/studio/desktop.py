@@ -22,6 +22,7 @@ from wallclimb.errors import WallclimbError
 from wallclimb.model.figure import state_geoms
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.outputs.palette import EFFECTOR_SHORT, state_label, state_rgb
+from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.live import SPEEDS, LiveSession
 from wallclimb.studio.keys import _BACKSPACE, _EQUAL, _MINUS, _N, _PUSH_KEYS, _RIGHT, _SPACE, KEYS, PUSH_N
 
@@ -48,6 +49,8 @@ class DesktopView:
     def __init__(self, session: LiveSession) -> None:
         self.session = session
         self._keys: queue.SimpleQueue[int] = queue.SimpleQueue()
+        wall = WallFrame(session.wall_angle_deg)
+        self._normal, self._on_wall = wall.normal, wall.disc_mat  # route mode's target discs lie on the face
         self.handle = None
 
     def _on_key(self, key: int) -> None:  # called on the viewer's thread: just queue it
@@ -141,9 +144,7 @@ class DesktopView:
         snap = self.session.snapshot
         assert isinstance(scn, mujoco.MjvScene)
         scn.ngeom = 0
-        a = np.radians(self.session.wall_angle_deg)
-        normal = np.array([-np.cos(a), 0.0, -np.sin(a)])
-        on_wall = np.array([[np.sin(a), 0.0, np.cos(a)], [0.0, 1.0, 0.0], [-np.cos(a), 0.0, np.sin(a)]]).ravel()
+        normal, on_wall = self._normal, self._on_wall
         for point, code in zip(snap.target_points, snap.states, strict=False):
             if point is None or scn.ngeom >= scn.maxgeom:
                 continue

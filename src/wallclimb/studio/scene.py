@@ -25,6 +25,7 @@ from mjviser.conversions import merge_geoms
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.figure import state_geoms
 from wallclimb.outputs.palette import rgb255, state_rgb
+from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.live_snapshot import LiveSnapshot
 
 _GRIP_RADIUS_M = 0.03
@@ -94,10 +95,8 @@ class StudioScene:
         )
         ring: trimesh.Trimesh = trimesh.creation.torus(*_TARGET_RING_M, major_sections=32, minor_sections=8)
         # The torus lies in its xy plane: turn its axis (z) onto the wall's outward normal.
-        a = np.radians(wall_angle_deg)
-        normal = np.array([-np.cos(a), 0.0, -np.sin(a)])
         wxyz = np.zeros(4)
-        mujoco.mju_quatZ2Vec(wxyz, normal)
+        mujoco.mju_quatZ2Vec(wxyz, WallFrame(wall_angle_deg).normal)
         self._target_wxyz = wxyz
         self._targets = server.scene.add_batched_meshes_simple(
             "/wallclimb/targets",
