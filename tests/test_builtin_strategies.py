@@ -37,6 +37,9 @@ PAPER_TIMING = LimbTiming(give_up=1.5, move_limit=1.5, reach_tolerance=0.2)
 MOVE_RAMP_S = {"crosswise": 0.6, "frog": 0.3, "three-to-one": 0.6, "async-frog": 0.6, "leg-waiting-frog": 0.5}
 """Not in the paper (issue 13, docs/effort.md): each strategy's minimum-jerk ramp of Moving, chosen
 per strategy from a 60 s sweep; all-at-once keeps the paper's step."""
+SWING_RAMP_S = {"crosswise": 0.3, "frog": 0.3}
+"""Not in the paper (issue 13): Swinging's minimum-jerk ramp, where the strategy matrix showed it helps
+(the others were 5-60 % slower with it, docs/effort.md)."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.
@@ -114,7 +117,10 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
     assert s.name == name
     assert [(tuple(r.when), float(r.delay), tuple(r.then)) for r in s.rules] == spec["rules"]
     for e in EFFECTORS:
-        assert s.timing(e) == dataclasses.replace(spec["timing"][e], move_ramp=MOVE_RAMP_S.get(name, 0.0)), e
+        want = dataclasses.replace(
+            spec["timing"][e], move_ramp=MOVE_RAMP_S.get(name, 0.0), swing_ramp=SWING_RAMP_S.get(name, 0.0)
+        )
+        assert s.timing(e) == want, e
 
 
 def _swing_delays(name: str) -> dict[str, set[float]]:

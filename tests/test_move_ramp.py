@@ -1,7 +1,8 @@
-"""Moving's minimum-jerk ramp (a strategy's ``move_ramp``, ``simulation/controller.py``).
+"""Moving's and Swinging's minimum-jerk ramps (a strategy's ``move_ramp`` / ``swing_ramp``,
+``simulation/controller.py``).
 
-Truths: the limb's own pose (MuJoCo's ``actuator_length``, ``qpos``) when it enters Moving, the
-holding pose it ramps to, the properties of a minimum-jerk profile (it starts and ends at rest and
+Truths: the limb's own pose (MuJoCo's ``actuator_length``, ``qpos``) when it enters Moving (Swinging),
+the holding (swinging) pose it ramps to, the properties of a minimum-jerk profile (it starts and ends at rest and
 passes the midpoint at half time), and the grip forces MuJoCo's constraint solver reports.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pytest
 
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
@@ -19,25 +21,30 @@ from wallclimb.simulation.simulator import ClimbSimulation
 RAMP_S = 0.5
 
 
-def _sim(ramp_s: float, duration_s: float = 6.0) -> ClimbSimulation:
+def _sim(ramp_s: float, duration_s: float = 6.0, key: str = "move_ramp") -> ClimbSimulation:
     s = load_strategy("crosswise")
-    s = dataclasses.replace(s, defaults=dataclasses.replace(s.defaults, move_ramp=ramp_s))
+    other = "swing_ramp" if key == "move_ramp" else "move_ramp"
+    s = dataclasses.replace(s, defaults=dataclasses.replace(s.defaults, **{key: ramp_s, other: 0.0}))
     return ClimbSimulation(SimulationConfig(strategy=s, duration_s=duration_s))
 
 
-def test_moving_targets_follow_a_minimum_jerk_ramp_from_the_pose_it_had() -> None:
-    sim = _sim(RAMP_S)
+@pytest.mark.parametrize(
+    ("key", "state", "kind"),
+    [("move_ramp", EndEffectorState.MOVING, "hold"), ("swing_ramp", EndEffectorState.SWINGING, "swing")],
+)
+def test_targets_follow_a_minimum_jerk_ramp_from_the_pose_it_had(key: str, state: EndEffectorState, kind: str) -> None:
+    sim = _sim(RAMP_S, key=key)
     c = sim.controller
     prev = [f.state for f in c.fsms]
     entered: tuple[int, float] | None = None
     while entered is None:
         assert sim.step_tick()
         for i, f in enumerate(c.fsms):
-            if f.state is EndEffectorState.MOVING and prev[i] is not EndEffectorState.MOVING:
+            if f.state is state and prev[i] is not state:
                 entered = i, float(sim.data.time)
         prev = [f.state for f in c.fsms]
     i, t0 = entered
-    acts, goal, balls, goal_quats = c._pose_targets[i]["hold"]
+    acts, goal, balls, goal_quats = c._pose_targets[i][kind]
     hinge = np.array([a not in c._ball_actuators for a in acts])
     start = sim.data.actuator_length[acts][hinge].copy()
     # At entry the target is where the limb is (no step; the entering tick's physics already ran).
@@ -50,10 +57,10 @@ def test_moving_targets_follow_a_minimum_jerk_ramp_from_the_pose_it_had() -> Non
     dt = sim.config.control_dt_s
     while sim.data.time < t0 + RAMP_S + 2 * dt:
         assert sim.step_tick()
-        if c.fsms[i].state is not EndEffectorState.MOVING:
+        if c.fsms[i].state is not state:
             break
         samples[round(float(sim.data.time) - t0, 9)] = c.pd.angle[acts][hinge].copy()
-    assert c.fsms[i].state is EndEffectorState.MOVING, "the limb must stay in Moving for the whole ramp"
+    assert c.fsms[i].state is state, f"the limb must stay in {state.name} for the whole ramp"
     span = np.asarray(goal)[hinge] - start
     assert np.abs(span).max() > 0.05  # a real motion, or the checks below prove nothing
     times = sorted(samples)
@@ -78,8 +85,10 @@ def _peak_hand_grip_bw(sim: ClimbSimulation) -> float:
     return max(peaks["right_hand"], peaks["left_hand"])
 
 
-def test_ramp_lowers_the_grip_force_peaks() -> None:
+def test_ramp_lowers_the_grip_force_peaks(monkeypatch: pytest.MonkeyPatch) -> None:
     """The step of the paper's Moving jolts the grips (MuJoCo's grip constraint forces peak right after
-    a limb enters Moving); the ramp spreads the same motion over time."""
+    a limb enters Moving); the ramp spreads the same motion over time. Measured with the paper's
+    unbounded Holding springs (compliant Holding, which lowers the same peaks, off)."""
+    monkeypatch.setattr("wallclimb.simulation.controller.HOLDING_SPRING_BOUNDS", {})
     step, ramp = _peak_hand_grip_bw(_sim(0.0)), _peak_hand_grip_bw(_sim(0.4))
     assert ramp < 0.85 * step

@@ -160,6 +160,11 @@ CASES: list[tuple[str, str, tuple[str, ...]]] = [
         ("defaults.move_ramp (line 6): -0.3 is out of range",),
     ),
     (
+        "swing-ramp-negative",
+        OK + "[defaults]\nswing_ramp = -0.2\n",
+        ("defaults.swing_ramp (line 6): -0.2 is out of range",),
+    ),
+    (
         "reach-negative",
         OK + "[defaults]\nreach_tolerance = -1\n",
         ("defaults.reach_tolerance (line 6)", "allowed: 0 <"),

@@ -101,6 +101,9 @@ class LimbTiming:
     move_ramp: float = 0.0
     """s >= 0: Moving approaches the holding pose along a minimum-jerk ramp of this length (0: a step,
     as in the paper; not in the paper, issue 13: a step jolts the grips and the joints to their limits)."""
+    swing_ramp: float = 0.0
+    """s >= 0: Swinging approaches the swinging pose along a minimum-jerk ramp of this length (0: a step,
+    as in the paper; not in the paper, issue 13: the step drives the limb's joints to their limits)."""
 
     def __post_init__(self) -> None:
         self.validate("defaults")
@@ -126,7 +129,7 @@ def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
         if key == "move_after":
             if value is not None:
                 _duration(path, value, positive=False)
-        elif key == "move_ramp":
+        elif key in ("move_ramp", "swing_ramp"):
             _duration(path, value, positive=False)
         elif key == "reach_tolerance":
             v = as_number(value)

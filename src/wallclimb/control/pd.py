@@ -54,6 +54,27 @@ its effort further but let the torso yaw / roll past 45 degrees in some three-li
 (docs/results.md). Every other DOF is unbounded (its spring may use the full strength)."""
 
 
+HOLDING_SPRING_BOUNDS: dict[str, float] = {
+    f"{side}_{dof}": 0.6
+    for side in ("right", "left")
+    for dof in ("shoulder_flex", "shoulder_abd", "shoulder_rot", "elbow_flex", "wrist_flex")
+}
+"""Compliant Holding (issue 13): spring bounds :math:`\\alpha_i` of an arm's DOFs while its hand holds
+(Fixed or Moving) and at least one other effector holds too. Two grips close a loop through the body,
+so the holding pose the PD tracks is in general unreachable (the body moved since the pose was taken
+or set) and its unbounded spring pushes against the grip with the joint's full strength; a hand that
+holds alone is an open chain and keeps its full spring. 0.6 was chosen on the strategy matrix
+(0.5 and 0.7 measured, docs/effort.md). Applied by :class:`~wallclimb.simulation.controller.ClimbController`
+through :meth:`PdTargets.bound_springs`."""
+
+
+def check_spring_bounds(bounds: Mapping[str, float]) -> None:
+    """Raise ``ValueError`` unless ``bounds`` maps DOF names to fractions in (0, 1]."""
+    unknown = sorted(set(bounds) - {h.name for h in HINGES})
+    if unknown or any(not (0.0 < v <= 1.0) for v in bounds.values()):
+        raise ValueError(f"spring bounds must name DOFs and lie in (0, 1]: {dict(bounds)}")
+
+
 def joint_masses_kg(model: mujoco.MjModel) -> dict[str, float]:
     """Mass moved by each DOF (its child body's subtree mass), keyed by DOF name."""
     out = {}
@@ -113,12 +134,12 @@ class PdTargets:
             raise ValueError("every actuator needs kp > 0 (call apply_gains first)")
         self._inv_kp = 1.0 / self.kp
         bounds = dict(spring_bounds or {})
-        unknown = sorted(set(bounds) - {h.name for h in HINGES})
-        if unknown or any(not (0.0 < v <= 1.0) for v in bounds.values()):
-            raise ValueError(f"spring bounds must name DOFs and lie in (0, 1]: {bounds}")
+        check_spring_bounds(bounds)
         fraction = np.array([bounds.get(h.name, np.inf) for h in HINGES])
         self.spring_max = fraction * m.actuator_forcerange[:, 1] * self._inv_kp
         """Largest position error :math:`\\alpha_i \\bar\\tau_i / k_{p,i}` of each DOF's spring (inf: unbounded)."""
+        self._spring_max_base = self.spring_max.copy()
+        self._limit_over_kp = m.actuator_forcerange[:, 1] * self._inv_kp
         self.angle = np.zeros(climber.nu)
         """Hinge targets, rad (entries of ball-joint actuators are unused)."""
         balls = climber.ball_joints
@@ -146,6 +167,22 @@ class PdTargets:
         self._is_ball = np.zeros(climber.nu, dtype=bool)
         self._is_ball[self._ball_acts] = True
         self.follow(np.zeros(0, dtype=int), False)
+
+    def bound_springs(self, actuators: np.ndarray, fractions: np.ndarray) -> None:
+        """Bound the springs of ``actuators`` at ``fractions`` of their strength (their own bound if lower).
+
+        :math:`e_{max,i} = \\min(e_{max,i}^0, \\alpha_i \\bar\\tau_i / k_{p,i})`, with :math:`e^0_{max}` the
+        constructor's bounds (``inf`` where ``fractions`` is ``inf``).
+
+        Written in place into :attr:`spring_max` (the C hot path reads the same array);
+        :meth:`unbound_springs` gives the constructor's bounds back.
+        """
+        base = self._spring_max_base[actuators]
+        self.spring_max[actuators] = np.minimum(base, fractions * self._limit_over_kp[actuators])
+
+    def unbound_springs(self, actuators: np.ndarray) -> None:
+        """The constructor's spring bounds for ``actuators`` again (see :meth:`bound_springs`)."""
+        self.spring_max[actuators] = self._spring_max_base[actuators]
 
     def balls_of(self, actuators: np.ndarray) -> list[int]:
         """Indices of the ball joints driven by any of ``actuators``."""

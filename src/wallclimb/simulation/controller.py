@@ -7,7 +7,9 @@ One control tick (at :attr:`ClimbController.control_dt_s`):
 2. switch grips on state changes (hold on entering Holding, release on leaving it);
 3. set each limb's PD target from its state (Fixed: pose on entering Fixed; Moving: holding pose,
    as a step or, with the strategy's ``move_ramp`` > 0, along a minimum-jerk ramp from the pose
-   it had; Swinging: swinging pose; Reached / Gave-Up: the current pose, i.e. damping only);
+   it had; Swinging: swinging pose, likewise with ``swing_ramp``; Reached / Gave-Up: the current
+   pose, i.e. damping only); compliant Holding: while two or more effectors grip, the springs of
+   the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``);
 4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
    body, and the touch-wall Jacobian-transpose torques of Reached / Gave-Up effectors;
 5. write the actuators' controls. PD itself then runs inside every physics step.
@@ -28,7 +30,7 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
 from wallclimb.control.hotpath import HotPath
-from wallclimb.control.pd import SPRING_BOUNDS, PdTargets, PoseTarget
+from wallclimb.control.pd import HOLDING_SPRING_BOUNDS, SPRING_BOUNDS, PdTargets, PoseTarget, check_spring_bounds
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
@@ -86,7 +88,16 @@ class ClimbController:
         support_gains: SupportGains | None = None,
         trunk_target_rad: Mapping[str, float] | None = None,
         spring_bounds: Mapping[str, float] | None = None,
+        effort_shaping: bool | None = None,
+        holding_spring_bounds: Mapping[str, float] | None = None,
     ) -> None:
+        """Set up the controller on ``data`` (call :meth:`start` next).
+
+        ``effort_shaping`` switches compliant Holding (``holding_spring_bounds``, default
+        :data:`~wallclimb.control.pd.HOLDING_SPRING_BOUNDS`; ``{}``: none) and the strategy's
+        ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
+        split (route mode, whose constants were tuned on the paper's springs and step).
+        """
         self.climber = climber
         self.data = data
         self.strategy = strategy
@@ -128,6 +139,17 @@ class ClimbController:
         self._move_ramps: dict[int, MoveRamp] = {}
         """Moving limbs on a ramp to the holding pose: start time, actuators, start and goal targets."""
         self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
+        shaping = self.support.gains.distribution == "effort" if effort_shaping is None else bool(effort_shaping)
+        self.effort_shaping = shaping
+        """Compliant Holding and Swinging's ramp on (free wall); off: the paper's springs and step (route mode)."""
+        hold_bounds = dict(HOLDING_SPRING_BOUNDS if holding_spring_bounds is None else holding_spring_bounds)
+        check_spring_bounds(hold_bounds)
+        self._holding_bounds: list[np.ndarray | None] = []
+        """Per effector: the spring bound fractions of its chain while compliant (``None``: never bounded)."""
+        for e in climber.effectors:
+            frac = np.array([hold_bounds.get(m.actuator(int(a)).name, np.inf) for a in e.chain])
+            self._holding_bounds.append(frac if shaping and np.isfinite(frac).any() else None)
+        self._shaping_springs = any(b is not None for b in self._holding_bounds)
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
@@ -175,9 +197,28 @@ class ClimbController:
             self.holding[i] = True
             self.pd.capture(e.chain)
         self._grips_changed()
+        if self._shaping_springs:
+            self._update_springs()
         self.manager.notify("start", d.time)
         self.events.append((d.time, "", "start"))
         self.tick()
+
+    def _update_springs(self) -> None:
+        """Compliant Holding: bound the springs of the holding limbs while two or more grips close a loop.
+
+        A limb in Holding (Fixed or Moving) whose effector grips while another one grips too gets the
+        bounds of ``holding_spring_bounds``; every other limb its constructor bounds.
+        """
+        closed = int(self.holding.sum()) >= 2
+        for i, f in enumerate(self.fsms):
+            bounds = self._holding_bounds[i]
+            if bounds is None:
+                continue
+            chain = self.climber.effectors[i].chain
+            if closed and f.state.is_holding and self.holding[i]:
+                self.pd.bound_springs(chain, bounds)
+            else:
+                self.pd.unbound_springs(chain)
 
     def _grips_changed(self) -> None:
         self._holding_key = tuple(bool(h) for h in self.holding)
@@ -207,7 +248,11 @@ class ClimbController:
             self._grips_changed()
             if self._next_pose[i]:
                 self._take_pose(i, e, "swing")
+            ramp_s = self.fsms[i].timing.swing_ramp if self.effort_shaping else 0.0
+            start = self._start_pose(e) if ramp_s > 0.0 else None
             self.pd.apply(self._pose_targets[i]["swing"])
+            if start is not None:
+                self._start_move_ramp(i, start, ramp_s, minimum_jerk, "swing")
         elif state.is_reaching:
             self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb
 
@@ -223,10 +268,15 @@ class ClimbController:
         return self.fsms[i].timing.move_ramp, minimum_jerk
 
     def _start_move_ramp(
-        self, i: int, start: tuple[np.ndarray, list[np.ndarray]], length_s: float, profile: Callable[[float], float]
+        self,
+        i: int,
+        start: tuple[np.ndarray, list[np.ndarray]],
+        length_s: float,
+        profile: Callable[[float], float],
+        kind: str = "hold",
     ) -> None:
-        """Moving: from ``start`` (the pose on entering) to the holding pose over ``length_s``."""
-        acts, angles, balls, quats = self._pose_targets[i]["hold"]
+        """From ``start`` (the pose on entering) to the ``kind`` pose over ``length_s`` (Moving: ``hold``)."""
+        acts, angles, balls, quats = self._pose_targets[i][kind]
         hinge = ~np.isin(acts, self._ball_actuators)
         a0, q0 = start
         ramp = MoveRamp(
@@ -289,6 +339,8 @@ class ClimbController:
                     manager.notify(f"{e.name}:{ev}", t)
                     self.events.append((t, e.name, ev))
         if changed:
+            if self._shaping_springs:
+                self._update_springs()
             self._reaching = [i for i, f in enumerate(fsms) if f.state.is_reaching]
             self.hot.set_reaching(self._reaching)
             if manager.has_armed:

@@ -1,0 +1,95 @@
+"""Which joints saturate, in which limb state, and which term of the torque drives them there.
+
+Usage::
+
+    .venv/bin/python benchmarks/saturation_diagnosis.py STRATEGY [--height 1.75 --mass 70] [--top 8]
+
+Runs one free-wall climb (until it tops out or 60 s) and, at every control tick, splits each
+joint's commanded torque into feed-forward (gravity compensation, grip support, touch-wall),
+PD spring ``kp (u - L) - tau_ff`` and damping ``-kd qdot``. A joint is *at its limit* when the sum
+reaches 99.9 % of its strength (the actuator then clamps it). For each joint at a limit it prints
+the share of the run's ticks, how often the feed-forward alone was over the limit, and the
+commonest (limb: state, largest term, time since that limb's last state change) triples; trunk
+joints count the time since any limb's change.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+
+import numpy as np
+
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.model.anthropometry import BodyDimensions
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+
+def main() -> None:
+    """Run one climb and print the breakdown."""
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("strategy")
+    p.add_argument("--height", type=float, default=1.75)
+    p.add_argument("--mass", type=float, default=70.0)
+    p.add_argument("--duration", type=float, default=60.0)
+    p.add_argument("--top", type=int, default=8)
+    a = p.parse_args()
+    cfg = SimulationConfig(
+        strategy=load_strategy(a.strategy), duration_s=a.duration, body=BodyDimensions(a.height, a.mass)
+    )
+    sim = ClimbSimulation(cfg)
+    m, d, c = sim.model, sim.data, sim.controller
+    names = [m.actuator(i).name for i in range(m.nu)]
+    lim = m.actuator_forcerange[:, 1]
+    kp = m.actuator_gainprm[:, 0]
+    kd = -m.actuator_biasprm[:, 2]
+    owner = np.full(m.nu, -1)
+    for i, e in enumerate(c.climber.effectors):
+        owner[e.chain] = i
+    last_change = np.zeros(4)
+    last_any = 0.0
+    prev = list(c.states)
+    stats: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
+    n = 0
+    n_ticks = round(a.duration / cfg.control_dt_s)
+    while n < n_ticks and sim.advance():
+        t = d.time
+        n += 1
+        st = c.states
+        for i in range(4):
+            if st[i] != prev[i]:
+                last_change[i] = t
+                last_any = t
+        prev = list(st)
+        ff = c.feedforward
+        spring = kp * (d.ctrl - d.actuator_length) - ff
+        damp = -kd * d.actuator_velocity
+        tot = ff + spring + damp
+        for j in np.nonzero(np.abs(tot) >= 0.999 * lim)[0]:
+            sgn = np.sign(tot[j])
+            terms = {"ff": ff[j] * sgn, "spring": spring[j] * sgn, "damp": damp[j] * sgn}
+            dom = max(terms, key=lambda k: terms[k])
+            o = owner[j]
+            if o >= 0:
+                since = t - last_change[o]
+                ctx = f"{c.climber.effectors[o].name}:{st[o].name}"
+            else:
+                since = t - last_any
+                ctx = "trunk"
+            tr = "<0.3 s" if since < 0.3 else ("0.3-1 s" if since < 1.0 else "steady")
+            stats[names[j]][f"{ctx}, {dom}, {tr}"] += 1
+            stats[names[j]]["_n"] += 1
+            stats[names[j]]["_ff"] += int(abs(ff[j]) >= 0.999 * lim[j])
+    print(f"{a.strategy} {a.height} m / {a.mass} kg: {n} ticks, {d.time:.1f} s")
+    for j, cnt in sorted(stats.items(), key=lambda kv: -kv[1]["_n"])[: a.top]:
+        tot = cnt["_n"]
+        share, ff_share = 100 * tot / n, 100 * cnt["_ff"] / tot
+        print(f"{j}: {share:.1f} % of ticks at the limit (feed-forward alone over it: {ff_share:.0f} %)")
+        rows = sorted(((k, v) for k, v in cnt.items() if not k.startswith("_")), key=lambda kv: -kv[1])
+        for k, v in rows[:4]:
+            print(f"    {k}: {100 * v / tot:.0f} %")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,91 @@
+"""Compliant Holding (issue 13): a holding arm's PD spring is bounded while another effector grips too.
+
+Truth: MuJoCo's own actuator force. After a control tick, ``mj_forward`` on the unchanged state
+evaluates every actuator as the next physics step will, ``f = clamp(kp (u - L) - kd qdot)``; where it
+is not clamped, ``f - tau_ff + kd qdot`` is the spring the joint exerts, which must stay within the
+bound (a fraction of the joint's strength from ``model/skeleton.py``) exactly when the rule says so.
+The controller computes ``u`` from the lengths ``L`` MuJoCo had at the start of the step just taken,
+so the spring may exceed its bound by ``kp |qdot| dt`` (one step of motion): the tolerance.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.control.pd import HOLDING_SPRING_BOUNDS
+from wallclimb.control.support import SupportGains
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.controller import ClimbController
+from wallclimb.simulation.simulator import ClimbSimulation
+
+
+def _springs(sim: ClimbSimulation, seconds: float):
+    """Yield (holding, states, spring / strength, its one-step slack, clamped) after each control tick."""
+    m, d, c = sim.model, sim.data, sim.controller
+    kd = -m.actuator_biasprm[:, 2]
+    kp = m.actuator_gainprm[:, 0]
+    dt = m.opt.timestep
+    limit = m.actuator_forcerange[:, 1]
+    probe = mujoco.MjData(m)
+    for _ in range(round(seconds / sim.config.control_dt_s)):
+        assert sim.step_tick()
+        mujoco.mj_copyData(probe, m, d)
+        mujoco.mj_forward(m, probe)
+        f = probe.actuator_force
+        v = probe.actuator_velocity
+        spring = (f - c.feedforward + kd * v) / limit
+        slack = kp * np.abs(v) * dt / limit + 1e-9
+        yield c.holding.copy(), c.states, spring, slack, np.abs(f) >= 0.999 * limit
+
+
+def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=4.0))
+    c = sim.controller
+    assert c.effort_shaping
+    bound_seen = free_seen = 0
+    for holding, states, spring, slack, clamped in _springs(sim, 4.0):
+        closed = holding.sum() >= 2
+        for i, e in enumerate(c.climber.effectors):
+            if not e.name.endswith("hand"):
+                continue
+            for a in e.chain:
+                name = sim.model.actuator(int(a)).name
+                if clamped[a]:
+                    continue
+                if closed and holding[i] and states[i].is_holding:
+                    assert abs(spring[a]) <= HOLDING_SPRING_BOUNDS[name] + slack[a], (name, spring[a])
+                    bound_seen += abs(spring[a]) > HOLDING_SPRING_BOUNDS[name] - slack[a]
+                elif abs(spring[a]) > HOLDING_SPRING_BOUNDS[name] + 0.05:
+                    free_seen += 1  # a swinging arm's spring is the paper's, unbounded
+    assert bound_seen > 0, "the bound never acted: the test proved nothing"
+    assert free_seen > 0, "no arm outside Holding exceeded the bound: the rule is not selective"
+
+
+def test_a_lone_holding_hand_keeps_its_full_spring() -> None:
+    """Three-to-one hangs on its right hand alone while the three other limbs swing: an open chain,
+    whose holding pose is reachable, keeps the paper's spring (it exceeds the bound there)."""
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("three-to-one"), duration_s=6.0))
+    right = sim.controller.climber.effectors[0]
+    assert right.name == "right_hand"
+    over = 0
+    for holding, _, spring, _, clamped in _springs(sim, 6.0):
+        if holding.sum() == 1 and holding[0]:
+            over += int(np.any((np.abs(spring[right.chain]) > 0.6 + 0.05) & ~clamped[right.chain]))
+    assert over > 0
+
+
+def test_least_norm_support_keeps_the_papers_springs_and_step() -> None:
+    """Route mode's least-norm split (``ROUTE_SUPPORT``) turns the shaping off: no bound ever changes."""
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=2.0))
+    c = ClimbController(
+        sim.climber, sim.data, load_strategy("crosswise"), support_gains=SupportGains(distribution="least-norm")
+    )
+    assert not c.effort_shaping
+    before = c.pd.spring_max.copy()
+    c.start()
+    for _ in range(2000):
+        mujoco.mj_step(sim.model, sim.data)
+        c.tick()
+    np.testing.assert_array_equal(c.pd.spring_max, before)
