@@ -10,7 +10,10 @@ PD spring ``kp (u - L) - tau_ff`` and damping ``-kd qdot``. A joint is *at its l
 reaches 99.9 % of its strength (the actuator then clamps it). For each joint at a limit it prints
 the share of the run's ticks, how often the feed-forward alone was over the limit, and the
 commonest (limb: state, largest term, time since that limb's last state change) triples; trunk
-joints count the time since any limb's change.
+joints count the time since any limb's change. Last, the grip topology that sets a physical floor
+under the hands' forces: the longest stretch the body hung on its hands alone (no foot: together
+they carry at least its weight) and on one hand alone (that hand carries at least one body weight,
+so its 0.5 s average cannot stay under 0.8 body weights when the stretch lasts 0.5 s).
 """
 
 from __future__ import annotations
@@ -53,6 +56,7 @@ def main() -> None:
     stats: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     n = 0
     n_ticks = round(a.duration / cfg.control_dt_s)
+    run_hands = run_one = best_hands = best_one = 0
     while n < n_ticks and sim.advance():
         t = d.time
         n += 1
@@ -62,6 +66,10 @@ def main() -> None:
                 last_change[i] = t
                 last_any = t
         prev = list(st)
+        hands, feet = int(c.holding[:2].sum()), int(c.holding[2:].sum())
+        run_hands = run_hands + 1 if hands and not feet else 0
+        run_one = run_one + 1 if hands == 1 and not feet else 0
+        best_hands, best_one = max(best_hands, run_hands), max(best_one, run_one)
         ff = c.feedforward
         spring = kp * (d.ctrl - d.actuator_length) - ff
         damp = -kd * d.actuator_velocity
@@ -89,6 +97,8 @@ def main() -> None:
         rows = sorted(((k, v) for k, v in cnt.items() if not k.startswith("_")), key=lambda kv: -kv[1])
         for k, v in rows[:4]:
             print(f"    {k}: {100 * v / tot:.0f} %")
+    dt = cfg.control_dt_s
+    print(f"longest on hands alone: {best_hands * dt:.2f} s; on one hand alone: {best_one * dt:.2f} s")
 
 
 if __name__ == "__main__":
