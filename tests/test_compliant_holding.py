@@ -4,8 +4,9 @@ Truth: MuJoCo's own actuator force. After a control tick, ``mj_forward`` on the 
 evaluates every actuator as the next physics step will, ``f = clamp(kp (u - L) - kd qdot)``; where it
 is not clamped, ``f - tau_ff + kd qdot`` is the spring the joint exerts, which must stay within the
 bound (a fraction of the joint's strength from ``model/skeleton.py``) exactly when the rule says so.
-The controller computes ``u`` from the lengths ``L`` MuJoCo had at the start of the step just taken,
-so the spring may exceed its bound by ``kp |qdot| dt`` (one step of motion): the tolerance.
+The controller computes ``u`` from the lengths ``L`` MuJoCo had at the start of the step just taken
+(``data.actuator_length`` after ``mj_step``), so the spring may exceed its bound by ``kp`` times the
+change of ``L`` over that step (``mj_forward`` gives the new ``L``): the tolerance.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.loader import load_strategy
-from wallclimb.control.pd import HOLDING_SPRING_BOUNDS
+from wallclimb.control.pd import HOLDING_SPRING_BOUNDS, TWO_GRIP_TRUNK_BOUNDS
 from wallclimb.control.support import SupportGains
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.controller import ClimbController
@@ -26,7 +27,6 @@ def _springs(sim: ClimbSimulation, seconds: float):
     m, d, c = sim.model, sim.data, sim.controller
     kd = -m.actuator_biasprm[:, 2]
     kp = m.actuator_gainprm[:, 0]
-    dt = m.opt.timestep
     limit = m.actuator_forcerange[:, 1]
     probe = mujoco.MjData(m)
     for _ in range(round(seconds / sim.config.control_dt_s)):
@@ -36,7 +36,7 @@ def _springs(sim: ClimbSimulation, seconds: float):
         f = probe.actuator_force
         v = probe.actuator_velocity
         spring = (f - c.feedforward + kd * v) / limit
-        slack = kp * np.abs(v) * dt / limit + 1e-9
+        slack = kp * np.abs(probe.actuator_length - d.actuator_length) / limit + 1e-9
         yield c.holding.copy(), c.states, spring, slack, np.abs(f) >= 0.999 * limit
 
 
@@ -61,6 +61,23 @@ def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
                     free_seen += 1  # a swinging arm's spring is the paper's, unbounded
     assert bound_seen > 0, "the bound never acted: the test proved nothing"
     assert free_seen > 0, "no arm outside Holding exceeded the bound: the rule is not selective"
+
+
+def test_the_trunks_spring_is_bounded_while_exactly_two_effectors_grip() -> None:
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=4.0))
+    acts = {sim.model.actuator(n).id: bound for n, bound in TWO_GRIP_TRUNK_BOUNDS.items()}
+    bound_seen = free_seen = 0
+    for holding, _, spring, slack, clamped in _springs(sim, 4.0):
+        for a, bound in acts.items():
+            if clamped[a]:
+                continue
+            if holding.sum() == 2:
+                assert abs(spring[a]) <= bound + slack[a], (a, spring[a])
+                bound_seen += abs(spring[a]) > bound - slack[a]
+            else:
+                free_seen += abs(spring[a]) > bound + 0.05
+    assert bound_seen > 0, "the trunk's bound never acted: the test proved nothing"
+    assert free_seen > 0, "with three or four grips the trunk keeps the paper's spring, which exceeded the bound"
 
 
 def test_a_lone_holding_hand_keeps_its_full_spring() -> None:

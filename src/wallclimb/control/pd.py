@@ -68,6 +68,16 @@ holds alone is an open chain and keeps its full spring. 0.6 was chosen on the st
 through :meth:`PdTargets.bound_springs`."""
 
 
+TWO_GRIP_TRUNK_BOUNDS: dict[str, float] = {"spine_flex": 0.4, "spine_bend": 0.4, "spine_twist": 0.4}
+"""Compliant trunk (issue 13): spring bounds of the spine while exactly two effectors grip. The spine's
+mass-scaled gains reach its strength at 2-5 degrees of error; with two grips (a diagonal, or both
+hands) the whole load passes through the trunk and the grip support's feed-forward alone asks
+0.75-0.95 of the side bend's strength during the first 0.3 s of a swing (measured in crosswise),
+so the spring's pull back to the upright target drove it to the limit. With one grip the trunk is
+an open chain that must hold the posture; bounding it with three or four grips too made
+three-to-one slower and let it roll further (docs/effort.md)."""
+
+
 def check_spring_bounds(bounds: Mapping[str, float]) -> None:
     """Raise ``ValueError`` unless ``bounds`` maps DOF names to fractions in (0, 1]."""
     unknown = sorted(set(bounds) - {h.name for h in HINGES})

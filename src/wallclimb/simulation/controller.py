@@ -9,7 +9,8 @@ One control tick (at :attr:`ClimbController.control_dt_s`):
    as a step or, with the strategy's ``move_ramp`` > 0, along a minimum-jerk ramp from the pose
    it had; Swinging: swinging pose, likewise with ``swing_ramp``; Reached / Gave-Up: the current
    pose, i.e. damping only); compliant Holding: while two or more effectors grip, the springs of
-   the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``);
+   the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``), and while exactly
+   two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``);
 4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
    body, and the touch-wall Jacobian-transpose torques of Reached / Gave-Up effectors;
 5. write the actuators' controls. PD itself then runs inside every physics step.
@@ -30,7 +31,14 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
 from wallclimb.control.hotpath import HotPath
-from wallclimb.control.pd import HOLDING_SPRING_BOUNDS, SPRING_BOUNDS, PdTargets, PoseTarget, check_spring_bounds
+from wallclimb.control.pd import (
+    HOLDING_SPRING_BOUNDS,
+    SPRING_BOUNDS,
+    TWO_GRIP_TRUNK_BOUNDS,
+    PdTargets,
+    PoseTarget,
+    check_spring_bounds,
+)
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
@@ -90,11 +98,13 @@ class ClimbController:
         spring_bounds: Mapping[str, float] | None = None,
         effort_shaping: bool | None = None,
         holding_spring_bounds: Mapping[str, float] | None = None,
+        trunk_spring_bounds: Mapping[str, float] | None = None,
     ) -> None:
         """Set up the controller on ``data`` (call :meth:`start` next).
 
         ``effort_shaping`` switches compliant Holding (``holding_spring_bounds``, default
-        :data:`~wallclimb.control.pd.HOLDING_SPRING_BOUNDS`; ``{}``: none) and the strategy's
+        :data:`~wallclimb.control.pd.HOLDING_SPRING_BOUNDS`, and ``trunk_spring_bounds``, default
+        :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_BOUNDS`; ``{}``: none) and the strategy's
         ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
         split (route mode, whose constants were tuned on the paper's springs and step).
         """
@@ -149,7 +159,14 @@ class ClimbController:
         for e in climber.effectors:
             frac = np.array([hold_bounds.get(m.actuator(int(a)).name, np.inf) for a in e.chain])
             self._holding_bounds.append(frac if shaping and np.isfinite(frac).any() else None)
-        self._shaping_springs = any(b is not None for b in self._holding_bounds)
+        trunk_bounds = dict(TWO_GRIP_TRUNK_BOUNDS if trunk_spring_bounds is None else trunk_spring_bounds)
+        check_spring_bounds(trunk_bounds)
+        self._trunk_bounds: tuple[np.ndarray, np.ndarray] | None = None
+        """(actuators, fractions) of the trunk's bounds while exactly two effectors grip."""
+        if shaping and trunk_bounds:
+            acts = np.array([m.actuator(n).id for n in trunk_bounds])
+            self._trunk_bounds = acts, np.array(list(trunk_bounds.values()))
+        self._shaping_springs = self._trunk_bounds is not None or any(b is not None for b in self._holding_bounds)
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
@@ -207,9 +224,17 @@ class ClimbController:
         """Compliant Holding: bound the springs of the holding limbs while two or more grips close a loop.
 
         A limb in Holding (Fixed or Moving) whose effector grips while another one grips too gets the
-        bounds of ``holding_spring_bounds``; every other limb its constructor bounds.
+        bounds of ``holding_spring_bounds``; every other limb its constructor bounds. The trunk gets
+        ``trunk_spring_bounds`` while exactly two effectors grip.
         """
-        closed = int(self.holding.sum()) >= 2
+        grips = int(self.holding.sum())
+        closed = grips >= 2
+        if self._trunk_bounds is not None:
+            acts, fractions = self._trunk_bounds
+            if grips == 2:
+                self.pd.bound_springs(acts, fractions)
+            else:
+                self.pd.unbound_springs(acts)
         for i, f in enumerate(self.fsms):
             bounds = self._holding_bounds[i]
             if bounds is None:
