@@ -13,7 +13,9 @@ commonest (limb: state, largest term, time since that limb's last state change) 
 joints count the time since any limb's change. Last, the grip topology that sets a physical floor
 under the hands' forces: the longest stretch the body hung on its hands alone (no foot: together
 they carry at least its weight) and on one hand alone (that hand carries at least one body weight,
-so its 0.5 s average cannot stay under 0.8 body weights when the stretch lasts 0.5 s).
+so its 0.5 s average cannot stay under 0.8 body weights when the stretch lasts 0.5 s), and while
+both hands alone hold, the median distance from the right shoulder to its grip across the wall
+(the lever of half the body weight about the shoulder's flexion axis) and from the wrist to the grip.
 """
 
 from __future__ import annotations
@@ -57,6 +59,9 @@ def main() -> None:
     n = 0
     n_ticks = round(a.duration / cfg.control_dt_s)
     run_hands = run_one = best_hands = best_one = 0
+    shoulder, wrist = m.joint("right_shoulder").id, m.joint("right_wrist").id
+    site = c.climber.effectors[0].site
+    levers: list[tuple[float, float]] = []
     while n < n_ticks and sim.advance():
         t = d.time
         n += 1
@@ -70,6 +75,9 @@ def main() -> None:
         run_hands = run_hands + 1 if hands and not feet else 0
         run_one = run_one + 1 if hands == 1 and not feet else 0
         best_hands, best_one = max(best_hands, run_hands), max(best_one, run_one)
+        if hands == 2 and not feet:
+            grip = d.site_xpos[site]
+            levers.append((abs(grip[0] - d.xanchor[shoulder][0]), float(np.linalg.norm(grip - d.xanchor[wrist]))))
         ff = c.feedforward
         spring = kp * (d.ctrl - d.actuator_length) - ff
         damp = -kd * d.actuator_velocity
@@ -99,6 +107,9 @@ def main() -> None:
             print(f"    {k}: {100 * v / tot:.0f} %")
     dt = cfg.control_dt_s
     print(f"longest on hands alone: {best_hands * dt:.2f} s; on one hand alone: {best_one * dt:.2f} s")
+    if levers:
+        sx, wx = np.median(np.array(levers), axis=0)
+        print(f"on both hands alone: shoulder to grip across the wall {sx:.3f} m, wrist to grip {wx:.3f} m (median)")
 
 
 if __name__ == "__main__":
