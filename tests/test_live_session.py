@@ -24,6 +24,7 @@ from wallclimb.errors import WallclimbError
 from wallclimb.outputs.report import plot_run
 from wallclimb.outputs.trajectory import load_trajectory
 from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.live import LiveSession
 from wallclimb.simulation.push import PUSH_DURATION_S
 from wallclimb.simulation.simulator import ClimbSimulation
@@ -98,18 +99,30 @@ def test_timing_edit_waits_for_the_limbs_next_state_change(tmp_path: Path) -> No
         assert s.strategy.timing("left_hand").give_up == 0.05
 
 
+def _swing_goal(c: ClimbController, effector: int, actuator: int) -> float:
+    """The PD target effector ``effector``'s Swinging heads for at ``actuator`` (the end of its ramp)."""
+    acts, angles, _, _ = c._pose_targets[effector]["swing"]
+    return float(angles[list(acts).index(actuator)])
+
+
 def test_pose_edit_takes_effect_at_the_next_swing(tmp_path: Path) -> None:
+    """crosswise ramps Swinging's target (``swing_ramp``): the edit changes where the next swing's ramp
+    goes, never the swing under way, and the PD target then arrives at the edited angle."""
     with _session(tmp_path) as s:
         c = s.sim.controller
         fsm = c.fsms[1]
         elbow = s.model.actuator("left_elbow_flex").id
         _tick_until(s, lambda: fsm.state is S.SWINGING)
-        old_target = float(c.pd.angle[elbow])
+        old_goal = _swing_goal(c, 1, elbow)
+        assert old_goal != pytest.approx(math.radians(60.0))
         s.set_pose_angle("hands", "swing", "elbow_flex", 60.0)
         s.tick(20)
-        assert c.pd.angle[elbow] == old_target  # not retargeted halfway
+        assert _swing_goal(c, 1, elbow) == old_goal  # not retargeted halfway
         _tick_until(s, lambda: fsm.state is not S.SWINGING)
         _tick_until(s, lambda: fsm.state is S.SWINGING)
+        assert _swing_goal(c, 1, elbow) == pytest.approx(math.radians(60.0))
+        _tick_until(s, lambda: fsm.state is not S.SWINGING or c.pd.angle[elbow] == pytest.approx(math.radians(60.0)))
+        assert fsm.state is S.SWINGING
         assert c.pd.angle[elbow] == pytest.approx(math.radians(60.0))
 
 

@@ -227,6 +227,9 @@ class ClimbSimulation:
         next_progress = start + progress_every_s
         try:
             if recorder:
+                # The first row's torque: what the first step applies (the controller's first controls),
+                # not the keyframe's stale actuator forces of the start's mj_forward (no physics used them).
+                mujoco.mj_fwdActuation(self.model, d)
                 self._record(recorder)
             advance = self.advance
             for tick in range(1, n_ticks + 1):
