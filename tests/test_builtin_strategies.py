@@ -34,12 +34,13 @@ def _do(action: str, *effectors: str) -> tuple[str, ...]:
 PAPER_TIMING = LimbTiming(give_up=1.5, move_limit=1.5, reach_tolerance=0.2)
 """Give-up 1.5 s, Moving at most 1.5 s, pose reached within 0.2 rad: the same for every built-in."""
 
-MOVE_RAMP_S = {"crosswise": 0.6, "frog": 0.3, "three-to-one": 0.6, "async-frog": 0.6, "leg-waiting-frog": 0.5}
+MOVE_RAMP_S = {"crosswise": 0.8, "frog": 0.3, "three-to-one": 0.6, "async-frog": 0.6, "leg-waiting-frog": 0.5}
 """Not in the paper (issue 13, docs/effort.md): each strategy's minimum-jerk ramp of Moving, chosen
 per strategy from a 60 s sweep; all-at-once keeps the paper's step."""
-SWING_RAMP_S = {"crosswise": 0.3, "frog": 0.3}
+SWING_RAMP_S = {"crosswise": 0.4, "frog": 0.3, "three-to-one": 0.1, "async-frog": 0.1}
 """Not in the paper (issue 13): Swinging's minimum-jerk ramp, where the strategy matrix showed it helps
-(the others were 5-60 % slower with it, docs/effort.md)."""
+(leg-waiting-frog gained nothing; 0.3 s made three-to-one, leg-waiting-frog and async-frog 17-62 %
+slower, docs/effort.md)."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.

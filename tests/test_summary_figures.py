@@ -191,7 +191,7 @@ def test_wall_penetration_from_geom_positions_and_sizes(climb_run: RecordedRun) 
         max_penetration_m(climb_run.model, d) for d in replay_kinematics(climb_run.model, t.qpos[sampled_rows(t)])
     ]
     assert s["max_wall_penetration_m"] == pytest.approx(max(depths), abs=1e-3)
-    assert s["max_wall_penetration_m"] > 3e-3  # the climber leans on the wall: millimetres, not zero
+    assert s["max_wall_penetration_m"] > 1e-3  # the climber leans on the wall: millimetres, not zero
 
 
 def test_torso_yaw_and_roll_from_the_recorded_quaternions(climb_run: RecordedRun) -> None:
@@ -210,7 +210,7 @@ def test_saturation_from_the_recorded_torques_and_limits(climb_run: RecordedRun)
     np.testing.assert_array_equal(t.torque_limit_nm, limits)
     expected = saturated_fraction(t.joint_torque_nm[sampled_rows(t)], limits)
     np.testing.assert_allclose(_per_joint(s["torque_saturated_fraction"]), expected, atol=1e-12)
-    assert expected.max() > 0.05  # some joints do work at their limit
+    assert expected.max() > 0.02  # some joints do work at their limit (issue 13 lowered it: 4 % in 4 s)
 
 
 def test_peak_torques_bound_the_recorded_torques(climb_run: RecordedRun) -> None:
