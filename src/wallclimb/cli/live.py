@@ -6,7 +6,13 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from wallclimb.cli.options import add_body_options, add_grip_limits_option, add_route_options, timestep_type
+from wallclimb.cli.options import (
+    add_body_options,
+    add_grip_distribution_option,
+    add_grip_limits_option,
+    add_route_options,
+    timestep_type,
+)
 from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S
 
 DEFAULT_STRATEGY = "crosswise"
@@ -24,6 +30,7 @@ def add_live_options(p: argparse.ArgumentParser) -> None:
     add_body_options(p)
     add_route_options(p)
     add_grip_limits_option(p)
+    add_grip_distribution_option(p)
     p.add_argument(
         "--timestep",
         type=timestep_type,
@@ -73,6 +80,7 @@ def session_from(args: argparse.Namespace) -> Any:
         route=route,
         wall_angle_deg=args.wall_angle_deg,
         grip_limits=args.grip_limits,
+        grip_distribution=args.grip_distribution,
     )
     return LiveSession(
         config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out, plot=plot_run

@@ -103,6 +103,18 @@ def add_grip_limits_option(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_grip_distribution_option(p: argparse.ArgumentParser) -> None:
+    """``--grip-distribution``."""
+    p.add_argument(
+        "--grip-distribution",
+        choices=("effort", "least-norm"),
+        default=None,
+        help="how the holding grips share the body's load: effort (least joint torque for the strength, with "
+        "compliant Holding and the strategy's swing ramps) or least-norm (the weighted least-norm split, the "
+        "paper's springs and step); default effort on the free wall, least-norm on a route (docs/effort.md)",
+    )
+
+
 def workers_type(text: str) -> int:
     """``--workers`` / ``--jobs``: a whole number from 1 to 256."""
     try:

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 from wallclimb.cli.export import add_export_option
 from wallclimb.cli.options import (
     add_force_option,
+    add_grip_distribution_option,
     add_grip_limits_option,
     add_route_options,
     add_sim_options,
@@ -47,6 +48,7 @@ def add_parser(sub: Any) -> None:
     add_sim_options(p)
     add_route_options(p)
     add_grip_limits_option(p)
+    add_grip_distribution_option(p)
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--no-video", action="store_true", help="skip climb.mp4")
     add_video_options(p, speed=True)
@@ -88,6 +90,7 @@ def build_config(args: argparse.Namespace) -> tuple[SimulationConfig, str]:
         route=route,
         wall_angle_deg=getattr(args, "wall_angle_deg", None),
         grip_limits=bool(getattr(args, "grip_limits", False)),
+        grip_distribution=getattr(args, "grip_distribution", None),
     )
     return config, str(args.strategy)
 

@@ -50,6 +50,9 @@ from wallclimb.control.grip_layout import GripLayout
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
+DISTRIBUTIONS = ("effort", "least-norm")
+"""The grip-load distributions (:attr:`SupportGains.distribution`)."""
+
 
 @dataclass(frozen=True)
 class SupportGains:
@@ -94,9 +97,9 @@ class SupportGains:
     friction is this share of the hold's."""
 
     def __post_init__(self) -> None:
-        if self.distribution not in ("effort", "least-norm"):
+        if self.distribution not in DISTRIBUTIONS:
             raise InvalidParameterError(
-                f"support distribution must be 'effort' or 'least-norm', got {self.distribution!r}"
+                f"support distribution must be one of {', '.join(DISTRIBUTIONS)}, got {self.distribution!r}"
             )
         for name in (
             "support_priority",

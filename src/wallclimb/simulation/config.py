@@ -59,6 +59,12 @@ class SimulationConfig:
     """Wall tilt about its bottom edge (> 0 overhanging); ``None``: the route's, or 0."""
     grip_limits: bool = False
     """Grip strength on the free wall (hands as on jugs, feet one-sided); always on in route mode."""
+    grip_distribution: str | None = None
+    """How the holding grips share the body's load (``control/support.py``): ``"effort"`` (the grip
+    forces that need the least joint torque relative to strength, with compliant Holding and the
+    strategy's ``swing_ramp``; docs/effort.md) or ``"least-norm"`` (the weighted least-norm split,
+    the paper's springs and step). ``None``: each mode's own, effort on the free wall, least-norm on
+    a route (docs/routes.md)."""
 
     @property
     def effective_wall(self) -> WallSpec:
@@ -95,10 +101,20 @@ class SimulationConfig:
                 f"wall_angle_deg={a!r} must be a number from {WALL_ANGLE_RANGE_DEG[0]:g} to "
                 f"{WALL_ANGLE_RANGE_DEG[1]:g} degrees"
             )
+        if self.grip_distribution is not None:
+            self._check_distribution()
         if self.effective_wall_angle_deg != 0.0 and self.route is None:
             raise InvalidParameterError(
                 f"wall_angle_deg={self.effective_wall_angle_deg:g}: a tilted wall needs a route (--route); "
                 "the paper's free wall is vertical"
+            )
+
+    def _check_distribution(self) -> None:
+        from wallclimb.control.support import DISTRIBUTIONS  # imported here: it loads MuJoCo
+
+        if self.grip_distribution not in DISTRIBUTIONS:
+            raise InvalidParameterError(
+                f"grip_distribution={self.grip_distribution!r}; allowed: {', '.join(DISTRIBUTIONS)} (or None)"
             )
 
     @property

@@ -21,6 +21,7 @@ import numpy as np
 from wallclimb import __version__
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
+from wallclimb.control.support import SupportGains
 from wallclimb.errors import RouteError
 from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
@@ -114,11 +115,12 @@ class ClimbSimulation:
         self.climber = ClimberModel(self.model)
         self.grip_limited: GripLimitedController | None = None
         """The controller when grips have a strength (route mode, or ``grip_limits``), else ``None``."""
+        gains = None if config.grip_distribution is None else SupportGains(distribution=config.grip_distribution)
         if config.route is None and not config.grip_limits:
-            self.controller = ClimbController(self.climber, self.data, config.strategy)
+            self.controller = ClimbController(self.climber, self.data, config.strategy, support_gains=gains)
         elif config.route is None:
             self.controller = self.grip_limited = GripLimitedController(
-                self.climber, self.data, config.strategy, WallFrame(0.0)
+                self.climber, self.data, config.strategy, WallFrame(0.0), support_gains=gains
             )
         else:
             self.controller = self.route_controller = RouteController(self.climber, self.data, config.strategy, setup)
@@ -395,6 +397,7 @@ class ClimbSimulation:
             "peak_torque_fraction": float(np.max(m.peak_torque / limits)),
             "torque_saturated_fraction": dict(zip(names, map(float, m.saturated_fraction), strict=True)),
             "joints_at_limit": int(np.sum(m.peak_torque >= 0.999 * limits)),
+            "grip_distribution": c.support.gains.distribution,
             "effort": self.effort.effort,
             "work_per_potential": self.effort.work_per_potential(m.height_gain_m),
             "peak_grip_force_bw": self.grip_meter.peak_bw(),
