@@ -26,7 +26,7 @@ from _outputs_helpers import ok, summary, wallclimb
 from wallclimb.climbing.loader import load_strategy, read_strategy_file
 from wallclimb.climbing.poses import resolve_poses
 from wallclimb.model.skeleton import EFFECTORS
-from wallclimb.optimize.objective import objective
+from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.optimize.params import ParameterSpace
 
 WALL_CLOCK = ("wall_time_s", "real_time_factor")
@@ -81,7 +81,7 @@ def test_outputs_and_history(search: Path) -> None:
     assert [int(r["evaluation"]) for r in rows] == list(range(7))
     objectives = [float(r["objective"]) for r in rows]
     assert s["best_objective"] == max(objectives) and s["start_objective"] == objectives[0]
-    assert objective(s["best_summary"]) == s["best_objective"]
+    assert objective(s["best_summary"], reference_saturation=s["reference_saturation"]) == s["best_objective"]
     assert float(rows[s["best_evaluation"]]["climb_rate_mps"]) == s["best_summary"]["climb_rate_mps"]
     with Image.open(search / "convergence.png") as im:
         assert im.format == "PNG"
@@ -97,7 +97,9 @@ def test_best_toml_reproduces_best_summary_exactly(search: Path, tmp_path: Path)
 def test_start_objective_is_the_builtin_strategys(search: Path, tmp_path: Path) -> None:
     ok("run", "--strategy", "crosswise", "--duration", DURATION, "--out", tmp_path / "r", "--no-video")
     s = json.loads((search / "summary.json").read_text(encoding="utf-8"))
-    assert objective(summary(tmp_path / "r")) == s["start_objective"]
+    start = summary(tmp_path / "r")
+    assert objective(start) == s["start_objective"]  # no excess over itself
+    assert s["reference_saturation"] == mean_saturation(start)
 
 
 def test_ctrl_c_keeps_everything_evaluated(tmp_path: Path) -> None:
@@ -149,7 +151,7 @@ def test_on_a_route_best_toml_reproduces_with_run_route(tmp_path: Path) -> None:
     row = _history(out)[s["best_evaluation"]]
     assert row["grip_breaks"] == str(sum(best["grip_breaks"].values()))
     assert row["topped_out"] == str(best["topped_out"]).lower()
-    assert objective(best) == s["best_objective"]
+    assert objective(best, reference_saturation=s["reference_saturation"]) == s["best_objective"]
     assert "--route ladder --wall-angle-deg 10" in done.stdout
     ok("run", "--strategy", out / "best.toml", "--route", "ladder", "--wall-angle-deg", "10", "--duration", "0.6",
        "--out", tmp_path / "r", "--no-video")  # fmt: skip
@@ -178,3 +180,18 @@ def test_a_route_the_start_cannot_reach_stops_at_once(tmp_path: Path) -> None:
     done = wallclimb("optimize", "--route", far, "--budget", 50, "--duration", "0.1", "--out", tmp_path / "o")
     assert done.returncode == 2, done.stderr
     assert "start holds are out of reach" in done.stderr.splitlines()[-1]
+
+
+def test_saturation_above_the_start_strategys_costs_the_excess_weight() -> None:
+    """Issue 12's "no more joint saturation than the built-in": each unit above the start costs ``w_x``."""
+    w = ObjectiveWeights()
+    joints = {f"j{k}": 0.0 for k in range(4)}
+    base = {"climb_rate_mps": 0.2, "fell": False, "diverged": False, "topped_out": False}
+    low = base | {"torque_saturated_fraction": joints | {"j0": 0.004}}  # mean 0.001
+    high = base | {"torque_saturated_fraction": joints | {"j0": 0.012}}  # mean 0.003
+    assert math.isclose(objective(low, reference_saturation=0.001), 0.2 - w.saturation_mps * 0.001)
+    assert math.isclose(objective(low, reference_saturation=0.002), objective(low))  # below the start: no excess
+    assert math.isclose(
+        objective(high, reference_saturation=0.001),
+        0.2 - w.saturation_mps * 0.003 - w.saturation_excess_mps * 0.002,
+    )

@@ -20,7 +20,7 @@ import numpy as np
 from wallclimb.climbing.strategy import Strategy
 from wallclimb.climbing.writer import dump_strategy
 from wallclimb.errors import InvalidParameterError, WallclimbError
-from wallclimb.optimize.objective import ObjectiveWeights, objective
+from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.optimize.params import PARAM_GROUPS, ParameterSpace
 from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, require
 
@@ -90,6 +90,8 @@ class OptimizationResult:
     evaluations: list[Evaluation]
     interrupted: bool = False
     signum: int | None = None
+    reference_saturation: float | None = None
+    """The start strategy's mean joint saturation, :math:`\\bar s_0` of every later candidate's objective."""
 
     @property
     def best(self) -> Evaluation:
@@ -149,6 +151,8 @@ def optimize(
         opts["popsize"] = settings.popsize
     es = cma.CMAEvolutionStrategy(space.start_vector(), settings.sigma0, opts)
 
+    reference: list[float | None] = [None]  # the start strategy's mean saturation, once evaluated
+
     def evaluate(xs: list[np.ndarray], generation: int) -> list[Evaluation]:
         first = len(result.evaluations)
         tomls = [dump_strategy(space.strategy(np.asarray(x), description)) for x in xs]
@@ -160,7 +164,7 @@ def optimize(
                 index=first + k,
                 generation=generation,
                 values=space.values(np.asarray(xs[k])),
-                objective=objective(summary, settings.weights),
+                objective=objective(summary, settings.weights, reference[0]),
                 strategy_toml=tomls[k],
                 summary=summary,
                 error=res.get("error"),
@@ -175,6 +179,8 @@ def optimize(
             if start.summary is None and not stop.signum:
                 # e.g. a route whose start holds are out of reach: every candidate would fail the same way
                 raise WallclimbError(f"the start strategy's run failed, nothing to optimise from: {start.error}")
+            if start.summary is not None:
+                reference[0] = result.reference_saturation = mean_saturation(start.summary)
             generation = 0
             while len(result.evaluations) < settings.budget:
                 generation += 1

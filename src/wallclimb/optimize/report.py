@@ -67,6 +67,7 @@ def summary_dict(
     return {
         "wall_time_s": wall_time_s,
         "start_objective": result.start.objective,
+        "reference_saturation": result.reference_saturation,
         "best_objective": best.objective,
         "evaluations": len(result.evaluations),
         "best_evaluation": best.index,
