@@ -133,6 +133,7 @@ def test_ctrl_c_keeps_everything_evaluated(tmp_path: Path) -> None:
         (["--wall-angle-deg", "10"], "a tilted wall needs --route"),
         (["--route", "nowhere"], "unknown route 'nowhere'"),
         (["--route", "ladder", "--wall-angle-deg", "45"], "--wall-angle-deg: 45 is out of range"),
+        (["--sigma0", "1.5"], "--sigma0: 1.5 is out of range; allowed: > 0 and <= 1"),
     ],
 )
 def test_bad_input_is_one_line(tmp_path: Path, args: list[str], message: str) -> None:
@@ -195,3 +196,10 @@ def test_saturation_above_the_start_strategys_costs_the_excess_weight() -> None:
         objective(high, reference_saturation=0.001),
         0.2 - w.saturation_mps * 0.003 - w.saturation_excess_mps * 0.002,
     )
+
+
+def test_the_parsers_sigma0_default_is_the_optimisers() -> None:
+    from wallclimb.cli import optimize as cli
+    from wallclimb.optimize import cmaes
+
+    assert cli.DEFAULT_SIGMA0 == cmaes.DEFAULT_SIGMA0 == cmaes.OptimizeSettings(source="x").sigma0

@@ -22,7 +22,11 @@ from wallclimb.cli.options import (
     add_route_options,
     add_sim_options,
     add_wall_height_option,
+    number_type,
 )
+
+DEFAULT_SIGMA0 = 0.07
+"""Same as :data:`wallclimb.optimize.cmaes.DEFAULT_SIGMA0` (not imported: the parser must not load the optimiser)."""
 
 
 def _int_type(flag: str, low: int, high: int) -> Any:
@@ -77,6 +81,14 @@ def add_parser(sub: Any) -> None:
         metavar="P",
         help="candidates per generation (default: CMA-ES's 4 + 3 ln n)",
     )
+    p.add_argument(
+        "--sigma0",
+        type=number_type("--sigma0", 0.0, 1.0, True, "(a fraction of each range)"),
+        default=DEFAULT_SIGMA0,
+        metavar="S",
+        help="CMA-ES's first step, as a fraction of every parameter's range (default %(default)g: a search "
+        "near the start strategy; larger explores further, and may trade effort for speed)",
+    )
     add_wall_height_option(p, routes=True)
     add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
@@ -125,6 +137,7 @@ def handle(args: argparse.Namespace) -> int:
         groups=parse_groups(args.params),
         seed=args.seed,
         popsize=args.popsize,
+        sigma0=args.sigma0,
         height_m=args.height_m,
         mass_kg=args.mass_kg,
         timestep_s=args.timestep,

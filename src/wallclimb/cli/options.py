@@ -12,7 +12,7 @@ from wallclimb.routes.route import WALL_ANGLE_RANGE_DEG
 from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S, MAX_TIMESTEP_S
 
 
-def _number(name: str, low: float, high: float, low_open: bool, unit: str) -> Callable[[str], float]:
+def number_type(name: str, low: float, high: float, low_open: bool, unit: str) -> Callable[[str], float]:
     """An argparse ``type`` accepting a finite number in the range (messages name the value and the range)."""
 
     def parse(text: str) -> float:
@@ -29,13 +29,13 @@ def _number(name: str, low: float, high: float, low_open: bool, unit: str) -> Ca
     return parse
 
 
-duration_type = _number("--duration", 0.0, MAX_DURATION_S, True, "s")
-timestep_type = _number("--timestep", 0.0, MAX_TIMESTEP_S, True, "s")
-height_type = _number("--height-m", HEIGHT_RANGE_M[0], HEIGHT_RANGE_M[1], False, "m")
-control_rate_type = _number("--control-rate-hz", 0.0, 1e5, True, "Hz")
-mass_type = _number("--mass-kg", MASS_RANGE_KG[0], MASS_RANGE_KG[1], False, "kg")
-wall_angle_type = _number("--wall-angle-deg", WALL_ANGLE_RANGE_DEG[0], WALL_ANGLE_RANGE_DEG[1], False, "degrees")
-wall_height_type = _number("--wall-height-m", WALL_HEIGHT_RANGE_M[0], WALL_HEIGHT_RANGE_M[1], False, "m")
+duration_type = number_type("--duration", 0.0, MAX_DURATION_S, True, "s")
+timestep_type = number_type("--timestep", 0.0, MAX_TIMESTEP_S, True, "s")
+height_type = number_type("--height-m", HEIGHT_RANGE_M[0], HEIGHT_RANGE_M[1], False, "m")
+control_rate_type = number_type("--control-rate-hz", 0.0, 1e5, True, "Hz")
+mass_type = number_type("--mass-kg", MASS_RANGE_KG[0], MASS_RANGE_KG[1], False, "kg")
+wall_angle_type = number_type("--wall-angle-deg", WALL_ANGLE_RANGE_DEG[0], WALL_ANGLE_RANGE_DEG[1], False, "degrees")
+wall_height_type = number_type("--wall-height-m", WALL_HEIGHT_RANGE_M[0], WALL_HEIGHT_RANGE_M[1], False, "m")
 
 
 def add_body_options(p: argparse.ArgumentParser) -> None:

@@ -24,8 +24,10 @@ from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, obje
 from wallclimb.optimize.params import PARAM_GROUPS, ParameterSpace
 from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, require
 
-DEFAULT_SIGMA0 = 0.15
-"""Initial CMA-ES step in scaled units: 15 % of every parameter's range."""
+DEFAULT_SIGMA0 = 0.07
+"""Initial CMA-ES step in scaled units: 7 % of every parameter's range. A search near the start: with
+issue 13's compliant Holding the built-in ``crosswise`` hardly saturates a joint, and a wider first
+step (0.15) found faster strategies only by putting joints at their strength limit (docs/optimize.md)."""
 
 
 @dataclass(frozen=True)
