@@ -70,9 +70,13 @@ class ReachPose:
         self._sites = [e.site for e in climber.effectors]
 
     def solve(
-        self, data: mujoco.MjData, effector: int, aim_m: np.ndarray
+        self, data: mujoco.MjData, effector: int, aim_m: np.ndarray, root_shift_m: np.ndarray | None = None
     ) -> tuple[list[tuple[int, float]], list[tuple[int, np.ndarray]], float]:
         """The chain pose of ``effector`` (index) that puts its site at ``aim_m`` (world, m).
+
+        ``root_shift_m``: solve as if the root (the pelvis's free joint) were moved by this much
+        (world, m), the rest of the body carried with it (route mode's holding pose,
+        :mod:`wallclimb.control.holding_posture`); ``None``: from the body where it is.
 
         Returns:
             ``(hinges, balls, miss_m)``: (actuator, angle rad) of each hinge, (ball index,
@@ -82,6 +86,8 @@ class ReachPose:
         chain = self._chains[effector]
         site = self._sites[effector]
         d.qpos[:] = data.qpos
+        if root_shift_m is not None:
+            d.qpos[:3] += root_shift_m
         dq = self._dq
         miss = np.inf
         for k in range(IK_ITERATIONS + 1):

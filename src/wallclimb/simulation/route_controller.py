@@ -17,8 +17,12 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with these chang
    (:mod:`wallclimb.control.reach_pose`).
 4. **A grip forms only within the hold's capture radius**: Reached / Gave-Up end when the effector's
    site is within ``radius_m`` of its target hold's grip point; touching bare wall never grips.
-5. **Moving ramps** to the holding pose instead of a step (:data:`MOVING_RAMP_S`, linear;
-   :mod:`wallclimb.simulation.move_ramp`).
+5. **A leg's Moving goes to a holding pose fitted to the grips** (:mod:`wallclimb.control.holding_posture`):
+   one root placement, back towards the start distance from the face and up it as far as the
+   holding feet reach, instead of the paper's fixed straight leg (the arms too on a slab,
+   :data:`ARMS_FITTED_BELOW_DEG`); Moving ends :data:`SETTLE_S` after its ramp at the latest. Every
+   Moving approaches its goal along a linear ramp of :data:`MOVING_RAMP_S`
+   (:mod:`wallclimb.simulation.move_ramp`).
 6. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
    sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
    broke, gripping no sooner than :data:`REGRIP_AFTER_BREAK_S`. A reach that has not arrived after
@@ -39,6 +43,7 @@ import numpy as np
 from wallclimb.climbing.fsm import EndEffectorStateMachine, LimbSensor
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
+from wallclimb.control.holding_posture import HoldingPosture
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
@@ -46,6 +51,7 @@ from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
 from wallclimb.routes.planner import LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
+from wallclimb.simulation.controller import _LimbSensor
 from wallclimb.simulation.grip_limits import GripLimitedController
 from wallclimb.simulation.move_ramp import linear
 
@@ -74,6 +80,15 @@ a foot that only pushes) are judged on MuJoCo's constraint forces either way (gr
 
 MOVING_RAMP_S = 0.6
 """Route mode's Moving approaches the holding pose along a linear ramp of this length (a step jolts the grips)."""
+SETTLE_S = 0.2
+"""Route mode's Moving ends this long after its ramp has arrived (the body settles on the new pose)."""
+ARMS_FITTED_BELOW_DEG = 0.0
+"""The arms' Moving goes to the fitted pose too on walls tilted less than this (a slab); on a vertical
+or overhanging wall they keep the strategy's bent-arm holding pose, which pulls the chest in to the
+hands. Measured on the route matrix (docs/routes.md): the arms fitted everywhere passed 14 / 11 / 10 of
+20 runs at -20 / 0 / +15 degrees, the bent arms everywhere 8 / 15 / 12."""
+POSTURE_SHARED_S = 0.25
+"""Limbs entering Moving within this long of each other share one root placement (their poses fit together)."""
 
 
 @dataclass(frozen=True)
@@ -101,6 +116,21 @@ class _GatedMachine(EndEffectorStateMachine):
             finally:
                 self.pending.add("swing")
         return super().update(t_s, sensor)
+
+
+class _RouteSensor(_LimbSensor):
+    """A limb sensor whose Moving ends at :attr:`moved_at_s` (the fitted pose's ramp and settling).
+
+    The paper's Moving ends when the limb's pose is near the strategy's holding pose; route mode's
+    Moving goes to a pose fitted to the grips instead, so it ends on time.
+    """
+
+    moved_at_s = math.inf
+
+    def pose_error(self, kind: str) -> float:
+        if kind == "hold" and self._data.time >= self.moved_at_s:
+            return 0.0
+        return super().pose_error(kind)
 
 
 class RouteController(GripLimitedController):
@@ -155,6 +185,14 @@ class RouteController(GripLimitedController):
         """Moving limbs on their way to the holding pose."""
         self.max_capture_ratio = 0.0
         """Largest distance from its hold at which a grip formed, over the hold's capture radius."""
+        self.posture = HoldingPosture(climber, self.reach_pose)
+        self._arms_fitted = frame.angle_deg < ARMS_FITTED_BELOW_DEG
+        self._shift = np.zeros(3)
+        self._shift_s = -math.inf
+        self._route_sensors = [
+            _RouteSensor(data, climber, e, mt) for e, mt in zip(climber.effectors, self._metrics, strict=True)
+        ]
+        self._sensors = [*self._route_sensors]
 
     def _straight_reach(self, m: mujoco.MjModel) -> np.ndarray:
         d = mujoco.MjData(m)  # qpos0: every joint at zero, the limbs straight
@@ -284,9 +322,42 @@ class RouteController(GripLimitedController):
             self.held[i] = -1
         elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
             self._plan(i, float(self.data.time))
+        if state == S.MOVING and (e.name.endswith("foot") or self._arms_fitted):
+            self._move_to_fitted_pose(i, e)
+            return
         super()._on_enter(i, e, state)
         if state.is_reaching:
             self._aim(i, float(self.data.time))
+
+    def _move_to_fitted_pose(self, i: int, e: EffectorIndex) -> None:
+        """Moving: ramp limb ``i`` to its pose for the shared root placement (``control.holding_posture``).
+
+        The placement is solved once for the limbs that enter Moving together (within
+        :data:`POSTURE_SHARED_S`), so that their poses fit one body; the strategy's holding pose is
+        put back after the ramp has taken the fitted one.
+        """
+        d = self.data
+        t = float(d.time)
+        if t - self._shift_s >= POSTURE_SHARED_S:
+            frame = self.setup.frame
+            self._shift = self.posture.shift(d, self.holding, frame.normal, frame.up, self._com_distance_m)
+            self._shift_s = t
+        hinges, balls = self.posture.pose(d, i, self._shift)
+        strategy_pose = self._pose_targets[i]["hold"]
+        acts, _, ball_index, _ = strategy_pose
+        angle = dict(hinges)
+        quat = dict(balls)
+        self._pose_targets[i]["hold"] = (
+            acts,
+            np.array([angle.get(int(a), 0.0) for a in acts]),
+            ball_index,
+            [quat[k] for k in ball_index],
+        )
+        try:
+            super()._on_enter(i, e, S.MOVING)
+        finally:
+            self._pose_targets[i]["hold"] = strategy_pose
+        self._route_sensors[i].moved_at_s = t + MOVING_RAMP_S + SETTLE_S
 
     def _moving_ramp(self, i: int) -> tuple[float, Callable[[float], float]]:
         """Route mode's Moving: a linear ramp of :data:`MOVING_RAMP_S` to the holding pose, whatever the
