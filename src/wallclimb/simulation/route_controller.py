@@ -343,6 +343,8 @@ class RouteController(GripLimitedController):
             self._shift = self.posture.shift(d, self.holding, frame.normal, frame.up, self._com_distance_m)
             self._shift_s = t
         hinges, balls = self.posture.pose(d, i, self._shift)
+        if self._next_pose[i].get("hold") is not None:  # a live edit of the holding pose: take it first
+            self._take_pose(i, e, "hold")
         strategy_pose = self._pose_targets[i]["hold"]
         acts, _, ball_index, _ = strategy_pose
         angle = dict(hinges)
