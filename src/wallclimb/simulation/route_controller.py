@@ -138,8 +138,18 @@ class RouteController(GripLimitedController):
 
     foot_ledge_rows = True  # with the effort solve: a foot on a foothold is asked only to push (grip_limits.py)
 
-    def __init__(self, climber: ClimberModel, data: mujoco.MjData, strategy: Strategy, setup: RouteSetup) -> None:
-        super().__init__(climber, data, strategy, setup.frame, ROUTE_SUPPORT)
+    def __init__(
+        self,
+        climber: ClimberModel,
+        data: mujoco.MjData,
+        strategy: Strategy,
+        setup: RouteSetup,
+        support_gains: SupportGains | None = None,
+    ) -> None:
+        """``support_gains``: ``None`` gives :data:`ROUTE_SUPPORT` (the least-norm split)."""
+        super().__init__(
+            climber, data, strategy, setup.frame, ROUTE_SUPPORT if support_gains is None else support_gains
+        )
         self.setup = setup
         route, frame = setup.route, setup.frame
         self.target_touch = TouchTargetControl(climber)

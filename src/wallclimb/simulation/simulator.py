@@ -123,7 +123,9 @@ class ClimbSimulation:
                 self.climber, self.data, config.strategy, WallFrame(0.0), support_gains=gains
             )
         else:
-            self.controller = self.route_controller = RouteController(self.climber, self.data, config.strategy, setup)
+            self.controller = self.route_controller = RouteController(
+                self.climber, self.data, config.strategy, setup, support_gains=gains
+            )
             self.grip_limited = self.route_controller
         self.controller.start()
         self.metrics = ClimbMetrics(self.climber, self.data, config.fall_drop_m)
