@@ -41,6 +41,8 @@ SWING_RAMP_S = {"crosswise": 0.4, "frog": 0.3, "three-to-one": 0.1, "async-frog"
 """Not in the paper (issue 13): Swinging's minimum-jerk ramp, where the strategy matrix showed it helps
 (leg-waiting-frog gained nothing; 0.3 s made three-to-one, leg-waiting-frog and async-frog 17-62 %
 slower, docs/effort.md)."""
+HANG_M = {"frog": 0.1}
+"""Not in the paper (issue 13): the body hangs this much nearer the wall on its hands alone (docs/effort.md)."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.
@@ -119,7 +121,10 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
     assert [(tuple(r.when), float(r.delay), tuple(r.then)) for r in s.rules] == spec["rules"]
     for e in EFFECTORS:
         want = dataclasses.replace(
-            spec["timing"][e], move_ramp=MOVE_RAMP_S.get(name, 0.0), swing_ramp=SWING_RAMP_S.get(name, 0.0)
+            spec["timing"][e],
+            move_ramp=MOVE_RAMP_S.get(name, 0.0),
+            swing_ramp=SWING_RAMP_S.get(name, 0.0),
+            hang_m=HANG_M.get(name, 0.0),
         )
         assert s.timing(e) == want, e
 

@@ -165,6 +165,16 @@ CASES: list[tuple[str, str, tuple[str, ...]]] = [
         ("defaults.swing_ramp (line 6): -0.2 is out of range",),
     ),
     (
+        "hang-too-far",
+        OK + "[defaults]\nhang_m = 0.5\n",
+        ("defaults.hang_m (line 6): must be a distance in metres, got 0.5", "allowed: 0 <= hang_m <= 0.3"),
+    ),
+    (
+        "hang-string",
+        OK + '[limb.right_hand]\nhang_m = "0.1"\n',
+        ("limb.right_hand.hang_m (line 6): must be a distance in metres",),
+    ),
+    (
         "reach-negative",
         OK + "[defaults]\nreach_tolerance = -1\n",
         ("defaults.reach_tolerance (line 6)", "allowed: 0 <"),

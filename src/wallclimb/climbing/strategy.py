@@ -37,6 +37,8 @@ MAX_TIMING_S = 86400.0
 """Upper bound of every timing value (one day): larger values are almost certainly a typo."""
 MAX_REACH_TOLERANCE_RAD = math.pi
 """The pose metric is an angle in [0, pi], so a larger tolerance would mean "always reached"."""
+MAX_HANG_M = 0.3
+"""Upper bound of ``hang_m``: about the whole start distance of the centre of mass from the wall."""
 _BARE_KEY = re.compile(r"[A-Za-z0-9_\-]+")
 
 
@@ -104,6 +106,11 @@ class LimbTiming:
     swing_ramp: float = 0.0
     """s >= 0: Swinging approaches the swinging pose along a minimum-jerk ramp of this length (0: a step,
     as in the paper; not in the paper, issue 13: the step drives the limb's joints to their limits)."""
+    hang_m: float = 0.0
+    """m in [0, 0.3], read from the hands (the larger of the two): while both hands and no foot grip,
+    the grip support keeps the centre of mass this much closer to the wall than at the start, so the
+    body hangs nearer under its hands (0: the start distance always; free wall only, not in the
+    paper, issue 13: the lever of the hands' load about the shoulders)."""
 
     def __post_init__(self) -> None:
         self.validate("defaults")
@@ -131,6 +138,12 @@ def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
                 _duration(path, value, positive=False)
         elif key in ("move_ramp", "swing_ramp"):
             _duration(path, value, positive=False)
+        elif key == "hang_m":
+            v = as_number(value)
+            if v is None or not math.isfinite(v) or not 0 <= v <= MAX_HANG_M:
+                raise StrategyError(
+                    f"{path}: must be a distance in metres, got {show(value)}; allowed: 0 <= hang_m <= {MAX_HANG_M:g}"
+                )
         elif key == "reach_tolerance":
             v = as_number(value)
             if v is None or not math.isfinite(v) or not 0 < v <= MAX_REACH_TOLERANCE_RAD:

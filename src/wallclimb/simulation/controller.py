@@ -167,6 +167,12 @@ class ClimbController:
             acts = np.array([m.actuator(n).id for n in trunk_bounds])
             self._trunk_bounds = acts, np.array(list(trunk_bounds.values()))
         self._shaping_springs = self._trunk_bounds is not None or any(b is not None for b in self._holding_bounds)
+        self._hands = np.array([e.name.endswith("hand") for e in climber.effectors])
+        hands = [strategy.timing(e.name).hang_m for e, hand in zip(climber.effectors, self._hands, strict=True) if hand]
+        self.hang_m = max(hands, default=0.0) if shaping else 0.0
+        """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
+        ``hang_m``; 0 without effort shaping)."""
+        self._start_wall_distance_m = self.support.wall_distance_m
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
@@ -208,6 +214,7 @@ class ClimbController:
         d = self.data
         mujoco.mj_forward(self.climber.model, d)
         self.support.wall_distance_m = -float(d.subtree_com[self.climber.root_body][0])
+        self._start_wall_distance_m = self.support.wall_distance_m
         self.support.line_y_m = float(d.subtree_com[self.climber.root_body][1])
         for i, e in enumerate(self.climber.effectors):
             self.grips.hold(d, e)
@@ -249,6 +256,21 @@ class ClimbController:
         self._holding_key = tuple(bool(h) for h in self.holding)
         self.support.invalidate()
         self.hot.set_grips(self._holding_key)
+        if self.hang_m:
+            self._hang_under_hands()
+
+    def _hang_under_hands(self) -> None:
+        """The strategy's ``hang_m``: the wall-distance target :math:`d^*` of the grip support.
+
+        :math:`d^* = d_0 - h` while both hands and no foot grip, else :math:`d_0` (the start
+        distance). Hanging on its hands, a climber's load :math:`m g / 2` per hand acts about each
+        shoulder's flexion axis with the lever :math:`x_{grip} - x_{shoulder}`, the shoulder's
+        distance from the wall: keeping the body :math:`h` nearer the wall shortens that lever
+        (free wall only: the gate of ``effort_shaping``).
+        """
+        h = self.holding
+        hands_only = bool(h[self._hands].all() and not h[~self._hands].any())
+        self.hot.set_wall_distance(self._start_wall_distance_m - (self.hang_m if hands_only else 0.0))
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         d = self.data
