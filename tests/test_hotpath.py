@@ -67,7 +67,7 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     for i, f in enumerate(c.fsms):
         if f.state.is_reaching:
             e = c.climber.effectors[i]
-            py_ff[e.chain] += c.touch.torques(d, e)
+            py_ff[e.chain] += c.touch.torques(d, e, hot.touch_bound)
     py_ctrl = np.zeros_like(c_ctrl)
     c.pd.compose(py_ff, py_ctrl)
     d.ctrl[:] = ctrl_before

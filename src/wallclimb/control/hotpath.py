@@ -19,9 +19,9 @@ import numpy as np
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.support import GripSupport
-from wallclimb.control.touch_wall import TouchWallControl
+from wallclimb.control.touch_wall import TouchWallControl, strength_scale
 from wallclimb.errors import WallclimbError
-from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
 
 _P = ctypes.c_void_p
 _MAX_POINTS = 8
@@ -193,6 +193,11 @@ class HotPath:
         self.touch_points = np.zeros((neff, 3))
         self.touch_forces = np.zeros((neff, 3))
         self._touch_mask = np.zeros((neff, nu), dtype=np.uint8)
+        self.touch_bound: float | None = None
+        """Largest share of a chain joint's strength the touch-wall force may need (``None``: Eq. 3 as is)."""
+        self._touch_jacp = np.zeros((3, m.nv))
+        self._limit = m.actuator_forcerange[:, 1].copy()
+        self._kd = -m.actuator_biasprm[:, 2].copy()
         self._chain_masks = []
         for e in climber.effectors:
             mask = np.zeros(nu, dtype=np.uint8)
@@ -304,6 +309,21 @@ class HotPath:
             self._touch_mask[k] = self._chain_masks[i]
         self._h.ntouch = len(reaching)
 
+    def _bound_touch(self, k: int, e: EffectorIndex) -> None:
+        """Scale touch force ``k`` of effector ``e`` to :attr:`touch_bound` (:func:`touch_wall.strength_scale`).
+
+        The other torque its chain's joints exert in Reached is their damping :math:`-k_d \\dot q` (the
+        PD follows the limb, so its spring is zero); the force's torques come from ``mj_jac`` at the
+        effector's site (the reference, :meth:`TouchWallControl.torques`, takes ``mj_applyFT``'s).
+        """
+        m, d, c = self._c.model, self._data, self._c
+        jacp = self._touch_jacp
+        mujoco.mj_jac(m, d, jacp, None, self.touch_points[k], e.body)
+        chain = e.chain
+        tau = c.dof_to_actuator[chain] @ (jacp[:, 6:].T @ self.touch_forces[k])
+        damping = -self._kd[chain] * d.actuator_velocity[chain]
+        self.touch_forces[k] *= strength_scale(tau, damping, self._limit[chain], float(self.touch_bound or 0.0))
+
     def pose_metrics(self) -> list[float]:
         """Every pose metric (in the order given), from the current ``data.xquat``."""
         self._lib.wc_pose_metrics(self._ref)
@@ -319,6 +339,8 @@ class HotPath:
                 e = c.effectors[i]
                 self.touch_points[k] = d.site_xpos[e.site]
                 self.touch_forces[k] = touch.force(d, e)
+                if self.touch_bound is not None:
+                    self._bound_touch(k, e)
         if self._h.npoints:
             mujoco.mj_subtreeVel(c.model, d)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)

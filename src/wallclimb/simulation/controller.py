@@ -28,6 +28,7 @@ from wallclimb.climbing.manager import StrategyManager
 from wallclimb.climbing.poses import LimbPoses, resolve_poses
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import Strategy
+from wallclimb.control import touch_wall
 from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
 from wallclimb.control.hotpath import HotPath
@@ -173,6 +174,8 @@ class ClimbController:
         """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
         ``hang_m``; 0 without effort shaping)."""
         self._start_wall_distance_m = self.support.wall_distance_m
+        if shaping:
+            self.hot.touch_bound = touch_wall.TOUCH_STRENGTH_SHARE
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
