@@ -12,8 +12,8 @@ the share of the run's ticks, how often the feed-forward alone was over the limi
 commonest (limb: state, largest term, time since that limb's last state change) triples; trunk
 joints count the time since any limb's change. Then every joint at a limit for less than
 ``--touches`` % of the run (the brief touches that make up issue 13's joint count): its episodes
-(start, length, largest term, which effectors gripped, and how long after which state change). Last, the grip topology that sets a physical floor
-under the hands' forces: the longest stretch the body hung on its hands alone (no foot: together
+(start, length, largest term, which effectors gripped, and how long after which state change).
+Last, the grip topology that sets a physical floor under the hands' forces: the longest stretch the body hung on its hands alone (no foot: together
 they carry at least its weight) and on one hand alone (that hand carries at least one body weight,
 so its 0.5 s average cannot stay under 0.8 body weights when the stretch lasts 0.5 s), and while
 both hands alone hold, the median distance from the right shoulder to its grip across the wall
