@@ -5,19 +5,20 @@ Usage::
     .venv/bin/python benchmarks/saturation_diagnosis.py STRATEGY [--height 1.75 --mass 70] [--top 8] [--touches 2]
 
 Runs one free-wall climb (until it tops out or 60 s) and, at every control tick, splits each
-joint's commanded torque into feed-forward (gravity compensation, grip support, touch-wall),
-PD spring ``kp (u - L) - tau_ff`` and damping ``-kd qdot``. A joint is *at its limit* when the sum
+joint's commanded torque into feed-forward (gravity compensation, grip support, touch-wall), PD
+spring ``kp (u - L) - tau_ff`` and damping ``-kd qdot``. A joint is *at its limit* when the sum
 reaches 99.9 % of its strength (the actuator then clamps it). For each joint at a limit it prints
 the share of the run's ticks, how often the feed-forward alone was over the limit, and the
 commonest (limb: state, largest term, time since that limb's last state change) triples; trunk
 joints count the time since any limb's change. Then every joint at a limit for less than
 ``--touches`` % of the run (the brief touches that make up issue 13's joint count): its episodes
 (start, length, largest term, which effectors gripped, and how long after which state change).
-Last, the grip topology that sets a physical floor under the hands' forces: the longest stretch the body hung on its hands alone (no foot: together
-they carry at least its weight) and on one hand alone (that hand carries at least one body weight,
-so its 0.5 s average cannot stay under 0.8 body weights when the stretch lasts 0.5 s), and while
-both hands alone hold, the median distance from the right shoulder to its grip across the wall
-(the lever of half the body weight about the shoulder's flexion axis) and from the wrist to the grip.
+Last, the grip topology that sets a physical floor under the hands' forces: the longest stretch the
+body hung on its hands alone (no foot: together they carry at least its weight) and on one hand
+alone (that hand carries at least one body weight, so its 0.5 s average cannot stay under 0.8 body
+weights when the stretch lasts 0.5 s), and while both hands alone hold, the median distance from
+the right shoulder to its grip across the wall (the lever of half the body weight about the
+shoulder's flexion axis) and from the wrist to the grip.
 """
 
 from __future__ import annotations
