@@ -72,6 +72,8 @@ PINNED = {
     "peak_grip_force_0p5s_bw": "test_grip_forces_bound_what_the_recorded_holds_must_carry",
     "route": "test_free_wall_mode_figures (and tests/test_route_mode.py on routes)",
     "wall_angle_deg": "test_free_wall_mode_figures (and tests/test_route_mode.py on tilted walls)",
+    "grip_distribution": "test_free_wall_mode_figures (and tests/test_grip_distribution_option.py: the other split "
+    "changes the climb)",
 }
 
 
@@ -343,3 +345,4 @@ def test_free_wall_mode_figures(climb_run: RecordedRun) -> None:
     wall = m.geom("wall").id
     np.testing.assert_allclose(m.geom_quat[wall], [1.0, 0.0, 0.0, 0.0], atol=1e-12)  # not tilted
     assert s["wall_angle_deg"] == 0.0
+    assert s["grip_distribution"] == "effort"  # the free wall's default split (docs/effort.md)
