@@ -47,8 +47,9 @@ def main() -> None:
         f"`.venv/bin/python benchmarks/optimized_vs_builtin.py --opt {args.opt}`:\n"
     )
     print("| strategy | wall (m) | climb rate (cm/s) | height gained (m) | simulated (s) | fell | topped out "
-          "| mean joint saturation | most saturated joint | peak hand grip (body weights) |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| mean joint saturation | most saturated joint (share of the run) | joints at limit "
+          "| peak hand grip (body weights) |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     rates: dict[tuple[str, float], float] = {}
     for label, source in ((f"{base} (built-in)", base), ("best.toml", str(args.opt / "best.toml"))):
         for wall in (10.0, 40.0):
@@ -60,7 +61,8 @@ def main() -> None:
             print(
                 f"| {label} | {wall:g} | {s['climb_rate_mps'] * 100:.1f} | {s['height_gain_m']:.2f} | "
                 f"{s['duration_s']:.1f} | {'yes' if s['fell'] else 'no'} | {'yes' if s['topped_out'] else 'no'} | "
-                f"{statistics.mean(sat.values()):.3f} | {worst} {sat[worst]:.2f} | {grips} |"
+                f"{statistics.mean(sat.values()):.5f} | {worst} {sat[worst] * 100:.2f} % | {s['joints_at_limit']} | "
+                f"{grips} |"
             )
     labels = list(dict.fromkeys(k[0] for k in rates))
     for wall in (10.0, 40.0):

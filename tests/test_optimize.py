@@ -198,8 +198,9 @@ def test_saturation_above_the_start_strategys_costs_the_excess_weight() -> None:
     )
 
 
-def test_the_parsers_sigma0_default_is_the_optimisers() -> None:
+def test_the_parsers_defaults_are_the_optimisers() -> None:
     from wallclimb.cli import optimize as cli
     from wallclimb.optimize import cmaes
 
     assert cli.DEFAULT_SIGMA0 == cmaes.DEFAULT_SIGMA0 == cmaes.OptimizeSettings(source="x").sigma0
+    assert cli.DEFAULT_POPSIZE == cmaes.DEFAULT_POPSIZE == cmaes.OptimizeSettings(source="x").popsize

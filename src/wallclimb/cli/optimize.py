@@ -26,7 +26,9 @@ from wallclimb.cli.options import (
 )
 
 DEFAULT_SIGMA0 = 0.07
-"""Same as :data:`wallclimb.optimize.cmaes.DEFAULT_SIGMA0` (not imported: the parser must not load the optimiser)."""
+DEFAULT_POPSIZE = 8
+"""Same as :data:`wallclimb.optimize.cmaes.DEFAULT_SIGMA0` and ``DEFAULT_POPSIZE`` (not imported: the parser
+must not load the optimiser)."""
 
 
 def _int_type(flag: str, low: int, high: int) -> Any:
@@ -77,9 +79,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--popsize",
         type=_int_type("--popsize", 2, 10_000),
-        default=None,
+        default=DEFAULT_POPSIZE,
         metavar="P",
-        help="candidates per generation (default: CMA-ES's 4 + 3 ln n)",
+        help="candidates per generation (default %(default)s: more generations in a small budget than "
+        "CMA-ES's own 4 + 3 ln n, 15 for 47 parameters)",
     )
     p.add_argument(
         "--sigma0",

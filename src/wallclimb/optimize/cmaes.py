@@ -24,6 +24,12 @@ from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, obje
 from wallclimb.optimize.params import PARAM_GROUPS, ParameterSpace
 from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, require
 
+DEFAULT_POPSIZE = 8
+"""Candidates per generation: fewer than CMA-ES's own :math:`4 + \\lfloor 3 \\ln n \\rfloor` (15 for
+crosswise's 47 parameters), so that a budget of a few hundred evaluations gives CMA-ES twice the
+generations to adapt its step and covariance. Measured on ``crosswise`` (budget 200, 30 s, seed 1,
+first step 0.07): 15 per generation found 1.23x the built-in's climb rate over 60 s, 8 found 1.44x,
+both with no more joint saturation (docs/optimize.md)."""
 DEFAULT_SIGMA0 = 0.07
 """Initial CMA-ES step in scaled units: 7 % of every parameter's range. A search near the start: with
 issue 13's compliant Holding the built-in ``crosswise`` hardly saturates a joint, and a wider first
@@ -42,8 +48,8 @@ class OptimizeSettings:
     groups: tuple[str, ...] = PARAM_GROUPS
     seed: int = 1
     sigma0: float = DEFAULT_SIGMA0
-    popsize: int | None = None
-    """Candidates per generation (default: CMA-ES's :math:`4 + \\lfloor 3 \\ln n \\rfloor`)."""
+    popsize: int | None = DEFAULT_POPSIZE
+    """Candidates per generation (``None``: CMA-ES's :math:`4 + \\lfloor 3 \\ln n \\rfloor`)."""
     height_m: float = 1.75
     mass_kg: float = 70.0
     timestep_s: float = 2e-3
