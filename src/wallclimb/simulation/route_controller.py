@@ -26,7 +26,9 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with these chang
 6. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`, with each hold's kind): a broken grip
    sends the limb to Gave-Up, which re-reaches for the nearest usable hold other than the one that
    broke, gripping no sooner than :data:`REGRIP_AFTER_BREAK_S`. A reach that has not arrived after
-   :data:`REREACH_S` re-plans likewise.
+   :data:`REREACH_S` re-plans likewise, for the nearest usable hold this reach has not tried yet (a
+   foot that could not get onto one hold no longer alternates between the same two for the rest of
+   the run while the other limbs wait for it).
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
-from wallclimb.routes.planner import LimbGeometry, choose_hold
+from wallclimb.routes.planner import LimbGeometry, choose_hold, unstick_foot_hold
 from wallclimb.routes.route import Route
 from wallclimb.simulation.controller import _LimbSensor
 from wallclimb.simulation.grip_limits import GripLimitedController
@@ -57,7 +59,10 @@ from wallclimb.simulation.move_ramp import linear
 
 S = EndEffectorState
 REREACH_S = 1.5
-"""A reach that has not arrived after this long re-plans for the nearest usable hold."""
+"""A reach that has not arrived after this long re-plans for the nearest usable hold it has not tried yet
+(all tried: it starts the round again). Measured on the route matrix (docs/routes.md): re-planning for
+the nearest hold other than the current target left feet looping between two holds (73 re-reaches in
+one run) while the others waited for three firm grips; 12 of 60 runs stuck, 3 with the round."""
 MIN_FIRM_HOLDERS = 3
 """A limb lets go only while this many other limbs hold firmly (a climber's three points of contact)."""
 REGRIP_AFTER_BREAK_S = 0.1
@@ -87,6 +92,10 @@ ARMS_FITTED_BELOW_DEG = 0.0
 or overhanging wall they keep the strategy's bent-arm holding pose, which pulls the chest in to the
 hands. Measured on the route matrix (docs/routes.md): the arms fitted everywhere passed 14 / 11 / 10 of
 20 runs at -20 / 0 / +15 degrees, the bent arms everywhere 8 / 15 / 12."""
+UNSTICK_FEET = False
+"""The deadlock breaker (:func:`~wallclimb.routes.planner.unstick_foot_hold`): a foot whose swing finds no
+other hold, while some hand's latest swing found none either, takes a higher hold nearer its hip. Measured
+on the route matrix (docs/routes.md)."""
 POSTURE_SHARED_S = 0.25
 """Limbs entering Moving within this long of each other share one root placement (their poses fit together)."""
 
@@ -184,6 +193,10 @@ class RouteController(GripLimitedController):
         self._waiting_since: list[float | None] = [None] * neff
         self.stuck_swings = [0] * neff
         """Swings that found no other hold in reach, so the limb took its own hold again."""
+        self.unstick_swings = [0] * neff
+        """Foot swings whose hold the deadlock breaker chose (planner.unstick_foot_hold)."""
+        self._tried: list[set[int]] = [set() for _ in range(neff)]
+        """Holds the current reach of each effector re-planned away from (it did not arrive in time)."""
         self.stuck_now_ = [False] * neff
         """Whether each limb's latest swing found no other hold in reach."""
         self.stuck_s = np.zeros(neff)
@@ -270,6 +283,10 @@ class RouteController(GripLimitedController):
         limb = LimbGeometry(
             e.name, (ry, rz), rout, (ey, ez), float(self.reach_m[i]), float(d.xpos[self.climber.root_body][1])
         )
+        tried_free = free.copy()
+        if nearest:  # a re-reach: not the holds this reach already failed to arrive at
+            for h in self._tried[i]:
+                free[h] = False
         j = None
         if avoid >= 0 and free[avoid]:
             free[avoid] = False
@@ -277,8 +294,22 @@ class RouteController(GripLimitedController):
             free[avoid] = True
         if j is None:
             j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+        if j is None and nearest and self._tried[i]:  # every one tried: start the round again
+            self._tried[i].clear()
+            j = choose_hold(limb, self.hold_yz, self._usable[i], tried_free, nearest=nearest)
         if not nearest and self.fsms[i].state.is_holding:
             own = int(self.held[i])
+            if (
+                UNSTICK_FEET
+                and e.name.endswith("foot")
+                and own >= 0
+                and (j is None or j == own)
+                and self._hands_stuck()
+            ):
+                u = unstick_foot_hold(limb, self.hold_yz, self._usable[i], free, float(self.hold_yz[own, 1]))
+                if u is not None:
+                    j = u
+                    self.unstick_swings[i] += 1
             if j is None and own >= 0:
                 j = own  # no other hold in reach: re-grip the one it has (the others climb on)
             self.stuck_now_[i] = j is None or j == own
@@ -296,12 +327,18 @@ class RouteController(GripLimitedController):
         self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal, frame.normal)
         return True
 
+    def _hands_stuck(self) -> bool:
+        """Whether some hand's latest swing found no other hold in reach (the climb is deadlocked)."""
+        return any(s for s, e in zip(self.stuck_now_, self.climber.effectors, strict=True) if e.name.endswith("hand"))
+
     def _observe_reaching(self) -> None:
         """A reaching effector has arrived when its site is within its target hold's capture radius."""
         d = self.data
         t = float(d.time)
         for i in self._reaching:
             j = self.target[i]
+            if t - self._planned_s[i] > REREACH_S and j >= 0:
+                self._tried[i].add(int(j))
             if t - self._planned_s[i] > REREACH_S and self._plan(i, t, nearest=True, avoid=int(j)):
                 self.rereaches[i] += 1
                 j = self.target[i]
@@ -324,6 +361,7 @@ class RouteController(GripLimitedController):
                 ratio = float(np.sqrt(gap @ gap)) / float(self.hold_radius_m[j])
                 self.max_capture_ratio = max(self.max_capture_ratio, ratio)
             self.held[i] = j
+            self._tried[i].clear()
             self.target[i] = -1
             self.target_touch.set_target(e, None)
             if j >= 0:
@@ -474,6 +512,7 @@ class RouteController(GripLimitedController):
             "stuck": bool(self.stuck_now()),
             "stuck_limbs": self.stuck_now(),
             "stuck_swings": dict(zip(names, self.stuck_swings, strict=True)),
+            "unstick_swings": dict(zip(names, self.unstick_swings, strict=True)),
             "support_wait_s": {
                 n: float(s + (0.0 if w is None else t_s - w))
                 for n, s, w in zip(names, self.support_wait_s, self._support_wait_since, strict=True)
