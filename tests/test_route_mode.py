@@ -216,3 +216,32 @@ def test_a_tilted_free_wall_and_an_angle_out_of_range_are_refused(
         main(["run", "--route", "ladder", "--wall-angle-deg", "45", "--out", str(tmp_path / "b")])
     assert info.value.code == 2
     assert "--wall-angle-deg: 45 is out of range; allowed: >= -30 and <= 30 degrees" in capsys.readouterr().err
+
+
+def test_a_reach_that_does_not_arrive_tries_each_hold_in_reach_nearest_first_before_any_again() -> None:
+    sim = _sim(load_route("ladder"), duration_s=0.01)
+    rc = sim.route_controller
+    assert rc is not None
+    mujoco.mj_forward(sim.model, sim.data)
+    i = 2  # the right foot: the ladder's grid leaves several holds within its reach
+    site = sim.data.site_xpos[sim.climber.effectors[i].site]
+    start = int(rc.held[i])
+    taken = {int(rc.held[k]) for k in range(4) if k != i}
+    t = float(sim.data.time)
+    assert rc._plan(i, t, nearest=True, avoid=start)
+    visited = [int(rc.target[i])]
+    for _ in range(40):  # what _observe_reaching does each time a reach has not arrived in time
+        rc._tried[i].add(visited[-1])
+        assert rc._plan(i, t, nearest=True, avoid=visited[-1])
+        visited.append(int(rc.target[i]))
+        if visited[-1] in visited[:-1]:
+            break
+    first_round = visited[:-1]
+    assert len(first_round) >= 3 and len(set(first_round)) == len(first_round)  # no hold twice in a round
+    assert not taken & set(first_round)  # never another limb's hold
+    ey, ez, _ = rc.setup.frame.face(site)
+    face = [float(np.hypot(rc.hold_yz[j, 0] - ey, rc.hold_yz[j, 1] - ez)) for j in first_round[1:]]
+    assert face == sorted(face)  # each next try the nearest one left (on the face)
+    hip = sim.data.xanchor[rc._root_joint[i]]
+    assert all(np.linalg.norm(rc.hold_points[j] - hip) <= 1.15 * rc.reach_m[i] + 0.05 for j in first_round)
+    assert visited[-1] in first_round and rc._tried[i] == set()  # every one tried: the round starts again
