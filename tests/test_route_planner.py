@@ -8,7 +8,7 @@ import numpy as np
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.routes import load_route
-from wallclimb.routes.planner import REACH_FRACTION, LimbGeometry, choose_hold, unstick_foot_hold
+from wallclimb.routes.planner import REACH_FRACTION, LimbGeometry, choose_hold
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -82,16 +82,3 @@ def test_the_reach_is_measured_on_the_model_and_scales_with_the_body() -> None:
             now = np.linalg.norm(d.site_xpos[e.site] - d.xanchor[rc._root_joint[i]])
             assert now <= reach[h][i] + 1e-9
     np.testing.assert_allclose(reach[1.95] / reach[1.75], 1.95 / 1.75, rtol=0.02)  # the body scales with height
-
-
-def test_the_deadlock_breaker_lets_a_foot_climb_to_a_hold_nearer_its_hip_but_never_down_or_level() -> None:
-    # hip at 1.0 m, leg reach 0.9 m: the rule asks for 0.315 m below the hip (z <= 0.685), the breaker 0.135 m
-    foot_now_z = 0.4
-    near_hip, too_near, level, below = (-0.15, 0.8), (-0.15, 0.9), (-0.18, 0.42), (-0.15, 0.3)
-    assert all(_within(FOOT, *h) for h in (near_hip, too_near, level, below))
-    assert _pick(FOOT, [near_hip, too_near]) is None  # the ordinary rule: no hold
-    yz = np.array([near_hip, too_near, level, below])
-    ones = np.ones(len(yz), bool)
-    assert unstick_foot_hold(FOOT, yz, ones, ones, foot_now_z) == 0
-    assert unstick_foot_hold(FOOT, yz[1:], ones[1:], ones[1:], foot_now_z) is None  # only level or lower left
-    assert unstick_foot_hold(FOOT, yz, ones, np.array([False, True, True, True]), foot_now_z) is None  # taken

@@ -43,10 +43,6 @@ LATERAL_WEIGHT = 0.6
 """Metres of height a hold is worth per metre it lies off the limb's own line."""
 HAND_LINE_OFFSET_M = 0.08
 """The hands' own line lies this far outside the shoulders."""
-UNSTICK_FOOT_BELOW_HIP = 0.15
-"""The deadlock breaker's foot rule: a foot's hold at least this fraction of the leg's reach below the hip."""
-UNSTICK_MIN_RISE_M = 0.05
-"""The deadlock breaker takes only a foot hold at least this much higher than the foot's current hold."""
 
 
 @dataclass(frozen=True)
@@ -64,12 +60,7 @@ class LimbGeometry:
 
 
 def candidates(
-    limb: LimbGeometry,
-    hold_yz: np.ndarray,
-    usable: np.ndarray,
-    free: np.ndarray,
-    rereach: bool = False,
-    foot_below_hip: float = FOOT_BELOW_HIP,
+    limb: LimbGeometry, hold_yz: np.ndarray, usable: np.ndarray, free: np.ndarray, rereach: bool = False
 ) -> np.ndarray:
     """Boolean mask of the holds the limb may reach for now (``rereach``: within reach only)."""
     ry, rz = limb.root_yz
@@ -82,7 +73,7 @@ def candidates(
     if limb.effector.endswith("hand"):
         ok &= hold_yz[:, 1] >= rz - HAND_BELOW_SHOULDER * limb.reach_m
     else:
-        ok &= hold_yz[:, 1] <= rz - foot_below_hip * limb.reach_m
+        ok &= hold_yz[:, 1] <= rz - FOOT_BELOW_HIP * limb.reach_m
     return ok
 
 
@@ -109,23 +100,4 @@ def choose_hold(
     side = 1.0 if limb.effector.startswith("left") else -1.0
     line = limb.root_yz[0] + (side * HAND_LINE_OFFSET_M if limb.effector.endswith("hand") else 0.0)
     score = hold_yz[idx, 1] - LATERAL_WEIGHT * np.abs(hold_yz[idx, 0] - line)
-    return int(idx[int(np.argmax(score))])
-
-
-def unstick_foot_hold(
-    limb: LimbGeometry, hold_yz: np.ndarray, usable: np.ndarray, free: np.ndarray, above_z_m: float
-) -> int | None:
-    """The deadlock breaker: a foot's higher hold within reach, less far below the hip than the rule asks.
-
-    Used when the foot's ordinary choice found no hold other than its own: candidates as
-    :func:`candidates` with :data:`UNSTICK_FOOT_BELOW_HIP` instead of :data:`FOOT_BELOW_HIP`, and only
-    holds at least :data:`UNSTICK_MIN_RISE_M` above ``above_z_m`` (the foot's current hold), so that
-    the foot climbs; the best by the planner's score. ``None``: none.
-    """
-    ok = candidates(limb, hold_yz, usable, free, foot_below_hip=UNSTICK_FOOT_BELOW_HIP)
-    ok &= hold_yz[:, 1] >= above_z_m + UNSTICK_MIN_RISE_M
-    if not ok.any():
-        return None
-    idx = np.flatnonzero(ok)
-    score = hold_yz[idx, 1] - LATERAL_WEIGHT * np.abs(hold_yz[idx, 0] - limb.root_yz[0])
     return int(idx[int(np.argmax(score))])

@@ -51,7 +51,7 @@ from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
-from wallclimb.routes.planner import LimbGeometry, choose_hold, unstick_foot_hold
+from wallclimb.routes.planner import LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
 from wallclimb.simulation.controller import _LimbSensor
 from wallclimb.simulation.grip_limits import GripLimitedController
@@ -92,10 +92,6 @@ ARMS_FITTED_BELOW_DEG = 0.0
 or overhanging wall they keep the strategy's bent-arm holding pose, which pulls the chest in to the
 hands. Measured on the route matrix (docs/routes.md): the arms fitted everywhere passed 14 / 11 / 10 of
 20 runs at -20 / 0 / +15 degrees, the bent arms everywhere 8 / 15 / 12."""
-UNSTICK_FEET = False
-"""The deadlock breaker (:func:`~wallclimb.routes.planner.unstick_foot_hold`): a foot whose swing finds no
-other hold, while some hand's latest swing found none either, takes a higher hold nearer its hip. Measured
-on the route matrix (docs/routes.md)."""
 POSTURE_SHARED_S = 0.25
 """Limbs entering Moving within this long of each other share one root placement (their poses fit together)."""
 
@@ -193,8 +189,6 @@ class RouteController(GripLimitedController):
         self._waiting_since: list[float | None] = [None] * neff
         self.stuck_swings = [0] * neff
         """Swings that found no other hold in reach, so the limb took its own hold again."""
-        self.unstick_swings = [0] * neff
-        """Foot swings whose hold the deadlock breaker chose (planner.unstick_foot_hold)."""
         self._tried: list[set[int]] = [set() for _ in range(neff)]
         """Holds the current reach of each effector re-planned away from (it did not arrive in time)."""
         self.stuck_now_ = [False] * neff
@@ -299,17 +293,6 @@ class RouteController(GripLimitedController):
             j = choose_hold(limb, self.hold_yz, self._usable[i], tried_free, nearest=nearest)
         if not nearest and self.fsms[i].state.is_holding:
             own = int(self.held[i])
-            if (
-                UNSTICK_FEET
-                and e.name.endswith("foot")
-                and own >= 0
-                and (j is None or j == own)
-                and self._hands_stuck()
-            ):
-                u = unstick_foot_hold(limb, self.hold_yz, self._usable[i], free, float(self.hold_yz[own, 1]))
-                if u is not None:
-                    j = u
-                    self.unstick_swings[i] += 1
             if j is None and own >= 0:
                 j = own  # no other hold in reach: re-grip the one it has (the others climb on)
             self.stuck_now_[i] = j is None or j == own
@@ -326,10 +309,6 @@ class RouteController(GripLimitedController):
         self._planned_s[i] = t_s
         self.target_touch.set_target(e, self.hold_points[j] + self._effector_radius[i] * frame.normal, frame.normal)
         return True
-
-    def _hands_stuck(self) -> bool:
-        """Whether some hand's latest swing found no other hold in reach (the climb is deadlocked)."""
-        return any(s for s, e in zip(self.stuck_now_, self.climber.effectors, strict=True) if e.name.endswith("hand"))
 
     def _observe_reaching(self) -> None:
         """A reaching effector has arrived when its site is within its target hold's capture radius."""
@@ -512,7 +491,6 @@ class RouteController(GripLimitedController):
             "stuck": bool(self.stuck_now()),
             "stuck_limbs": self.stuck_now(),
             "stuck_swings": dict(zip(names, self.stuck_swings, strict=True)),
-            "unstick_swings": dict(zip(names, self.unstick_swings, strict=True)),
             "support_wait_s": {
                 n: float(s + (0.0 if w is None else t_s - w))
                 for n, s, w in zip(names, self.support_wait_s, self._support_wait_since, strict=True)
