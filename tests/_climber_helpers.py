@@ -197,3 +197,19 @@ def warnings_set(data: mujoco.MjData) -> dict[str, int]:
         for i in range(len(data.warning))
         if data.warning[i].number
     }
+
+
+def write_limb_pose(
+    model: mujoco.MjModel,
+    qpos: np.ndarray,
+    hinges: list[tuple[int, float]],
+    balls: list[tuple[int, np.ndarray]],
+    ball_qposadr: list[int],
+) -> None:
+    """Write a solved limb pose into ``qpos``: each hinge actuator's joint angle, each ball joint's
+    quaternion (``ball_qposadr[k]``: the ``qposadr`` of ball joint ``k``), for MuJoCo's own kinematics."""
+    for act, angle in hinges:
+        qpos[model.jnt_qposadr[model.actuator_trnid[act, 0]]] = angle
+    for k, q in balls:
+        adr = ball_qposadr[k]
+        qpos[adr : adr + 4] = q

@@ -7,6 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from _climber_helpers import write_limb_pose
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.control.holding_posture import FEASIBLE_MISS_M, LIMITING, HoldingPosture
 from wallclimb.control.reach_pose import ReachPose
@@ -43,11 +44,7 @@ def test_the_fitted_poses_keep_every_limiting_grip_with_the_root_moved_up_the_fa
     check.qpos[:3] += shift
     for i in range(4):
         hinges, balls = posture.pose(d, i, shift)
-        for act, angle in hinges:
-            check.qpos[m.jnt_qposadr[m.actuator_trnid[act, 0]]] = angle
-        for k, q in balls:
-            adr = sim.climber.ball_joints[k].qposadr
-            check.qpos[adr : adr + 4] = q
+        write_limb_pose(m, check.qpos, hinges, balls, [b.qposadr for b in sim.climber.ball_joints])
     mujoco.mj_kinematics(m, check)
     for e in sim.climber.effectors:
         if any(e.name.endswith(end) for end in LIMITING):

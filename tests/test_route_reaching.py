@@ -7,6 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from _climber_helpers import write_limb_pose
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.routes import load_route
@@ -31,11 +32,7 @@ def test_the_pose_aimed_at_a_point_puts_the_effector_there_and_moves_only_its_li
     # Independent check: write the solved joint values into a copy of the pose, run MuJoCo's kinematics.
     check = mujoco.MjData(m)
     check.qpos[:] = d.qpos
-    for act, angle in hinges:
-        check.qpos[m.jnt_qposadr[m.actuator_trnid[act, 0]]] = angle
-    for k, q in balls:
-        adr = sim.climber.ball_joints[k].qposadr
-        check.qpos[adr : adr + 4] = q
+    write_limb_pose(m, check.qpos, hinges, balls, [b.qposadr for b in sim.climber.ball_joints])
     mujoco.mj_kinematics(m, check)
     assert np.linalg.norm(check.site_xpos[e.site] - aim) < 3e-3
     others = [o for o in sim.climber.effectors if o.name != e.name]
