@@ -42,6 +42,7 @@ def main() -> None:
     p.add_argument("--mass", type=float, default=70.0)
     p.add_argument("--duration", type=float, default=60.0)
     p.add_argument("--top", type=int, default=8)
+    p.add_argument("--episodes", type=int, default=4, help="episodes listed per joint")
     p.add_argument(
         "--touches",
         type=float,
@@ -134,7 +135,7 @@ def main() -> None:
     for j, eps in sorted(brief, key=lambda kv: -stats[kv[0]]["_n"]):
         longest = max(e[1] for e in eps)
         print(f"  {j}: {len(eps)} episodes, {100 * stats[j]['_n'] / n:.2f} % of ticks, longest {longest:.3f} s")
-        for t0, dur, why in eps[:4]:
+        for t0, dur, why in eps[: a.episodes]:
             print(f"      t = {t0:.2f} s, {1000 * dur:.0f} ms: {why}")
     dt = cfg.control_dt_s
     print(f"longest on hands alone: {best_hands * dt:.2f} s; on one hand alone: {best_one * dt:.2f} s")

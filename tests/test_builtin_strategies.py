@@ -43,6 +43,8 @@ SWING_RAMP_S = {"crosswise": 0.4, "frog": 0.3, "three-to-one": 0.1, "async-frog"
 slower, docs/effort.md)."""
 HANG_M = {"frog": 0.1}
 """Not in the paper (issue 13): the body hangs this much nearer the wall on its hands alone (docs/effort.md)."""
+RELEASE_RAMP_S = {"crosswise": 0.15}
+"""Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.
@@ -125,6 +127,7 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
             move_ramp=MOVE_RAMP_S.get(name, 0.0),
             swing_ramp=SWING_RAMP_S.get(name, 0.0),
             hang_m=HANG_M.get(name, 0.0),
+            release_ramp=RELEASE_RAMP_S.get(name, 0.0),
         )
         assert s.timing(e) == want, e
 

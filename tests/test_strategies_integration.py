@@ -79,7 +79,13 @@ def test_python_api_strategy_equals_its_toml_file() -> None:
             "Diagonal pairs swing together: left hand + right foot, then right hand + left foot (Fig. 7, Fig. 10)."
         ),
         defaults=LimbTiming(
-            give_up=1.5, move_after=0.2, move_limit=1.5, reach_tolerance=0.2, move_ramp=0.8, swing_ramp=0.4
+            give_up=1.5,
+            move_after=0.2,
+            move_limit=1.5,
+            reach_tolerance=0.2,
+            move_ramp=0.8,
+            swing_ramp=0.4,
+            release_ramp=0.15,
         ),
         rules=(
             Rule(when=("start",), delay=0.5, then=("left_hand:swing", "right_foot:swing")),

@@ -165,6 +165,11 @@ CASES: list[tuple[str, str, tuple[str, ...]]] = [
         ("defaults.swing_ramp (line 6): -0.2 is out of range",),
     ),
     (
+        "release-ramp-negative",
+        OK + "[limb.left_hand]\nrelease_ramp = -0.1\n",
+        ("limb.left_hand.release_ramp (line 6): -0.1 is out of range",),
+    ),
+    (
         "hang-too-far",
         OK + "[defaults]\nhang_m = 0.5\n",
         ("defaults.hang_m (line 6): must be a distance in metres, got 0.5", "allowed: 0 <= hang_m <= 0.3"),

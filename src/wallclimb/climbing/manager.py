@@ -61,6 +61,19 @@ class StrategyManager:
         """Whether some rule has seen all its events and waits for its delay."""
         return bool(self._armed)
 
+    def announced(self) -> list[tuple[str, str, float]]:
+        """Actions ``(effector, action, due time s)`` of every armed rule, not yet fired.
+
+        An armed rule fires at :math:`\\max_e t_e + \\text{delay}` (its latest event plus its
+        delay), so this is what the strategy will ask next and when; the controller uses it to move
+        the load off a grip that is about to let go.
+        """
+        return [
+            (effector, action, max(rule.seen_s.values()) + rule.delay_s)
+            for rule in self._armed
+            for effector, action in rule.then
+        ]
+
     def due_actions(self, t_s: float) -> list[tuple[str, str]]:
         """Actions ``(effector, action)`` of every armed rule whose delay has passed at ``t_s``."""
         if not self._armed:

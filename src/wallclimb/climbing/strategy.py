@@ -106,6 +106,11 @@ class LimbTiming:
     swing_ramp: float = 0.0
     """s >= 0: Swinging approaches the swinging pose along a minimum-jerk ramp of this length (0: a step,
     as in the paper; not in the paper, issue 13: the step drives the limb's joints to their limits)."""
+    release_ramp: float = 0.0
+    """s >= 0: over this long before a release the strategy has announced (a rule's ``swing`` due after
+    its delay), the grip support moves its load off this limb's grip onto the grips that stay, if a
+    foot is among them (0: the load moves at the release, as in the paper; free wall only, not in
+    the paper, issue 13: the load jumping from four grips to two drives the trunk to its limit)."""
     hang_m: float = 0.0
     """m in [0, 0.3], read from the hands (the larger of the two): while both hands and no foot grip,
     the grip support keeps the centre of mass this much closer to the wall than at the start, so the
@@ -136,7 +141,7 @@ def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
         if key == "move_after":
             if value is not None:
                 _duration(path, value, positive=False)
-        elif key in ("move_ramp", "swing_ramp"):
+        elif key in ("move_ramp", "swing_ramp", "release_ramp"):
             _duration(path, value, positive=False)
         elif key == "hang_m":
             v = as_number(value)

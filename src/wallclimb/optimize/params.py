@@ -5,7 +5,8 @@ Three groups of parameters (``--params``), each named by its key path in the str
 - ``delays``: every rule's ``delay`` (``rule[i].delay``), 0 to 2 s;
 - ``timings``: per effector ``give_up`` (0.3 to 3 s), ``move_after`` (0 to 2 s; only where the
   strategy sets one), ``move_limit`` (0.2 to 3 s), ``reach_tolerance`` (0.05 to 0.6 rad) and
-  ``move_ramp`` (0 to 1.5 s) and ``swing_ramp`` (0 to 1 s), written as ``[limb.<effector>]`` tables;
+  ``move_ramp`` (0 to 1.5 s), ``swing_ramp`` (0 to 1 s) and ``release_ramp`` (0 to 0.5 s), written
+  as ``[limb.<effector>]`` tables;
 - ``poses``: the desired DOF angles of ``[pose.hands|feet.swing|hold]`` (both sides together), the
   start value +-30 degrees (and within +-360).
 
@@ -40,6 +41,7 @@ TIMING_RANGES: dict[str, tuple[float, float]] = {
     "reach_tolerance": (0.05, 0.6),
     "move_ramp": (0.0, 1.5),
     "swing_ramp": (0.0, 1.0),
+    "release_ramp": (0.0, 0.5),
 }
 POSE_SPAN_DEG = 30.0
 TIME_QUANTUM_S = 1e-3

@@ -108,6 +108,8 @@ class ClimbController:
         :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_BOUNDS`; ``{}``: none) and the strategy's
         ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
         split (route mode, whose constants were tuned on the paper's springs and step).
+        Effort shaping also turns on the strategy's ``hang_m`` and ``release_ramp``
+        (:meth:`_unload_releasing`).
         """
         self.climber = climber
         self.data = data
@@ -176,6 +178,8 @@ class ClimbController:
         self._start_wall_distance_m = self.support.wall_distance_m
         if shaping:
             self.hot.touch_bound = touch_wall.TOUCH_STRENGTH_SHARE
+        self._releasing: dict[int, tuple[float, float, float]] = {}
+        """Grips being unloaded before an announced release: effector -> (start s, release s, start force N)."""
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
@@ -239,6 +243,7 @@ class ClimbController:
         """
         grips = int(self.holding.sum())
         closed = grips >= 2
+        grips -= sum(1 for i in self._releasing if self.holding[i])  # being unloaded: no longer carrying
         if self._trunk_bounds is not None:
             acts, fractions = self._trunk_bounds
             if grips == 2:
@@ -349,6 +354,52 @@ class ClimbController:
             if ramp.advance(self.pd, t_s):
                 del self._move_ramps[i]
 
+    def _unload_releasing(self, t_s: float) -> None:
+        """Move the support's load off every grip whose release the strategy has announced.
+
+        A rule armed at its latest event fires ``delay`` later (:meth:`StrategyManager.announced`);
+        a ``swing`` then lets its grip go at once. Over the last ``release_ramp`` (the limb's
+        strategy timing) before that time :math:`t_r` the effort solve's magnitude cap of the grip
+        falls from the force it was asked for when the ramp began, :math:`F_0`, to zero along the
+        minimum-jerk profile,
+
+        .. math:: \\bar F(t) = \\min\\big(\\bar F_{human},\\ F_0\\,(1 - s((t - t_0) / (t_r - t_0)))\\big)
+
+        so the other grips take the load before the release instead of at its tick; not when only
+        hands would stay (they would carry the body earlier). Free wall only: the gate of
+        ``effort_shaping``. Joint torques only: the cap changes what the grips are asked,
+        not the physics of the grip.
+        """
+        caps = self.hot._caps  # the hot path's per-effector caps, reset by ``set_grips``
+        limits = self.support.limits
+        active: dict[int, tuple[float, float, float]] = {}
+        soon = [
+            (_EFFECTOR_INDEX[name], due_s)
+            for name, action, due_s in self.manager.announced()
+            if action == "swing"
+            and self.holding[_EFFECTOR_INDEX[name]]
+            and due_s - t_s <= self.fsms[_EFFECTOR_INDEX[name]].timing.release_ramp
+        ]
+        remaining = self.holding.copy()
+        remaining[[i for i, _ in soon]] = False
+        if not remaining[~self._hands].any():
+            soon = []  # the hands would take the load alone: leave it on the feet until they let go
+        for i, due_s in soon:
+            ramp = self._releasing.get(i)
+            if ramp is None:
+                ramp = (t_s, due_s, float(np.linalg.norm(self.hot.grip_force[i])))
+            active[i] = ramp
+            t0, t1, f0 = ramp
+            tau = min(1.0, (t_s - t0) / max(t1 - t0, 1e-9))
+            caps[i] = min(limits[i].cap_n, f0 * (1.0 - minimum_jerk(tau)))
+        for i in self._releasing.keys() - active.keys():
+            if self.holding[i]:
+                caps[i] = limits[i].cap_n
+        changed = active.keys() != self._releasing.keys()
+        self._releasing = active
+        if changed and self._shaping_springs:
+            self._update_springs()  # the trunk's bound counts the grips that still carry the load
+
     def _observe_reaching(self) -> None:
         """Whether each reaching effector has arrived: here, real contact with the wall."""
         touching = wall_contacts(self.data, self.climber.wall_geom)
@@ -361,6 +412,7 @@ class ClimbController:
         t = d.time
         manager = self.manager
         fsms = self.fsms
+        shaping_on = self.effort_shaping
         if manager.has_armed:
             for effector_name, action in manager.due_actions(t):
                 fsms[_EFFECTOR_INDEX[effector_name]].request(action)
@@ -399,6 +451,8 @@ class ClimbController:
 
         if self._move_ramps:
             self._advance_move_ramps(t)
+        if shaping_on and (self._releasing or manager.has_armed):
+            self._unload_releasing(t)
         # Feed-forward torques (gravity compensation, grip support, touch-wall) and the PD controls,
         # in one C call (control/hotpath.py; the Python classes are its reference).
         self.hot.tick()

@@ -1,0 +1,79 @@
+"""A strategy's ``release_ramp`` (issue 13): the load leaves a grip before the grip lets go.
+
+Truth: MuJoCo's own constraint forces. The force each grip's ``connect`` equalities put on its
+effector is ``efc_force`` of their rows (:class:`~wallclimb.control.grip_load.GripLoad`, checked
+against Newton's law in ``tests/test_grip_forces.py``). crosswise lets its left hand and right foot
+go 0.5 s after the start; with ``release_ramp = 0.15`` the real force on those two grips in the
+last tick before the release must be well under what it is with ``release_ramp = 0``, and the
+grip that stays (the right hand) must not take a jump of load at the release tick. With the
+least-norm split (route mode's controller) the key must change nothing at all.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
+from wallclimb.control.grip_load import GripLoad
+from wallclimb.errors import StrategyError
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+SECONDS = 0.6
+"""crosswise's first release (left hand and right foot) comes 0.5 s after the start."""
+
+
+def _run(release_ramp_s: float, grip_distribution: str = "effort") -> tuple[np.ndarray, np.ndarray]:
+    """Per control tick: who holds (4 bools) and the real grip force on each effector (body weights)."""
+    text = builtin_text("crosswise").replace("release_ramp = 0.15", f"release_ramp = {release_ramp_s}")
+    sim = ClimbSimulation(
+        SimulationConfig(strategy=parse_strategy(text), duration_s=SECONDS, grip_distribution=grip_distribution)
+    )
+    c, d = sim.controller, sim.data
+    load = GripLoad(c.climber)
+    weight_n = c.climber.total_mass_kg * 9.81
+    holding, force = [], []
+    for _ in range(round(SECONDS / sim.config.control_dt_s)):
+        assert sim.step_tick()
+        load.update(d)
+        holding.append(c.holding.copy())
+        force.append(np.linalg.norm(load.grip_n, axis=1) / weight_n)
+    return np.array(holding), np.array(force)
+
+
+def _release_tick(holding: np.ndarray) -> int:
+    """First tick without the left hand's grip (right hand, left hand, right foot, left foot)."""
+    gone = np.flatnonzero(~holding[:, 1])
+    assert gone.size, "the left hand never let go"
+    assert not holding[gone[0], 2], "crosswise releases the left hand and the right foot together"
+    return int(gone[0])
+
+
+def test_the_load_leaves_the_grips_before_they_let_go() -> None:
+    h_ramp, f_ramp = _run(0.15)
+    h_step, f_step = _run(0.0)
+    k_ramp, k_step = _release_tick(h_ramp), _release_tick(h_step)
+    before_ramp = f_ramp[k_ramp - 1, 1] + f_ramp[k_ramp - 1, 2]
+    before_step = f_step[k_step - 1, 1] + f_step[k_step - 1, 2]
+    assert before_ramp < 0.5 * before_step, (before_ramp, before_step)
+    # The right hand stays: the load it takes at the release tick (a couple of ticks to settle).
+    jump_ramp = abs(f_ramp[k_ramp + 2, 0] - f_ramp[k_ramp - 1, 0])
+    jump_step = abs(f_step[k_step + 2, 0] - f_step[k_step - 1, 0])
+    assert jump_ramp < 0.5 * jump_step, (jump_ramp, jump_step)
+    # 0.2 s before the release, outside the ramp, both runs are still the same climb.
+    assert f_ramp[k_ramp - 100, 1] == pytest.approx(f_step[k_step - 100, 1], rel=1e-6)
+
+
+def test_the_least_norm_split_ignores_the_release_ramp() -> None:
+    h_ramp, f_ramp = _run(0.15, "least-norm")
+    h_step, f_step = _run(0.0, "least-norm")
+    assert (h_ramp == h_step).all()
+    np.testing.assert_array_equal(f_ramp, f_step)
+
+
+def test_release_ramp_is_a_validated_timing() -> None:
+    assert load_strategy("crosswise").timing("left_foot").release_ramp == pytest.approx(0.15)
+    assert load_strategy("frog").timing("left_foot").release_ramp == 0.0
+    with pytest.raises(StrategyError, match=r"release_ramp.*out of range"):
+        parse_strategy(builtin_text("crosswise").replace("release_ramp = 0.15", "release_ramp = -0.1"))
