@@ -3,6 +3,7 @@
 Usage::
 
     .venv/bin/python benchmarks/saturation_diagnosis.py STRATEGY [--height 1.75 --mass 70] [--top 8] [--touches 2]
+        [--episodes 4]
 
 Runs one free-wall climb (until it tops out or 60 s) and, at every control tick, splits each
 joint's commanded torque into feed-forward (gravity compensation, grip support, touch-wall), PD
