@@ -14,7 +14,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from wallclimb.climbing.loader import load_strategy
+from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.control.pd import HOLDING_SPRING_BOUNDS, TWO_GRIP_TRUNK_BOUNDS
 from wallclimb.control.support import SupportGains
 from wallclimb.simulation.config import SimulationConfig
@@ -64,7 +64,10 @@ def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
 
 
 def test_the_trunks_spring_is_bounded_while_exactly_two_effectors_grip() -> None:
-    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=4.0))
+    # Without crosswise's release ramp, which bounds the trunk from the start of a pair's unloading
+    # (tests/test_release_ramp.py): here the rule of exactly two grips alone.
+    text = builtin_text("crosswise").replace("release_ramp = 0.15", "release_ramp = 0")
+    sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=4.0))
     acts = {sim.model.actuator(n).id: bound for n, bound in TWO_GRIP_TRUNK_BOUNDS.items()}
     bound_seen = free_seen = 0
     for holding, _, spring, slack, clamped in _springs(sim, 4.0):

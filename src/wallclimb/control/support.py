@@ -163,6 +163,9 @@ class GripSupport:
         """Issue 13's caps on what the solve asks of each effector (N)."""
         self.limits: list[EffectorLimit] = [EffectorLimit(float(cap)) for cap in self.human_caps_n]
         """What the solve may ask of each effector now (:meth:`set_limits`)."""
+        self.tick_caps_n = np.full(len(climber.effectors), math.inf)
+        """A lower magnitude cap per effector for the ticks to come (N; inf: none), on top of the layout's:
+        the controller's release ramp writes it, together with the C hot path's caps."""
         self.normal = np.array([-1.0, 0.0, 0.0])
         self.up = np.array([0.0, 0.0, 1.0])
         self.lateral = np.array([0.0, 1.0, 0.0])
@@ -328,7 +331,7 @@ class GripSupport:
             layout.effort_weight,
             layout.rows,
             layout.point_effector,
-            layout.caps,
+            np.minimum(layout.caps, self.tick_caps_n),
             self._weight_n,
         )
         return [(float(x), float(y), float(z)) for x, y, z in f.tolist()]

@@ -12,12 +12,14 @@ One control tick (at :attr:`ClimbController.control_dt_s`):
    the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``), and while exactly
    two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``);
 4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
-   body, and the touch-wall Jacobian-transpose torques of Reached / Gave-Up effectors;
+   body (with the strategy's ``release_ramp`` > 0, a grip whose release a rule has announced is
+   unloaded first), and the touch-wall Jacobian-transpose torques of Reached / Gave-Up effectors;
 5. write the actuators' controls. PD itself then runs inside every physics step.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 
 import mujoco
@@ -239,7 +241,8 @@ class ClimbController:
 
         A limb in Holding (Fixed or Moving) whose effector grips while another one grips too gets the
         bounds of ``holding_spring_bounds``; every other limb its constructor bounds. The trunk gets
-        ``trunk_spring_bounds`` while exactly two effectors grip.
+        ``trunk_spring_bounds`` while exactly two effectors grip and carry the load (a grip being
+        unloaded before its release, :meth:`_unload_releasing`, no longer counts).
         """
         grips = int(self.holding.sum())
         closed = grips >= 2
@@ -392,7 +395,9 @@ class ClimbController:
             t0, t1, f0 = ramp
             tau = min(1.0, (t_s - t0) / max(t1 - t0, 1e-9))
             caps[i] = min(limits[i].cap_n, f0 * (1.0 - minimum_jerk(tau)))
+            self.support.tick_caps_n[i] = caps[i]  # the Python reference solves with the same cap
         for i in self._releasing.keys() - active.keys():
+            self.support.tick_caps_n[i] = math.inf
             if self.holding[i]:
                 caps[i] = limits[i].cap_n
         changed = active.keys() != self._releasing.keys()
