@@ -16,6 +16,7 @@ import pytest
 
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.control.grip_load import GripLoad
+from wallclimb.control.pd import TWO_GRIP_TRUNK_BOUNDS
 from wallclimb.errors import StrategyError
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
@@ -77,3 +78,32 @@ def test_release_ramp_is_a_validated_timing() -> None:
     assert load_strategy("frog").timing("left_foot").release_ramp == 0.0
     with pytest.raises(StrategyError, match=r"release_ramp.*out of range"):
         parse_strategy(builtin_text("crosswise").replace("release_ramp = 0.15", "release_ramp = -0.1"))
+
+
+def test_the_trunk_is_compliant_from_the_start_of_the_unloading() -> None:
+    """While a diagonal pair is unloaded (the last 0.15 s before it lets go) only the other pair
+    carries the load: the spine's springs keep the two-grip bound (MuJoCo's actuator force, as in
+    ``tests/test_compliant_holding.py``). Without the ramp they exceed it before crosswise's second
+    release (1.86 s; at the first, from the start pose, the spine's spring is near zero)."""
+    from test_compliant_holding import _springs
+
+    seconds = 2.0
+
+    def worst_before_second_release(release_ramp_s: float) -> float:
+        text = builtin_text("crosswise").replace("release_ramp = 0.15", f"release_ramp = {release_ramp_s}")
+        sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=seconds))
+        acts = [sim.model.actuator(n).id for n in TWO_GRIP_TRUNK_BOUNDS]
+        rows = [
+            (h, np.where(clamped[acts], 0.0, np.abs(spring[acts]) - slack[acts]))
+            for h, _, spring, slack, clamped in _springs(sim, seconds)
+        ]
+        held = np.array([h.sum() for h, _ in rows])
+        releases = np.flatnonzero((held[:-1] == 4) & (held[1:] == 2)) + 1
+        assert len(releases) >= 2, releases
+        k = int(releases[1])
+        window = round(0.15 / sim.config.control_dt_s)
+        return max(float(r.max()) for _, r in rows[k - window + 1 : k])
+
+    bound = max(TWO_GRIP_TRUNK_BOUNDS.values())
+    assert worst_before_second_release(0.15) <= bound
+    assert worst_before_second_release(0.0) > bound + 0.05
