@@ -7,6 +7,7 @@ Swinging and Reached / Gave-Up limbs, two to four grips and the touch-wall force
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -14,6 +15,7 @@ from conftest import per_mutant
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.support import SupportGains
+from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE, strength_scale
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -188,8 +190,36 @@ def test_every_limb_reaching_at_once() -> None:
         c.fsms[i].state = EndEffectorState.REACHED
     c.hot.set_reaching([0, 1, 2, 3])
     sim.data.qpos[0] -= 0.2  # away from the wall: every touch force is large
-    import mujoco
-
     mujoco.mj_forward(sim.model, sim.data)
     _assert_same(sim)
     assert np.abs(c.hot.touch_forces).min(axis=0).max() > 0.0
+    assert (c.hot.touch_scale < 1.0).all()  # pulled 0.2 m off the wall: every force is bounded
+
+
+def test_touch_bound_in_c_equals_python_reference_while_climbing() -> None:
+    """The touch-wall strength bound, computed in C, on the live ticks of a crosswise climb where it
+    scales a reaching limb's force: the feed-forward and the controls equal the Python reference
+    (``TouchWallControl.torques(..., bound)``: ``mj_applyFT``'s torques and ``strength_scale``), and the
+    factor C reports is the reference's own ``strength_scale`` of the unscaled force."""
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=1.1))
+    c, d, m = sim.controller, sim.data, sim.model
+    hot = c.hot
+    assert hot.touch_bound == TOUCH_STRENGTH_SHARE
+    bounded = unbounded = 0
+    while d.time < 1.05:
+        assert sim.step_tick()
+        reaching = [i for i, f in enumerate(c.fsms) if f.state.is_reaching]
+        if not reaching:
+            continue
+        _assert_same(sim)  # ticks the C path again from this state
+        for k, i in enumerate(reaching):
+            e = c.climber.effectors[i]
+            qfrc = np.zeros(m.nv)
+            mujoco.mj_applyFT(m, d, c.touch.force(d, e), np.zeros(3), d.site_xpos[e.site], e.body, qfrc)
+            tau = c.climber.dof_to_actuator[e.chain] @ qfrc[6:]
+            damping = m.actuator_biasprm[e.chain, 2] * d.actuator_velocity[e.chain]
+            s = strength_scale(tau, damping, m.actuator_forcerange[e.chain, 1], TOUCH_STRENGTH_SHARE)
+            assert hot.touch_scale[k] == pytest.approx(s, rel=1e-9, abs=1e-12)
+            bounded += s < 1.0
+            unbounded += s == 1.0
+    assert bounded >= 3 and unbounded > 10  # both branches of the bound were compared

@@ -6,7 +6,8 @@
  *   3. grip support (control/support.py):   f = effort-optimal (wc_distribute) or least-norm grip forces
  *                                           for the desired wrench b,
  *                                           tau_i -= a_i . ((p_k - q_i) x f_k) over each grip's path
- *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += a_i . ((p - q_i) x F) over the limb chain
+ *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += s a_i . ((p - q_i) x F) over the limb chain, with the
+ *                                           strength bound s of touch_wall.strength_scale (1 without it)
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
  * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
  * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in control/*.py.
@@ -64,7 +65,7 @@ typedef struct {
   /* touch-wall forces of reaching effectors (set by Python each tick) */
   int ntouch;
   const double* touch_points;  /* ntouch x 3 */
-  const double* touch_forces;  /* ntouch x 3 */
+  double* touch_forces;        /* ntouch x 3 (scaled in place by the strength bound) */
   const unsigned char* touch_mask; /* ntouch x nu: the limb chain */
   /* PD targets (owned by Python) */
   const double* angle;         /* nu, hinge targets */
@@ -97,6 +98,13 @@ typedef struct {
   const double* caps;          /* neff: magnitude cap, N (inf: none) */
   double* point_force;         /* out: npoints x 3 */
   int sweeps;                  /* out: rows the active set took in during the last solve */
+  /* touch-wall strength bound (touch_wall.strength_scale is the reference) */
+  int touch_bounded;           /* 0: Eq. 3 as is */
+  double touch_fraction;       /* f: share of each chain joint's strength the force may need */
+  const double* actuator_velocity; /* live */
+  const double* bias_velocity; /* nu: biasprm[:, 2] = -kd, so the damping torque is bias_velocity * v */
+  const double* limit;         /* nu: strength, N m */
+  double* touch_scale;         /* out: ntouch, the factor s applied to each touch force */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -432,9 +440,46 @@ void wc_distribute(wc_hot* h) {
   }
 }
 
+/* The strength bound of one touch force, given its chain torques tau (touch_wall.strength_scale):
+ *   s = clip(min_{j: |tau_j| > 1e-12} (f tau_max,j - sign(tau_j) o_j) / |tau_j|, 0, 1),
+ * o_j = bias_velocity_j v_j the joint's damping torque (in Reached the PD follows the limb). */
+static double touch_scale(const wc_hot* h, const double* tau, const unsigned char* mask) {
+  double s = INFINITY;
+  for (int i = 0; i < h->nu; i++) {
+    if (!mask[i]) continue;
+    double mag = fabs(tau[i]);
+    if (!(mag > 1e-12)) continue;
+    double other = h->bias_velocity[i] * h->actuator_velocity[i];
+    double room = h->touch_fraction * h->limit[i] - (tau[i] > 0.0 ? other : -other);
+    double r = room / mag;
+    if (r < s) s = r;
+  }
+  if (s == INFINITY) return 1.0;
+  return fmin(1.0, fmax(0.0, s));
+}
+
 void wc_touch(wc_hot* h) {
-  for (int k = 0; k < h->ntouch; k++)
-    point_force(h, h->touch_points + 3 * k, h->touch_forces + 3 * k, 1.0, h->touch_mask + h->nu * k);
+  double tau[WC_MAX_NU];
+  for (int k = 0; k < h->ntouch; k++) {
+    const unsigned char* mask = h->touch_mask + h->nu * k;
+    const double* p = h->touch_points + 3 * k;
+    double* f = h->touch_forces + 3 * k;
+    for (int i = 0; i < h->nu; i++) {
+      if (!mask[i]) continue;
+      const double* a = h->axis_world + 3 * i;
+      const double* q = h->xanchor + 3 * h->dof_joint[i];
+      double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
+      double mx = ry * f[2] - rz * f[1], my = rz * f[0] - rx * f[2], mz = rx * f[1] - ry * f[0];
+      tau[i] = a[0] * mx + a[1] * my + a[2] * mz; /* J^T F on the chain */
+    }
+    double s = h->touch_bounded ? touch_scale(h, tau, mask) : 1.0;
+    h->touch_scale[k] = s;
+    f[0] *= s;
+    f[1] *= s;
+    f[2] *= s;
+    for (int i = 0; i < h->nu; i++)
+      if (mask[i]) h->feedforward[i] += s * tau[i];
+  }
 }
 
 /* res such that qb * quat(res) = qa (MuJoCo's mju_subQuat). */

@@ -1,7 +1,7 @@
 """The control tick's numeric hot path, in C (``_hotpath.c``, built at install, loaded with ctypes).
 
 One call per tick computes the DOF frames, gravity compensation (:mod:`gravity`), the grip support
-(:mod:`support`), the touch-wall torques (:mod:`touch_wall`) and the PD controls
+(:mod:`support`), the touch-wall torques with their strength bound (:mod:`touch_wall`) and the PD controls
 (:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's live arrays through pointers taken once.
 The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
 agree and, through them, MuJoCo's own Jacobians.
@@ -19,9 +19,9 @@ import numpy as np
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.support import GripSupport
-from wallclimb.control.touch_wall import TouchWallControl, strength_scale
+from wallclimb.control.touch_wall import TouchWallControl
 from wallclimb.errors import WallclimbError
-from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 _P = ctypes.c_void_p
 _MAX_POINTS = 8
@@ -100,6 +100,12 @@ class _Hot(ctypes.Structure):
         ("caps", _P),
         ("point_force", _P),
         ("sweeps", ctypes.c_int),
+        ("touch_bounded", ctypes.c_int),
+        ("touch_fraction", ctypes.c_double),
+        ("actuator_velocity", _P),
+        ("bias_velocity", _P),
+        ("limit", _P),
+        ("touch_scale", _P),
     ]
 
 
@@ -193,11 +199,12 @@ class HotPath:
         self.touch_points = np.zeros((neff, 3))
         self.touch_forces = np.zeros((neff, 3))
         self._touch_mask = np.zeros((neff, nu), dtype=np.uint8)
-        self.touch_bound: float | None = None
-        """Largest share of a chain joint's strength the touch-wall force may need (``None``: Eq. 3 as is)."""
-        self._touch_jacp = np.zeros((3, m.nv))
-        self._limit = m.actuator_forcerange[:, 1].copy()
-        self._kd = -m.actuator_biasprm[:, 2].copy()
+        self.touch_scale = np.ones(neff)
+        """The strength bound's factor of each reaching effector's touch force this tick (1: not scaled)."""
+        self._touch_bound: float | None = None
+        h.actuator_velocity = _ptr(data.actuator_velocity)
+        h.bias_velocity = own(m.actuator_biasprm[:, 2], np.float64)
+        h.limit = own(m.actuator_forcerange[:, 1], np.float64)
         self._chain_masks = []
         for e in climber.effectors:
             mask = np.zeros(nu, dtype=np.uint8)
@@ -212,6 +219,7 @@ class HotPath:
             ("touch_points", self.touch_points),
             ("touch_forces", self.touch_forces),
             ("touch_mask", self._touch_mask),
+            ("touch_scale", self.touch_scale),
             ("angle", pd.angle),
             ("angle_mask", pd.angle_mask),
             ("spring_max", pd.spring_max),
@@ -309,20 +317,23 @@ class HotPath:
             self._touch_mask[k] = self._chain_masks[i]
         self._h.ntouch = len(reaching)
 
-    def _bound_touch(self, k: int, e: EffectorIndex) -> None:
-        """Scale touch force ``k`` of effector ``e`` to :attr:`touch_bound` (:func:`touch_wall.strength_scale`).
+    @property
+    def touch_bound(self) -> float | None:
+        """Largest share of a chain joint's strength the touch-wall force may need (``None``: Eq. 3 as is).
 
-        The other torque its chain's joints exert in Reached is their damping :math:`-k_d \\dot q` (the
-        PD follows the limb, so its spring is zero); the force's torques come from ``mj_jac`` at the
-        effector's site (the reference, :meth:`TouchWallControl.torques`, takes ``mj_applyFT``'s).
+        The C tick scales each reaching effector's force :math:`F` by the :math:`s` of
+        :func:`touch_wall.strength_scale`, from the chain's torques :math:`J^T F` it computes anyway
+        and their damping :math:`-k_d \\dot q` (the PD follows the limb in Reached, so its spring is
+        zero); :attr:`touch_forces` holds :math:`s F` afterwards. The reference is
+        :meth:`TouchWallControl.torques` with ``bound``.
         """
-        m, d, c = self._c.model, self._data, self._c
-        jacp = self._touch_jacp
-        mujoco.mj_jac(m, d, jacp, None, self.touch_points[k], e.body)
-        chain = e.chain
-        tau = c.dof_to_actuator[chain] @ (jacp[:, 6:].T @ self.touch_forces[k])
-        damping = -self._kd[chain] * d.actuator_velocity[chain]
-        self.touch_forces[k] *= strength_scale(tau, damping, self._limit[chain], float(self.touch_bound or 0.0))
+        return self._touch_bound
+
+    @touch_bound.setter
+    def touch_bound(self, fraction: float | None) -> None:
+        self._touch_bound = None if fraction is None else float(fraction)
+        self._h.touch_bounded = 0 if fraction is None else 1
+        self._h.touch_fraction = 0.0 if fraction is None else float(fraction)
 
     def pose_metrics(self) -> list[float]:
         """Every pose metric (in the order given), from the current ``data.xquat``."""
@@ -339,8 +350,6 @@ class HotPath:
                 e = c.effectors[i]
                 self.touch_points[k] = d.site_xpos[e.site]
                 self.touch_forces[k] = touch.force(d, e)
-                if self.touch_bound is not None:
-                    self._bound_touch(k, e)
         if self._h.npoints:
             mujoco.mj_subtreeVel(c.model, d)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)
