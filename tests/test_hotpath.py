@@ -1,5 +1,6 @@
 """The C hot path (``control/_hotpath.c``) equals the Python reference classes, which the other
-tests check against MuJoCo itself (mj_jac, mj_jacSite, mj_rne, mju_subQuat).
+tests check against MuJoCo itself (mj_jac, mj_jacSite, mj_rne, mju_subQuat), and the PD targets'
+ramps equal ``MoveRamp.advance_reference`` (which tests/test_move_ramp.py checks against the pose).
 
 Checked on live climbing states: several instants of a crosswise climb, so that Fixed, Moving,
 Swinging and Reached / Gave-Up limbs, two to four grips and the touch-wall force all occur.
@@ -14,9 +15,11 @@ import pytest
 from conftest import per_mutant
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.pd import PdTargets
 from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE, strength_scale
 from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.move_ramp import MoveRamp, linear, minimum_jerk
 from wallclimb.simulation.simulator import ClimbSimulation
 
 SAMPLE_TIMES_S = np.arange(0.1, 4.0, 0.13)
@@ -223,3 +226,60 @@ def test_touch_bound_in_c_equals_python_reference_while_climbing() -> None:
             bounded += s < 1.0
             unbounded += s == 1.0
     assert bounded >= 3 and unbounded > 10  # both branches of the bound were compared
+
+
+# --------------------------------------------------------------------------- the PD targets' ramps
+def _ramp_outputs(ramp: MoveRamp, pd: PdTargets, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(angle, quat) after the C ``advance`` and after the numpy ``advance_reference``, from the same targets."""
+    angle, quat = pd.angle.copy(), pd.quat.copy()
+    done_c = ramp.advance(pd, t_s)
+    c_out = pd.angle.copy(), pd.quat.copy()
+    pd.angle[:], pd.quat[:] = angle, quat
+    done_py = ramp.advance_reference(pd, t_s)
+    assert done_c == done_py
+    return (*c_out, pd.angle.copy(), pd.quat.copy())
+
+
+def test_move_ramps_in_c_equal_python_reference_while_climbing() -> None:
+    """Every Moving and Swinging ramp of a crosswise climb's first 2.5 s, at every tick: C's targets
+    are numpy's (``MoveRamp.advance_reference``) to rounding."""
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=2.5))
+    c = sim.controller
+    compared = moved = 0
+    while sim.data.time < 2.5:
+        assert sim.step_tick()
+        for ramp in list(c._move_ramps.values()):
+            before = c.pd.angle.copy()
+            a_c, q_c, a_py, q_py = _ramp_outputs(ramp, c.pd, float(sim.data.time) + 0.5 * sim.config.control_dt_s)
+            np.testing.assert_allclose(a_c, a_py, rtol=0, atol=1e-14)
+            np.testing.assert_allclose(q_c, q_py, rtol=0, atol=1e-14)
+            compared += 1
+            moved += np.abs(a_c - before).max() > 1e-6
+    assert compared > 100 and moved > 50  # real ramps, many ticks
+
+
+@pytest.mark.parametrize("turn_rad", [0.0, 1e-3, 0.5, 2.5])
+@pytest.mark.parametrize("profile", [minimum_jerk, linear])
+def test_move_ramp_in_c_equals_python_reference_on_built_ramps(turn_rad: float, profile: object) -> None:
+    """Built ramps of every ball joint of the body by ``turn_rad`` about a random axis (0 and 1e-3: the
+    normalised blend for nearly the same orientation; 2.5: a goal on the other hemisphere, the short way)
+    and every hinge: the C ramp equals the reference over the whole ramp, and arrives at the goal."""
+    from _climber_helpers import axis_angle_quat, quat_mul
+
+    sim = _edge_sim()
+    pd, nu = sim.controller.pd, sim.climber.nu
+    rng = np.random.default_rng(7)
+    nb = len(sim.climber.ball_joints)
+    qa = [pd.quat[k].copy() for k in range(nb)]
+    qb = [-quat_mul(q, axis_angle_quat(rng.normal(size=3), turn_rad)) for q in qa]  # -q: the same rotation
+    hinges = np.arange(0, nu, 3)
+    start, goal = rng.uniform(-1, 1, len(hinges)), rng.uniform(-1, 1, len(hinges))
+    ramp = MoveRamp(1.0, 0.4, hinges, start, goal, list(range(nb)), qa, qb, profile)  # type: ignore[arg-type]
+    for t_s in np.linspace(0.9, 1.5, 31):
+        a_c, q_c, a_py, q_py = _ramp_outputs(ramp, pd, float(t_s))
+        np.testing.assert_allclose(a_c, a_py, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(q_c, q_py, rtol=0, atol=1e-14)
+        pd.angle[:], pd.quat[:] = a_c, q_c
+    np.testing.assert_allclose(pd.angle[hinges], goal, atol=1e-15)
+    for k in range(nb):
+        assert abs(abs(float(pd.quat[k] @ qb[k])) - 1.0) < 1e-12

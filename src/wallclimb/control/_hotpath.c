@@ -580,3 +580,39 @@ void wc_effort_update(wc_effort* e) {
   e->work += w * e->dt;
   e->ticks += 1;
 }
+
+/* One limb's ramp of PD targets at profile value s (simulation/move_ramp.py, MoveRamp.advance_reference,
+ * is the reference): hinges  angle_j = q0_j + s (q1_j - q0_j);
+ * balls   quat_b = (sin((1 - s) th) qa + sin(s th) qb) / sin th   (slerp; th = 0: normalised blend). */
+typedef struct {
+  int nhinge;
+  int nball;
+  const int* hinges;   /* nhinge: actuators */
+  const double* start; /* nhinge */
+  const double* span;  /* nhinge: goal - start */
+  const int* balls;    /* nball: rows of angle's PdTargets.quat */
+  const double* qa;    /* nball x 4: start quaternions */
+  const double* qb;    /* nball x 4: goals, on the start's hemisphere */
+  const double* th;    /* nball: angle between them (0: nearly the same orientation) */
+  const double* sin_th;/* nball */
+  double* angle;       /* PdTargets.angle (nu) */
+  double* quat;        /* PdTargets.quat (nball of the body x 4) */
+} wc_ramp;
+
+void wc_ramp_advance(const wc_ramp* r, double s) {
+  for (int j = 0; j < r->nhinge; j++) r->angle[r->hinges[j]] = r->start[j] + s * r->span[j];
+  for (int b = 0; b < r->nball; b++) {
+    const double* qa = r->qa + 4 * b;
+    const double* qb = r->qb + 4 * b;
+    double* out = r->quat + 4 * r->balls[b];
+    double q[4];
+    if (r->th[b] == 0.0) {
+      for (int k = 0; k < 4; k++) q[k] = qa[k] + s * (qb[k] - qa[k]);
+      double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      for (int k = 0; k < 4; k++) out[k] = q[k] / n;
+    } else {
+      double wa = sin((1.0 - s) * r->th[b]), wb = sin(s * r->th[b]);
+      for (int k = 0; k < 4; k++) out[k] = (wa * qa[k] + wb * qb[k]) / r->sin_th[b];
+    }
+  }
+}

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wallclimb.control.hotpath import HotRamp
 from wallclimb.control.pd import PdTargets
 
 
@@ -58,9 +59,23 @@ class MoveRamp:
                 qb, d = -qb, -d
             th = math.acos(d) if d <= 0.9995 else 0.0  # above: nearly the same orientation
             self._arcs.append((qa, qb, th, math.sin(th)))
+        self._hot: HotRamp | None = None
 
     def advance(self, pd: PdTargets, t_s: float) -> bool:
-        """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived."""
+        """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived.
+
+        One call into the C hot path (:class:`~wallclimb.control.hotpath.HotRamp`, bound to ``pd`` on
+        the first call); :meth:`advance_reference` is the same in numpy.
+        """
+        tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
+        hot = self._hot
+        if hot is None or hot.pd is not pd:
+            hot = self._hot = HotRamp(pd, self.hinges, self.start_rad, self._span_rad, self.balls, self._arcs)
+        hot.advance(self.profile(tau))
+        return tau >= 1.0
+
+    def advance_reference(self, pd: PdTargets, t_s: float) -> bool:
+        """:meth:`advance` in numpy (the reference of the C path)."""
         tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
         s = self.profile(tau)
         pd.angle[self.hinges] = self.start_rad + s * self._span_rad
