@@ -200,7 +200,7 @@ def test_every_limb_reaching_at_once() -> None:
 
 
 def test_touch_bound_in_c_equals_python_reference_while_climbing() -> None:
-    """The touch-wall strength bound, computed in C, on the live ticks of a crosswise climb where it
+    """Eq. 3's force and its strength bound, computed in C, on the live ticks of a crosswise climb where it
     scales a reaching limb's force: the feed-forward and the controls equal the Python reference
     (``TouchWallControl.torques(..., bound)``: ``mj_applyFT``'s torques and ``strength_scale``), and the
     factor C reports is the reference's own ``strength_scale`` of the unscaled force."""
@@ -223,6 +223,9 @@ def test_touch_bound_in_c_equals_python_reference_while_climbing() -> None:
             damping = m.actuator_biasprm[e.chain, 2] * d.actuator_velocity[e.chain]
             s = strength_scale(tau, damping, m.actuator_forcerange[e.chain, 1], TOUCH_STRENGTH_SHARE)
             assert hot.touch_scale[k] == pytest.approx(s, rel=1e-9, abs=1e-12)
+            # Eq. 3's force, computed in C, is the reference's (mj_objectVelocity), times the factor.
+            np.testing.assert_allclose(hot.touch_forces[k], s * c.touch.force(d, e), rtol=1e-9, atol=1e-9)
+            np.testing.assert_array_equal(hot.touch_points[k], d.site_xpos[e.site])
             bounded += s < 1.0
             unbounded += s == 1.0
     assert bounded >= 3 and unbounded > 10  # both branches of the bound were compared

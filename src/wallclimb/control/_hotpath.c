@@ -6,7 +6,8 @@
  *   3. grip support (control/support.py):   f = effort-optimal (wc_distribute) or least-norm grip forces
  *                                           for the desired wrench b,
  *                                           tau_i -= a_i . ((p_k - q_i) x f_k) over each grip's path
- *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += s a_i . ((p - q_i) x F) over the limb chain, with the
+ *   4. touch-wall (Eq. 3, Sec. V-D):        F = kp (p_w - p) - kd v at each reaching effector site p,
+ *                                           tau_i += s a_i . ((p - q_i) x F) over the limb chain, with the
  *                                           strength bound s of touch_wall.strength_scale (1 without it)
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
  * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
@@ -64,8 +65,8 @@ typedef struct {
   double sum_weights;
   /* touch-wall forces of reaching effectors (set by Python each tick) */
   int ntouch;
-  const double* touch_points;  /* ntouch x 3 */
-  double* touch_forces;        /* ntouch x 3 (scaled in place by the strength bound) */
+  double* touch_points;        /* out: ntouch x 3, the effector sites */
+  double* touch_forces;        /* out: ntouch x 3, Eq. 3's forces (times the strength bound) */
   const unsigned char* touch_mask; /* ntouch x nu: the limb chain */
   /* PD targets (owned by Python) */
   const double* angle;         /* nu, hinge targets */
@@ -105,6 +106,15 @@ typedef struct {
   const double* bias_velocity; /* nu: biasprm[:, 2] = -kd, so the damping torque is bias_velocity * v */
   const double* limit;         /* nu: strength, N m */
   double* touch_scale;         /* out: ntouch, the factor s applied to each touch force */
+  /* touch-wall force, Eq. 3 (touch_wall.TouchWallControl.force is the reference) */
+  const double* site_xpos;     /* live, nsite x 3 */
+  const int* touch_effector;   /* ntouch: effector of each touch force (set by Python with the reaching set) */
+  const int* effector_site;    /* neff */
+  const int* effector_root;    /* neff: body_rootid of the site's body (cvel is about its subtree COM) */
+  const int* effector_body;    /* neff: the site's body */
+  const double* touch_kp;      /* neff: N/m */
+  const double* touch_kd;      /* neff: N s/m */
+  double y_min, y_max, z_min, z_max; /* the wall face's extent, less its margin */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -458,12 +468,30 @@ static double touch_scale(const wc_hot* h, const double* tau, const unsigned cha
   return fmin(1.0, fmax(0.0, s));
 }
 
+/* Eq. 3 at effector e: F = kp (p_w - p) - kd v, p_w the projection of the site p on the wall face x = 0
+ * (clamped to its extent), v the site's linear velocity (mj_objectVelocity: cvel's linear part moved
+ * from the subtree COM c to p, v = v_c - (p - c) x w). */
+static void touch_force(const wc_hot* h, int e, double* p, double* f) {
+  const double* x = h->site_xpos + 3 * h->effector_site[e];
+  const double* cv = h->cvel + 6 * h->effector_body[e];
+  const double* c = h->subtree_com + 3 * h->effector_root[e];
+  p[0] = x[0];
+  p[1] = x[1];
+  p[2] = x[2];
+  double dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
+  double v[3] = {cv[3] - (dy * cv[2] - dz * cv[1]), cv[4] - (dz * cv[0] - dx * cv[2]), cv[5] - (dx * cv[1] - dy * cv[0])};
+  double target[3] = {0.0, fmin(fmax(p[1], h->y_min), h->y_max), fmin(fmax(p[2], h->z_min), h->z_max)};
+  double kp = h->touch_kp[e], kd = h->touch_kd[e];
+  for (int i = 0; i < 3; i++) f[i] = kp * (target[i] - p[i]) - kd * v[i];
+}
+
 void wc_touch(wc_hot* h) {
   double tau[WC_MAX_NU];
   for (int k = 0; k < h->ntouch; k++) {
     const unsigned char* mask = h->touch_mask + h->nu * k;
-    const double* p = h->touch_points + 3 * k;
+    double* p = h->touch_points + 3 * k;
     double* f = h->touch_forces + 3 * k;
+    touch_force(h, h->touch_effector[k], p, f);
     for (int i = 0; i < h->nu; i++) {
       if (!mask[i]) continue;
       const double* a = h->axis_world + 3 * i;

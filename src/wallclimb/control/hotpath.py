@@ -1,8 +1,9 @@
 """The control tick's numeric hot path, in C (``_hotpath.c``, built at install, loaded with ctypes).
 
 One call per tick computes the DOF frames, gravity compensation (:mod:`gravity`), the grip support
-(:mod:`support`), the touch-wall torques with their strength bound (:mod:`touch_wall`) and the PD controls
-(:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's live arrays through pointers taken once.
+(:mod:`support`), the touch-wall forces with their strength bound and their torques (:mod:`touch_wall`)
+and the PD controls (:class:`~wallclimb.control.pd.PdTargets`), and the PD targets' ramps
+(:class:`HotRamp`), reading MuJoCo's live arrays through pointers taken once.
 The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
 agree and, through them, MuJoCo's own Jacobians.
 """
@@ -106,6 +107,17 @@ class _Hot(ctypes.Structure):
         ("bias_velocity", _P),
         ("limit", _P),
         ("touch_scale", _P),
+        ("site_xpos", _P),
+        ("touch_effector", _P),
+        ("effector_site", _P),
+        ("effector_root", _P),
+        ("effector_body", _P),
+        ("touch_kp", _P),
+        ("touch_kd", _P),
+        ("y_min", ctypes.c_double),
+        ("y_max", ctypes.c_double),
+        ("z_min", ctypes.c_double),
+        ("z_max", ctypes.c_double),
     ]
 
 
@@ -262,7 +274,9 @@ class HotPath:
         self._centroid = np.zeros(3)
         self._inverse = np.zeros(6)
         self.touch_points = np.zeros((neff, 3))
+        """This tick's sites of the reaching effectors (world, m; the first :attr:`_h.ntouch` rows)."""
         self.touch_forces = np.zeros((neff, 3))
+        """This tick's touch-wall forces :math:`s F_v` of the reaching effectors (N, world), from C."""
         self._touch_mask = np.zeros((neff, nu), dtype=np.uint8)
         self.touch_scale = np.ones(neff)
         """The strength bound's factor of each reaching effector's touch force this tick (1: not scaled)."""
@@ -270,6 +284,16 @@ class HotPath:
         h.actuator_velocity = _ptr(data.actuator_velocity)
         h.bias_velocity = own(m.actuator_biasprm[:, 2], np.float64)
         h.limit = own(m.actuator_forcerange[:, 1], np.float64)
+        h.site_xpos = _ptr(data.site_xpos)
+        self._touch_effector = np.zeros(neff, dtype=np.int32)
+        h.touch_effector = _ptr(self._touch_effector)
+        effectors = climber.effectors
+        h.effector_site = own(np.array([e.site for e in effectors]), np.int32)
+        h.effector_body = own(np.array([m.site_bodyid[e.site] for e in effectors]), np.int32)
+        h.effector_root = own(np.array([m.body_rootid[m.site_bodyid[e.site]] for e in effectors]), np.int32)
+        h.touch_kp = own(np.array([touch._kp[e.name] for e in effectors]), np.float64)
+        h.touch_kd = own(np.array([touch._kd[e.name] for e in effectors]), np.float64)
+        (h.y_min, h.y_max), (h.z_min, h.z_max) = touch._y_range, touch._z_range
         self._chain_masks = []
         for e in climber.effectors:
             mask = np.zeros(nu, dtype=np.uint8)
@@ -380,6 +404,7 @@ class HotPath:
         self._reaching = list(reaching)
         for k, i in enumerate(reaching):
             self._touch_mask[k] = self._chain_masks[i]
+            self._touch_effector[k] = i
         self._h.ntouch = len(reaching)
 
     @property
@@ -407,14 +432,6 @@ class HotPath:
 
     def tick(self) -> None:
         """Feed-forward and controls for this tick, written into ``data.ctrl``."""
-        d = self._data
-        c = self._c
-        if self._reaching:
-            touch = self._touch
-            for k, i in enumerate(self._reaching):
-                e = c.effectors[i]
-                self.touch_points[k] = d.site_xpos[e.site]
-                self.touch_forces[k] = touch.force(d, e)
         if self._h.npoints:
-            mujoco.mj_subtreeVel(c.model, d)  # the posture term needs the COM velocity
+            mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)
