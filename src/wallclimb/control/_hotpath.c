@@ -644,3 +644,40 @@ void wc_ramp_advance(const wc_ramp* r, double s) {
     }
   }
 }
+
+/* Grip-force meter of one control tick (simulation/grip_forces.py; grip_forces() is the reference
+ * decoding): F_e = sum of the effector's equality rows' efc_force (three per connect), |F_e|, its peak,
+ * and the peak of its moving sum over the last `window` ticks (a ring buffer). */
+typedef struct {
+  int neff;
+  int window;
+  int nblocks;             /* ne / 3 of the current grips */
+  const int* block_effector; /* nblocks: effector of each 3-row block, or -1 */
+  double* ring;            /* window x neff */
+  double* sum;             /* neff: sum of the ring's rows */
+  double* peak;            /* neff: peak |F_e|, N */
+  double* peak_average;    /* neff: peak of sum / window once a whole window has passed, N */
+  int slot;
+  long ticks;
+} wc_grip_meter;
+
+void wc_grip_meter_update(wc_grip_meter* g, const double* efc_force) {
+  double f[3 * WC_MAX_EFFECTORS] = {0.0};
+  for (int r = 0; r < g->nblocks; r++) {
+    int e = g->block_effector[r];
+    if (e < 0) continue;
+    for (int j = 0; j < 3; j++) f[3 * e + j] += efc_force[3 * r + j];
+  }
+  double* old = g->ring + g->neff * g->slot;
+  g->slot = (g->slot + 1) % g->window;
+  g->ticks += 1;
+  int full = g->ticks >= g->window;
+  for (int i = 0; i < g->neff; i++) {
+    const double* fi = f + 3 * i;
+    double v = sqrt(fi[0] * fi[0] + fi[1] * fi[1] + fi[2] * fi[2]);
+    if (v > g->peak[i]) g->peak[i] = v;
+    g->sum[i] += v - old[i];
+    old[i] = v;
+    if (full && g->sum[i] > g->peak_average[i] * g->window) g->peak_average[i] = g->sum[i] / g->window;
+  }
+}

@@ -24,12 +24,15 @@ come first in MuJoCo's constraint arrays (``data.ne`` of them), three per active
 
 from __future__ import annotations
 
-import math
+import ctypes
 
 import mujoco
 import numpy as np
 
+from wallclimb.control.hotpath import library
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
+
+_MAX_EFFECTORS = 4  # WC_MAX_EFFECTORS in control/_hotpath.c
 
 AVERAGE_WINDOW_S = 0.5
 """Length of the moving average of :attr:`GripForceMeter.peak_average_bw`."""
@@ -57,11 +60,27 @@ def grip_forces(data: mujoco.MjData, eq_effector: np.ndarray, n_effectors: int) 
     return out
 
 
+class _Meter(ctypes.Structure):
+    _fields_ = [
+        ("neff", ctypes.c_int),
+        ("window", ctypes.c_int),
+        ("nblocks", ctypes.c_int),
+        ("block_effector", ctypes.c_void_p),
+        ("ring", ctypes.c_void_p),
+        ("sum", ctypes.c_void_p),
+        ("peak", ctypes.c_void_p),
+        ("peak_average", ctypes.c_void_p),
+        ("slot", ctypes.c_int),
+        ("ticks", ctypes.c_long),
+    ]
+
+
 class GripForceMeter:
     """Peak grip force per effector, and peak of its moving average, in body weights.
 
-    Per tick the equality rows are summed per effector by one small matrix product (cached per set
-    of active grips, checked against ``efc_id``); the rest is plain floats for four effectors.
+    Per tick one call into the C hot path (``wc_grip_meter_update``) sums the equality rows per
+    effector (the effector of each three-row block is cached per set of active grips, checked against
+    ``efc_id``) and keeps the peaks and the moving sum's ring buffer.
     """
 
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, control_dt_s: float) -> None:
@@ -70,6 +89,8 @@ class GripForceMeter:
         self._active = data.eq_active  # live view
         self.names = [e.name for e in climber.effectors]
         k = len(self.names)
+        if k > _MAX_EFFECTORS:
+            raise ValueError(f"{k} effectors exceed the grip-force meter's buffer of {_MAX_EFFECTORS}")
         self._eq_effector = np.full(m.neq, -1, dtype=np.int64)
         for i, e in enumerate(climber.effectors):
             self._eq_effector[list(e.grip_eqs)] = i
@@ -77,59 +98,52 @@ class GripForceMeter:
                 raise ValueError(f"grip equality of {e.name} is not a connect constraint")
         self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self._window = max(1, round(AVERAGE_WINDOW_S / control_dt_s))
-        self._ring = [[0.0] * k for _ in range(self._window)]
-        self._sum = [0.0] * k
-        self._slot = 0
-        self._ticks = 0
+        self._ring = np.zeros((self._window, k))
+        self._sum = np.zeros(k)
+        self.peak_n = np.zeros(k)
+        """Peak :math:`|F_e|` so far (N)."""
+        self.peak_average_n = np.zeros(k)
+        """Peak of the 0.5 s moving average of :math:`|F_e|` so far (N)."""
+        g = _Meter()
+        g.neff, g.window = k, self._window
+        g.ring, g.sum = self._ring.ctypes.data, self._sum.ctypes.data
+        g.peak, g.peak_average = self.peak_n.ctypes.data, self.peak_average_n.ctypes.data
+        self._g = g
+        self._ref = ctypes.byref(g)
+        lib = library()
+        self._fn = lib.wc_grip_meter_update
+        self._fn.argtypes = [ctypes.POINTER(_Meter), ctypes.POINTER(ctypes.c_double)]
+        self._fn.restype = None
         self._maps: dict[bytes, tuple[int, np.ndarray]] = {}
-        self.peak_n = [0.0] * k
-        self.peak_average_n = [0.0] * k
+        self._key = b""
 
     def _map(self, key: bytes) -> tuple[int, np.ndarray]:
-        """``ne`` and the (3 k, ne) matrix summing the equality rows into each effector's force."""
-        d, ne, k = self._data, int(self._data.ne), len(self.names)
+        """``ne`` and the effector of each three-row block of the equality rows (-1: not a grip)."""
+        d, ne = self._data, int(self._data.ne)
         if (
             ne != 3 * int(self._active.sum())
             or d.efc_type[:ne].tolist() != [int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)] * ne
         ):
             raise ValueError("grip equality rows are not the first rows of the constraint arrays")
-        out = np.zeros((3 * k, ne))
-        for r, eq in enumerate(d.efc_id[:ne:3].tolist()):
-            i = int(self._eq_effector[eq])
-            if i >= 0:
-                out[3 * i : 3 * i + 3, 3 * r : 3 * r + 3] = np.eye(3)
-        self._maps[key] = (ne, out)
-        return ne, out
+        blocks = np.ascontiguousarray(self._eq_effector[d.efc_id[:ne:3]], dtype=np.int32)
+        self._maps[key] = (ne, blocks)
+        return ne, blocks
 
     def update(self) -> None:
         """Read this tick's grip forces (call once per control tick, after the step)."""
-        k = len(self.names)
         key = self._active.tobytes()
-        cached = self._maps.get(key)
-        ne, mat = self._map(key) if cached is None else cached
-        if ne:
-            f = (mat @ self._data.efc_force[:ne]).tolist()
-            mags = [math.sqrt(f[3 * i] ** 2 + f[3 * i + 1] ** 2 + f[3 * i + 2] ** 2) for i in range(k)]
-        else:
-            mags = [0.0] * k
-        old = self._ring[self._slot]
-        self._ring[self._slot] = mags
-        self._slot = (self._slot + 1) % self._window
-        self._ticks += 1
-        full = self._ticks >= self._window  # a whole 0.5 s window
-        peak, peak_avg, total = self.peak_n, self.peak_average_n, self._sum
-        for i in range(k):
-            v = mags[i]
-            if v > peak[i]:
-                peak[i] = v
-            total[i] += v - old[i]
-            if full and total[i] > peak_avg[i] * self._window:
-                peak_avg[i] = total[i] / self._window
+        if key != self._key:
+            ne, blocks = self._maps.get(key) or self._map(key)
+            self._g.nblocks = ne // 3
+            self._g.block_effector = blocks.ctypes.data
+            self._key = key
+        # efc_force lives in MuJoCo's arena: its address changes from step to step.
+        self._fn(self._ref, ctypes.c_double.from_buffer(self._data.efc_force) if self._g.nblocks else None)
 
     def peak_bw(self) -> dict[str, float]:
         """``{effector: peak |F_e| / (M g)}``."""
-        return {n: v / self._weight_n for n, v in zip(self.names, self.peak_n, strict=True)}
+        return {n: v / self._weight_n for n, v in zip(self.names, self.peak_n.tolist(), strict=True)}
 
     def peak_average_bw(self) -> dict[str, float]:
         """``{effector: peak 0.5 s average of |F_e| / (M g)}`` (0 for a run shorter than 0.5 s)."""
-        return {n: v / self._weight_n for n, v in zip(self.names, self.peak_average_n, strict=True)}
+        return {n: v / self._weight_n for n, v in zip(self.names, self.peak_average_n.tolist(), strict=True)}
