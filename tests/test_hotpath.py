@@ -286,3 +286,26 @@ def test_move_ramp_in_c_equals_python_reference_on_built_ramps(turn_rad: float, 
     np.testing.assert_allclose(pd.angle[hinges], goal, atol=1e-15)
     for k in range(nb):
         assert abs(abs(float(pd.quat[k] @ qb[k])) - 1.0) < 1e-12
+
+
+def test_route_modes_touch_target_force_goes_through_the_c_path() -> None:
+    """Route mode swaps in another force law (``TouchTargetControl``: to the target hold, not the wall):
+    its force comes from Python each tick and the C tick maps it to torques like the reference."""
+    from wallclimb.control.touch_target import TouchTargetControl
+    from wallclimb.routes import load_route
+
+    sim = ClimbSimulation(
+        SimulationConfig(strategy=load_strategy("crosswise"), duration_s=3.0, route=load_route("ladder"))
+    )
+    c, d = sim.controller, sim.data
+    assert isinstance(c.touch, TouchTargetControl) and c.hot._touch is c.touch
+    compared = 0
+    while d.time < 3.0 - 1e-9 and compared < 40:
+        assert sim.step_tick()
+        reaching = [i for i, f in enumerate(c.fsms) if f.state.is_reaching]
+        if reaching and c.touch.targets.get(c.climber.effectors[reaching[0]].name) is not None:
+            _assert_same(sim)
+            e = c.climber.effectors[reaching[0]]
+            np.testing.assert_allclose(c.hot.touch_forces[0], c.touch.force(d, e), rtol=1e-12, atol=1e-12)
+            compared += 1
+    assert compared >= 10

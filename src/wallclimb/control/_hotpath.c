@@ -65,8 +65,8 @@ typedef struct {
   double sum_weights;
   /* touch-wall forces of reaching effectors (set by Python each tick) */
   int ntouch;
-  double* touch_points;        /* out: ntouch x 3, the effector sites */
-  double* touch_forces;        /* out: ntouch x 3, Eq. 3's forces (times the strength bound) */
+  double* touch_points;        /* ntouch x 3, the effector sites (out, or in with touch_given) */
+  double* touch_forces;        /* ntouch x 3, Eq. 3's forces (out, or in with touch_given), times the bound */
   const unsigned char* touch_mask; /* ntouch x nu: the limb chain */
   /* PD targets (owned by Python) */
   const double* angle;         /* nu, hinge targets */
@@ -115,6 +115,7 @@ typedef struct {
   const double* touch_kp;      /* neff: N/m */
   const double* touch_kd;      /* neff: N s/m */
   double y_min, y_max, z_min, z_max; /* the wall face's extent, less its margin */
+  int touch_given;             /* 1: touch_points / touch_forces were set by Python (another force law) */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -491,7 +492,7 @@ void wc_touch(wc_hot* h) {
     const unsigned char* mask = h->touch_mask + h->nu * k;
     double* p = h->touch_points + 3 * k;
     double* f = h->touch_forces + 3 * k;
-    touch_force(h, h->touch_effector[k], p, f);
+    if (!h->touch_given) touch_force(h, h->touch_effector[k], p, f);
     for (int i = 0; i < h->nu; i++) {
       if (!mask[i]) continue;
       const double* a = h->axis_world + 3 * i;

@@ -118,6 +118,7 @@ class _Hot(ctypes.Structure):
         ("y_max", ctypes.c_double),
         ("z_min", ctypes.c_double),
         ("z_max", ctypes.c_double),
+        ("touch_given", ctypes.c_int),
     ]
 
 
@@ -232,7 +233,7 @@ class HotPath:
         self._c = climber
         self._data = data
         self._support = support
-        self._touch = touch
+        self._touch_law = touch
         m = climber.model
         nu = climber.nu
         if nu > _MAX_NU:
@@ -353,6 +354,7 @@ class HotPath:
         h.pose_out = _ptr(self.pose_out)
         self._keep = keep
         self._h = h
+        self._touch = touch
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
 
@@ -408,6 +410,19 @@ class HotPath:
         self._h.ntouch = len(reaching)
 
     @property
+    def _touch(self) -> TouchWallControl:
+        """The touch-wall force law. Eq. 3 (:class:`TouchWallControl` itself) runs in C; another one (route
+        mode's :class:`~wallclimb.control.touch_target.TouchTargetControl`, swapped in by its controller)
+        gives each reaching effector's force from Python every tick, and C bounds it and maps it to torques."""
+        return self._touch_law
+
+    @_touch.setter
+    def _touch(self, touch: TouchWallControl) -> None:
+        self._touch_law = touch
+        self._touch_in_python = type(touch) is not TouchWallControl
+        self._h.touch_given = int(self._touch_in_python)
+
+    @property
     def touch_bound(self) -> float | None:
         """Largest share of a chain joint's strength the touch-wall force may need (``None``: Eq. 3 as is).
 
@@ -432,6 +447,12 @@ class HotPath:
 
     def tick(self) -> None:
         """Feed-forward and controls for this tick, written into ``data.ctrl``."""
+        if self._touch_in_python and self._reaching:
+            d, touch = self._data, self._touch_law
+            for k, i in enumerate(self._reaching):
+                e = self._c.effectors[i]
+                self.touch_points[k] = d.site_xpos[e.site]
+                self.touch_forces[k] = touch.force(d, e)
         if self._h.npoints:
             mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)
