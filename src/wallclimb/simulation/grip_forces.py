@@ -132,13 +132,16 @@ class GripForceMeter:
     def update(self) -> None:
         """Read this tick's grip forces (call once per control tick, after the step)."""
         key = self._active.tobytes()
-        if key != self._key:
+        g = self._g
+        if key != self._key or self._data.ne != 3 * g.nblocks:
             ne, blocks = self._maps.get(key) or self._map(key)
-            self._g.nblocks = ne // 3
-            self._g.block_effector = blocks.ctypes.data
+            if ne != self._data.ne:  # the cached map of these grips no longer fits MuJoCo's rows
+                ne, blocks = self._map(key)
+            g.nblocks = ne // 3
+            g.block_effector = blocks.ctypes.data
             self._key = key
         # efc_force lives in MuJoCo's arena: its address changes from step to step.
-        self._fn(self._ref, ctypes.c_double.from_buffer(self._data.efc_force) if self._g.nblocks else None)
+        self._fn(self._ref, ctypes.c_double.from_buffer(self._data.efc_force) if g.nblocks else None)
 
     def peak_bw(self) -> dict[str, float]:
         """``{effector: peak |F_e| / (M g)}``."""
