@@ -2,8 +2,9 @@
 
 One call per tick computes the DOF frames, gravity compensation (:mod:`gravity`), the grip support
 (:mod:`support`), the touch-wall forces with their strength bound and their torques (:mod:`touch_wall`)
-and the PD controls (:class:`~wallclimb.control.pd.PdTargets`), and the PD targets' ramps
-(:class:`HotRamp`), reading MuJoCo's live arrays through pointers taken once.
+and the PD controls (:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's live arrays
+through pointers taken once. The same library holds the PD targets' ramps
+(:mod:`wallclimb.simulation.move_ramp`) and the effort and grip-force meters.
 The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
 agree and, through them, MuJoCo's own Jacobians.
 """
@@ -122,69 +123,6 @@ class _Hot(ctypes.Structure):
     ]
 
 
-class _Ramp(ctypes.Structure):
-    _fields_ = [
-        ("nhinge", ctypes.c_int),
-        ("nball", ctypes.c_int),
-        ("hinges", _P),
-        ("start", _P),
-        ("span", _P),
-        ("balls", _P),
-        ("qa", _P),
-        ("qb", _P),
-        ("th", _P),
-        ("sin_th", _P),
-        ("angle", _P),
-        ("quat", _P),
-    ]
-
-
-class HotRamp:
-    """One limb's ramp of PD targets, written by C (``wc_ramp_advance``).
-
-    :class:`~wallclimb.simulation.move_ramp.MoveRamp` holds the ramp; this binds its constants and
-    the targets of one :class:`PdTargets` (``angle``, ``quat``) once, so that a tick is one C call:
-    hinge targets :math:`q_0 + s (q_1 - q_0)` and ball targets :math:`\\mathrm{slerp}(q_a, q_b, s)`.
-    """
-
-    def __init__(
-        self,
-        pd: PdTargets,
-        hinges: np.ndarray,
-        start_rad: np.ndarray,
-        span_rad: np.ndarray,
-        balls: list[int],
-        arcs: list[tuple[np.ndarray, np.ndarray, float, float]],
-    ) -> None:
-        self._fn = library().wc_ramp_advance
-        nb = len(balls)
-        self._keep: list[np.ndarray] = [
-            np.ascontiguousarray(hinges, dtype=np.int32),
-            np.ascontiguousarray(start_rad, dtype=np.float64),
-            np.ascontiguousarray(span_rad, dtype=np.float64),
-            np.ascontiguousarray(balls, dtype=np.int32),
-            np.ascontiguousarray([a[0] for a in arcs], dtype=np.float64).reshape(nb, 4),
-            np.ascontiguousarray([a[1] for a in arcs], dtype=np.float64).reshape(nb, 4),
-            np.ascontiguousarray([a[2] for a in arcs], dtype=np.float64),
-            np.ascontiguousarray([a[3] for a in arcs], dtype=np.float64),
-        ]
-        r = _Ramp()
-        r.nhinge = len(self._keep[0])
-        r.nball = nb
-        for name, arr in zip(("hinges", "start", "span", "balls", "qa", "qb", "th", "sin_th"), self._keep, strict=True):
-            setattr(r, name, _ptr(arr))
-        r.angle = _ptr(pd.angle)
-        r.quat = _ptr(pd.quat)
-        self.pd = pd
-        """The targets written (the hot path's own ``PdTargets``: its arrays are never reallocated)."""
-        self._r = r
-        self._ref = ctypes.byref(r)
-
-    def advance(self, s: float) -> None:
-        """Write the targets at profile value ``s`` into :attr:`pd`."""
-        self._fn(self._ref, s)
-
-
 def _library() -> ctypes.CDLL:
     here = Path(__file__).parent
     for suffix in importlib.machinery.EXTENSION_SUFFIXES:
@@ -194,8 +132,6 @@ def _library() -> ctypes.CDLL:
             for fn in (lib.wc_tick, lib.wc_pose_metrics):
                 fn.argtypes = [ctypes.POINTER(_Hot)]
                 fn.restype = None
-            lib.wc_ramp_advance.argtypes = [ctypes.POINTER(_Ramp), ctypes.c_double]
-            lib.wc_ramp_advance.restype = None
             return lib
     raise WallclimbError(f"wallclimb's compiled hot path is missing in {here}; reinstall with `pip install -e .`")
 

@@ -13,14 +13,86 @@ targets along the great circle, :math:`\\mathrm{slerp}(q_0, q_1, s)`.
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from wallclimb.control.hotpath import HotRamp
+from wallclimb.control.hotpath import library
 from wallclimb.control.pd import PdTargets
+
+
+class _Ramp(ctypes.Structure):
+    _fields_ = [
+        ("nhinge", ctypes.c_int),
+        ("nball", ctypes.c_int),
+        ("hinges", ctypes.c_void_p),
+        ("start", ctypes.c_void_p),
+        ("span", ctypes.c_void_p),
+        ("balls", ctypes.c_void_p),
+        ("qa", ctypes.c_void_p),
+        ("qb", ctypes.c_void_p),
+        ("th", ctypes.c_void_p),
+        ("sin_th", ctypes.c_void_p),
+        ("angle", ctypes.c_void_p),
+        ("quat", ctypes.c_void_p),
+    ]
+
+
+def _ramp_function() -> Callable[..., None]:
+    fn = library().wc_ramp_advance
+    fn.argtypes = [ctypes.POINTER(_Ramp), ctypes.c_double]
+    fn.restype = None
+    return fn
+
+
+class HotRamp:
+    """One limb's ramp of PD targets, written by the C hot path (``wc_ramp_advance`` in ``control/_hotpath.c``).
+
+    :class:`MoveRamp` holds the ramp; this binds its constants and
+    the targets of one :class:`PdTargets` (``angle``, ``quat``) once, so that a tick is one C call:
+    hinge targets :math:`q_0 + s (q_1 - q_0)` and ball targets :math:`\\mathrm{slerp}(q_a, q_b, s)`
+    (:meth:`MoveRamp.advance_reference` is the same in numpy).
+    """
+
+    def __init__(
+        self,
+        pd: PdTargets,
+        hinges: np.ndarray,
+        start_rad: np.ndarray,
+        span_rad: np.ndarray,
+        balls: list[int],
+        arcs: list[tuple[np.ndarray, np.ndarray, float, float]],
+    ) -> None:
+        self._fn = _ramp_function()
+        nb = len(balls)
+        self._keep: list[np.ndarray] = [
+            np.ascontiguousarray(hinges, dtype=np.int32),
+            np.ascontiguousarray(start_rad, dtype=np.float64),
+            np.ascontiguousarray(span_rad, dtype=np.float64),
+            np.ascontiguousarray(balls, dtype=np.int32),
+            np.ascontiguousarray([a[0] for a in arcs], dtype=np.float64).reshape(nb, 4),
+            np.ascontiguousarray([a[1] for a in arcs], dtype=np.float64).reshape(nb, 4),
+            np.ascontiguousarray([a[2] for a in arcs], dtype=np.float64),
+            np.ascontiguousarray([a[3] for a in arcs], dtype=np.float64),
+        ]
+        r = _Ramp()
+        r.nhinge = len(self._keep[0])
+        r.nball = nb
+        for name, arr in zip(("hinges", "start", "span", "balls", "qa", "qb", "th", "sin_th"), self._keep, strict=True):
+            setattr(r, name, arr.ctypes.data)
+        r.angle = pd.angle.ctypes.data
+        r.quat = pd.quat.ctypes.data
+        self.pd = pd
+        """The targets written (the hot path's own ``PdTargets``: its arrays are never reallocated)."""
+        self._r = r
+        self._ref = ctypes.byref(r)
+
+    def advance(self, s: float) -> None:
+        """Write the targets at profile value ``s`` into :attr:`pd`."""
+        self._fn(self._ref, s)
 
 
 def minimum_jerk(tau: float) -> float:
@@ -64,7 +136,7 @@ class MoveRamp:
     def advance(self, pd: PdTargets, t_s: float) -> bool:
         """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived.
 
-        One call into the C hot path (:class:`~wallclimb.control.hotpath.HotRamp`, bound to ``pd`` on
+        One call into the C hot path (:class:`HotRamp`, bound to ``pd`` on
         the first call); :meth:`advance_reference` is the same in numpy.
         """
         tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
