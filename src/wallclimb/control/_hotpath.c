@@ -6,7 +6,9 @@
  *   3. grip support (control/support.py):   f = effort-optimal (wc_distribute) or least-norm grip forces
  *                                           for the desired wrench b,
  *                                           tau_i -= a_i . ((p_k - q_i) x f_k) over each grip's path
- *   4. touch-wall (Eq. 3, Sec. V-D):        tau_i += a_i . ((p - q_i) x F) over the limb chain
+ *   4. touch-wall (Eq. 3, Sec. V-D):        F = kp (p_w - p) - kd v at each reaching effector site p,
+ *                                           tau_i += s a_i . ((p - q_i) x F) over the limb chain, with the
+ *                                           strength bound s of touch_wall.strength_scale (1 without it)
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
  * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
  * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in control/*.py.
@@ -63,8 +65,8 @@ typedef struct {
   double sum_weights;
   /* touch-wall forces of reaching effectors (set by Python each tick) */
   int ntouch;
-  const double* touch_points;  /* ntouch x 3 */
-  const double* touch_forces;  /* ntouch x 3 */
+  double* touch_points;        /* ntouch x 3, the effector sites (out, or in with touch_given) */
+  double* touch_forces;        /* ntouch x 3, Eq. 3's forces (out, or in with touch_given), times the bound */
   const unsigned char* touch_mask; /* ntouch x nu: the limb chain */
   /* PD targets (owned by Python) */
   const double* angle;         /* nu, hinge targets */
@@ -97,6 +99,23 @@ typedef struct {
   const double* caps;          /* neff: magnitude cap, N (inf: none) */
   double* point_force;         /* out: npoints x 3 */
   int sweeps;                  /* out: rows the active set took in during the last solve */
+  /* touch-wall strength bound (touch_wall.strength_scale is the reference) */
+  int touch_bounded;           /* 0: Eq. 3 as is */
+  double touch_fraction;       /* f: share of each chain joint's strength the force may need */
+  const double* actuator_velocity; /* live */
+  const double* bias_velocity; /* nu: biasprm[:, 2] = -kd, so the damping torque is bias_velocity * v */
+  const double* limit;         /* nu: strength, N m */
+  double* touch_scale;         /* out: ntouch, the factor s applied to each touch force */
+  /* touch-wall force, Eq. 3 (touch_wall.TouchWallControl.force is the reference) */
+  const double* site_xpos;     /* live, nsite x 3 */
+  const int* touch_effector;   /* ntouch: effector of each touch force (set by Python with the reaching set) */
+  const int* effector_site;    /* neff */
+  const int* effector_root;    /* neff: body_rootid of the site's body (cvel is about its subtree COM) */
+  const int* effector_body;    /* neff: the site's body */
+  const double* touch_kp;      /* neff: N/m */
+  const double* touch_kd;      /* neff: N s/m */
+  double y_min, y_max, z_min, z_max; /* the wall face's extent, less its margin */
+  int touch_given;             /* 1: touch_points / touch_forces were set by Python (another force law) */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -432,9 +451,64 @@ void wc_distribute(wc_hot* h) {
   }
 }
 
+/* The strength bound of one touch force, given its chain torques tau (touch_wall.strength_scale):
+ *   s = clip(min_{j: |tau_j| > 1e-12} (f tau_max,j - sign(tau_j) o_j) / |tau_j|, 0, 1),
+ * o_j = bias_velocity_j v_j the joint's damping torque (in Reached the PD follows the limb). */
+static double touch_scale(const wc_hot* h, const double* tau, const unsigned char* mask) {
+  double s = INFINITY;
+  for (int i = 0; i < h->nu; i++) {
+    if (!mask[i]) continue;
+    double mag = fabs(tau[i]);
+    if (!(mag > 1e-12)) continue;
+    double other = h->bias_velocity[i] * h->actuator_velocity[i];
+    double room = h->touch_fraction * h->limit[i] - (tau[i] > 0.0 ? other : -other);
+    double r = room / mag;
+    if (r < s) s = r;
+  }
+  if (s == INFINITY) return 1.0;
+  return fmin(1.0, fmax(0.0, s));
+}
+
+/* Eq. 3 at effector e: F = kp (p_w - p) - kd v, p_w the projection of the site p on the wall face x = 0
+ * (clamped to its extent), v the site's linear velocity (mj_objectVelocity: cvel's linear part moved
+ * from the subtree COM c to p, v = v_c - (p - c) x w). */
+static void touch_force(const wc_hot* h, int e, double* p, double* f) {
+  const double* x = h->site_xpos + 3 * h->effector_site[e];
+  const double* cv = h->cvel + 6 * h->effector_body[e];
+  const double* c = h->subtree_com + 3 * h->effector_root[e];
+  p[0] = x[0];
+  p[1] = x[1];
+  p[2] = x[2];
+  double dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
+  double v[3] = {cv[3] - (dy * cv[2] - dz * cv[1]), cv[4] - (dz * cv[0] - dx * cv[2]), cv[5] - (dx * cv[1] - dy * cv[0])};
+  double target[3] = {0.0, fmin(fmax(p[1], h->y_min), h->y_max), fmin(fmax(p[2], h->z_min), h->z_max)};
+  double kp = h->touch_kp[e], kd = h->touch_kd[e];
+  for (int i = 0; i < 3; i++) f[i] = kp * (target[i] - p[i]) - kd * v[i];
+}
+
 void wc_touch(wc_hot* h) {
-  for (int k = 0; k < h->ntouch; k++)
-    point_force(h, h->touch_points + 3 * k, h->touch_forces + 3 * k, 1.0, h->touch_mask + h->nu * k);
+  double tau[WC_MAX_NU];
+  for (int k = 0; k < h->ntouch; k++) {
+    const unsigned char* mask = h->touch_mask + h->nu * k;
+    double* p = h->touch_points + 3 * k;
+    double* f = h->touch_forces + 3 * k;
+    if (!h->touch_given) touch_force(h, h->touch_effector[k], p, f);
+    for (int i = 0; i < h->nu; i++) {
+      if (!mask[i]) continue;
+      const double* a = h->axis_world + 3 * i;
+      const double* q = h->xanchor + 3 * h->dof_joint[i];
+      double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
+      double mx = ry * f[2] - rz * f[1], my = rz * f[0] - rx * f[2], mz = rx * f[1] - ry * f[0];
+      tau[i] = a[0] * mx + a[1] * my + a[2] * mz; /* J^T F on the chain */
+    }
+    double s = h->touch_bounded ? touch_scale(h, tau, mask) : 1.0;
+    h->touch_scale[k] = s;
+    f[0] *= s;
+    f[1] *= s;
+    f[2] *= s;
+    for (int i = 0; i < h->nu; i++)
+      if (mask[i]) h->feedforward[i] += s * tau[i];
+  }
 }
 
 /* res such that qb * quat(res) = qa (MuJoCo's mju_subQuat). */
@@ -534,4 +608,77 @@ void wc_effort_update(wc_effort* e) {
   e->rms_sum += sqrt(s / e->nu);
   e->work += w * e->dt;
   e->ticks += 1;
+}
+
+/* One limb's ramp of PD targets at profile value s (simulation/move_ramp.py, MoveRamp.advance_reference,
+ * is the reference): hinges  angle_j = q0_j + s (q1_j - q0_j);
+ * balls   quat_b = (sin((1 - s) th) qa + sin(s th) qb) / sin th   (slerp; th = 0: normalised blend). */
+typedef struct {
+  int nhinge;
+  int nball;
+  const int* hinges;   /* nhinge: actuators */
+  const double* start; /* nhinge */
+  const double* span;  /* nhinge: goal - start */
+  const int* balls;    /* nball: rows of angle's PdTargets.quat */
+  const double* qa;    /* nball x 4: start quaternions */
+  const double* qb;    /* nball x 4: goals, on the start's hemisphere */
+  const double* th;    /* nball: angle between them (0: nearly the same orientation) */
+  const double* sin_th;/* nball */
+  double* angle;       /* PdTargets.angle (nu) */
+  double* quat;        /* PdTargets.quat (nball of the body x 4) */
+} wc_ramp;
+
+void wc_ramp_advance(const wc_ramp* r, double s) {
+  for (int j = 0; j < r->nhinge; j++) r->angle[r->hinges[j]] = r->start[j] + s * r->span[j];
+  for (int b = 0; b < r->nball; b++) {
+    const double* qa = r->qa + 4 * b;
+    const double* qb = r->qb + 4 * b;
+    double* out = r->quat + 4 * r->balls[b];
+    double q[4];
+    if (r->th[b] == 0.0) {
+      for (int k = 0; k < 4; k++) q[k] = qa[k] + s * (qb[k] - qa[k]);
+      double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      for (int k = 0; k < 4; k++) out[k] = q[k] / n;
+    } else {
+      double wa = sin((1.0 - s) * r->th[b]), wb = sin(s * r->th[b]);
+      for (int k = 0; k < 4; k++) out[k] = (wa * qa[k] + wb * qb[k]) / r->sin_th[b];
+    }
+  }
+}
+
+/* Grip-force meter of one control tick (simulation/grip_forces.py; grip_forces() is the reference
+ * decoding): F_e = sum of the effector's equality rows' efc_force (three per connect), |F_e|, its peak,
+ * and the peak of its moving sum over the last `window` ticks (a ring buffer). */
+typedef struct {
+  int neff;
+  int window;
+  int nblocks;             /* ne / 3 of the current grips */
+  const int* block_effector; /* nblocks: effector of each 3-row block, or -1 */
+  double* ring;            /* window x neff */
+  double* sum;             /* neff: sum of the ring's rows */
+  double* peak;            /* neff: peak |F_e|, N */
+  double* peak_average;    /* neff: peak of sum / window once a whole window has passed, N */
+  int slot;
+  long ticks;
+} wc_grip_meter;
+
+void wc_grip_meter_update(wc_grip_meter* g, const double* efc_force) {
+  double f[3 * WC_MAX_EFFECTORS] = {0.0};
+  for (int r = 0; r < g->nblocks; r++) {
+    int e = g->block_effector[r];
+    if (e < 0) continue;
+    for (int j = 0; j < 3; j++) f[3 * e + j] += efc_force[3 * r + j];
+  }
+  double* old = g->ring + g->neff * g->slot;
+  g->slot = (g->slot + 1) % g->window;
+  g->ticks += 1;
+  int full = g->ticks >= g->window;
+  for (int i = 0; i < g->neff; i++) {
+    const double* fi = f + 3 * i;
+    double v = sqrt(fi[0] * fi[0] + fi[1] * fi[1] + fi[2] * fi[2]);
+    if (v > g->peak[i]) g->peak[i] = v;
+    g->sum[i] += v - old[i];
+    old[i] = v;
+    if (full && g->sum[i] > g->peak_average[i] * g->window) g->peak_average[i] = g->sum[i] / g->window;
+  }
 }
