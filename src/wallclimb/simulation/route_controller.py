@@ -29,6 +29,8 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with these chang
    :data:`REREACH_S` re-plans likewise, for the nearest usable hold this reach has not tried yet (a
    foot that could not get onto one hold no longer alternates between the same two for the rest of
    the run while the other limbs wait for it).
+7. **One-sided feet in the least-norm split** (:mod:`wallclimb.control.route_support`): each tick the
+   split leaves out a holding foot it would ask to pull off its ledge, and the others carry the body.
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
 from wallclimb.control.holding_posture import HoldingPosture
 from wallclimb.control.reach_pose import ReachPose
+from wallclimb.control.route_support import OneSidedFeet
 from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
@@ -210,6 +213,25 @@ class RouteController(GripLimitedController):
             _RouteSensor(data, climber, e, mt) for e, mt in zip(climber.effectors, self._metrics, strict=True)
         ]
         self._sensors = [*self._route_sensors]
+        self.one_sided = OneSidedFeet(self.support, [e.name.endswith("foot") for e in climber.effectors], self.weight_n)
+        self._split_key: tuple[bool, ...] | None = None
+        if self.support.gains.distribution == "least-norm":
+            self._hot_tick = self.hot.tick
+            self.hot.tick = self._one_sided_tick  # type: ignore[method-assign]
+
+    def _one_sided_tick(self) -> None:
+        """The hot path's tick on the holding pattern less the feet that would pull (``control.route_support``)."""
+        frame = self.setup.frame
+        friction = [float(self.hold_friction[j]) if j >= 0 else 0.0 for j in self.held]
+        key = self.one_sided.active(self.data, self._holding_key, frame.normal, frame.up, friction)
+        if key != self._split_key:
+            self.hot.set_grips(key)
+            self._split_key = key
+        self._hot_tick()
+
+    def _grips_changed(self) -> None:
+        super()._grips_changed()
+        self._split_key = self._holding_key
 
     def _straight_reach(self, m: mujoco.MjModel) -> np.ndarray:
         d = mujoco.MjData(m)  # qpos0: every joint at zero, the limbs straight
