@@ -41,8 +41,10 @@ SWING_RAMP_S = {"crosswise": 0.4, "frog": 0.3, "three-to-one": 0.1, "async-frog"
 """Not in the paper (issue 13): Swinging's minimum-jerk ramp, where the strategy matrix showed it helps
 (leg-waiting-frog gained nothing; 0.3 s made three-to-one, leg-waiting-frog and async-frog 17-62 %
 slower, docs/effort.md)."""
-HANG_M = {"frog": 0.1}
+HANG_M: dict[str, float] = {}
 """Not in the paper (issue 13): the body hangs this much nearer the wall on its hands alone (docs/effort.md)."""
+HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e4}
+"""Not in the paper (issue 13): on its hands alone the grip split weighs the joints' effort above posture."""
 RELEASE_RAMP_S = {"crosswise": 0.15}
 """Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""
 
@@ -127,6 +129,7 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
             move_ramp=MOVE_RAMP_S.get(name, 0.0),
             swing_ramp=SWING_RAMP_S.get(name, 0.0),
             hang_m=HANG_M.get(name, 0.0),
+            hang_effort_weight=HANG_EFFORT_WEIGHT.get(name, 0.0),
             release_ramp=RELEASE_RAMP_S.get(name, 0.0),
         )
         assert s.timing(e) == want, e

@@ -3,9 +3,11 @@
 Truth: MuJoCo's own state. While both hands and no foot grip, half the body weight hangs from each
 hand, and its moment about the shoulder's flexion axis has the lever of the shoulder's distance
 from its grip across the wall (``xanchor`` of the shoulder joint against the grip site, both from
-MuJoCo's kinematics). frog with ``hang_m = 0.1`` must hang with the centre of mass
+MuJoCo's kinematics). frog (which no longer sets it) with ``hang_m = 0.1`` must hang with the centre of mass
 (``subtree_com``) and the shoulders nearer the wall, and so with a shorter lever and a smaller
-shoulder flexion torque (``actuator_force``), than the same strategy with ``hang_m = 0``.
+shoulder flexion torque (``actuator_force``), than the same strategy with ``hang_m = 0`` (both
+without frog's ``hang_effort_weight``, which trades the posture rows for the joints' effort:
+``tests/test_hang_effort.py``).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ SECONDS = 3.2
 
 def _hanging(hang_m: float, grip_distribution: str = "effort") -> tuple[ClimbSimulation, np.ndarray]:
     """Per control tick on both hands alone: COM x, shoulder-to-grip lever (m), |shoulder flexion torque| (N m)."""
-    text = builtin_text("frog").replace("hang_m = 0.1", f"hang_m = {hang_m}")
+    text = builtin_text("frog").replace("hang_effort_weight = 1e4", f"hang_m = {hang_m}")  # hang_m alone
     sim = ClimbSimulation(
         SimulationConfig(strategy=parse_strategy(text), duration_s=SECONDS, grip_distribution=grip_distribution)
     )
@@ -63,5 +65,5 @@ def test_the_least_norm_split_ignores_hang() -> None:
 
 def test_hang_is_validated() -> None:
     with pytest.raises(StrategyError, match=r"hang_m.*allowed: 0 <= hang_m <= 0.3"):
-        parse_strategy(builtin_text("frog").replace("hang_m = 0.1", "hang_m = -0.1"))
-    assert load_strategy("frog").timing("left_hand").hang_m == pytest.approx(0.1)
+        parse_strategy(builtin_text("frog").replace("hang_effort_weight = 1e4", "hang_m = -0.1"))
+    assert load_strategy("frog").timing("left_hand").hang_m == 0.0

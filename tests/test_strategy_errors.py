@@ -180,6 +180,11 @@ CASES: list[tuple[str, str, tuple[str, ...]]] = [
         ("limb.right_hand.hang_m (line 6): must be a distance in metres",),
     ),
     (
+        "hang-effort-negative",
+        OK + "[limb.left_hand]\nhang_effort_weight = -1\n",
+        ("limb.left_hand.hang_effort_weight (line 6): must be a weight", "allowed: 0 <= hang_effort_weight <= 1e+06"),
+    ),
+    (
         "reach-negative",
         OK + "[defaults]\nreach_tolerance = -1\n",
         ("defaults.reach_tolerance (line 6)", "allowed: 0 <"),

@@ -39,6 +39,10 @@ MAX_REACH_TOLERANCE_RAD = math.pi
 """The pose metric is an angle in [0, pi], so a larger tolerance would mean "always reached"."""
 MAX_HANG_M = 0.3
 """Upper bound of ``hang_m``: about the whole start distance of the centre of mass from the wall."""
+MAX_HANG_EFFORT_WEIGHT = 1e6
+"""Upper bound of ``hang_effort_weight``: the effort term then outweighs every posture row."""
+MAX_HANG_EFFORT_WEIGHT = 1e6
+"""Upper bound of ``hang_effort_weight`` (the effort term then outweighs every posture row)."""
 _BARE_KEY = re.compile(r"[A-Za-z0-9_\-]+")
 
 
@@ -116,6 +120,12 @@ class LimbTiming:
     the grip support keeps the centre of mass this much closer to the wall than at the start, so the
     body hangs nearer under its hands (0: the start distance always; free wall only, not in the
     paper, issue 13: the lever of the hands' load about the shoulders)."""
+    hang_effort_weight: float = 0.0
+    """In [0, 1e6], read from the hands (the larger of the two): while both hands and no foot grip,
+    the effort solve's weight :math:`\\alpha` of the joints' relative feed-forward torques against
+    the posture rows (0: the support's own two-grip weight, 1; free wall only, not in the paper,
+    issue 13: with the body on two point grips the posture rows ask the shoulders and wrists for
+    more than their strength)."""
 
     def __post_init__(self) -> None:
         self.validate("defaults")
@@ -148,6 +158,13 @@ def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
             if v is None or not math.isfinite(v) or not 0 <= v <= MAX_HANG_M:
                 raise StrategyError(
                     f"{path}: must be a distance in metres, got {show(value)}; allowed: 0 <= hang_m <= {MAX_HANG_M:g}"
+                )
+        elif key == "hang_effort_weight":
+            v = as_number(value)
+            if v is None or not math.isfinite(v) or not 0 <= v <= MAX_HANG_EFFORT_WEIGHT:
+                raise StrategyError(
+                    f"{path}: must be a weight (a number), got {show(value)}; "
+                    f"allowed: 0 <= hang_effort_weight <= {MAX_HANG_EFFORT_WEIGHT:g}"
                 )
         elif key == "reach_tolerance":
             v = as_number(value)

@@ -135,6 +135,10 @@ class GripSupport:
         self.wall_distance_m = wall_distance_m
         """:math:`-x^*`: desired distance of the centre of mass in front of the wall."""
         self.line_y_m = 0.0
+        self.hands_only_effort_weight = 0.0
+        """The effort weight :math:`\\alpha` while both hands and no foot grip (0: ``two_grip_effort_weight``;
+        a strategy's ``hang_effort_weight``, set by the controller before the first solve)."""
+        self._hands_only = tuple(e.name.endswith("hand") for e in climber.effectors)
         """:math:`y^*`: the vertical line the centre of mass is kept over."""
         self.torque = np.zeros(climber.nu)
         self.grip_force = np.zeros((len(climber.effectors), 3))
@@ -251,6 +255,8 @@ class GripSupport:
                 for direction, bound in gd.effector_rows(self.limits[i], self.normal, self.up, self.lateral)
             ]
             cached.effort_weight = self.gains.effort_weight if sum(holding) >= 3 else self.gains.two_grip_effort_weight
+            if self.hands_only_effort_weight and holding == self._hands_only:
+                cached.effort_weight = self.hands_only_effort_weight
             cached.caps = np.array(
                 [lim.cap_n if held else math.inf for lim, held in zip(self.limits, holding, strict=True)]
             )

@@ -178,6 +178,14 @@ class ClimbController:
         """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
         ``hang_m``; 0 without effort shaping)."""
         self._start_wall_distance_m = self.support.wall_distance_m
+        hang_weights = [
+            strategy.timing(e.name).hang_effort_weight
+            for e, hand in zip(climber.effectors, self._hands, strict=True)
+            if hand
+        ]
+        if shaping and self.support.gains.distribution == "effort":
+            self.support.hands_only_effort_weight = max(hang_weights, default=0.0)
+            self.support.invalidate()
         if shaping:
             self.hot.touch_bound = touch_wall.TOUCH_STRENGTH_SHARE
         self._releasing: dict[int, tuple[float, float, float]] = {}

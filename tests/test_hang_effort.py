@@ -1,0 +1,68 @@
+"""A strategy's ``hang_effort_weight`` (issue 13): on its hands alone the grip split spares the arms.
+
+Truth: MuJoCo's own actuator forces against the model's strength table (``actuator_forcerange``).
+While both hands and no foot grip, two point grips carry the body; the effort solve's posture rows
+(wall distance, start line, torso orientation) then ask the shoulders and wrists for more than
+their strength, and the actuators clamp. With ``hang_effort_weight = 1e4`` the solve weighs the
+joints' relative feed-forward torques above those rows, so on frog's first two hangs no shoulder
+flexion actuator reaches its strength (with the weight off they do, tens of ticks each hang), and
+the body still climbs: its centre of mass (``subtree_com``) ends higher than it started.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
+from wallclimb.errors import StrategyError
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+SECONDS = 3.2
+"""Two of frog's hangs on its hands (0.5 s start delay, both feet swing after the hands' catch)."""
+KEY = "hang_effort_weight = 1e4"
+
+
+def _hangs(weight: str, grip_distribution: str = "effort") -> tuple[ClimbSimulation, dict[str, int], float]:
+    """Ticks on both hands alone at which each arm actuator's force was at its strength; height gained (m)."""
+    text = builtin_text("frog").replace(KEY, f"hang_effort_weight = {weight}")
+    sim = ClimbSimulation(
+        SimulationConfig(strategy=parse_strategy(text), duration_s=SECONDS, grip_distribution=grip_distribution)
+    )
+    m, d, c = sim.model, sim.data, sim.controller
+    names = [f"{s}_{j}" for s in ("right", "left") for j in ("shoulder_flex", "wrist_flex")]
+    acts = np.array([m.actuator(n).id for n in names])
+    limit = m.actuator_forcerange[acts, 1]
+    at_limit = np.zeros(len(acts), dtype=int)
+    z0 = float(d.subtree_com[0][2])
+    for _ in range(round(SECONDS / sim.config.control_dt_s)):
+        assert sim.step_tick()
+        h = c.holding
+        if h[:2].all() and not h[2:].any():
+            at_limit += np.abs(d.actuator_force[acts]) >= 0.999 * limit
+    return sim, dict(zip(names, at_limit.tolist(), strict=True)), float(d.subtree_com[0][2]) - z0
+
+
+def test_frog_hangs_without_its_shoulders_at_their_strength() -> None:
+    sim, spared, gain = _hangs("1e4")
+    assert sim.controller.support.hands_only_effort_weight == pytest.approx(1e4)
+    _, before, gain_before = _hangs("0")
+    shoulders = ("right_shoulder_flex", "left_shoulder_flex")
+    assert all(before[n] > 20 for n in shoulders), before
+    assert all(spared[n] == 0 for n in shoulders), spared
+    assert sum(spared.values()) < 0.2 * sum(before.values()), (spared, before)
+    assert gain > 0.3 and gain > 0.8 * gain_before, (gain, gain_before)
+
+
+def test_the_least_norm_split_ignores_the_weight() -> None:
+    sim, _, _ = _hangs("1e4", "least-norm")
+    assert sim.controller.support.hands_only_effort_weight == 0.0
+
+
+def test_the_weight_is_validated() -> None:
+    for bad in ("-1", "2e6", '"big"'):
+        with pytest.raises(StrategyError, match=r"hang_effort_weight.*allowed: 0 <= hang_effort_weight <= 1e\+06"):
+            parse_strategy(builtin_text("frog").replace(KEY, f"hang_effort_weight = {bad}"))
+    assert load_strategy("frog").timing("right_hand").hang_effort_weight == pytest.approx(1e4)
+    assert load_strategy("crosswise").timing("right_hand").hang_effort_weight == 0.0
