@@ -66,3 +66,30 @@ def test_the_weight_is_validated() -> None:
             parse_strategy(builtin_text("frog").replace(KEY, f"hang_effort_weight = {bad}"))
     assert load_strategy("frog").timing("right_hand").hang_effort_weight == pytest.approx(1e4)
     assert load_strategy("crosswise").timing("right_hand").hang_effort_weight == 0.0
+
+
+def test_the_hot_path_solves_the_hang_like_its_python_reference() -> None:
+    """On frog's hangs the C hot path and the Python reference (checked against MuJoCo in
+    ``tests/test_hotpath.py``) solve with the same weight: equal grip forces and feed-forward; and
+    the weight changes the hands' forces (the same states solved with it off differ)."""
+    from test_hotpath import _compare
+
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=SECONDS))
+    c, d = sim.controller, sim.data
+    compared = 0
+    while compared < 5 and sim.data.time < SECONDS:
+        assert sim.step_tick()
+        h = c.holding
+        if not (h[:2].all() and not h[2:].any()) or round(d.time / sim.config.control_dt_s) % 40:
+            continue
+        c_out, py_out = _compare(sim)
+        for key in ("ff", "grip"):
+            np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-6, atol=1e-6, err_msg=key)
+        c.support.hands_only_effort_weight = 0.0
+        c.support.invalidate()
+        off = c.support.torques(d, c.holding), c.support.grip_force.copy()
+        c.support.hands_only_effort_weight = 1e4
+        c.support.invalidate()
+        assert np.abs(off[1][:2] - c_out["grip"][:2]).max() > 10.0  # N: the weight moves the split
+        compared += 1
+    assert compared == 5
