@@ -43,7 +43,7 @@ SWING_RAMP_S = {"crosswise": 0.4, "frog": 0.3, "three-to-one": 0.1, "async-frog"
 slower, docs/effort.md)."""
 HANG_M: dict[str, float] = {}
 """Not in the paper (issue 13): the body hangs this much nearer the wall on its hands alone (docs/effort.md)."""
-HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e4}
+HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e3}
 """Not in the paper (issue 13): on its hands alone the grip split weighs the joints' effort above posture."""
 RELEASE_RAMP_S = {"crosswise": 0.15}
 """Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""

@@ -16,7 +16,9 @@ import pytest
 
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.errors import StrategyError
+from wallclimb.model.climber import GRAVITY_MPS2
 from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.grip_forces import grip_forces
 from wallclimb.simulation.simulator import ClimbSimulation
 
 SECONDS = 3.2
@@ -93,3 +95,44 @@ def test_the_hot_path_solves_the_hang_like_its_python_reference() -> None:
         assert np.abs(off[1][:2] - c_out["grip"][:2]).max() > 10.0  # N: the weight moves the split
         compared += 1
     assert compared == 5
+
+
+def _async_frog_hang(weight: str) -> tuple[float, dict[str, int]]:
+    """async-frog's first 2 s (its one long hang on both hands, from the left foot's release at 1.51 s):
+    the hands' largest grip force (MuJoCo's constraint force, body weights) and, per arm actuator, the
+    ticks on both hands alone at which its force was at its strength."""
+    text = builtin_text("async-frog").replace("hang_effort_weight = 1e3", f"hang_effort_weight = {weight}")
+    seconds = 2.0
+    sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=seconds))
+    m, d, c = sim.model, sim.data, sim.controller
+    names = [f"{s}_{j}" for s in ("right", "left") for j in ("shoulder_flex", "wrist_flex")]
+    acts = np.array([m.actuator(n).id for n in names])
+    limit = m.actuator_forcerange[acts, 1]
+    at_limit = np.zeros(len(acts), dtype=int)
+    weight_n = GRAVITY_MPS2 * sim.climber.total_mass_kg
+    eq_effector = np.full(m.neq, -1, dtype=np.int64)
+    for i, e in enumerate(sim.climber.effectors):
+        eq_effector[list(e.grip_eqs)] = i
+    peak = 0.0
+    for _ in range(round(seconds / sim.config.control_dt_s)):
+        assert sim.step_tick()
+        hands = grip_forces(d, eq_effector, len(sim.climber.effectors))[:2]
+        peak = max(peak, float(np.linalg.norm(hands, axis=1).max()) / weight_n)
+        h = c.holding
+        if h[:2].all() and not h[2:].any():
+            at_limit += np.abs(d.actuator_force[acts]) >= 0.999 * limit
+    return peak, dict(zip(names, at_limit.tolist(), strict=True))
+
+
+def test_async_frogs_weight_lowers_its_hand_peak_and_spares_the_left_arm() -> None:
+    """async-frog's 1e3 (control change 8): on its first hang the right hand's grip force peaks lower
+    than with frog's 1e4 (the split asks less pull toward the wall), and the left arm, at its strength
+    tens of ticks with the weight off, stays within it."""
+    assert load_strategy("async-frog").timing("right_hand").hang_effort_weight == pytest.approx(1e3)
+    peak, spared = _async_frog_hang("1e3")
+    peak_1e4, _ = _async_frog_hang("1e4")
+    _, before = _async_frog_hang("0")
+    left = ("left_shoulder_flex", "left_wrist_flex")
+    assert all(before[n] > 20 for n in left), before
+    assert all(spared[n] == 0 for n in left), spared
+    assert peak < peak_1e4 - 0.1, (peak, peak_1e4)
