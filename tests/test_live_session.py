@@ -335,3 +335,24 @@ def test_the_desktop_viewer_draws_a_disc_on_the_face_at_each_target_hold(tmp_pat
             assert geom.type == mujoco.mjtGeom.mjGEOM_CYLINDER
             assert np.linalg.norm(geom.pos - p) < 0.01  # at the hold, a few mm in front of the face
             np.testing.assert_allclose(geom.mat[:, 2], -normal, atol=1e-9)  # its axis across the face
+
+
+def test_hang_edits_act_at_once_like_a_strategy_file(tmp_path: Path) -> None:
+    """A hand's ``hang_effort_weight`` and ``hang_m`` shape the whole body's support while only the hands
+    grip, not one limb's next state: edited at the start of a frog climb, the climb is bit for bit the
+    one of a strategy file with those values, and unlike the built-in's."""
+    ticks = 1500  # 3 s: frog's first hang on its hands alone is at about 1.3-2 s
+    with _session(tmp_path, "frog") as s:
+        for hand in ("right_hand", "left_hand"):
+            s.set_timing(hand, "hang_effort_weight", 0.0)
+            s.set_timing(hand, "hang_m", 0.15)
+        assert s.tick(ticks) == ticks
+        live_qpos = s.data.qpos.copy()
+        edited = s.strategy
+    dt = SimulationConfig(strategy=edited).control_dt_s
+    from_file = ClimbSimulation(SimulationConfig(strategy=edited, duration_s=ticks * dt))
+    from_file.run()
+    assert from_file.data.qpos.tobytes() == live_qpos.tobytes()
+    plain = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=ticks * dt))
+    plain.run()
+    assert not np.array_equal(plain.data.qpos, live_qpos)

@@ -135,11 +135,11 @@ class GripSupport:
         self.wall_distance_m = wall_distance_m
         """:math:`-x^*`: desired distance of the centre of mass in front of the wall."""
         self.line_y_m = 0.0
+        """:math:`y^*`: the vertical line the centre of mass is kept over."""
         self.hands_only_effort_weight = 0.0
         """The effort weight :math:`\\alpha` while both hands and no foot grip (0: ``two_grip_effort_weight``;
-        a strategy's ``hang_effort_weight``, set by the controller before the first solve)."""
+        a strategy's ``hang_effort_weight``, set by the controller; call :meth:`invalidate` after a change)."""
         self._hands_only = tuple(e.name.endswith("hand") for e in climber.effectors)
-        """:math:`y^*`: the vertical line the centre of mass is kept over."""
         self.torque = np.zeros(climber.nu)
         self.grip_force = np.zeros((len(climber.effectors), 3))
         leg = np.array([e.name.endswith("foot") for e in climber.effectors])

@@ -29,7 +29,7 @@ from wallclimb.climbing.fsm import EndEffectorStateMachine
 from wallclimb.climbing.manager import StrategyManager
 from wallclimb.climbing.poses import LimbPoses, resolve_poses
 from wallclimb.climbing.states import EndEffectorState
-from wallclimb.climbing.strategy import Strategy
+from wallclimb.climbing.strategy import LimbTiming, Strategy
 from wallclimb.control import touch_wall
 from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
@@ -173,19 +173,15 @@ class ClimbController:
             self._trunk_bounds = acts, np.array(list(trunk_bounds.values()))
         self._shaping_springs = self._trunk_bounds is not None or any(b is not None for b in self._holding_bounds)
         self._hands = np.array([e.name.endswith("hand") for e in climber.effectors])
-        hands = [strategy.timing(e.name).hang_m for e, hand in zip(climber.effectors, self._hands, strict=True) if hand]
-        self.hang_m = max(hands, default=0.0) if shaping else 0.0
+        self.hang_m = 0.0
         """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
         ``hang_m``; 0 without effort shaping)."""
         self._start_wall_distance_m = self.support.wall_distance_m
-        hang_weights = [
-            strategy.timing(e.name).hang_effort_weight
-            for e, hand in zip(climber.effectors, self._hands, strict=True)
-            if hand
-        ]
-        if shaping and self.support.gains.distribution == "effort":
-            self.support.hands_only_effort_weight = max(hang_weights, default=0.0)
-            self.support.invalidate()
+        self._hang_timings = {
+            e.name: strategy.timing(e.name) for e, hand in zip(climber.effectors, self._hands, strict=True) if hand
+        }
+        """The hands' timings, where the body-level ``hang_m`` and ``hang_effort_weight`` are read."""
+        self._apply_hang_settings()
         if shaping:
             self.hot.touch_bound = touch_wall.TOUCH_STRENGTH_SHARE
         self._releasing: dict[int, tuple[float, float, float]] = {}
@@ -276,6 +272,30 @@ class ClimbController:
         self.support.invalidate()
         self.hot.set_grips(self._holding_key)
         if self.hang_m:
+            self._hang_under_hands()
+
+    def set_timing(self, index: int, timing: LimbTiming) -> None:
+        """New timings of effector ``index`` (a live edit).
+
+        Its state machine takes them at the limb's next state change
+        (:meth:`~wallclimb.climbing.fsm.EndEffectorStateMachine.set_timing`); a hand's ``hang_m`` and
+        ``hang_effort_weight``, which act on the whole body's support, apply at once.
+        """
+        self.fsms[index].set_timing(timing)
+        name = self.climber.effectors[index].name
+        if name in self._hang_timings:
+            self._hang_timings[name] = timing
+            self._apply_hang_settings()
+
+    def _apply_hang_settings(self) -> None:
+        """The hands' largest ``hang_m`` and ``hang_effort_weight`` into the support (effort shaping only)."""
+        timings = self._hang_timings.values()
+        previous_hang_m = self.hang_m
+        self.hang_m = max((t.hang_m for t in timings), default=0.0) if self.effort_shaping else 0.0
+        if self.effort_shaping and self.support.gains.distribution == "effort":
+            self.support.hands_only_effort_weight = max((t.hang_effort_weight for t in timings), default=0.0)
+            self.support.invalidate()
+        if self.hang_m or previous_hang_m:
             self._hang_under_hands()
 
     def _hang_under_hands(self) -> None:

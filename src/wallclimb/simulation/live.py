@@ -248,11 +248,15 @@ class LiveSession:
 
     # ------------------------------------------------------------------ live edits
     def set_timing(self, effector: str, key: str, value: float | None) -> Future[None]:
-        """Edit one timing of one effector; it takes effect at that limb's next state change."""
+        """Edit one timing of one effector; it takes effect at that limb's next state change.
+
+        A hand's ``hang_m`` and ``hang_effort_weight`` (the body's support while only the hands
+        grip) take effect at once.
+        """
         with self._edit_lock:
             timing = self.editor.timing_edit(effector, key, value)
         index = EFFECTORS.index(effector)
-        return self._submit(lambda: self.sim.controller.fsms[index].set_timing(timing))
+        return self._submit(lambda: self.sim.controller.set_timing(index, timing))
 
     def set_rule_delay(self, rule_index: int, delay_s: float) -> Future[None]:
         """Edit rule ``rule_index``'s delay (0-based); it applies at that rule's next firing."""
