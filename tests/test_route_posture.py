@@ -13,7 +13,7 @@ from wallclimb.control.holding_posture import FEASIBLE_MISS_M, LIMITING, Holding
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_controller import MOVING_RAMP_S, SETTLE_S
+from wallclimb.simulation.route_posture import MOVING_RAMP_S, SETTLE_S
 from wallclimb.simulation.simulator import ClimbSimulation
 
 

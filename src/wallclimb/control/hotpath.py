@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ctypes
 import importlib.machinery
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -293,6 +294,11 @@ class HotPath:
         self._touch = touch
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
+        self.before_tick: Callable[[], bool] | None = None
+        """A seam for route mode's one-sided feet (:mod:`wallclimb.control.route_support`): called first in
+        :meth:`tick`, it may take another grip layout (:meth:`set_grips`) and returns whether it has
+        brought the COM velocity (``mj_subtreeVel``) up to date this tick, so that :meth:`tick` does not
+        compute it again. ``None`` (the free wall): nothing is called."""
 
     def set_pose_metric(self, index: int, metric: PoseMetric) -> None:
         """Replace pose metric ``index`` (same effector) by ``metric``, for a desired pose edited live."""
@@ -382,13 +388,14 @@ class HotPath:
         return self.pose_out.tolist()
 
     def tick(self) -> None:
-        """Feed-forward and controls for this tick, written into ``data.ctrl``."""
+        """Feed-forward and controls for this tick, written into ``data.ctrl`` (after :attr:`before_tick`)."""
+        fresh = self.before_tick is not None and self.before_tick()
         if self._touch_in_python and self._reaching:
             d, touch = self._data, self._touch_law
             for k, i in enumerate(self._reaching):
                 e = self._c.effectors[i]
                 self.touch_points[k] = d.site_xpos[e.site]
                 self.touch_forces[k] = touch.force(d, e)
-        if self._h.npoints:
+        if self._h.npoints and not fresh:
             mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)

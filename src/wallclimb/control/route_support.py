@@ -40,6 +40,8 @@ class OneSidedFeet:
         self._tolerance_n = PULL_TOLERANCE_BW * weight_n
         self.dropped_ticks = np.zeros(len(is_foot), dtype=np.int64)
         """Ticks each foot was left out of the split because it would have pulled."""
+        self.com_velocity_fresh = False
+        """Whether the latest :meth:`active` computed the desired wrench (and with it ``mj_subtreeVel``)."""
 
     def active(
         self,
@@ -56,6 +58,7 @@ class OneSidedFeet:
         """
         key = holding
         s = self._support
+        self.com_velocity_fresh = False
         b: list[float] | None = None
         com: list[float] = []
         for _ in range(2):
@@ -65,7 +68,8 @@ class OneSidedFeet:
             if layout is None:
                 return key
             if b is None:
-                b = s.desired_wrench(data)
+                b = s.desired_wrench(data)  # calls mj_subtreeVel
+                self.com_velocity_fresh = True
                 com = s._views(data)[0].tolist()
             forces = layout.forces(com, b)
             pulling = []

@@ -19,7 +19,7 @@ from wallclimb.model.mjcf import StartLayout
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.routes.geometry import WallFrame, hold_points, holds_xml
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_controller import RouteSetup
+from wallclimb.simulation.route_planning import RouteSetup
 
 
 def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, int, int]:

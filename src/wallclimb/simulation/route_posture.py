@@ -1,0 +1,102 @@
+"""Route mode's Moving: a holding pose fitted to the grips, reached along a linear ramp, ended on time.
+
+On a route the four grips sit wherever the holds are, and the strategy's four fixed holding poses
+seldom fit one body (their PD springs fight each other through the grips). So a leg's Moving goes to
+a pose of its own chain fitted to the grips instead (:mod:`wallclimb.control.holding_posture`): the
+limbs entering Moving within :data:`POSTURE_SHARED_S` of each other share one root placement
+
+.. math:: s(r) = \\mathrm{clip}(d_0 - c \\cdot \\hat n, \\pm 0.1\\,\\mathrm{m})\\, \\hat n + r\\, \\hat u
+
+(back towards the centre of mass's start distance :math:`d_0` from the face, up it by the largest
+rise :math:`r` for which every holding foot still reaches its grip), and each ramps to the pose that
+keeps its effector on its grip with the root at :math:`s(r)`. The arms keep the strategy's bent-arm
+pose except on a slab (:data:`ARMS_FITTED_BELOW_DEG`). Every route-mode Moving approaches its goal
+along a linear ramp of :data:`MOVING_RAMP_S` and ends :data:`SETTLE_S` after it at the latest
+(:class:`FittedSensor`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from wallclimb.control.holding_posture import HoldingPosture
+from wallclimb.control.pd import PoseTarget
+from wallclimb.control.pose_metric import PoseMetric
+from wallclimb.control.reach_pose import ReachPose
+from wallclimb.model.climber import ClimberModel, EffectorIndex
+from wallclimb.routes.geometry import WallFrame
+from wallclimb.simulation.controller import _LimbSensor
+
+MOVING_RAMP_S = 0.6
+"""Route mode's Moving approaches the holding pose along a linear ramp of this length (a step jolts the grips)."""
+SETTLE_S = 0.2
+"""Route mode's Moving ends this long after its ramp has arrived (the body settles on the new pose)."""
+ARMS_FITTED_BELOW_DEG = 0.0
+"""The arms' Moving goes to the fitted pose too on walls tilted less than this (a slab); on a vertical
+or overhanging wall they keep the strategy's bent-arm holding pose, which pulls the chest in to the
+hands. Measured on the route matrix (docs/routes.md): the arms fitted everywhere passed 14 / 11 / 10 of
+20 runs at -20 / 0 / +15 degrees, the bent arms everywhere 8 / 15 / 12."""
+POSTURE_SHARED_S = 0.25
+"""Limbs entering Moving within this long of each other share one root placement (their poses fit together)."""
+
+
+class FittedSensor(_LimbSensor):
+    """A limb sensor whose Moving ends at :attr:`moved_at_s` (the fitted pose's ramp and settling).
+
+    The paper's Moving ends when the limb's pose is near the strategy's holding pose; route mode's
+    Moving goes to a pose fitted to the grips instead, so it ends on time.
+    """
+
+    moved_at_s = math.inf
+
+    def pose_error(self, kind: str) -> float:
+        if kind == "hold" and self._data.time >= self.moved_at_s:
+            return 0.0
+        return super().pose_error(kind)
+
+
+class FittedHolding:
+    """The fitted holding pose of each limb entering Moving, one root placement shared by those entering together."""
+
+    def __init__(
+        self,
+        climber: ClimberModel,
+        data: mujoco.MjData,
+        reach_pose: ReachPose,
+        metrics: list[dict[str, PoseMetric]],
+        frame: WallFrame,
+    ) -> None:
+        self.posture = HoldingPosture(climber, reach_pose)
+        self._frame = frame
+        self._arms_fitted = frame.angle_deg < ARMS_FITTED_BELOW_DEG
+        self._shift = np.zeros(3)
+        self._shift_s = -math.inf
+        self.sensors = [FittedSensor(data, climber, e, mt) for e, mt in zip(climber.effectors, metrics, strict=True)]
+        """Each limb's sensor (its Moving ends on time)."""
+
+    def applies(self, e: EffectorIndex) -> bool:
+        """Whether limb ``e``'s Moving goes to the fitted pose (the legs; the arms too on a slab)."""
+        return e.name.endswith("foot") or self._arms_fitted
+
+    def targets(
+        self, data: mujoco.MjData, i: int, holding: np.ndarray, com_distance_m: float, strategy: PoseTarget
+    ) -> PoseTarget:
+        """Limb ``i``'s holding-pose targets fitted to the grips (``strategy``'s actuators and ball joints).
+
+        The root placement is solved again only when :data:`POSTURE_SHARED_S` has passed since the last
+        one (limbs entering Moving together share it). Calling this starts limb ``i``'s ramp: its
+        Moving ends :data:`MOVING_RAMP_S` + :data:`SETTLE_S` from now at the latest.
+        """
+        t = float(data.time)
+        if t - self._shift_s >= POSTURE_SHARED_S:
+            self._shift = self.posture.shift(data, holding, self._frame.normal, self._frame.up, com_distance_m)
+            self._shift_s = t
+        hinges, balls = self.posture.pose(data, i, self._shift)
+        acts, _, ball_index, _ = strategy
+        angle = dict(hinges)
+        quat = dict(balls)
+        self.sensors[i].moved_at_s = t + MOVING_RAMP_S + SETTLE_S
+        return acts, np.array([angle.get(int(a), 0.0) for a in acts]), ball_index, [quat[k] for k in ball_index]
