@@ -54,7 +54,7 @@ def test_the_fitted_poses_keep_every_limiting_grip_with_the_root_moved_up_the_fa
 
 
 def test_a_legs_moving_ends_at_the_latest_when_the_ramp_to_the_fitted_pose_has_settled() -> None:
-    sim = _sim(duration_s=4.0)
+    sim = _sim(duration_s=6.0)
     sim.run()
     events = sim.controller.events
     entered: dict[str, float] = {}

@@ -8,7 +8,10 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with these chang
    only within the hold's capture radius, re-reaches after a break or a reach that does not arrive.
 2. **Reaching drives the effector to the hold**: Eq. 3 generalised (:mod:`wallclimb.control.touch_target`)
    and PD targets on a pose of the limb solved onto the hold every :data:`AIM_EVERY_S`
-   (:mod:`wallclimb.control.reach_pose`).
+   (:mod:`wallclimb.control.reach_pose`). **A hand's swing is aimed at its hold too**: instead of the
+   strategy's fixed swing pose, the pose that puts the hand :data:`SWING_AIM_OUT_M` in front of its
+   target hold, solved again every :data:`AIM_EVERY_S`; the swing ends (Reached) once the hand is
+   within :data:`SWING_NEAR_M` of that point.
 3. **A leg's Moving goes to a holding pose fitted to the grips** (:mod:`wallclimb.simulation.route_posture`),
    along a linear ramp, ending on time.
 4. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`) with each hold's kind.
@@ -44,6 +47,14 @@ AIM_EVERY_S = 0.05
 """A reaching limb's pose towards its hold is solved again this often (the body moves under it)."""
 AIM_STANDOFF_M = 0.01
 """Once over its hold, the pose aims the effector this far in front of the hold's grip point."""
+SWING_AIM_OUT_M = 0.1
+"""A swinging hand's pose aims it this far in front of its target point (clear of the face)."""
+SWING_NEAR_M = 0.1
+"""A swinging hand's swing ends once it is this close to its aim point (checked at each re-aim)."""
+SWING_AIMED = ("hand",)
+"""Effectors (name endings) whose swing is aimed at the target hold. Measured on the route matrix
+(docs/routes.md): aimed hand swings, falls 7 -> 1 of 60 runs (passes 52 -> 51); aimed foot swings left
+a foot re-reaching for its hold all run (20 re-reaches in 40 s of crosswise on beginner)."""
 
 ROUTE_SUPPORT = SupportGains(distribution="least-norm")
 """Route mode's grip support: the weighted least-norm split (feet three times the hands), not the free
@@ -70,6 +81,7 @@ class RouteController(PlannedController):
         super().__init__(climber, data, strategy, setup, ROUTE_SUPPORT if support_gains is None else support_gains)
         self.reach_pose = ReachPose(climber)
         self._aimed_s = np.full(len(climber.effectors), -np.inf)
+        self._swing_aimed = [e.name.endswith(SWING_AIMED) for e in climber.effectors]
         self.fitted = FittedHolding(climber, data, self.reach_pose, self._metrics, setup.frame)
         self._sensors = [*self.fitted.sensors]
         self.one_sided = OneSidedFeet(self.support, [e.name.endswith("foot") for e in climber.effectors], self.weight_n)
@@ -102,6 +114,9 @@ class RouteController(PlannedController):
         super()._on_enter(i, e, state)
         if state.is_reaching:
             self._aim(i, float(self.data.time))
+        elif state == S.SWINGING and self._swing_aimed[i]:
+            self.fitted.sensors[i].swing_arrived = False
+            self._aim_swing(i, float(self.data.time))
 
     def _move_to_fitted_pose(self, i: int, e: EffectorIndex) -> None:
         """Moving: ramp limb ``i`` to its pose for the shared root placement (``simulation.route_posture``).
@@ -150,6 +165,29 @@ class RouteController(PlannedController):
         for k, q in balls:
             pd.quat[k] = q
 
+    def _aim_swing(self, i: int, t_s: float) -> None:
+        """Set swinging hand ``i``'s PD targets to the chain pose that puts it :data:`SWING_AIM_OUT_M`
+        in front of its target point, and note whether it has arrived (within :data:`SWING_NEAR_M`).
+
+        The paper's swing pose is one fixed pose per strategy; on a route the hold may lie anywhere in
+        reach, and the fixed pose left the hand to find it in Reached while the body had swung on
+        three grips. Solved by :class:`~wallclimb.control.reach_pose.ReachPose`, as :meth:`_aim`.
+        """
+        self._aimed_s[i] = t_s
+        e = self.climber.effectors[i]
+        target = self.target_touch.targets.get(e.name)
+        if target is None:
+            return
+        point = target + SWING_AIM_OUT_M * self.setup.frame.normal
+        gap = point - self.data.site_xpos[e.site]
+        self.fitted.sensors[i].swing_arrived = float(gap @ gap) < SWING_NEAR_M**2
+        hinges, balls, _ = self.reach_pose.solve(self.data, i, point)
+        pd = self.pd
+        for act, angle in hinges:
+            pd.angle[act] = angle
+        for k, q in balls:
+            pd.quat[k] = q
+
     def start(self) -> None:
         """As the free wall's start; remember the centre of mass's distance from the (tilted) face."""
         d = self.data
@@ -158,7 +196,8 @@ class RouteController(PlannedController):
         super().start()
 
     def tick(self) -> None:
-        """Aim the reaching limbs, move the support's target with the tilted face, then the grip-limited tick.
+        """Aim the reaching limbs and swinging hands, move the support's target with the tilted face, then the
+        grip-limited tick.
 
         On a tilted wall (angle :math:`a`) the grip support keeps the centre of mass at its start distance
         :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
@@ -168,6 +207,9 @@ class RouteController(PlannedController):
         for i in self._reaching:
             if t - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
                 self._aim(i, t)
+        for i, f in enumerate(self.fsms):
+            if f.state is S.SWINGING and self._swing_aimed[i] and t - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
+                self._aim_swing(i, t)
         a = math.radians(self.setup.frame.angle_deg)
         if a:
             z = float(d.subtree_com[self.climber.root_body][2])

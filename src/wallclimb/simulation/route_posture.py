@@ -44,16 +44,23 @@ POSTURE_SHARED_S = 0.25
 
 
 class FittedSensor(_LimbSensor):
-    """A limb sensor whose Moving ends at :attr:`moved_at_s` (the fitted pose's ramp and settling).
+    """A limb sensor whose Moving ends at :attr:`moved_at_s` (the fitted pose's ramp and settling), and
+    whose aimed swing ends when :attr:`swing_arrived`.
 
     The paper's Moving ends when the limb's pose is near the strategy's holding pose; route mode's
-    Moving goes to a pose fitted to the grips instead, so it ends on time.
+    Moving goes to a pose fitted to the grips instead, so it ends on time. Likewise a hand's swing
+    aimed at its hold (:mod:`wallclimb.simulation.route_controller`) ends on arrival, not at the
+    strategy's swing pose.
     """
 
     moved_at_s = math.inf
+    swing_arrived = False
+    """Set by the route controller: the aimed swing's effector is near its aim point."""
 
     def pose_error(self, kind: str) -> float:
         if kind == "hold" and self._data.time >= self.moved_at_s:
+            return 0.0
+        if kind == "swing" and self.swing_arrived:
             return 0.0
         return super().pose_error(kind)
 
