@@ -13,7 +13,7 @@ from wallclimb.control.holding_posture import FEASIBLE_MISS_M, LIMITING, Holding
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_controller import MOVING_RAMP_S, SETTLE_S
+from wallclimb.simulation.route_posture import MOVING_RAMP_S, SETTLE_S
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
@@ -54,7 +54,7 @@ def test_the_fitted_poses_keep_every_limiting_grip_with_the_root_moved_up_the_fa
 
 
 def test_a_legs_moving_ends_at_the_latest_when_the_ramp_to_the_fitted_pose_has_settled() -> None:
-    sim = _sim(duration_s=4.0)
+    sim = _sim(duration_s=6.0)
     sim.run()
     events = sim.controller.events
     entered: dict[str, float] = {}
