@@ -338,6 +338,15 @@ class HotPath:
         h.sum_weights = layout.sw
         h.npoints = n
 
+    @property
+    def caps_n(self) -> np.ndarray:
+        """Per-effector magnitude caps (N) of this tick's effort solve, read by the C code every tick.
+
+        :meth:`set_grips` resets them to the grip layout's human caps; a controller may lower one in
+        place for a tick (``release_ramp``: unloading a grip before it lets go).
+        """
+        return self._caps
+
     def set_wall_distance(self, wall_distance_m: float) -> None:
         """The grip support's target: centre of mass at x = -``wall_distance_m`` (a tilted wall moves it)."""
         self._support.wall_distance_m = wall_distance_m

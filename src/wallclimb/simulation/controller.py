@@ -401,7 +401,7 @@ class ClimbController:
         ``effort_shaping``. Joint torques only: the cap changes what the grips are asked,
         not the physics of the grip.
         """
-        caps = self.hot._caps  # the hot path's per-effector caps, reset by ``set_grips``
+        caps = self.hot.caps_n  # the hot path's per-effector caps, reset by ``set_grips``
         limits = self.support.limits
         active: dict[int, tuple[float, float, float]] = {}
         soon = [
