@@ -7,7 +7,8 @@ Usage::
 
 Runs one free-wall climb (until it tops out or 60 s) and, at every control tick, splits each
 joint's commanded torque into feed-forward (gravity compensation, grip support, touch-wall), PD
-spring ``kp (u - L) - tau_ff`` and damping ``-kd qdot``. A joint is *at its limit* when the sum
+spring ``kp (u - L) - tau_ff`` and damping ``-kd qdot`` (where the damping is bounded, its clipped value
+``-clip(kd qdot, +-d_max)``, the control's carried excess taken off the spring). A joint is *at its limit* when the sum
 reaches 99.9 % of its strength (the actuator then clamps it). For each joint at a limit it prints
 the share of the run's ticks, how often the feed-forward alone was over the limit, and the
 commonest (limb: state, largest term, time since that limb's last state change) triples; trunk
@@ -94,8 +95,10 @@ def main() -> None:
             grip = d.site_xpos[site]
             levers.append((abs(grip[0] - d.xanchor[shoulder][0]), float(np.linalg.norm(grip - d.xanchor[wrist]))))
         ff = c.feedforward
-        spring = kp * (d.ctrl - d.actuator_length) - ff
-        damp = -kd * d.actuator_velocity
+        raw = kd * d.actuator_velocity
+        bounded = np.clip(raw, -c.pd.damping_max, c.pd.damping_max)  # bounded damping (PdTargets.damping_max)
+        spring = kp * (d.ctrl - d.actuator_length) - ff - (raw - bounded)
+        damp = -bounded
         tot = ff + spring + damp
         at = np.abs(tot) >= 0.999 * lim
         for j in list(open_episode):

@@ -116,6 +116,10 @@ typedef struct {
   const double* touch_kd;      /* neff: N s/m */
   double y_min, y_max, z_min, z_max; /* the wall face's extent, less its margin */
   int touch_given;             /* 1: touch_points / touch_forces were set by Python (another force law) */
+  const double* damping_max;   /* nu: bound of the damping torque kd |v|, N m (inf: none; PdTargets.damping_max) */
+  int nv;
+  const double* qvel;          /* live, nv */
+  const double* velocity_map;  /* nu x nv: v = G qvel (PdTargets.velocity_map; actuator_velocity is a step old) */
 } wc_hot;
 
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
@@ -547,7 +551,16 @@ void wc_compose(wc_hot* h) {
     double s = spring[i], m = h->spring_max[i];
     if (s > m) s = m;
     if (s < -m) s = -m;
-    h->ctrl[i] = h->actuator_length[i] + h->feedforward[i] * h->inv_kp[i] + s;
+    /* bounded damping: the actuator's -kd v is carried back beyond +-damping_max */
+    double dm = h->damping_max[i], excess = 0.0;
+    if (dm < INFINITY) {
+      double v = 0.0;
+      for (int k = 0; k < h->nv; k++) v += h->velocity_map[i * h->nv + k] * h->qvel[k];
+      double d = -h->bias_velocity[i] * v;
+      if (d > dm) excess = d - dm;
+      if (d < -dm) excess = d + dm;
+    }
+    h->ctrl[i] = h->actuator_length[i] + h->feedforward[i] * h->inv_kp[i] + s + excess * h->inv_kp[i];
   }
 }
 

@@ -121,6 +121,10 @@ class _Hot(ctypes.Structure):
         ("z_min", ctypes.c_double),
         ("z_max", ctypes.c_double),
         ("touch_given", ctypes.c_int),
+        ("damping_max", _P),
+        ("nv", ctypes.c_int),
+        ("qvel", _P),
+        ("velocity_map", _P),
     ]
 
 
@@ -188,6 +192,9 @@ class HotPath:
         h.nball = len(climber.ball_joints)
         for name in ("xmat", "xanchor", "subtree_com", "subtree_linvel", "cvel", "qpos", "actuator_length", "ctrl"):
             setattr(h, name, _ptr(getattr(data, name)))
+        h.nv = m.nv
+        h.qvel = _ptr(data.qvel)
+        h.velocity_map = own(pd.velocity_map, np.float64)
         h.dof_body = own(climber.dof_body, np.int32)
         h.dof_joint = own(climber.dof_joint, np.int32)
         h.dof_axis = own(climber.dof_axis_local, np.float64)
@@ -250,6 +257,7 @@ class HotPath:
             ("angle", pd.angle),
             ("angle_mask", pd.angle_mask),
             ("spring_max", pd.spring_max),
+            ("damping_max", pd.damping_max),
             ("target_quat", pd.quat),
             ("ball_active", pd.ball_active),
         ):

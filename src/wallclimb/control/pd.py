@@ -24,6 +24,14 @@ that the spring part of Eq. 1 never asks more than that,
 
 A target pose the closed chain of the grips cannot reach (the hip rotation of a leg whose foot is
 held at toe and heel) is then pursued with a bounded effort instead of the full strength.
+
+Bounded damping (issue 13, free wall): a DOF may also be given a *damping bound* :math:`\\beta_i`; the
+damping part is then clipped, :math:`-\\mathrm{clip}(k_{d,i} \\dot q_i, \\pm \\beta_i \\bar\\tau_i)`. MuJoCo's
+actuator computes :math:`-k_d \\dot q` itself, so the control carries the excess back,
+:math:`u \\mathrel{+}= (k_d \\dot q - \\mathrm{clip}(k_d \\dot q, \\pm \\beta \\bar\\tau)) / k_p`, with the velocity of
+the tick. The velocity is taken from ``qvel`` (:func:`actuator_velocity_map`), not from
+``actuator_velocity``, which after ``mj_step`` still holds the step's start; with one physics step per
+control tick (the default rates) the carried excess is then exact for the actuator's explicit force.
 """
 
 from __future__ import annotations
@@ -78,11 +86,36 @@ an open chain that must hold the posture; bounding it with three or four grips t
 three-to-one slower and let it roll further (docs/effort.md)."""
 
 
+TWO_GRIP_TRUNK_DAMPING_BOUNDS: dict[str, float] = {"spine_flex": 0.2, "neck_flex": 0.2}
+"""Hanging trunk's damping (issue 13, control change 9): damping bounds :math:`\\beta_i` of the spine's
+and the neck's flexion while the body hangs on both hands with both feet in Swinging. In frog the
+spine's flexion was at its strength 3.7-4.0 % of the run, 95 % of those ticks on damping, and the
+neck's 1.1-1.3 %, while the legs swing up (docs/effort.md, which also has the values and patterns
+measured and not kept)."""
+
+
 def check_spring_bounds(bounds: Mapping[str, float]) -> None:
     """Raise ``ValueError`` unless ``bounds`` maps DOF names to fractions in (0, 1]."""
     unknown = sorted(set(bounds) - {h.name for h in HINGES})
     if unknown or any(not (0.0 < v <= 1.0) for v in bounds.values()):
         raise ValueError(f"spring bounds must name DOFs and lie in (0, 1]: {dict(bounds)}")
+
+
+def actuator_velocity_map(model: mujoco.MjModel) -> np.ndarray:
+    """``(nu, nv)`` matrix :math:`G` with :math:`\\dot L = G \\dot q` for joint-transmission actuators.
+
+    A hinge actuator's row is its gear on the joint's DOF, a ball joint's its 3-vector gear on the
+    joint's three DOFs (MuJoCo's ``actuator_moment`` of a joint transmission, constant).
+    """
+    out = np.zeros((model.nu, model.nv))
+    for i in range(model.nu):
+        if model.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT:
+            raise ValueError(f"actuator {model.actuator(i).name!r} is not a joint transmission")
+        j = model.actuator_trnid[i, 0]
+        dof = model.jnt_dofadr[j]
+        n = 3 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_BALL else 1
+        out[i, dof : dof + n] = model.actuator_gear[i, :n]
+    return out
 
 
 def joint_masses_kg(model: mujoco.MjModel) -> dict[str, float]:
@@ -150,6 +183,14 @@ class PdTargets:
         """Largest position error :math:`\\alpha_i \\bar\\tau_i / k_{p,i}` of each DOF's spring (inf: unbounded)."""
         self._spring_max_base = self.spring_max.copy()
         self._limit_over_kp = m.actuator_forcerange[:, 1] * self._inv_kp
+        self._limit = m.actuator_forcerange[:, 1].copy()
+        self._kd = -m.actuator_biasprm[:, 2].copy()
+        self.velocity_map = actuator_velocity_map(m)
+        """(nu, nv): actuator velocities from ``qvel`` (joint transmissions: each row its gear on the joint's DOFs)."""
+        self._qvel = data.qvel  # live view
+        self.damping_max = np.full(climber.nu, np.inf)
+        """Largest damping torque :math:`\\beta_i \\bar\\tau_i` of each DOF, N m (inf: unbounded)."""
+        self._damping = np.zeros(climber.nu)
         self.angle = np.zeros(climber.nu)
         """Hinge targets, rad (entries of ball-joint actuators are unused)."""
         balls = climber.ball_joints
@@ -193,6 +234,14 @@ class PdTargets:
     def unbound_springs(self, actuators: np.ndarray) -> None:
         """The constructor's spring bounds for ``actuators`` again (see :meth:`bound_springs`)."""
         self.spring_max[actuators] = self._spring_max_base[actuators]
+
+    def bound_damping(self, actuators: np.ndarray, fractions: np.ndarray) -> None:
+        """Bound the damping torque of ``actuators`` at ``fractions`` of their strength (in place, like springs)."""
+        self.damping_max[actuators] = fractions * self._limit[actuators]
+
+    def unbound_damping(self, actuators: np.ndarray) -> None:
+        """Unbounded damping for ``actuators`` again (see :meth:`bound_damping`)."""
+        self.damping_max[actuators] = np.inf
 
     def balls_of(self, actuators: np.ndarray) -> list[int]:
         """Indices of the ball joints driven by any of ``actuators``."""
@@ -240,12 +289,12 @@ class PdTargets:
         """Write the actuators' controls ``out`` (``data.ctrl``) from the targets and feed-forward.
 
         .. math:: u = L + \\tau_{ff} / k_p + \\mathrm{clip}\\big(m_a \\odot (q_d - L) + B\\, e,
-                  \\pm e_{max}\\big)
+                  \\pm e_{max}\\big) + \\big(k_d \\dot q - \\mathrm{clip}(k_d \\dot q, \\pm d_{max})\\big) / k_p
 
         with :math:`L` the actuator lengths, :math:`m_a` selecting the hinges that track a target
         (the ball actuators and following hinges have :math:`m_a = 0`: their spring is :math:`B e`
         or nothing), :math:`B e` the ball joints' geodesic errors projected on their gears and
-        :math:`e_{max}` :attr:`spring_max`.
+        :math:`e_{max}` :attr:`spring_max`, :math:`d_{max}` :attr:`damping_max`.
         """
         spring = self._spring
         np.subtract(self.angle, self._length, out=spring)
@@ -260,3 +309,9 @@ class PdTargets:
         np.multiply(feedforward, self._inv_kp, out=out)
         out += self._length
         out += spring
+        damping = self._damping
+        np.matmul(self.velocity_map, self._qvel, out=damping)
+        damping *= self._kd
+        excess = damping - np.clip(damping, -self.damping_max, self.damping_max)
+        excess *= self._inv_kp
+        out += excess

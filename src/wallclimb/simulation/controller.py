@@ -38,6 +38,7 @@ from wallclimb.control.pd import (
     HOLDING_SPRING_BOUNDS,
     SPRING_BOUNDS,
     TWO_GRIP_TRUNK_BOUNDS,
+    TWO_GRIP_TRUNK_DAMPING_BOUNDS,
     PdTargets,
     PoseTarget,
     check_spring_bounds,
@@ -102,12 +103,14 @@ class ClimbController:
         effort_shaping: bool | None = None,
         holding_spring_bounds: Mapping[str, float] | None = None,
         trunk_spring_bounds: Mapping[str, float] | None = None,
+        trunk_damping_bounds: Mapping[str, float] | None = None,
     ) -> None:
         """Set up the controller on ``data`` (call :meth:`start` next).
 
         ``effort_shaping`` switches compliant Holding (``holding_spring_bounds``, default
         :data:`~wallclimb.control.pd.HOLDING_SPRING_BOUNDS`, and ``trunk_spring_bounds``, default
-        :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_BOUNDS`; ``{}``: none) and the strategy's
+        :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_BOUNDS`, with ``trunk_damping_bounds``, default
+        :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_DAMPING_BOUNDS`; ``{}``: none) and the strategy's
         ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
         split (route mode, whose constants were tuned on the paper's springs and step).
         Effort shaping also turns on the strategy's ``hang_m`` and ``release_ramp``
@@ -171,7 +174,18 @@ class ClimbController:
         if shaping and trunk_bounds:
             acts = np.array([m.actuator(n).id for n in trunk_bounds])
             self._trunk_bounds = acts, np.array(list(trunk_bounds.values()))
-        self._shaping_springs = self._trunk_bounds is not None or any(b is not None for b in self._holding_bounds)
+        damping_bounds = dict(TWO_GRIP_TRUNK_DAMPING_BOUNDS if trunk_damping_bounds is None else trunk_damping_bounds)
+        check_spring_bounds(damping_bounds)
+        self._trunk_damping: tuple[np.ndarray, np.ndarray] | None = None
+        """(actuators, fractions) of the trunk's damping bounds while exactly two effectors grip."""
+        if shaping and damping_bounds:
+            acts = np.array([m.actuator(n).id for n in damping_bounds])
+            self._trunk_damping = acts, np.array(list(damping_bounds.values()))
+        self._shaping_springs = (
+            self._trunk_damping is not None
+            or self._trunk_bounds is not None
+            or any(b is not None for b in self._holding_bounds)
+        )
         self._hands = np.array([e.name.endswith("hand") for e in climber.effectors])
         self.hang_m = 0.0
         """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
@@ -246,7 +260,9 @@ class ClimbController:
         A limb in Holding (Fixed or Moving) whose effector grips while another one grips too gets the
         bounds of ``holding_spring_bounds``; every other limb its constructor bounds. The trunk gets
         ``trunk_spring_bounds`` while exactly two effectors grip and carry the load (a grip being
-        unloaded before its release, :meth:`_unload_releasing`, no longer counts).
+        unloaded before its release, :meth:`_unload_releasing`, no longer counts), and its damping
+        bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
+        body hangs on its hands while the legs swing up; off again once a foot reaches for the wall).
         """
         grips = int(self.holding.sum())
         closed = grips >= 2
@@ -257,6 +273,17 @@ class ClimbController:
                 self.pd.bound_springs(acts, fractions)
             else:
                 self.pd.unbound_springs(acts)
+        if self._trunk_damping is not None:
+            acts, fractions = self._trunk_damping
+            carrying = self.holding.copy()
+            carrying[list(self._releasing)] = False
+            swinging = all(
+                f.state == EndEffectorState.SWINGING for f, h in zip(self.fsms, self._hands, strict=True) if not h
+            )
+            if grips == 2 and swinging and bool(np.all(carrying == self._hands)):
+                self.pd.bound_damping(acts, fractions)
+            else:
+                self.pd.unbound_damping(acts)
         for i, f in enumerate(self.fsms):
             bounds = self._holding_bounds[i]
             if bounds is None:
