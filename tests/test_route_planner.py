@@ -82,3 +82,15 @@ def test_the_reach_is_measured_on_the_model_and_scales_with_the_body() -> None:
             now = np.linalg.norm(d.site_xpos[e.site] - d.xanchor[rc._root_joint[i]])
             assert now <= reach[h][i] + 1e-9
     np.testing.assert_allclose(reach[1.95] / reach[1.75], 1.95 / 1.75, rtol=0.02)  # the body scales with height
+
+
+def test_the_routes_top_hold_is_taken_once_in_reach_even_off_the_limbs_line() -> None:
+    on_line, top = (0.28, 2.0), (0.55, 2.0)  # the same height; the top hold 0.27 m off the hand's line
+    assert _within(HAND, *on_line) and _within(HAND, *top)
+    yz, ones = np.array([on_line, top]), np.ones(2, bool)
+    assert choose_hold(HAND, yz, ones, ones) == 0  # the planner's score alone: the hold on its line
+    assert choose_hold(HAND, yz, ones, ones, goal=1) == 1  # the top hold (topped out = a hand holds it)
+    beyond = np.array([on_line, (0.25, 2.5)])  # a top hold out of reach is not taken
+    assert not _within(HAND, 0.25, 2.5)
+    assert choose_hold(HAND, beyond, ones, ones, goal=1) == 0
+    assert choose_hold(HAND, yz, ones, np.array([True, False]), goal=1) == 0  # nor one another limb has

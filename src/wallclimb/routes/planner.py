@@ -17,7 +17,10 @@ Among the candidates the planner takes the one that best moves the climb upward,
 .. math:: s(h) = h_z - w_y\\, |h_y - y^*|,
 
 where :math:`y^*` is the limb's own line (its root joint's :math:`y`, or for the hands a little
-outside the shoulder) and :math:`w_y` = :data:`LATERAL_WEIGHT`. A re-reach (after a broken grip or a
+outside the shoulder) and :math:`w_y` = :data:`LATERAL_WEIGHT`; but a hand takes the route's top hold
+whenever it is a candidate (topped out = a hand holds it: on a route whose top row has several holds at
+the same height, the score alone kept the hands on the row's holds nearest their lines, off the top
+hold, for the rest of the run). A re-reach (after a broken grip or a
 reach that did not arrive) takes the candidate nearest the effector instead. ``None``: no hold.
 """
 
@@ -78,7 +81,12 @@ def candidates(
 
 
 def choose_hold(
-    limb: LimbGeometry, hold_yz: np.ndarray, usable: np.ndarray, free: np.ndarray, nearest: bool = False
+    limb: LimbGeometry,
+    hold_yz: np.ndarray,
+    usable: np.ndarray,
+    free: np.ndarray,
+    nearest: bool = False,
+    goal: int = -1,
 ) -> int | None:
     """Index of the hold the limb reaches for, or ``None`` if no hold is within reach.
 
@@ -88,10 +96,13 @@ def choose_hold(
         usable: (n,) whether this limb can use each hold (by kind).
         free: (n,) whether no other limb holds or reaches for it.
         nearest: Re-reach: the candidate nearest the effector, not the best for the climb.
+        goal: The route's top hold (-1: none): taken first whenever it is a candidate.
     """
     ok = candidates(limb, hold_yz, usable, free, rereach=nearest)
     if not ok.any():
         return None
+    if not nearest and goal >= 0 and ok[goal]:
+        return goal
     idx = np.flatnonzero(ok)
     if nearest:
         ey, ez = limb.effector_yz

@@ -8,7 +8,8 @@ adds the reach pose, the fitted holding pose and the one-sided feet on top of it
    limbs hold firmly (in Holding for :data:`FIRM_AFTER_S`, load within its limit now); the wait is
    counted (``support_wait_s``).
 2. **Target hold at swing start.** A limb's swing starts only when the planner
-   (:mod:`wallclimb.routes.planner`) finds a hold within reach. If no other hold is in reach it takes
+   (:mod:`wallclimb.routes.planner`) finds a hold within reach (a hand: the route's top hold first, once
+   it is a candidate). If no other hold is in reach it takes
    its own hold again (so that the strategy goes on; counted in ``stuck_swings``); if none at all, the
    swing stays pending, the limb keeps holding, and the time it waits is counted (``stuck_s``).
    ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the
@@ -110,6 +111,7 @@ class PlannedController(GripLimitedController):
         m = climber.model
         self.hold_points = hold_points(route, setup.frame)
         self.hold_yz = np.array([[h.y_m, h.z_m] for h in route.holds])
+        self._top = route.top_index
         kinds = [route.kinds[h.kind] for h in route.holds]
         self.hold_radius_m = np.array([k.radius_m for k in kinds])
         self.hold_friction = np.array([k.friction for k in kinds])
@@ -209,16 +211,17 @@ class PlannedController(GripLimitedController):
             e.name, (ry, rz), rout, (ey, ez), float(self.reach_m[i]), float(d.xpos[self.climber.root_body][1])
         )
         tried_free = free.copy()
+        goal = self._top if e.name.endswith("hand") else -1  # a hand takes the top hold once it is in reach
         if nearest:  # a re-reach: not the holds this reach already failed to arrive at
             for h in self._tried[i]:
                 free[h] = False
         j = None
         if avoid >= 0 and free[avoid]:
             free[avoid] = False
-            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest, goal=goal)
             free[avoid] = True
         if j is None:
-            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest)
+            j = choose_hold(limb, self.hold_yz, self._usable[i], free, nearest=nearest, goal=goal)
         if j is None and nearest and self._tried[i]:  # every one tried: start the round again
             self._tried[i].clear()
             j = choose_hold(limb, self.hold_yz, self._usable[i], tried_free, nearest=nearest)
