@@ -8,7 +8,7 @@ import numpy as np
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.routes import load_route
-from wallclimb.routes.planner import REACH_FRACTION, LimbGeometry, choose_hold
+from wallclimb.routes.planner import REACH_FRACTION, STUCK_REACH_FRACTION, LimbGeometry, choose_hold
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -94,3 +94,11 @@ def test_the_routes_top_hold_is_taken_once_in_reach_even_off_the_limbs_line() ->
     assert not _within(HAND, 0.25, 2.5)
     assert choose_hold(HAND, beyond, ones, ones, goal=1) == 0
     assert choose_hold(HAND, yz, ones, np.array([True, False]), goal=1) == 0  # nor one another limb has
+
+
+def test_a_swing_looks_as_far_as_its_reach_fraction_says() -> None:
+    ry, rz = HAND.root_yz
+    gap = float(np.sqrt((1.15 * R) ** 2 - HAND.root_out_m**2))  # a hold 1.15 R from the shoulder in 3-D
+    yz, ones = np.array([(ry, rz + gap)]), np.ones(1, bool)
+    assert choose_hold(HAND, yz, ones, ones) is None  # beyond the swing's 1.1 R
+    assert choose_hold(HAND, yz, ones, ones, reach_fraction=STUCK_REACH_FRACTION) == 0  # within 1.2 R

@@ -36,6 +36,10 @@ is now: the body moves towards the hold while the limb swings and reaches (the s
 limbs' Moving lifts it), which the straight limb from the root joint's current position does not count.
 Measured on the route matrix: 0.9 and 1.0 reached for holds too close to climb well (3 and 12 of 60 runs
 passed), 1.1 and 1.2 passed 24 and 25 (docs/routes.md)."""
+STUCK_REACH_FRACTION = 1.2
+"""A hand whose swing finds no hold but its own within :data:`REACH_FRACTION` looks this far (a
+deadlock on the route otherwise: measured on the route matrix, 3 of its 4 runs out of time topped out,
+docs/routes.md)."""
 REREACH_FRACTION = 1.15
 """A re-reach (the body may move towards the hold while it reaches) looks this far."""
 FOOT_BELOW_HIP = 0.35
@@ -63,12 +67,20 @@ class LimbGeometry:
 
 
 def candidates(
-    limb: LimbGeometry, hold_yz: np.ndarray, usable: np.ndarray, free: np.ndarray, rereach: bool = False
+    limb: LimbGeometry,
+    hold_yz: np.ndarray,
+    usable: np.ndarray,
+    free: np.ndarray,
+    rereach: bool = False,
+    reach_fraction: float = REACH_FRACTION,
 ) -> np.ndarray:
-    """Boolean mask of the holds the limb may reach for now (``rereach``: within reach only)."""
+    """Boolean mask of the holds the limb may reach for now (``rereach``: within reach only).
+
+    ``reach_fraction``: the reach :math:`\\rho` of a swing (a re-reach uses :data:`REREACH_FRACTION`).
+    """
     ry, rz = limb.root_yz
     d = np.sqrt((hold_yz[:, 0] - ry) ** 2 + (hold_yz[:, 1] - rz) ** 2 + limb.root_out_m**2)
-    ok = usable & free & (d <= (REREACH_FRACTION if rereach else REACH_FRACTION) * limb.reach_m)
+    ok = usable & free & (d <= (REREACH_FRACTION if rereach else reach_fraction) * limb.reach_m)
     if rereach:
         return ok
     side = 1.0 if limb.effector.startswith("left") else -1.0
@@ -87,6 +99,7 @@ def choose_hold(
     free: np.ndarray,
     nearest: bool = False,
     goal: int = -1,
+    reach_fraction: float = REACH_FRACTION,
 ) -> int | None:
     """Index of the hold the limb reaches for, or ``None`` if no hold is within reach.
 
@@ -97,8 +110,9 @@ def choose_hold(
         free: (n,) whether no other limb holds or reaches for it.
         nearest: Re-reach: the candidate nearest the effector, not the best for the climb.
         goal: The route's top hold (-1: none): taken first whenever it is a candidate.
+        reach_fraction: A swing's reach as a fraction of the straight limb (not for a re-reach).
     """
-    ok = candidates(limb, hold_yz, usable, free, rereach=nearest)
+    ok = candidates(limb, hold_yz, usable, free, rereach=nearest, reach_fraction=reach_fraction)
     if not ok.any():
         return None
     if not nearest and goal >= 0 and ok[goal]:

@@ -9,7 +9,8 @@ adds the reach pose, the fitted holding pose and the one-sided feet on top of it
    counted (``support_wait_s``).
 2. **Target hold at swing start.** A limb's swing starts only when the planner
    (:mod:`wallclimb.routes.planner`) finds a hold within reach (a hand: the route's top hold first, once
-   it is a candidate). If no other hold is in reach it takes
+   it is a candidate; a hand that finds only its own looks again to
+   :data:`~wallclimb.routes.planner.STUCK_REACH_FRACTION` of its reach). If no other hold is in reach it takes
    its own hold again (so that the strategy goes on; counted in ``stuck_swings``); if none at all, the
    swing stays pending, the limb keeps holding, and the time it waits is counted (``stuck_s``).
    ``stuck`` in the summary: some limb's latest swing found no other hold, or it waits now. When the
@@ -40,7 +41,7 @@ from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_target import TouchTargetControl
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame, hold_points
-from wallclimb.routes.planner import LimbGeometry, choose_hold
+from wallclimb.routes.planner import STUCK_REACH_FRACTION, LimbGeometry, choose_hold
 from wallclimb.routes.route import Route
 from wallclimb.simulation.grip_limits import GripLimitedController
 
@@ -227,6 +228,12 @@ class PlannedController(GripLimitedController):
             j = choose_hold(limb, self.hold_yz, self._usable[i], tried_free, nearest=nearest)
         if not nearest and self.fsms[i].state.is_holding:
             own = int(self.held[i])
+            if e.name.endswith("hand") and (j is None or j == own):  # stuck: look farther before re-taking it
+                far = choose_hold(
+                    limb, self.hold_yz, self._usable[i], free, goal=goal, reach_fraction=STUCK_REACH_FRACTION
+                )
+                if far is not None:
+                    j = far
             if j is None and own >= 0:
                 j = own  # no other hold in reach: re-grip the one it has (the others climb on)
             self.stuck_now_[i] = j is None or j == own
