@@ -17,7 +17,10 @@ Among the candidates the planner takes the one that best moves the climb upward,
 .. math:: s(h) = h_z - w_y\\, |h_y - y^*|,
 
 where :math:`y^*` is the limb's own line (its root joint's :math:`y`, or for the hands a little
-outside the shoulder) and :math:`w_y` = :data:`LATERAL_WEIGHT`. A re-reach (after a broken grip or a
+outside the shoulder) and :math:`w_y` = :data:`LATERAL_WEIGHT`; but a hand takes the route's top hold
+whenever it is a candidate (topped out = a hand holds it: on a route whose top row has several holds at
+the same height, the score alone kept the hands on the row's holds nearest their lines, off the top
+hold, for the rest of the run). A re-reach (after a broken grip or a
 reach that did not arrive) takes the candidate nearest the effector instead. ``None``: no hold.
 """
 
@@ -33,6 +36,10 @@ is now: the body moves towards the hold while the limb swings and reaches (the s
 limbs' Moving lifts it), which the straight limb from the root joint's current position does not count.
 Measured on the route matrix: 0.9 and 1.0 reached for holds too close to climb well (3 and 12 of 60 runs
 passed), 1.1 and 1.2 passed 24 and 25 (docs/routes.md)."""
+STUCK_REACH_FRACTION = 1.2
+"""A hand whose swing finds no hold but its own within :data:`REACH_FRACTION` looks this far (a
+deadlock on the route otherwise: measured on the route matrix, 3 of its 4 runs out of time topped out,
+docs/routes.md)."""
 REREACH_FRACTION = 1.15
 """A re-reach (the body may move towards the hold while it reaches) looks this far."""
 FOOT_BELOW_HIP = 0.35
@@ -60,12 +67,20 @@ class LimbGeometry:
 
 
 def candidates(
-    limb: LimbGeometry, hold_yz: np.ndarray, usable: np.ndarray, free: np.ndarray, rereach: bool = False
+    limb: LimbGeometry,
+    hold_yz: np.ndarray,
+    usable: np.ndarray,
+    free: np.ndarray,
+    rereach: bool = False,
+    reach_fraction: float = REACH_FRACTION,
 ) -> np.ndarray:
-    """Boolean mask of the holds the limb may reach for now (``rereach``: within reach only)."""
+    """Boolean mask of the holds the limb may reach for now (``rereach``: within reach only).
+
+    ``reach_fraction``: the reach :math:`\\rho` of a swing (a re-reach uses :data:`REREACH_FRACTION`).
+    """
     ry, rz = limb.root_yz
     d = np.sqrt((hold_yz[:, 0] - ry) ** 2 + (hold_yz[:, 1] - rz) ** 2 + limb.root_out_m**2)
-    ok = usable & free & (d <= (REREACH_FRACTION if rereach else REACH_FRACTION) * limb.reach_m)
+    ok = usable & free & (d <= (REREACH_FRACTION if rereach else reach_fraction) * limb.reach_m)
     if rereach:
         return ok
     side = 1.0 if limb.effector.startswith("left") else -1.0
@@ -78,7 +93,13 @@ def candidates(
 
 
 def choose_hold(
-    limb: LimbGeometry, hold_yz: np.ndarray, usable: np.ndarray, free: np.ndarray, nearest: bool = False
+    limb: LimbGeometry,
+    hold_yz: np.ndarray,
+    usable: np.ndarray,
+    free: np.ndarray,
+    nearest: bool = False,
+    goal: int = -1,
+    reach_fraction: float = REACH_FRACTION,
 ) -> int | None:
     """Index of the hold the limb reaches for, or ``None`` if no hold is within reach.
 
@@ -88,10 +109,14 @@ def choose_hold(
         usable: (n,) whether this limb can use each hold (by kind).
         free: (n,) whether no other limb holds or reaches for it.
         nearest: Re-reach: the candidate nearest the effector, not the best for the climb.
+        goal: The route's top hold (-1: none): taken first whenever it is a candidate.
+        reach_fraction: A swing's reach as a fraction of the straight limb (not for a re-reach).
     """
-    ok = candidates(limb, hold_yz, usable, free, rereach=nearest)
+    ok = candidates(limb, hold_yz, usable, free, rereach=nearest, reach_fraction=reach_fraction)
     if not ok.any():
         return None
+    if not nearest and goal >= 0 and ok[goal]:
+        return goal
     idx = np.flatnonzero(ok)
     if nearest:
         ey, ez = limb.effector_yz
