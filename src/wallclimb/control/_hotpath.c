@@ -122,14 +122,19 @@ typedef struct {
   const double* velocity_map;  /* nu x nv: v = G qvel (PdTargets.velocity_map; actuator_velocity is a step old) */
 } wc_hot;
 
+/* DOF i's share of J^T F for a force f at world point p: axis . ((p - anchor) x f). */
+static inline double axis_moment(const wc_hot* h, int i, const double* p, const double* f) {
+  const double* a = h->axis_world + 3 * i;
+  const double* q = h->xanchor + 3 * h->dof_joint[i];
+  double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
+  double mx = ry * f[2] - rz * f[1], my = rz * f[0] - rx * f[2], mz = rx * f[1] - ry * f[0];
+  return a[0] * mx + a[1] * my + a[2] * mz;
+}
+
 static void point_force(const wc_hot* h, const double* p, const double* f, double sign, const unsigned char* mask) {
   for (int i = 0; i < h->nu; i++) {
     if (!mask[i]) continue;
-    const double* a = h->axis_world + 3 * i;
-    const double* q = h->xanchor + 3 * h->dof_joint[i];
-    double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
-    double mx = ry * f[2] - rz * f[1], my = rz * f[0] - rx * f[2], mz = rx * f[1] - ry * f[0];
-    h->feedforward[i] += sign * (a[0] * mx + a[1] * my + a[2] * mz);
+    h->feedforward[i] += sign * axis_moment(h, i, p, f);
   }
 }
 
@@ -499,11 +504,7 @@ void wc_touch(wc_hot* h) {
     if (!h->touch_given) touch_force(h, h->touch_effector[k], p, f);
     for (int i = 0; i < h->nu; i++) {
       if (!mask[i]) continue;
-      const double* a = h->axis_world + 3 * i;
-      const double* q = h->xanchor + 3 * h->dof_joint[i];
-      double rx = p[0] - q[0], ry = p[1] - q[1], rz = p[2] - q[2];
-      double mx = ry * f[2] - rz * f[1], my = rz * f[0] - rx * f[2], mz = rx * f[1] - ry * f[0];
-      tau[i] = a[0] * mx + a[1] * my + a[2] * mz; /* J^T F on the chain */
+      tau[i] = axis_moment(h, i, p, f); /* J^T F on the chain */
     }
     double s = h->touch_bounded ? touch_scale(h, tau, mask) : 1.0;
     h->touch_scale[k] = s;
