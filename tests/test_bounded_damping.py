@@ -84,7 +84,7 @@ def _frog_spine(bounded: bool, seconds: float = 4.0) -> tuple[int, int, int]:
     sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=seconds))
     m, d, c = sim.model, sim.data, sim.controller
     if not bounded:
-        c._trunk_damping = None  # the controller without the bound
+        c.shaping.trunk_damping = None  # the controller without the bound
     a = m.actuator("spine_flex").id
     limit = m.actuator_forcerange[a, 1]
     probe = mujoco.MjData(m)

@@ -10,16 +10,16 @@ One control tick (at :attr:`ClimbController.control_dt_s`):
    it had; Swinging: swinging pose, likewise with ``swing_ramp``; Reached / Gave-Up: the current
    pose, i.e. damping only); compliant Holding: while two or more effectors grip, the springs of
    the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``), and while exactly
-   two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``);
+   two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``; :mod:`wallclimb.simulation.effort_shaping`);
 4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
    body (with the strategy's ``release_ramp`` > 0, a grip whose release a rule has announced is
-   unloaded first), and the touch-wall Jacobian-transpose torques of Reached / Gave-Up effectors;
+   unloaded first, also in ``effort_shaping``), and the touch-wall Jacobian-transpose torques of
+   Reached / Gave-Up effectors;
 5. write the actuators' controls. PD itself then runs inside every physics step.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 
 import mujoco
@@ -34,19 +34,12 @@ from wallclimb.control import touch_wall
 from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grips import Grips
 from wallclimb.control.hotpath import HotPath
-from wallclimb.control.pd import (
-    HOLDING_SPRING_BOUNDS,
-    SPRING_BOUNDS,
-    TWO_GRIP_TRUNK_BOUNDS,
-    TWO_GRIP_TRUNK_DAMPING_BOUNDS,
-    PdTargets,
-    PoseTarget,
-    check_spring_bounds,
-)
+from wallclimb.control.pd import SPRING_BOUNDS, PdTargets, PoseTarget
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
 from wallclimb.model.climber import ClimberModel, EffectorIndex
+from wallclimb.simulation.effort_shaping import EffortShaping
 from wallclimb.simulation.move_ramp import MoveRamp, minimum_jerk
 
 S = EndEffectorState
@@ -114,7 +107,7 @@ class ClimbController:
         ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
         split (route mode, whose constants were tuned on the paper's springs and step).
         Effort shaping also turns on the strategy's ``hang_m`` and ``release_ramp``
-        (:meth:`_unload_releasing`).
+        (:class:`~wallclimb.simulation.effort_shaping.EffortShaping`).
         """
         self.climber = climber
         self.data = data
@@ -158,48 +151,21 @@ class ClimbController:
         """Moving limbs on a ramp to the holding pose: start time, actuators, start and goal targets."""
         self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
         shaping = self.support.gains.distribution == "effort" if effort_shaping is None else bool(effort_shaping)
-        self.effort_shaping = shaping
-        """Compliant Holding and Swinging's ramp on (free wall); off: the paper's springs and step (route mode)."""
-        hold_bounds = dict(HOLDING_SPRING_BOUNDS if holding_spring_bounds is None else holding_spring_bounds)
-        check_spring_bounds(hold_bounds)
-        self._holding_bounds: list[np.ndarray | None] = []
-        """Per effector: the spring bound fractions of its chain while compliant (``None``: never bounded)."""
-        for e in climber.effectors:
-            frac = np.array([hold_bounds.get(m.actuator(int(a)).name, np.inf) for a in e.chain])
-            self._holding_bounds.append(frac if shaping and np.isfinite(frac).any() else None)
-        trunk_bounds = dict(TWO_GRIP_TRUNK_BOUNDS if trunk_spring_bounds is None else trunk_spring_bounds)
-        check_spring_bounds(trunk_bounds)
-        self._trunk_bounds: tuple[np.ndarray, np.ndarray] | None = None
-        """(actuators, fractions) of the trunk's bounds while exactly two effectors grip."""
-        if shaping and trunk_bounds:
-            acts = np.array([m.actuator(n).id for n in trunk_bounds])
-            self._trunk_bounds = acts, np.array(list(trunk_bounds.values()))
-        damping_bounds = dict(TWO_GRIP_TRUNK_DAMPING_BOUNDS if trunk_damping_bounds is None else trunk_damping_bounds)
-        check_spring_bounds(damping_bounds)
-        self._trunk_damping: tuple[np.ndarray, np.ndarray] | None = None
-        """(actuators, fractions) of the trunk's damping bounds while exactly two effectors grip."""
-        if shaping and damping_bounds:
-            acts = np.array([m.actuator(n).id for n in damping_bounds])
-            self._trunk_damping = acts, np.array(list(damping_bounds.values()))
-        self._shaping_springs = (
-            self._trunk_damping is not None
-            or self._trunk_bounds is not None
-            or any(b is not None for b in self._holding_bounds)
+        self.shaping = EffortShaping(
+            climber,
+            strategy,
+            self.pd,
+            self.support,
+            self.hot,
+            shaping,
+            holding_spring_bounds,
+            trunk_spring_bounds,
+            trunk_damping_bounds,
         )
-        self._hands = np.array([e.name.endswith("hand") for e in climber.effectors])
-        self.hang_m = 0.0
-        """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
-        ``hang_m``; 0 without effort shaping)."""
-        self._start_wall_distance_m = self.support.wall_distance_m
-        self._hang_timings = {
-            e.name: strategy.timing(e.name) for e, hand in zip(climber.effectors, self._hands, strict=True) if hand
-        }
-        """The hands' timings, where the body-level ``hang_m`` and ``hang_effort_weight`` are read."""
-        self._apply_hang_settings()
+        """Compliant Holding, the release ramp and the hang (:mod:`wallclimb.simulation.effort_shaping`)."""
+        self.shaping.apply_hang_settings(self.holding)
         if shaping:
             self.hot.touch_bound = touch_wall.TOUCH_STRENGTH_SHARE
-        self._releasing: dict[int, tuple[float, float, float]] = {}
-        """Grips being unloaded before an announced release: effector -> (start s, release s, start force N)."""
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
@@ -241,65 +207,25 @@ class ClimbController:
         d = self.data
         mujoco.mj_forward(self.climber.model, d)
         self.support.wall_distance_m = -float(d.subtree_com[self.climber.root_body][0])
-        self._start_wall_distance_m = self.support.wall_distance_m
+        self.shaping.start_wall_distance_m = self.support.wall_distance_m
         self.support.line_y_m = float(d.subtree_com[self.climber.root_body][1])
         for i, e in enumerate(self.climber.effectors):
             self.grips.hold(d, e)
             self.holding[i] = True
             self.pd.capture(e.chain)
         self._grips_changed()
-        if self._shaping_springs:
-            self._update_springs()
+        if self.shaping.springs:
+            self.shaping.update_springs(self.holding, self.fsms)
         self.manager.notify("start", d.time)
         self.events.append((d.time, "", "start"))
         self.tick()
-
-    def _update_springs(self) -> None:
-        """Compliant Holding: bound the springs of the holding limbs while two or more grips close a loop.
-
-        A limb in Holding (Fixed or Moving) whose effector grips while another one grips too gets the
-        bounds of ``holding_spring_bounds``; every other limb its constructor bounds. The trunk gets
-        ``trunk_spring_bounds`` while exactly two effectors grip and carry the load (a grip being
-        unloaded before its release, :meth:`_unload_releasing`, no longer counts), and its damping
-        bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
-        body hangs on its hands while the legs swing up; off again once a foot reaches for the wall).
-        """
-        grips = int(self.holding.sum())
-        closed = grips >= 2
-        grips -= sum(1 for i in self._releasing if self.holding[i])  # being unloaded: no longer carrying
-        if self._trunk_bounds is not None:
-            acts, fractions = self._trunk_bounds
-            if grips == 2:
-                self.pd.bound_springs(acts, fractions)
-            else:
-                self.pd.unbound_springs(acts)
-        if self._trunk_damping is not None:
-            acts, fractions = self._trunk_damping
-            carrying = self.holding.copy()
-            carrying[list(self._releasing)] = False
-            swinging = all(
-                f.state == EndEffectorState.SWINGING for f, h in zip(self.fsms, self._hands, strict=True) if not h
-            )
-            if grips == 2 and swinging and bool(np.all(carrying == self._hands)):
-                self.pd.bound_damping(acts, fractions)
-            else:
-                self.pd.unbound_damping(acts)
-        for i, f in enumerate(self.fsms):
-            bounds = self._holding_bounds[i]
-            if bounds is None:
-                continue
-            chain = self.climber.effectors[i].chain
-            if closed and f.state.is_holding and self.holding[i]:
-                self.pd.bound_springs(chain, bounds)
-            else:
-                self.pd.unbound_springs(chain)
 
     def _grips_changed(self) -> None:
         self._holding_key = tuple(bool(h) for h in self.holding)
         self.support.invalidate()
         self.hot.set_grips(self._holding_key)
-        if self.hang_m:
-            self._hang_under_hands()
+        if self.shaping.hang_m:
+            self.shaping.hang_under_hands(self.holding)
 
     def set_timing(self, index: int, timing: LimbTiming) -> None:
         """New timings of effector ``index`` (a live edit).
@@ -309,34 +235,18 @@ class ClimbController:
         ``hang_effort_weight``, which act on the whole body's support, apply at once.
         """
         self.fsms[index].set_timing(timing)
-        name = self.climber.effectors[index].name
-        if name in self._hang_timings:
-            self._hang_timings[name] = timing
-            self._apply_hang_settings()
+        self.shaping.set_hand_timing(self.climber.effectors[index].name, timing, self.holding)
 
-    def _apply_hang_settings(self) -> None:
-        """The hands' largest ``hang_m`` and ``hang_effort_weight`` into the support (effort shaping only)."""
-        timings = self._hang_timings.values()
-        previous_hang_m = self.hang_m
-        self.hang_m = max((t.hang_m for t in timings), default=0.0) if self.effort_shaping else 0.0
-        if self.effort_shaping and self.support.gains.distribution == "effort":
-            self.support.hands_only_effort_weight = max((t.hang_effort_weight for t in timings), default=0.0)
-            self.support.invalidate()
-        if self.hang_m or previous_hang_m:
-            self._hang_under_hands()
+    @property
+    def hang_m(self) -> float:
+        """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
+        ``hang_m``; 0 without effort shaping)."""
+        return self.shaping.hang_m
 
-    def _hang_under_hands(self) -> None:
-        """The strategy's ``hang_m``: the wall-distance target :math:`d^*` of the grip support.
-
-        :math:`d^* = d_0 - h` while both hands and no foot grip, else :math:`d_0` (the start
-        distance). Hanging on its hands, a climber's load :math:`m g / 2` per hand acts about each
-        shoulder's flexion axis with the lever :math:`x_{grip} - x_{shoulder}`, the shoulder's
-        distance from the wall: keeping the body :math:`h` nearer the wall shortens that lever
-        (free wall only: the gate of ``effort_shaping``).
-        """
-        h = self.holding
-        hands_only = bool(h[self._hands].all() and not h[~self._hands].any())
-        self.hot.set_wall_distance(self._start_wall_distance_m - (self.hang_m if hands_only else 0.0))
+    @property
+    def effort_shaping(self) -> bool:
+        """Compliant Holding and Swinging's ramp on (free wall); off: the paper's springs and step (route mode)."""
+        return self.shaping.enabled
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         d = self.data
@@ -412,54 +322,6 @@ class ClimbController:
             if ramp.advance(self.pd, t_s):
                 del self._move_ramps[i]
 
-    def _unload_releasing(self, t_s: float) -> None:
-        """Move the support's load off every grip whose release the strategy has announced.
-
-        A rule armed at its latest event fires ``delay`` later (:meth:`StrategyManager.announced`);
-        a ``swing`` then lets its grip go at once. Over the last ``release_ramp`` (the limb's
-        strategy timing) before that time :math:`t_r` the effort solve's magnitude cap of the grip
-        falls from the force it was asked for when the ramp began, :math:`F_0`, to zero along the
-        minimum-jerk profile,
-
-        .. math:: \\bar F(t) = \\min\\big(\\bar F_{human},\\ F_0\\,(1 - s((t - t_0) / (t_r - t_0)))\\big)
-
-        so the other grips take the load before the release instead of at its tick; not when only
-        hands would stay (they would carry the body earlier). Free wall only: the gate of
-        ``effort_shaping``. Joint torques only: the cap changes what the grips are asked,
-        not the physics of the grip.
-        """
-        caps = self.hot.caps_n  # the hot path's per-effector caps, reset by ``set_grips``
-        limits = self.support.limits
-        active: dict[int, tuple[float, float, float]] = {}
-        soon = [
-            (_EFFECTOR_INDEX[name], due_s)
-            for name, action, due_s in self.manager.announced()
-            if action == "swing"
-            and self.holding[_EFFECTOR_INDEX[name]]
-            and due_s - t_s <= self.fsms[_EFFECTOR_INDEX[name]].timing.release_ramp
-        ]
-        remaining = self.holding.copy()
-        remaining[[i for i, _ in soon]] = False
-        if not remaining[~self._hands].any():
-            soon = []  # the hands would take the load alone: leave it on the feet until they let go
-        for i, due_s in soon:
-            ramp = self._releasing.get(i)
-            if ramp is None:
-                ramp = (t_s, due_s, float(np.linalg.norm(self.hot.grip_force[i])))
-            active[i] = ramp
-            t0, t1, f0 = ramp
-            tau = min(1.0, (t_s - t0) / max(t1 - t0, 1e-9))
-            caps[i] = min(limits[i].cap_n, f0 * (1.0 - minimum_jerk(tau)))
-            self.support.tick_caps_n[i] = caps[i]  # the Python reference solves with the same cap
-        for i in self._releasing.keys() - active.keys():
-            self.support.tick_caps_n[i] = math.inf
-            if self.holding[i]:
-                caps[i] = limits[i].cap_n
-        changed = active.keys() != self._releasing.keys()
-        self._releasing = active
-        if changed and self._shaping_springs:
-            self._update_springs()  # the trunk's bound counts the grips that still carry the load
-
     def _observe_reaching(self) -> None:
         """Whether each reaching effector has arrived: here, real contact with the wall."""
         touching = wall_contacts(self.data, self.climber.wall_geom)
@@ -472,7 +334,7 @@ class ClimbController:
         t = d.time
         manager = self.manager
         fsms = self.fsms
-        shaping_on = self.effort_shaping
+        shaping = self.shaping
         if manager.has_armed:
             for effector_name, action in manager.due_actions(t):
                 fsms[_EFFECTOR_INDEX[effector_name]].request(action)
@@ -501,8 +363,8 @@ class ClimbController:
                     manager.notify(f"{e.name}:{ev}", t)
                     self.events.append((t, e.name, ev))
         if changed:
-            if self._shaping_springs:
-                self._update_springs()
+            if shaping.springs:
+                shaping.update_springs(self.holding, fsms)
             self._reaching = [i for i, f in enumerate(fsms) if f.state.is_reaching]
             self.hot.set_reaching(self._reaching)
             if manager.has_armed:
@@ -511,8 +373,8 @@ class ClimbController:
 
         if self._move_ramps:
             self._advance_move_ramps(t)
-        if shaping_on and (self._releasing or manager.has_armed):
-            self._unload_releasing(t)
+        if shaping.enabled and (shaping.releasing or manager.has_armed):
+            shaping.unload_releasing(t, self.holding, fsms, manager)
         # Feed-forward torques (gravity compensation, grip support, touch-wall) and the PD controls,
         # in one C call (control/hotpath.py; the Python classes are its reference).
         self.hot.tick()

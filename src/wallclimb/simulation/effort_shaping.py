@@ -1,0 +1,234 @@
+"""Free-wall effort shaping: compliant Holding, the release ramp and the hang under the hands.
+
+:class:`EffortShaping` is owned by :class:`~wallclimb.simulation.controller.ClimbController`, which
+calls it on every grip or state change and, while a release is announced, every tick. Switched on
+(``effort_shaping``; by default with the effort-optimal grip support, off in route mode) it does:
+
+- compliant Holding (:meth:`EffortShaping.update_springs`): while two or more effectors grip, the
+  springs of the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``); while
+  exactly two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``), and its damping
+  (``TWO_GRIP_TRUNK_DAMPING_BOUNDS``) while the body hangs on its hands with both legs swinging;
+- the release ramp (:meth:`EffortShaping.unload_releasing`): a grip whose release a rule has
+  announced is unloaded over the strategy's ``release_ramp`` before it lets go;
+- the hang (:meth:`EffortShaping.apply_hang_settings`, :meth:`EffortShaping.hang_under_hands`): the
+  hands' ``hang_m`` and ``hang_effort_weight`` shape the body's support while only the hands grip.
+
+Joint torques only: it changes spring and damping bounds, the grips' force caps and the support's
+wall-distance target, never the physics of a grip.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from wallclimb.climbing.fsm import EndEffectorStateMachine
+from wallclimb.climbing.manager import StrategyManager
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.climbing.strategy import LimbTiming, Strategy
+from wallclimb.control.hotpath import HotPath
+from wallclimb.control.pd import (
+    HOLDING_SPRING_BOUNDS,
+    TWO_GRIP_TRUNK_BOUNDS,
+    TWO_GRIP_TRUNK_DAMPING_BOUNDS,
+    PdTargets,
+    check_spring_bounds,
+)
+from wallclimb.control.support import GripSupport
+from wallclimb.model.climber import ClimberModel
+from wallclimb.simulation.move_ramp import minimum_jerk
+
+
+class EffortShaping:
+    """The controller's free-wall effort shaping (the module docstring); inert when switched off."""
+
+    def __init__(
+        self,
+        climber: ClimberModel,
+        strategy: Strategy,
+        pd: PdTargets,
+        support: GripSupport,
+        hot: HotPath,
+        enabled: bool,
+        holding_spring_bounds: Mapping[str, float] | None = None,
+        trunk_spring_bounds: Mapping[str, float] | None = None,
+        trunk_damping_bounds: Mapping[str, float] | None = None,
+    ) -> None:
+        """Resolve the bounds (``None``: the ``control/pd.py`` defaults; ``{}``: none) on ``climber``.
+
+        Bounds are only kept when ``enabled``; the hands' hang settings are not applied yet (the
+        controller calls :meth:`apply_hang_settings` once its grips exist).
+        """
+        self.climber = climber
+        self.pd = pd
+        self.support = support
+        self.hot = hot
+        self.enabled = enabled
+        """Compliant Holding, Swinging's ramp, ``hang_m`` and ``release_ramp`` on (free wall)."""
+        m = climber.model
+        hold_bounds = dict(HOLDING_SPRING_BOUNDS if holding_spring_bounds is None else holding_spring_bounds)
+        check_spring_bounds(hold_bounds)
+        self.holding_bounds: list[np.ndarray | None] = []
+        """Per effector: the spring bound fractions of its chain while compliant (``None``: never bounded)."""
+        for e in climber.effectors:
+            frac = np.array([hold_bounds.get(m.actuator(int(a)).name, np.inf) for a in e.chain])
+            self.holding_bounds.append(frac if enabled and np.isfinite(frac).any() else None)
+        trunk_bounds = dict(TWO_GRIP_TRUNK_BOUNDS if trunk_spring_bounds is None else trunk_spring_bounds)
+        check_spring_bounds(trunk_bounds)
+        self.trunk_bounds: tuple[np.ndarray, np.ndarray] | None = None
+        """(actuators, fractions) of the trunk's bounds while exactly two effectors grip."""
+        if enabled and trunk_bounds:
+            acts = np.array([m.actuator(n).id for n in trunk_bounds])
+            self.trunk_bounds = acts, np.array(list(trunk_bounds.values()))
+        damping_bounds = dict(TWO_GRIP_TRUNK_DAMPING_BOUNDS if trunk_damping_bounds is None else trunk_damping_bounds)
+        check_spring_bounds(damping_bounds)
+        self.trunk_damping: tuple[np.ndarray, np.ndarray] | None = None
+        """(actuators, fractions) of the trunk's damping bounds while exactly two effectors grip."""
+        if enabled and damping_bounds:
+            acts = np.array([m.actuator(n).id for n in damping_bounds])
+            self.trunk_damping = acts, np.array(list(damping_bounds.values()))
+        self.springs = (
+            self.trunk_damping is not None
+            or self.trunk_bounds is not None
+            or any(b is not None for b in self.holding_bounds)
+        )
+        """Whether any spring or damping bound is in use (else :meth:`update_springs` is never needed)."""
+        self.hands = np.array([e.name.endswith("hand") for e in climber.effectors])
+        self._index = {e.name: i for i, e in enumerate(climber.effectors)}
+        self.hang_m = 0.0
+        """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
+        ``hang_m``; 0 without effort shaping)."""
+        self.start_wall_distance_m = support.wall_distance_m
+        """:math:`d_0`, the support's wall distance at the start (set by the controller's ``start``)."""
+        self.hang_timings = {
+            e.name: strategy.timing(e.name) for e, hand in zip(climber.effectors, self.hands, strict=True) if hand
+        }
+        """The hands' timings, where the body-level ``hang_m`` and ``hang_effort_weight`` are read."""
+        self.releasing: dict[int, tuple[float, float, float]] = {}
+        """Grips being unloaded before an announced release: effector -> (start s, release s, start force N)."""
+
+    # ------------------------------------------------------------- compliant Holding
+    def update_springs(self, holding: np.ndarray, fsms: Sequence[EndEffectorStateMachine]) -> None:
+        """Compliant Holding: bound the springs of the holding limbs while two or more grips close a loop.
+
+        A limb in Holding (Fixed or Moving) whose effector grips while another one grips too gets the
+        bounds of ``holding_spring_bounds``; every other limb its constructor bounds. The trunk gets
+        ``trunk_spring_bounds`` while exactly two effectors grip and carry the load (a grip being
+        unloaded before its release, :meth:`unload_releasing`, no longer counts), and its damping
+        bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
+        body hangs on its hands while the legs swing up; off again once a foot reaches for the wall).
+        """
+        grips = int(holding.sum())
+        closed = grips >= 2
+        grips -= sum(1 for i in self.releasing if holding[i])  # being unloaded: no longer carrying
+        if self.trunk_bounds is not None:
+            acts, fractions = self.trunk_bounds
+            if grips == 2:
+                self.pd.bound_springs(acts, fractions)
+            else:
+                self.pd.unbound_springs(acts)
+        if self.trunk_damping is not None:
+            acts, fractions = self.trunk_damping
+            carrying = holding.copy()
+            carrying[list(self.releasing)] = False
+            swinging = all(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
+            if grips == 2 and swinging and bool(np.all(carrying == self.hands)):
+                self.pd.bound_damping(acts, fractions)
+            else:
+                self.pd.unbound_damping(acts)
+        for i, f in enumerate(fsms):
+            bounds = self.holding_bounds[i]
+            if bounds is None:
+                continue
+            chain = self.climber.effectors[i].chain
+            if closed and f.state.is_holding and holding[i]:
+                self.pd.bound_springs(chain, bounds)
+            else:
+                self.pd.unbound_springs(chain)
+
+    # ------------------------------------------------------------- the hang
+    def set_hand_timing(self, name: str, timing: LimbTiming, holding: np.ndarray) -> None:
+        """A live edit of effector ``name``'s timings: a hand's hang settings apply at once."""
+        if name in self.hang_timings:
+            self.hang_timings[name] = timing
+            self.apply_hang_settings(holding)
+
+    def apply_hang_settings(self, holding: np.ndarray) -> None:
+        """The hands' largest ``hang_m`` and ``hang_effort_weight`` into the support (effort shaping only)."""
+        timings = self.hang_timings.values()
+        previous_hang_m = self.hang_m
+        self.hang_m = max((t.hang_m for t in timings), default=0.0) if self.enabled else 0.0
+        if self.enabled and self.support.gains.distribution == "effort":
+            self.support.hands_only_effort_weight = max((t.hang_effort_weight for t in timings), default=0.0)
+            self.support.invalidate()
+        if self.hang_m or previous_hang_m:
+            self.hang_under_hands(holding)
+
+    def hang_under_hands(self, holding: np.ndarray) -> None:
+        """The strategy's ``hang_m``: the wall-distance target :math:`d^*` of the grip support.
+
+        :math:`d^* = d_0 - h` while both hands and no foot grip, else :math:`d_0` (the start
+        distance). Hanging on its hands, a climber's load :math:`m g / 2` per hand acts about each
+        shoulder's flexion axis with the lever :math:`x_{grip} - x_{shoulder}`, the shoulder's
+        distance from the wall: keeping the body :math:`h` nearer the wall shortens that lever
+        (free wall only: the gate of ``effort_shaping``).
+        """
+        h = holding
+        hands_only = bool(h[self.hands].all() and not h[~self.hands].any())
+        self.hot.set_wall_distance(self.start_wall_distance_m - (self.hang_m if hands_only else 0.0))
+
+    # ------------------------------------------------------------- the release ramp
+    def unload_releasing(
+        self,
+        t_s: float,
+        holding: np.ndarray,
+        fsms: Sequence[EndEffectorStateMachine],
+        manager: StrategyManager,
+    ) -> None:
+        """Move the support's load off every grip whose release the strategy has announced.
+
+        A rule armed at its latest event fires ``delay`` later (:meth:`StrategyManager.announced`);
+        a ``swing`` then lets its grip go at once. Over the last ``release_ramp`` (the limb's
+        strategy timing) before that time :math:`t_r` the effort solve's magnitude cap of the grip
+        falls from the force it was asked for when the ramp began, :math:`F_0`, to zero along the
+        minimum-jerk profile,
+
+        .. math:: \\bar F(t) = \\min\\big(\\bar F_{human},\\ F_0\\,(1 - s((t - t_0) / (t_r - t_0)))\\big)
+
+        so the other grips take the load before the release instead of at its tick; not when only
+        hands would stay (they would carry the body earlier). Free wall only: the gate of
+        ``effort_shaping``. Joint torques only: the cap changes what the grips are asked,
+        not the physics of the grip.
+        """
+        caps = self.hot.caps_n  # the hot path's per-effector caps, reset by ``set_grips``
+        limits = self.support.limits
+        active: dict[int, tuple[float, float, float]] = {}
+        index = self._index
+        soon = [
+            (index[name], due_s)
+            for name, action, due_s in manager.announced()
+            if action == "swing" and holding[index[name]] and due_s - t_s <= fsms[index[name]].timing.release_ramp
+        ]
+        remaining = holding.copy()
+        remaining[[i for i, _ in soon]] = False
+        if not remaining[~self.hands].any():
+            soon = []  # the hands would take the load alone: leave it on the feet until they let go
+        for i, due_s in soon:
+            ramp = self.releasing.get(i)
+            if ramp is None:
+                ramp = (t_s, due_s, float(np.linalg.norm(self.hot.grip_force[i])))
+            active[i] = ramp
+            t0, t1, f0 = ramp
+            tau = min(1.0, (t_s - t0) / max(t1 - t0, 1e-9))
+            caps[i] = min(limits[i].cap_n, f0 * (1.0 - minimum_jerk(tau)))
+            self.support.tick_caps_n[i] = caps[i]  # the Python reference solves with the same cap
+        for i in self.releasing.keys() - active.keys():
+            self.support.tick_caps_n[i] = math.inf
+            if holding[i]:
+                caps[i] = limits[i].cap_n
+        changed = active.keys() != self.releasing.keys()
+        self.releasing = active
+        if changed and self.springs:
+            self.update_springs(holding, fsms)  # the trunk's bound counts the grips that still carry the load
