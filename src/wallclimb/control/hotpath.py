@@ -6,156 +6,24 @@ and the PD controls (:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's
 through pointers taken once. The same library holds the PD targets' ramps
 (:mod:`wallclimb.simulation.move_ramp`) and the effort and grip-force meters.
 The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
-agree and, through them, MuJoCo's own Jacobians.
+agree and, through them, MuJoCo's own Jacobians. The C struct's mirror and the library's loading
+are in :mod:`wallclimb.control.hotpath_abi`.
 """
 
 from __future__ import annotations
 
 import ctypes
-import importlib.machinery
 from collections.abc import Callable
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from wallclimb.control.hotpath_abi import MAX_NU, MAX_POINTS, MAX_ROWS, Hot, library, ptr
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.support import GripSupport
 from wallclimb.control.touch_wall import TouchWallControl
-from wallclimb.errors import WallclimbError
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
-
-_P = ctypes.c_void_p
-_MAX_POINTS = 8
-_MAX_NU = 64  # WC_MAX_NU in _hotpath.c
-_MAX_ROWS = 48  # WC_MAX_ROWS
-
-
-class _Hot(ctypes.Structure):
-    _fields_ = [
-        ("nu", ctypes.c_int),
-        ("nball", ctypes.c_int),
-        ("xmat", _P),
-        ("xanchor", _P),
-        ("subtree_com", _P),
-        ("subtree_linvel", _P),
-        ("cvel", _P),
-        ("qpos", _P),
-        ("actuator_length", _P),
-        ("ctrl", _P),
-        ("dof_body", _P),
-        ("dof_joint", _P),
-        ("dof_axis", _P),
-        ("dof_mass", _P),
-        ("inv_kp", _P),
-        ("ball_qadr", _P),
-        ("ball_acts", _P),
-        ("ball_gear", _P),
-        ("root_body", ctypes.c_int),
-        ("torso_body", ctypes.c_int),
-        ("weight_n", ctypes.c_double),
-        ("gravity", ctypes.c_double),
-        ("kx", ctypes.c_double),
-        ("dx", ctypes.c_double),
-        ("ky", ctypes.c_double),
-        ("dy", ctypes.c_double),
-        ("kr", ctypes.c_double),
-        ("dr", ctypes.c_double),
-        ("wall_distance_m", ctypes.c_double),
-        ("line_y_m", ctypes.c_double),
-        ("npoints", ctypes.c_int),
-        ("points", _P),
-        ("weights", _P),
-        ("point_effector", _P),
-        ("path_mask", _P),
-        ("centroid", _P),
-        ("inverse", _P),
-        ("sum_weights", ctypes.c_double),
-        ("ntouch", ctypes.c_int),
-        ("touch_points", _P),
-        ("touch_forces", _P),
-        ("touch_mask", _P),
-        ("angle", _P),
-        ("angle_mask", _P),
-        ("spring_max", _P),
-        ("target_quat", _P),
-        ("ball_active", _P),
-        ("xquat", _P),
-        ("npose", ctypes.c_int),
-        ("pose_parent", _P),
-        ("pose_parts", _P),
-        ("pose_desired", _P),
-        ("pose_out", _P),
-        ("axis_world", _P),
-        ("feedforward", _P),
-        ("grip_force", _P),
-        ("wrench", _P),
-        ("distribution", ctypes.c_int),
-        ("inv_limit", _P),
-        ("wrench_weights", _P),
-        ("regularisation", ctypes.c_double),
-        ("effort_weight", ctypes.c_double),
-        ("nrows", ctypes.c_int),
-        ("row_effector", _P),
-        ("row_dir", _P),
-        ("row_bound", _P),
-        ("caps", _P),
-        ("point_force", _P),
-        ("sweeps", ctypes.c_int),
-        ("touch_bounded", ctypes.c_int),
-        ("touch_fraction", ctypes.c_double),
-        ("actuator_velocity", _P),
-        ("bias_velocity", _P),
-        ("limit", _P),
-        ("touch_scale", _P),
-        ("site_xpos", _P),
-        ("touch_effector", _P),
-        ("effector_site", _P),
-        ("effector_root", _P),
-        ("effector_body", _P),
-        ("touch_kp", _P),
-        ("touch_kd", _P),
-        ("y_min", ctypes.c_double),
-        ("y_max", ctypes.c_double),
-        ("z_min", ctypes.c_double),
-        ("z_max", ctypes.c_double),
-        ("touch_given", ctypes.c_int),
-        ("damping_max", _P),
-        ("nv", ctypes.c_int),
-        ("qvel", _P),
-        ("velocity_map", _P),
-    ]
-
-
-def _library() -> ctypes.CDLL:
-    here = Path(__file__).parent
-    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
-        path = here / f"_hotpath{suffix}"
-        if path.exists():
-            lib = ctypes.CDLL(str(path))
-            for fn in (lib.wc_tick, lib.wc_pose_metrics):
-                fn.argtypes = [ctypes.POINTER(_Hot)]
-                fn.restype = None
-            return lib
-    raise WallclimbError(f"wallclimb's compiled hot path is missing in {here}; reinstall with `pip install -e .`")
-
-
-_LIB: ctypes.CDLL | None = None
-
-
-def library() -> ctypes.CDLL:
-    """The compiled hot path (loaded once)."""
-    global _LIB
-    if _LIB is None:
-        _LIB = _library()
-    return _LIB
-
-
-def _ptr(a: np.ndarray) -> int:
-    if not a.flags.c_contiguous:
-        raise ValueError("hot-path arrays must be C-contiguous")
-    return int(a.ctypes.data)
 
 
 class HotPath:
@@ -177,23 +45,23 @@ class HotPath:
         self._touch_law = touch
         m = climber.model
         nu = climber.nu
-        if nu > _MAX_NU:
-            raise ValueError(f"{nu} actuators exceed the hot path's buffer of {_MAX_NU}")
+        if nu > MAX_NU:
+            raise ValueError(f"{nu} actuators exceed the hot path's buffer of {MAX_NU}")
         neff = len(climber.effectors)
         keep: list[np.ndarray] = []  # every array the C side points into stays referenced here
 
         def own(a: np.ndarray, dtype: type) -> int:
             arr: np.ndarray = np.ascontiguousarray(a, dtype=dtype)
             keep.append(arr)
-            return _ptr(arr)
+            return ptr(arr)
 
-        h = _Hot()
+        h = Hot()
         h.nu = nu
         h.nball = len(climber.ball_joints)
         for name in ("xmat", "xanchor", "subtree_com", "subtree_linvel", "cvel", "qpos", "actuator_length", "ctrl"):
-            setattr(h, name, _ptr(getattr(data, name)))
+            setattr(h, name, ptr(getattr(data, name)))
         h.nv = m.nv
-        h.qvel = _ptr(data.qvel)
+        h.qvel = ptr(data.qvel)
         h.velocity_map = own(pd.velocity_map, np.float64)
         h.dof_body = own(climber.dof_body, np.int32)
         h.dof_joint = own(climber.dof_joint, np.int32)
@@ -213,9 +81,9 @@ class HotPath:
         for k, e in enumerate(climber.effectors):
             path[k, e.support_path] = 1
         h.path_mask = own(path, np.uint8)
-        self._points = np.zeros((_MAX_POINTS, 3))
-        self._weights = np.zeros(_MAX_POINTS)
-        self._point_effector = np.zeros(_MAX_POINTS, dtype=np.int32)
+        self._points = np.zeros((MAX_POINTS, 3))
+        self._weights = np.zeros(MAX_POINTS)
+        self._point_effector = np.zeros(MAX_POINTS, dtype=np.int32)
         self._centroid = np.zeros(3)
         self._inverse = np.zeros(6)
         self.touch_points = np.zeros((neff, 3))
@@ -226,12 +94,12 @@ class HotPath:
         self.touch_scale = np.ones(neff)
         """The strength bound's factor of each reaching effector's touch force this tick (1: not scaled)."""
         self._touch_bound: float | None = None
-        h.actuator_velocity = _ptr(data.actuator_velocity)
+        h.actuator_velocity = ptr(data.actuator_velocity)
         h.bias_velocity = own(m.actuator_biasprm[:, 2], np.float64)
         h.limit = own(m.actuator_forcerange[:, 1], np.float64)
-        h.site_xpos = _ptr(data.site_xpos)
+        h.site_xpos = ptr(data.site_xpos)
         self._touch_effector = np.zeros(neff, dtype=np.int32)
-        h.touch_effector = _ptr(self._touch_effector)
+        h.touch_effector = ptr(self._touch_effector)
         effectors = climber.effectors
         h.effector_site = own(np.array([e.site for e in effectors]), np.int32)
         h.effector_body = own(np.array([m.site_bodyid[e.site] for e in effectors]), np.int32)
@@ -261,22 +129,22 @@ class HotPath:
             ("target_quat", pd.quat),
             ("ball_active", pd.ball_active),
         ):
-            setattr(h, name, _ptr(arr))
+            setattr(h, name, ptr(arr))
         self.axis_world = np.zeros((nu, 3))
         self.feedforward = np.zeros(nu)
         self.grip_force = np.zeros((neff, 3))
         self.wrench = np.zeros(6)
         for name in ("axis_world", "feedforward", "grip_force", "wrench"):
-            setattr(h, name, _ptr(getattr(self, name)))
+            setattr(h, name, ptr(getattr(self, name)))
         h.distribution = 1 if support.gains.distribution == "effort" else 0
         h.inv_limit = own(support.inv_limit, np.float64)
         h.wrench_weights = own(support.wrench_weights, np.float64)
         h.regularisation = support.regularisation
-        self._row_effector = np.zeros(_MAX_ROWS, dtype=np.int32)
-        self._row_dir = np.zeros((_MAX_ROWS, 3))
-        self._row_bound = np.zeros(_MAX_ROWS)
+        self._row_effector = np.zeros(MAX_ROWS, dtype=np.int32)
+        self._row_dir = np.zeros((MAX_ROWS, 3))
+        self._row_bound = np.zeros(MAX_ROWS)
         self._caps = np.full(neff, np.inf)
-        self.point_force = np.zeros((_MAX_POINTS, 3))
+        self.point_force = np.zeros((MAX_POINTS, 3))
         """The effort solve's force at each gripping point of the layout (N, world)."""
         for name, arr in (
             ("row_effector", self._row_effector),
@@ -285,18 +153,18 @@ class HotPath:
             ("caps", self._caps),
             ("point_force", self.point_force),
         ):
-            setattr(h, name, _ptr(arr))
+            setattr(h, name, ptr(arr))
         metrics = pose_metrics or []
-        h.xquat = _ptr(data.xquat)
+        h.xquat = ptr(data.xquat)
         h.npose = len(metrics)
         if metrics:
             h.pose_parent = own(np.array([pm.parent for pm in metrics]), np.int32)
             h.pose_parts = own(np.array([pm.parts for pm in metrics]), np.int32)
             self._pose_desired = np.ascontiguousarray([pm.desired for pm in metrics], dtype=np.float64)
             keep.append(self._pose_desired)
-            h.pose_desired = _ptr(self._pose_desired)
+            h.pose_desired = ptr(self._pose_desired)
         self.pose_out = np.zeros(max(1, len(metrics)))
-        h.pose_out = _ptr(self.pose_out)
+        h.pose_out = ptr(self.pose_out)
         self._keep = keep
         self._h = h
         self._touch = touch
@@ -323,16 +191,16 @@ class HotPath:
             h.npoints = 0
             return
         n = len(layout.points)
-        if n > _MAX_POINTS:
-            raise ValueError(f"{n} gripping points exceed the hot path's buffer of {_MAX_POINTS}")
+        if n > MAX_POINTS:
+            raise ValueError(f"{n} gripping points exceed the hot path's buffer of {MAX_POINTS}")
         self._points[:n] = layout.points
         self._weights[:n] = layout.weights
         for i, _, first, count in layout.groups:
             self._point_effector[first : first + count] = i
         rows = layout.rows
         # Linear rows, then room for the cuts (WC_MAX_CUTS = 6 per capped effector).
-        if len(rows) + 6 * len(self._caps) > _MAX_ROWS:
-            raise ValueError(f"{len(rows)} grip rows exceed the hot path's buffer of {_MAX_ROWS}")
+        if len(rows) + 6 * len(self._caps) > MAX_ROWS:
+            raise ValueError(f"{len(rows)} grip rows exceed the hot path's buffer of {MAX_ROWS}")
         for j, (e, direction, bound) in enumerate(rows):
             self._row_effector[j] = e
             self._row_dir[j] = direction

@@ -28,7 +28,7 @@ import ctypes
 import mujoco
 import numpy as np
 
-from wallclimb.control.hotpath import library
+from wallclimb.control.hotpath_abi import library
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 

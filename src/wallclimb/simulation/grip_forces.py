@@ -29,7 +29,7 @@ import ctypes
 import mujoco
 import numpy as np
 
-from wallclimb.control.hotpath import library
+from wallclimb.control.hotpath_abi import library
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 _MAX_EFFECTORS = 4  # WC_MAX_EFFECTORS in control/_hotpath.c

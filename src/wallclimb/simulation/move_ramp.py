@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wallclimb.control.hotpath import library
+from wallclimb.control.hotpath_abi import library
 from wallclimb.control.pd import PdTargets
 
 
