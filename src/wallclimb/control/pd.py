@@ -72,8 +72,8 @@ HOLDING_SPRING_BOUNDS: dict[str, float] = {
 so the holding pose the PD tracks is in general unreachable (the body moved since the pose was taken
 or set) and its unbounded spring pushes against the grip with the joint's full strength; a hand that
 holds alone is an open chain and keeps its full spring. 0.6 was chosen on the strategy matrix
-(0.5 and 0.7 measured, docs/effort.md). Applied by :class:`~wallclimb.simulation.controller.ClimbController`
-through :meth:`PdTargets.bound_springs`."""
+(0.5 and 0.7 measured, docs/effort.md). Applied by :class:`~wallclimb.simulation.effort_shaping.EffortShaping`
+(owned by the controller) through :meth:`PdTargets.bound_springs`."""
 
 
 TWO_GRIP_TRUNK_BOUNDS: dict[str, float] = {"spine_flex": 0.4, "spine_bend": 0.4, "spine_twist": 0.4}

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
+import mujoco
 import numpy as np
 
 from wallclimb.climbing.fsm import EndEffectorStateMachine
@@ -75,20 +76,15 @@ class EffortShaping:
         for e in climber.effectors:
             frac = np.array([hold_bounds.get(m.actuator(int(a)).name, np.inf) for a in e.chain])
             self.holding_bounds.append(frac if enabled and np.isfinite(frac).any() else None)
-        trunk_bounds = dict(TWO_GRIP_TRUNK_BOUNDS if trunk_spring_bounds is None else trunk_spring_bounds)
-        check_spring_bounds(trunk_bounds)
-        self.trunk_bounds: tuple[np.ndarray, np.ndarray] | None = None
-        """(actuators, fractions) of the trunk's bounds while exactly two effectors grip."""
-        if enabled and trunk_bounds:
-            acts = np.array([m.actuator(n).id for n in trunk_bounds])
-            self.trunk_bounds = acts, np.array(list(trunk_bounds.values()))
-        damping_bounds = dict(TWO_GRIP_TRUNK_DAMPING_BOUNDS if trunk_damping_bounds is None else trunk_damping_bounds)
-        check_spring_bounds(damping_bounds)
-        self.trunk_damping: tuple[np.ndarray, np.ndarray] | None = None
-        """(actuators, fractions) of the trunk's damping bounds while exactly two effectors grip."""
-        if enabled and damping_bounds:
-            acts = np.array([m.actuator(n).id for n in damping_bounds])
-            self.trunk_damping = acts, np.array(list(damping_bounds.values()))
+        self.trunk_bounds = _actuator_fractions(
+            m, TWO_GRIP_TRUNK_BOUNDS if trunk_spring_bounds is None else trunk_spring_bounds, enabled
+        )
+        """(actuators, fractions) of the trunk's spring bounds while exactly two effectors grip."""
+        self.trunk_damping = _actuator_fractions(
+            m, TWO_GRIP_TRUNK_DAMPING_BOUNDS if trunk_damping_bounds is None else trunk_damping_bounds, enabled
+        )
+        """(actuators, fractions) of the trunk's damping bounds while the hands alone carry the body and
+        every foot swings (:meth:`update_springs`)."""
         self.springs = (
             self.trunk_damping is not None
             or self.trunk_bounds is not None
@@ -232,3 +228,14 @@ class EffortShaping:
         self.releasing = active
         if changed and self.springs:
             self.update_springs(holding, fsms)  # the trunk's bound counts the grips that still carry the load
+
+
+def _actuator_fractions(
+    model: mujoco.MjModel, bounds: Mapping[str, float], enabled: bool
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Checked ``{actuator name: fraction}`` as (actuator ids, fractions); ``None`` if off or empty."""
+    bounds = dict(bounds)
+    check_spring_bounds(bounds)
+    if not (enabled and bounds):
+        return None
+    return np.array([model.actuator(n).id for n in bounds]), np.array(list(bounds.values()))
