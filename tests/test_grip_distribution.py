@@ -43,7 +43,7 @@ class _Problem:
         self, model: mujoco.MjModel, data: mujoco.MjData, climber: ClimberModel, support: GripSupport, holding
     ):
         self.m, self.d, self.c, self.s = model, data, climber, support
-        layout = support._layout(holding)
+        layout = support.layout(holding)
         self.layout = layout
         self.points = np.array(layout.points)
         self.owner = np.array(layout.point_effector)
@@ -175,7 +175,7 @@ def test_effort_solution_needs_less_effort_than_least_norm(seed: int) -> None:
     least = GripSupport(climber, SupportGains(distribution="least-norm"))
     p = _Problem(model, data, climber, effort, holding)
     f_eff = _solution(p)
-    f_ln = np.array(least._layout(holding).forces(p.com.tolist(), p.b.tolist())).ravel()
+    f_ln = np.array(least.layout(holding).forces(p.com.tolist(), p.b.tolist())).ravel()
     ratio_eff = np.sum((p.torques(f_eff) / p.limit) ** 2)
     ratio_ln = np.sum((p.torques(f_ln) / p.limit) ** 2)
     assert ratio_eff < 0.9 * ratio_ln

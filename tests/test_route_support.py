@@ -44,7 +44,7 @@ def test_a_foot_the_split_would_ask_to_pull_is_left_out_and_the_others_still_car
     full = (True, True, True, True)
     b = support.desired_wrench(d)
     com = d.subtree_com[sim.climber.root_body].tolist()
-    layout = support._layout(full)
+    layout = support.layout(full)
     assert layout is not None
     forces = layout.forces(com, b)
     pulled = [
@@ -54,7 +54,7 @@ def test_a_foot_the_split_would_ask_to_pull_is_left_out_and_the_others_still_car
     key = rc.one_sided.active(d, full, frame.normal, frame.up, mu)
     assert all(not key[i] for i in pulled)
     assert key[0] and key[1]  # the hands stay
-    kept = support._layout(key)
+    kept = support.layout(key)
     assert kept is not None
     forces = kept.forces(com, b)
     # Independent truth: Newton's law for the kept grips, and no kept foot pulls.

@@ -183,7 +183,7 @@ class HotPath:
     def set_grips(self, holding: tuple[bool, ...]) -> None:
         """Take the grip layout of ``holding`` (call whenever a grip is taken or released)."""
         s = self._support
-        layout = s._layout(holding)
+        layout = s.layout(holding)
         h = self._h
         h.wall_distance_m = s.wall_distance_m
         h.line_y_m = s.line_y_m

@@ -64,13 +64,13 @@ class OneSidedFeet:
         for _ in range(2):
             if sum(key) <= 1:
                 return key
-            layout = s._layout(key)
+            layout = s.layout(key)
             if layout is None:
                 return key
             if b is None:
                 b = s.desired_wrench(data)  # calls mj_subtreeVel
                 self.com_velocity_fresh = True
-                com = s._views(data)[0].tolist()
+                com = s.views(data)[0].tolist()
             forces = layout.forces(com, b)
             pulling = []
             for i, _, first, count in layout.groups:

@@ -192,7 +192,7 @@ class GripSupport:
         ]
         self.invalidate()
 
-    def _views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Live views of what the solve reads: COM, COM velocity, torso frame and velocity."""
         if data is not self._bound:
             c = self._c
@@ -208,7 +208,7 @@ class GripSupport:
     def desired_wrench(self, data: mujoco.MjData) -> list[float]:
         """``b = [force; moment about the COM]`` the grips should exert on the body (N, N m)."""
         c = self._c
-        com, linvel, xmat, cvel = self._views(data)
+        com, linvel, xmat, cvel = self.views(data)
         mujoco.mj_subtreeVel(c.model, data)  # whole-body COM velocity
         com_x, com_y, _ = com.tolist()
         vx, vy, _ = linvel.tolist()
@@ -229,7 +229,7 @@ class GripSupport:
         """Forget the cached grip layouts (call whenever a grip is taken or released)."""
         self._layouts.clear()
 
-    def _layout(self, holding: tuple[bool, ...]) -> GripLayout | None:
+    def layout(self, holding: tuple[bool, ...]) -> GripLayout | None:
         """The gripping points of a holding pattern and everything of the solve that depends only on them."""
         cached = self._layouts.get(holding)
         if cached is None and any(holding):
@@ -278,7 +278,7 @@ class GripSupport:
         Eq. 2 over every DOF between the root and the grip), one call per effector: a foot's two
         points as their summed force at the toe plus the couple of the heel's.
         """
-        layout = self._layout(holding)
+        layout = self.layout(holding)
         self.grip_force[:] = 0.0
         if layout is None:
             return
@@ -286,7 +286,7 @@ class GripSupport:
         if self.gains.distribution == "effort":
             forces = self.effort_forces(data, layout)
         else:
-            forces = layout.forces(self._views(data)[0].tolist(), self.desired_wrench(data))
+            forces = layout.forces(self.views(data)[0].tolist(), self.desired_wrench(data))
         points = layout.points
         reaction, couple, point = self._reaction, self._couple, self._point
         grip_force = self._grip_force_rows
@@ -323,7 +323,7 @@ class GripSupport:
                 mujoco.mj_jac(m, data, jacp, None, points[k], body)
                 jac_t[:, 3 * k : 3 * k + 3] = c.dof_to_actuator @ jacp[:, 6:].T
         tau_g = self._gravity.limb_torques(data).copy()
-        com = self._views(data)[0].copy()
+        com = self.views(data)[0].copy()
         b = np.array(self.desired_wrench(data))
         f = gd.solve(
             jac_t,
