@@ -5,7 +5,8 @@ calls it on every grip or state change and, while a release is announced, every 
 (``effort_shaping``; by default with the effort-optimal grip support, off in route mode) it does:
 
 - compliant Holding (:meth:`EffortShaping.update_springs`): while two or more effectors grip, the
-  springs of the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``); while
+  springs of the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``, lower, at
+  the hands' ``release_arm_spring``, while another grip's release ramp runs); while
   exactly two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``), and its damping
   (``TWO_GRIP_TRUNK_DAMPING_BOUNDS``) while the body hangs on its hands with both legs swinging;
 - the release ramp (:meth:`EffortShaping.unload_releasing`): a grip whose release a rule has
@@ -115,6 +116,9 @@ class EffortShaping:
         unloaded before its release, :meth:`unload_releasing`, no longer counts), and its damping
         bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
         body hangs on its hands while the legs swing up; off again once a foot reaches for the wall).
+        While another grip is being unloaded (:meth:`unload_releasing`), a holding arm's bounds are at
+        most its timing's ``release_arm_spring``: the load leaving a foot whose leg is straight would
+        otherwise be pulled against by the arm, a force pair the grips carry (issue 13, change 10).
         """
         grips = int(holding.sum())
         closed = grips >= 2
@@ -140,6 +144,9 @@ class EffortShaping:
                 continue
             chain = self.climber.effectors[i].chain
             if closed and f.state.is_holding and holding[i]:
+                arm = f.timing.release_arm_spring
+                if arm < 1.0 and self.releasing and i not in self.releasing:
+                    bounds = np.minimum(bounds, arm)  # another grip is being unloaded: this arm gives
                 self.pd.bound_springs(chain, bounds)
             else:
                 self.pd.unbound_springs(chain)
