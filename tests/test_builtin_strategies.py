@@ -47,7 +47,7 @@ HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e3}
 """Not in the paper (issue 13): on its hands alone the grip split weighs the joints' effort above posture."""
 RELEASE_RAMP_S = {"crosswise": 0.15}
 """Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""
-RELEASE_ARM_SPRING = {"crosswise": 0.47}
+RELEASE_ARM_SPRING = {"crosswise": 0.48}
 """Not in the paper (issue 13): the arms that stay give while a grip is unloaded (docs/effort.md, change 10)."""
 
 SPEC: dict[str, dict] = {
