@@ -47,8 +47,10 @@ HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e3}
 """Not in the paper (issue 13): on its hands alone the grip split weighs the joints' effort above posture."""
 RELEASE_RAMP_S = {"crosswise": 0.15}
 """Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""
-RELEASE_ARM_SPRING = {"crosswise": 0.48}
-"""Not in the paper (issue 13): the arms that stay give while a grip is unloaded (docs/effort.md, change 10)."""
+MOVING_ARM_SPRING = {"crosswise": 0.5, "async-frog": 0.5}
+"""Not in the paper (issue 13): the arm pulling up in Moving gives to the limbs that hold (docs/effort.md, change 10)."""
+HANG_ARM_SPRING = {"async-frog": 0.2}
+"""Not in the paper (issue 13): the same while the body hangs on both hands alone (change 10)."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.
@@ -133,7 +135,8 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
             hang_m=HANG_M.get(name, 0.0),
             hang_effort_weight=HANG_EFFORT_WEIGHT.get(name, 0.0),
             release_ramp=RELEASE_RAMP_S.get(name, 0.0),
-            release_arm_spring=RELEASE_ARM_SPRING.get(name, 1.0),
+            moving_arm_spring=MOVING_ARM_SPRING.get(name, 1.0),
+            hang_arm_spring=HANG_ARM_SPRING.get(name, 1.0),
         )
         assert s.timing(e) == want, e
 

@@ -41,7 +41,9 @@ def _springs(sim: ClimbSimulation, seconds: float):
 
 
 def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
-    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=4.0))
+    # Without crosswise's lower bound in Moving (tests/test_moving_arm_spring.py): compliant Holding alone.
+    text = builtin_text("crosswise").replace("moving_arm_spring = 0.5", "moving_arm_spring = 1")
+    sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=4.0))
     c = sim.controller
     assert c.effort_shaping
     bound_seen = free_seen = 0

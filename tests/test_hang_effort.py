@@ -102,6 +102,11 @@ def _async_frog_hang(weight: str) -> tuple[float, dict[str, int]]:
     the hands' largest grip force (MuJoCo's constraint force, body weights) and, per arm actuator, the
     ticks on both hands alone at which its force was at its strength."""
     text = builtin_text("async-frog").replace("hang_effort_weight = 1e3", f"hang_effort_weight = {weight}")
+    # The weight alone (control change 8), without the arms' lower bounds in Moving (change 10,
+    # tests/test_moving_arm_spring.py).
+    text = text.replace("moving_arm_spring = 0.5", "moving_arm_spring = 1").replace(
+        "hang_arm_spring = 0.2", "hang_arm_spring = 1"
+    )
     seconds = 2.0
     sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=seconds))
     m, d, c = sim.model, sim.data, sim.controller

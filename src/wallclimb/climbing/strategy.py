@@ -115,11 +115,14 @@ class LimbTiming:
     its delay), the grip support moves its load off this limb's grip onto the grips that stay, if a
     foot is among them (0: the load moves at the release, as in the paper; free wall only, not in
     the paper, issue 13: the load jumping from four grips to two drives the trunk to its limit)."""
-    release_arm_spring: float = 1.0
-    """Fraction in (0, 1], read from each holding hand: while another grip's ``release_ramp`` unloads it,
-    this hand's arm springs are bounded at this fraction of strength (1: compliant Holding's own 0.6;
-    free wall only, not in the paper, issue 13: with the load leaving a foot, the hand that stays pulls
-    the body against the foot's straight leg, and its grip force peaks over 1.2 body weights)."""
+    moving_arm_spring: float = 1.0
+    """Fraction in (0, 1] of strength: while this hand is in Moving and another effector grips (but not
+    both hands alone, see ``hang_arm_spring``), its arm's springs are bounded at this fraction (1:
+    compliant Holding's own 0.6; free wall only, not in the paper, issue 13: the arm pulling the body
+    up against the limbs that hold their captured pose loads its grip over 1.2 body weights)."""
+    hang_arm_spring: float = 1.0
+    """Fraction in (0, 1] of strength: the same while the body hangs on both hands alone (1: compliant
+    Holding's own 0.6; free wall only, not in the paper, issue 13)."""
     hang_m: float = 0.0
     """m in [0, 0.3], read from the hands (the larger of the two): while both hands and no foot grip,
     the grip support keeps the centre of mass this much closer to the wall than at the start, so the
@@ -158,11 +161,11 @@ def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
                 _duration(path, value, positive=False)
         elif key in ("move_ramp", "swing_ramp", "release_ramp"):
             _duration(path, value, positive=False)
-        elif key == "release_arm_spring":
+        elif key in ("moving_arm_spring", "hang_arm_spring"):
             v = as_number(value)
             if v is None or not math.isfinite(v) or not 0 < v <= 1:
                 raise StrategyError(
-                    f"{path}: must be a fraction of strength, got {show(value)}; allowed: 0 < release_arm_spring <= 1"
+                    f"{path}: must be a fraction of strength, got {show(value)}; allowed: 0 < {key} <= 1"
                 )
         elif key == "hang_m":
             v = as_number(value)

@@ -5,8 +5,8 @@ calls it on every grip or state change and, while a release is announced, every 
 (``effort_shaping``; by default with the effort-optimal grip support, off in route mode) it does:
 
 - compliant Holding (:meth:`EffortShaping.update_springs`): while two or more effectors grip, the
-  springs of the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``, lower, at
-  the hands' ``release_arm_spring``, while another grip's release ramp runs); while
+  springs of the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``; in Moving
+  lower, at the hand's ``moving_arm_spring`` or, on both hands alone, ``hang_arm_spring``); while
   exactly two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``), and its damping
   (``TWO_GRIP_TRUNK_DAMPING_BOUNDS``) while the body hangs on its hands with both legs swinging;
 - the release ramp (:meth:`EffortShaping.unload_releasing`): a grip whose release a rule has
@@ -116,12 +116,13 @@ class EffortShaping:
         unloaded before its release, :meth:`unload_releasing`, no longer counts), and its damping
         bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
         body hangs on its hands while the legs swing up; off again once a foot reaches for the wall).
-        While another grip is being unloaded (:meth:`unload_releasing`), a holding arm's bounds are at
-        most its timing's ``release_arm_spring``: the load leaving a foot whose leg is straight would
-        otherwise be pulled against by the arm, a force pair the grips carry (issue 13, change 10).
+        A hand in Moving gets at most its timing's ``moving_arm_spring`` (``hang_arm_spring`` while both
+        hands alone grip): its arm pulls the body up against the limbs that hold their captured pose,
+        and what the grips carry of that pull is a force pair on top of the weight (issue 13, change 10).
         """
         grips = int(holding.sum())
         closed = grips >= 2
+        hands_only = bool(holding[self.hands].all() and not holding[~self.hands].any())
         grips -= sum(1 for i in self.releasing if holding[i])  # being unloaded: no longer carrying
         if self.trunk_bounds is not None:
             acts, fractions = self.trunk_bounds
@@ -144,9 +145,10 @@ class EffortShaping:
                 continue
             chain = self.climber.effectors[i].chain
             if closed and f.state.is_holding and holding[i]:
-                arm = f.timing.release_arm_spring
-                if arm < 1.0 and self.releasing and i not in self.releasing:
-                    bounds = np.minimum(bounds, arm)  # another grip is being unloaded: this arm gives
+                if f.state == EndEffectorState.MOVING:
+                    arm = f.timing.hang_arm_spring if hands_only else f.timing.moving_arm_spring
+                    if arm < 1.0:
+                        bounds = np.minimum(bounds, arm)  # the pulling arm gives to the limbs that hold
                 self.pd.bound_springs(chain, bounds)
             else:
                 self.pd.unbound_springs(chain)
