@@ -50,6 +50,8 @@ RELEASE_RAMP_S = {"crosswise": 0.15}
 MOVING_ARM_SPRING = {"crosswise": 0.5, "async-frog": 0.5}
 """Not in the paper (issue 13): the arm pulling up in Moving gives to the limbs that hold (docs/effort.md, change 10)."""
 HANG_ARM_SPRING = {"async-frog": 0.2}
+HANG_TRUNK_SPRING = {"frog": 0.34}
+"""Not in the paper (issue 13): the trunk's flexion gives while the legs swing up on the hands alone (change 10)."""
 """Not in the paper (issue 13): the same while the body hangs on both hands alone (change 10)."""
 
 SPEC: dict[str, dict] = {
@@ -137,6 +139,7 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
             release_ramp=RELEASE_RAMP_S.get(name, 0.0),
             moving_arm_spring=MOVING_ARM_SPRING.get(name, 1.0),
             hang_arm_spring=HANG_ARM_SPRING.get(name, 1.0),
+            hang_trunk_spring=HANG_TRUNK_SPRING.get(name, 1.0),
         )
         assert s.timing(e) == want, e
 

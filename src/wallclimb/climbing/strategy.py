@@ -123,6 +123,11 @@ class LimbTiming:
     hang_arm_spring: float = 1.0
     """Fraction in (0, 1] of strength: the same while the body hangs on both hands alone (1: compliant
     Holding's own 0.6; free wall only, not in the paper, issue 13)."""
+    hang_trunk_spring: float = 1.0
+    """Fraction in (0, 1] of strength, read from the hands (the smaller of the two): while the body hangs
+    on both hands with both feet in Swinging, the spine's and neck's flexion springs are bounded at this
+    fraction (1: the two-grip trunk's 0.4 for the spine, none for the neck; free wall only, not in the
+    paper, issue 13: the trunk moving while the legs swing up drives its flexion to its strength)."""
     hang_m: float = 0.0
     """m in [0, 0.3], read from the hands (the larger of the two): while both hands and no foot grip,
     the grip support keeps the centre of mass this much closer to the wall than at the start, so the
@@ -161,7 +166,7 @@ def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
                 _duration(path, value, positive=False)
         elif key in ("move_ramp", "swing_ramp", "release_ramp"):
             _duration(path, value, positive=False)
-        elif key in ("moving_arm_spring", "hang_arm_spring"):
+        elif key in ("moving_arm_spring", "hang_arm_spring", "hang_trunk_spring"):
             v = as_number(value)
             if v is None or not math.isfinite(v) or not 0 < v <= 1:
                 raise StrategyError(

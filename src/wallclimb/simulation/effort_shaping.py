@@ -12,7 +12,8 @@ calls it on every grip or state change and, while a release is announced, every 
 - the release ramp (:meth:`EffortShaping.unload_releasing`): a grip whose release a rule has
   announced is unloaded over the strategy's ``release_ramp`` before it lets go;
 - the hang (:meth:`EffortShaping.apply_hang_settings`, :meth:`EffortShaping.hang_under_hands`): the
-  hands' ``hang_m`` and ``hang_effort_weight`` shape the body's support while only the hands grip.
+  hands' ``hang_m`` and ``hang_effort_weight`` shape the body's support while only the hands grip,
+  and ``hang_trunk_spring`` bounds the trunk's flexion springs while the legs swing up.
 
 Joint torques only: it changes spring and damping bounds, the grips' force caps and the support's
 wall-distance target, never the physics of a grip.
@@ -41,6 +42,12 @@ from wallclimb.control.pd import (
 from wallclimb.control.support import GripSupport
 from wallclimb.model.climber import ClimberModel
 from wallclimb.simulation.move_ramp import minimum_jerk
+
+
+HANG_TRUNK_SPRINGS = ("spine_flex", "neck_flex")
+"""The trunk's springs bounded at a strategy's ``hang_trunk_spring`` while the body hangs on its hands
+with both legs swinging (issue 13, change 10: frog's spine and neck flexion reached their strength on the
+spring, 240-330 ms after the feet let go, with the spine's two-grip bound of 0.4)."""
 
 
 class EffortShaping:
@@ -103,6 +110,11 @@ class EffortShaping:
             e.name: strategy.timing(e.name) for e, hand in zip(climber.effectors, self.hands, strict=True) if hand
         }
         """The hands' timings, where the body-level ``hang_m`` and ``hang_effort_weight`` are read."""
+        self.hang_trunk_spring = 1.0
+        """Spring bound (fraction of strength) of :data:`HANG_TRUNK_SPRINGS` while the body hangs on its hands
+        with both legs swinging (the hands' smaller ``hang_trunk_spring``; 1: none beyond the two-grip
+        trunk's; :meth:`apply_hang_settings`)."""
+        self.hang_trunk_actuators = np.array([m.actuator(n).id for n in HANG_TRUNK_SPRINGS])
         self.releasing: dict[int, tuple[float, float, float]] = {}
         """Grips being unloaded before an announced release: effector -> (start s, release s, start force N)."""
 
@@ -115,7 +127,8 @@ class EffortShaping:
         ``trunk_spring_bounds`` while exactly two effectors grip and carry the load (a grip being
         unloaded before its release, :meth:`unload_releasing`, no longer counts), and its damping
         bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
-        body hangs on its hands while the legs swing up; off again once a foot reaches for the wall).
+        body hangs on its hands while the legs swing up; off again once a foot reaches for the wall),
+        and then also the spine's and neck's flexion springs at the hands' ``hang_trunk_spring``.
         A hand in Moving gets at most its timing's ``moving_arm_spring`` (``hang_arm_spring`` while both
         hands alone grip): its arm pulls the body up against the limbs that hold their captured pose,
         and what the grips carry of that pull is a force pair on top of the weight (issue 13, change 10).
@@ -124,18 +137,25 @@ class EffortShaping:
         closed = grips >= 2
         hands_only = bool(holding[self.hands].all() and not holding[~self.hands].any())
         grips -= sum(1 for i in self.releasing if holding[i])  # being unloaded: no longer carrying
+        carrying = holding.copy()
+        carrying[list(self.releasing)] = False
+        swinging = all(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
+        hanging = grips == 2 and swinging and bool(np.all(carrying == self.hands))  # the legs swing up
+        hang_spring = self.hang_trunk_spring < 1.0
+        if hang_spring and not hanging:
+            self.pd.unbound_springs(self.hang_trunk_actuators)  # the spine's two-grip bound comes next
         if self.trunk_bounds is not None:
             acts, fractions = self.trunk_bounds
             if grips == 2:
                 self.pd.bound_springs(acts, fractions)
             else:
                 self.pd.unbound_springs(acts)
+        if hang_spring and hanging:
+            acts = self.hang_trunk_actuators
+            self.pd.bound_springs(acts, np.full(len(acts), self.hang_trunk_spring))
         if self.trunk_damping is not None:
             acts, fractions = self.trunk_damping
-            carrying = holding.copy()
-            carrying[list(self.releasing)] = False
-            swinging = all(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
-            if grips == 2 and swinging and bool(np.all(carrying == self.hands)):
+            if hanging:
                 self.pd.bound_damping(acts, fractions)
             else:
                 self.pd.unbound_damping(acts)
@@ -161,10 +181,12 @@ class EffortShaping:
             self.apply_hang_settings(holding)
 
     def apply_hang_settings(self, holding: np.ndarray) -> None:
-        """The hands' largest ``hang_m`` and ``hang_effort_weight`` into the support (effort shaping only)."""
+        """The hands' largest ``hang_m`` and ``hang_effort_weight`` into the support, their smaller
+        ``hang_trunk_spring`` into :attr:`hang_trunk_spring` (effort shaping only)."""
         timings = self.hang_timings.values()
         previous_hang_m = self.hang_m
         self.hang_m = max((t.hang_m for t in timings), default=0.0) if self.enabled else 0.0
+        self.hang_trunk_spring = min((t.hang_trunk_spring for t in timings), default=1.0) if self.enabled else 1.0
         if self.enabled and self.support.gains.distribution == "effort":
             self.support.hands_only_effort_weight = max((t.hang_effort_weight for t in timings), default=0.0)
             self.support.invalidate()
