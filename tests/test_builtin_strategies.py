@@ -48,11 +48,11 @@ HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e3}
 RELEASE_RAMP_S = {"crosswise": 0.15}
 """Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""
 MOVING_ARM_SPRING = {"crosswise": 0.5, "async-frog": 0.5}
-"""Not in the paper (issue 13): the arm pulling up in Moving gives to the limbs that hold (docs/effort.md, change 10)."""
+"""Not in the paper (issue 13): the arm pulling up in Moving gives to the limbs that hold (change 10)."""
 HANG_ARM_SPRING = {"async-frog": 0.2}
+"""Not in the paper (issue 13): the same while the body hangs on both hands alone (change 10)."""
 HANG_TRUNK_SPRING = {"frog": 0.34}
 """Not in the paper (issue 13): the trunk's flexion gives while the legs swing up on the hands alone (change 10)."""
-"""Not in the paper (issue 13): the same while the body hangs on both hands alone (change 10)."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.

@@ -43,7 +43,6 @@ from wallclimb.control.support import GripSupport
 from wallclimb.model.climber import ClimberModel
 from wallclimb.simulation.move_ramp import minimum_jerk
 
-
 HANG_TRUNK_SPRINGS = ("spine_flex", "neck_flex")
 """The trunk's springs bounded at a strategy's ``hang_trunk_spring`` while the body hangs on its hands
 with both legs swinging (issue 13, change 10: frog's spine and neck flexion reached their strength on the

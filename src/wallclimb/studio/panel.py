@@ -3,8 +3,8 @@
 Labels are stable so that a person and a test find them: ``Strategy``, ``Pause``, ``Resume``,
 ``Step``, ``Reset``, ``Slow motion``, ``Push``, ``Push direction``, ``Push force (N)``, ``File name``,
 ``Save strategy``, ``Record``; per effector every timing key (``give_up``, ``move_after``,
-``move_limit``, ``reach_tolerance``, ``move_ramp``, ``swing_ramp``, ``release_ramp``, ``hang_m``,
-``hang_effort_weight``:
+``move_limit``, ``reach_tolerance``, ``move_ramp``, ``swing_ramp``, ``release_ramp``,
+``moving_arm_spring``, ``hang_arm_spring``, ``hang_trunk_spring``, ``hang_m``, ``hang_effort_weight``:
 :data:`~wallclimb.climbing.strategy.TIMING_KEYS`); per rule ``rule N delay`` and ``rule N``; per pose
 DOF a slider named after the DOF in the folders ``hands.swing``, ``hands.hold``, ``feet.swing``, ``feet.hold``.
 
