@@ -47,9 +47,12 @@ HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e3}
 """Not in the paper (issue 13): on its hands alone the grip split weighs the joints' effort above posture."""
 RELEASE_RAMP_S = {"crosswise": 0.15}
 """Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""
-MOVING_ARM_SPRING = {"crosswise": 0.5, "async-frog": 0.5}
+MOVING_ARM_SPRING = {
+    "crosswise": dict.fromkeys(EFFECTORS, 0.5),  # [defaults]: read from the hands only
+    "async-frog": {"right_hand": 0.45, "left_hand": 0.35},
+}
 """Not in the paper (issue 13): the arm pulling up in Moving gives to the limbs that hold (change 10)."""
-HANG_ARM_SPRING = {"async-frog": 0.2}
+HANG_ARM_SPRING = {"async-frog": {"right_hand": 0.05, "left_hand": 0.2}}
 """Not in the paper (issue 13): the same while the body hangs on both hands alone (change 10)."""
 HANG_TRUNK_SPRING = {"frog": 0.34}
 """Not in the paper (issue 13): the trunk's flexion gives while the legs swing up on the hands alone (change 10)."""
@@ -137,8 +140,8 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
             hang_m=HANG_M.get(name, 0.0),
             hang_effort_weight=HANG_EFFORT_WEIGHT.get(name, 0.0),
             release_ramp=RELEASE_RAMP_S.get(name, 0.0),
-            moving_arm_spring=MOVING_ARM_SPRING.get(name, 1.0),
-            hang_arm_spring=HANG_ARM_SPRING.get(name, 1.0),
+            moving_arm_spring=MOVING_ARM_SPRING.get(name, {}).get(e, 1.0),
+            hang_arm_spring=HANG_ARM_SPRING.get(name, {}).get(e, 1.0),
             hang_trunk_spring=HANG_TRUNK_SPRING.get(name, 1.0),
         )
         assert s.timing(e) == want, e

@@ -11,6 +11,8 @@ the body still climbs: its centre of mass (``subtree_com``) ends higher than it 
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -104,9 +106,7 @@ def _async_frog_hang(weight: str) -> tuple[float, dict[str, int]]:
     text = builtin_text("async-frog").replace("hang_effort_weight = 1e3", f"hang_effort_weight = {weight}")
     # The weight alone (control change 8), without the arms' lower bounds in Moving (change 10,
     # tests/test_moving_arm_spring.py).
-    text = text.replace("moving_arm_spring = 0.5", "moving_arm_spring = 1").replace(
-        "hang_arm_spring = 0.2", "hang_arm_spring = 1"
-    )
+    text = re.sub(r"(moving|hang)_arm_spring = [0-9.]+", r"\1_arm_spring = 1", text)
     seconds = 2.0
     sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=seconds))
     m, d, c = sim.model, sim.data, sim.controller

@@ -12,6 +12,8 @@ the damping is bounded, change 9, its clipped value is what the actuator's dampi
 
 from __future__ import annotations
 
+import re
+
 import mujoco
 import numpy as np
 import pytest
@@ -25,7 +27,7 @@ from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.grip_forces import grip_forces
 from wallclimb.simulation.simulator import ClimbSimulation
 
-ARMS_OFF = (("moving_arm_spring = 0.5", "moving_arm_spring = 1"), ("hang_arm_spring = 0.2", "hang_arm_spring = 1"))
+ARM_KEYS = re.compile(r"(moving|hang)_arm_spring = [0-9.]+")
 
 
 def _text(name: str, replace: tuple[tuple[str, str], ...] = ()) -> str:
@@ -33,6 +35,13 @@ def _text(name: str, replace: tuple[tuple[str, str], ...] = ()) -> str:
     for old, new in replace:
         assert old in text, old
         text = text.replace(old, new)
+    return text
+
+
+def _arms_off(name: str) -> str:
+    """The strategy with every ``moving_arm_spring`` and ``hang_arm_spring`` at 1 (off)."""
+    text, n = ARM_KEYS.subn(r"\1_arm_spring = 1", builtin_text(name))
+    assert n > 0
     return text
 
 
@@ -84,7 +93,7 @@ def test_crosswise_hand_peak_falls_under_issue_13s_goal() -> None:
     pulling against the left foot's straight leg) is over 1.2 body weights without the bound, under with it."""
     body = BodyDimensions(1.95, 100.0)
     with_bound = _hand_peak(builtin_text("crosswise"), 2.2, body)
-    without = _hand_peak(_text("crosswise", ARMS_OFF[:1]), 2.2, body)
+    without = _hand_peak(_arms_off("crosswise"), 2.2, body)
     assert without > 1.2, without
     assert with_bound < 1.2, with_bound
     assert with_bound < without - 0.05
@@ -111,7 +120,7 @@ def test_async_frogs_catching_hand_carries_and_the_other_hand_is_spared() -> Non
         return float(np.mean(after)), peak
 
     up_with, peak_with = run(builtin_text("async-frog"))
-    up_without, peak_without = run(_text("async-frog", ARMS_OFF))
+    up_without, peak_without = run(_arms_off("async-frog"))
     assert up_without < 0.0, up_without
     assert up_with > 0.0, up_with
     assert peak_without > 1.3, peak_without
@@ -141,7 +150,7 @@ def test_a_moving_hands_arm_springs_stay_within_the_bound() -> None:
         return bound_seen, over
 
     bound_seen, _ = run(builtin_text("crosswise"), True)
-    _, over = run(_text("crosswise", ARMS_OFF[:1]), False)
+    _, over = run(_arms_off("crosswise"), False)
     assert bound_seen > 0, "the bound never acted: the test proved nothing"
     assert over > 0, "without the key no Moving arm exceeded 0.5: the test proved nothing"
 
@@ -188,7 +197,7 @@ def test_the_least_norm_split_ignores_the_keys() -> None:
         return sim.data.qpos.copy()
 
     off = (("hang_trunk_spring = 0.34", "hang_trunk_spring = 1"),)
-    np.testing.assert_array_equal(qpos(builtin_text("async-frog")), qpos(_text("async-frog", ARMS_OFF)))
+    np.testing.assert_array_equal(qpos(builtin_text("async-frog")), qpos(_arms_off("async-frog")))
     np.testing.assert_array_equal(qpos(builtin_text("frog")), qpos(_text("frog", off)))
 
 
