@@ -114,6 +114,7 @@ class EffortShaping:
         with both legs swinging (the hands' smaller ``hang_trunk_spring``; 1: none beyond the two-grip
         trunk's; :meth:`apply_hang_settings`)."""
         self.hang_trunk_actuators = np.array([m.actuator(n).id for n in HANG_TRUNK_SPRINGS])
+        self._hang_trunk_bound = False  # whether update_springs bounded them last (a live edit may lift it)
         self.releasing: dict[int, tuple[float, float, float]] = {}
         """Grips being unloaded before an announced release: effector -> (start s, release s, start force N)."""
 
@@ -140,16 +141,17 @@ class EffortShaping:
         carrying[list(self.releasing)] = False
         swinging = all(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
         hanging = grips == 2 and swinging and bool(np.all(carrying == self.hands))  # the legs swing up
-        hang_spring = self.hang_trunk_spring < 1.0
-        if hang_spring and not hanging:
+        hang_spring = hanging and self.hang_trunk_spring < 1.0
+        if self._hang_trunk_bound and not hang_spring:
             self.pd.unbound_springs(self.hang_trunk_actuators)  # the spine's two-grip bound comes next
+        self._hang_trunk_bound = hang_spring
         if self.trunk_bounds is not None:
             acts, fractions = self.trunk_bounds
             if grips == 2:
                 self.pd.bound_springs(acts, fractions)
             else:
                 self.pd.unbound_springs(acts)
-        if hang_spring and hanging:
+        if hang_spring:
             acts = self.hang_trunk_actuators
             self.pd.bound_springs(acts, np.full(len(acts), self.hang_trunk_spring))
         if self.trunk_damping is not None:
