@@ -10,8 +10,8 @@ It is :class:`~wallclimb.simulation.controller.ClimbController` with these chang
    and PD targets on a pose of the limb solved onto the hold every :data:`AIM_EVERY_S`
    (:mod:`wallclimb.control.reach_pose`). **A hand's swing is aimed at its hold too**: instead of the
    strategy's fixed swing pose, the pose that puts the hand :data:`SWING_AIM_OUT_M` in front of its
-   target hold, solved again every :data:`AIM_EVERY_S`; the swing ends (Reached) once the hand is
-   within :data:`SWING_NEAR_M` of that point.
+   target hold (straight out from the face first, :data:`SWING_CLEAR_M`), solved again every
+   :data:`AIM_EVERY_S`; the swing ends (Reached) once the hand is within :data:`SWING_NEAR_M` of that point.
 3. **A leg's Moving goes to a holding pose fitted to the grips** (:mod:`wallclimb.simulation.route_posture`),
    along a linear ramp, ending on time.
 4. **Grip strength** (:mod:`wallclimb.simulation.grip_limits`) with each hold's kind.
@@ -51,6 +51,13 @@ SWING_AIM_OUT_M = 0.1
 """A swinging hand's pose aims it this far in front of its target point (clear of the face)."""
 SWING_NEAR_M = 0.1
 """A swinging hand's swing ends once it is this close to its aim point (checked at each re-aim)."""
+SWING_CLEAR_M = 0.05
+"""Until a swinging hand is this far out from the face (from its target point's plane), its pose aims it
+:data:`SWING_AIM_OUT_M` straight out from where it is, not yet at the hold. Aimed at the hold from the
+face, the arm's pose pressed the hand into the face (up to 0.56 body weights on crosswise 1.55 m on
+beginner, for 0.3 s), pushing the body off the wall onto the other hand's crimp, which broke; measured on
+the route matrix (docs/routes.md, round 8): 59 -> 60 of 60 runs pass, grip breaks 152 / 314 -> 182 / 380
+(hands / feet)."""
 SWING_AIMED = ("hand",)
 """Effectors (name endings) whose swing is aimed at the target hold. Measured on the route matrix
 (docs/routes.md): aimed hand swings, falls 7 -> 1 of 60 runs (passes 52 -> 51); aimed foot swings left
@@ -178,16 +185,21 @@ class RouteController(PlannedController):
 
         The paper's swing pose is one fixed pose per strategy; on a route the hold may lie anywhere in
         reach, and the fixed pose left the hand to find it in Reached while the body had swung on
-        three grips. Solved by :class:`~wallclimb.control.reach_pose.ReachPose`, as :meth:`_aim`.
+        three grips. Solved by :class:`~wallclimb.control.reach_pose.ReachPose`, as :meth:`_aim`. While the
+        hand is less than :data:`SWING_CLEAR_M` out from the face it aims straight out first.
         """
         self._aimed_s[i] = t_s
         e = self.climber.effectors[i]
         target = self.target_touch.targets.get(e.name)
         if target is None:
             return
-        point = target + SWING_AIM_OUT_M * self.setup.frame.normal
-        gap = point - self.data.site_xpos[e.site]
+        n = self.setup.frame.normal
+        point = target + SWING_AIM_OUT_M * n
+        here = self.data.site_xpos[e.site]
+        gap = point - here
         self.fitted.sensors[i].swing_arrived = float(gap @ gap) < SWING_NEAR_M**2
+        if float((here - target) @ n) < SWING_CLEAR_M:  # still at the face: first straight out from it
+            point = here + SWING_AIM_OUT_M * n
         hinges, balls, _ = self.reach_pose.solve(self.data, i, point)
         pd = self.pd
         for act, angle in hinges:
