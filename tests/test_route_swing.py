@@ -9,7 +9,7 @@ import pytest
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_controller import SWING_AIM_OUT_M, SWING_NEAR_M
+from wallclimb.simulation.route_controller import SWING_AIM_OUT_M, SWING_CLEAR_M, SWING_NEAR_M
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
@@ -46,3 +46,43 @@ def test_a_swinging_hand_arrives_in_front_of_its_target_hold(angle_deg: float) -
     aim = rc.hold_points[chosen] + (sim.model.geom_size[e.geom, 0] + SWING_AIM_OUT_M) * n
     # MuJoCo's site at the end of the swing: near the point in front of the hold chosen at swing start
     assert np.linalg.norm(sim.data.site_xpos[e.site] - aim) < SWING_NEAR_M + 0.01
+
+
+def test_a_swinging_hand_leaves_the_face_before_it_travels_along_it() -> None:
+    config = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=8.0, route=load_route("beginner"))
+    sim = ClimbSimulation(config)
+    rc = sim.route_controller
+    assert rc is not None
+    n = rc.setup.frame.normal
+    hands = [i for i, e in enumerate(sim.climber.effectors) if e.name.endswith("hand")]
+    last_held = {i: int(rc.held[i]) for i in hands}
+    start: tuple[int, np.ndarray] | None = None  # (hand, its site when its swing to another hold started at the face)
+    out = 0.0
+    while sim.advance(None) and sim.data.time < 8.0:
+        if start is None:
+            for i in hands:
+                e = sim.climber.effectors[i]
+                target = rc.target_touch.targets.get(e.name)
+                if rc.fsms[i].state.name == "SWINGING" and int(rc.target[i]) not in (-1, last_held[i]):
+                    assert target is not None
+                    site = sim.data.site_xpos[e.site].copy()
+                    if float((site - target) @ n) < 0.5 * SWING_CLEAR_M:  # it lets go at the face
+                        start = i, site
+                        break
+                if rc.held[i] >= 0:
+                    last_held[i] = int(rc.held[i])
+            continue
+        i, p0 = start
+        e = sim.climber.effectors[i]
+        if rc.fsms[i].state.name != "SWINGING":
+            break
+        p = sim.data.site_xpos[e.site]
+        out = float((p - rc.target_touch.targets[e.name]) @ n)
+        if out >= SWING_CLEAR_M:
+            break
+    assert start is not None
+    i, p0 = start
+    p = sim.data.site_xpos[sim.climber.effectors[i].site]
+    along = (p - p0) - float((p - p0) @ n) * n
+    # MuJoCo's site: SWING_CLEAR_M out from the face while still within 2 cm (along it) of where it let go
+    assert out >= SWING_CLEAR_M and float(np.linalg.norm(along)) < 0.02
