@@ -111,15 +111,8 @@ class RouteController(PlannedController):
         return self.one_sided.com_velocity_fresh
 
     def _grips_changed(self) -> None:
-        """As the grip-limited controller's, and a limb that holds nothing has no over-load time.
-
-        Its over-load clock (:attr:`_over_s`) restarts at the next grip: a grip that forms after a
-        break (or a swing) was loaded for none of the time its predecessor was, so the 0.1 s it may
-        stay over its limit counts from its own first over-loaded tick.
-        """
         super()._grips_changed()
         self._split_key = self._holding_key
-        self._over_s[~self.holding] = 0.0
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
         if state == S.MOVING and self.fitted.applies(e):
