@@ -54,10 +54,10 @@ SWING_NEAR_M = 0.1
 SWING_CLEAR_M = 0.05
 """Until a swinging hand is this far out from the face (from its target point's plane), its pose aims it
 :data:`SWING_AIM_OUT_M` straight out from where it is, not yet at the hold. Aimed at the hold from the
-face, the arm's pose pressed the hand into the face (up to 0.56 body weights on crosswise 1.55 m on
-beginner, for 0.3 s), pushing the body off the wall onto the other hand's crimp, which broke; measured on
-the route matrix (docs/routes.md, round 8): 59 -> 60 of 60 runs pass, grip breaks 152 / 314 -> 182 / 380
-(hands / feet)."""
+face, the arm's pose pressed the hand into the face (up to 0.56 body weights for 0.3 s, crosswise
+1.55 m on beginner), pushing the body off the wall onto the other hand's crimp. Measured on the route
+matrix (docs/routes.md, round 8): 57 -> 58 of 60 runs pass (the one that ended with a hand 0.104 s over
+its limit tops out within it), grip breaks 156 / 372 -> 175 / 437 (hands / feet)."""
 SWING_AIMED = ("hand",)
 """Effectors (name endings) whose swing is aimed at the target hold. Measured on the route matrix
 (docs/routes.md): aimed hand swings, falls 7 -> 1 of 60 runs (passes 52 -> 51); aimed foot swings left

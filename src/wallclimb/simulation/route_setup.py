@@ -3,7 +3,8 @@
 Start holds are the route's ``start`` list, or else, effector by effector (right hand, left hand,
 right foot, left foot), the usable hold nearest (on the face) to where the default start layout
 puts that effector for this body size, each hold used once; the feet look as much higher (or lower)
-than the layout as the hands' holds turned out to be, so that the body keeps its span. The start
+than the layout as the hands' holds turned out to be, so that the body keeps its span (each leg its
+own side's span where the mean would stretch a leg, :func:`start_holds`). The start
 pose is then solved onto them (:mod:`wallclimb.model.keyframe`); a layout the limbs cannot reach is
 a :class:`RouteError`.
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from wallclimb.errors import RouteError
+from wallclimb.model import anthropometry as A
 from wallclimb.model.builder import SceneSpec
 from wallclimb.model.keyframe import grip_targets
 from wallclimb.model.mjcf import StartLayout
@@ -21,9 +23,26 @@ from wallclimb.routes.geometry import WallFrame, hold_points, holds_xml
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.route_planning import RouteSetup
 
+STRETCHED_LEG_FRACTION = 0.18
+"""A start foot whose hold lies this fraction of the leg's length farther below its own hand's hold than
+the layout's span stretches the leg (the body sags onto it and the leg pulls the foot up off its ledge):
+the feet then keep their own side's span. Measured on the route matrix (docs/routes.md, round 8): of
+the 15 climber-route pairs, the hands' mean lift stretched 3 this far (25 % of the leg for 1.55 m on
+random:2, which ran out of time at 0 degrees; 19 % for 1.95 m on random:1, which fell 1.5 s in, and on
+beginner, whose own-side look finds the same holds); the next was 17 % (1.55 m on random:1, whose
+own-side feet fell at +15 degrees). A threshold between two measured cases, not a physical constant."""
+
 
 def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, int, int]:
-    """Index of each effector's start hold."""
+    """Index of each effector's start hold.
+
+    The hands take the usable holds nearest their layout points. The feet look for theirs moved up by
+    the hands' mean lift :math:`\\bar\\ell = (\\ell_r + \\ell_l)/2` (:math:`\\ell` = a hand's hold height
+    less its layout height), which keeps the body's span; but if that leaves a leg *stretched*, its
+    foot's hold lower under its own hand's hold than the layout's hand-to-foot span by more than
+    :data:`STRETCHED_LEG_FRACTION` of the leg's length (hip height :math:`0.53\\,H`), both feet look
+    again with their own side's lift :math:`\\ell_s` (each leg keeps its own side's span).
+    """
     route = config.route
     assert route is not None
     if route.start is not None:
@@ -32,19 +51,41 @@ def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, i
     layout = grip_targets(config.body, StartLayout(), dict.fromkeys(EFFECTORS, 0.0))
     yz = np.array([[h.y_m, h.z_m] for h in route.holds])
     taken: set[int] = set()
-    out = []
-    lift = 0.0  # how much higher than the layout the hands' holds are: the feet's targets move with them
-    for e in EFFECTORS:
-        want = np.array([layout[e][1], layout[e][2] + (lift if e.endswith("foot") else 0.0)])
+
+    def nearest(e: str, lift_m: float) -> int:
+        want = np.array([layout[e][1], layout[e][2] + lift_m])
         order = np.argsort(np.hypot(*(yz - want).T))
         pick = next((int(j) for j in order if int(j) not in taken and route.holds[j].usable_by(e)), None)
         if pick is None:
             raise RouteError(f"route {route.name!r}: no free hold for {e}'s start")
-        taken.add(pick)
-        out.append(pick)
-        if e.endswith("hand"):
-            lift += 0.5 * (route.holds[pick].z_m - layout[e][2])
-    return out[0], out[1], out[2], out[3]
+        return pick
+
+    hands = []
+    for e in ("right_hand", "left_hand"):
+        hands.append(nearest(e, 0.0))
+        taken.add(hands[-1])
+    lift = {s: route.holds[j].z_m - layout[f"{s}_hand"][2] for s, j in zip(("right", "left"), hands, strict=True)}
+    mean_lift = 0.5 * (lift["right"] + lift["left"])
+    leg_m = A.HIP_HEIGHT * config.body.height_m
+
+    def feet(lift_of: dict[str, float]) -> list[int]:
+        out = []
+        for s in ("right", "left"):
+            out.append(nearest(f"{s}_foot", lift_of[s]))
+            taken.add(out[-1])
+        for j in out:
+            taken.discard(j)
+        return out
+
+    pair = feet(dict.fromkeys(lift, mean_lift))
+    stretched = any(
+        (route.holds[h].z_m - route.holds[f].z_m) - (layout[f"{s}_hand"][2] - layout[f"{s}_foot"][2])
+        > STRETCHED_LEG_FRACTION * leg_m
+        for s, h, f in zip(("right", "left"), hands, pair, strict=True)
+    )
+    if stretched:
+        pair = feet(lift)
+    return hands[0], hands[1], pair[0], pair[1]
 
 
 def route_scene(config: SimulationConfig) -> tuple[SceneSpec, RouteSetup]:
