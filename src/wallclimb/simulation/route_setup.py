@@ -29,8 +29,9 @@ the layout's span stretches the leg (the body sags onto it and the leg pulls the
 the feet then keep their own side's span. Measured on the route matrix (docs/routes.md, round 8): of
 the 15 climber-route pairs, the hands' mean lift stretched 3 this far (25 % of the leg for 1.55 m on
 random:2, which ran out of time at 0 degrees; 19 % for 1.95 m on random:1, which fell 1.5 s in, and on
-beginner, whose own-side look finds the same holds); the next was 17 % (1.55 m on random:1, whose
-own-side feet fell at +15 degrees). A threshold between two measured cases, not a physical constant."""
+beginner, whose own-side look finds the same holds); the next was 17 % (1.55 m on random:1: with its
+own-side feet, measured on a variant of round 8 that was not kept, it fell at +15 degrees). A threshold
+between measured cases, not a physical constant."""
 
 
 def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, int, int]:
