@@ -52,8 +52,8 @@ MOVING_ARM_SPRING = {
     "async-frog": {"right_hand": 0.45, "left_hand": 0.35},
 }
 """Not in the paper (issue 13): the arm pulling up in Moving gives to the limbs that hold (change 10)."""
-HANG_ARM_SPRING = {"async-frog": {"right_hand": 0.05, "left_hand": 0.2}}
-"""Not in the paper (issue 13): the same while the body hangs on both hands alone (change 10)."""
+HANG_ARM_SPRING = {"async-frog": {"right_hand": 0.05, "left_hand": 0.2}, "three-to-one": {"right_hand": 0.3}}
+"""Not in the paper (issue 13): the same while the body hangs on both hands alone (changes 10, 12)."""
 HANG_TRUNK_SPRING = {"frog": 0.34}
 """Not in the paper (issue 13): the trunk's flexion gives while the legs swing up on the hands alone (change 10)."""
 
