@@ -204,3 +204,19 @@ def test_the_parsers_defaults_are_the_optimisers() -> None:
 
     assert cli.DEFAULT_SIGMA0 == cmaes.DEFAULT_SIGMA0 == cmaes.OptimizeSettings(source="x").sigma0
     assert cli.DEFAULT_POPSIZE == cmaes.DEFAULT_POPSIZE == cmaes.OptimizeSettings(source="x").popsize
+
+
+def test_spring_bounds_are_searched_on_the_hands_only() -> None:
+    """The hands' spring-bound keys (read from the hands only) are parameters; the feet get none."""
+    space = ParameterSpace(load_strategy("crosswise"))
+    springs = [n for n in space.names if n.endswith("_spring")]
+    keys = ("moving_arm_spring", "hang_arm_spring", "hang_trunk_spring")
+    assert sorted(springs) == sorted(f"limb.{e}.{k}" for e in ("right_hand", "left_hand") for k in keys)
+    x = space.start_vector()
+    x[space.names.index("limb.left_hand.moving_arm_spring")] = 0.0
+    strategy = space.strategy(x)
+    assert strategy.timing("left_hand").moving_arm_spring == 0.05  # the range's low end, validated
+    assert (
+        strategy.timing("right_hand").moving_arm_spring
+        == load_strategy("crosswise").timing("right_hand").moving_arm_spring
+    )

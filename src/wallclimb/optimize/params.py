@@ -5,8 +5,9 @@ Three groups of parameters (``--params``), each named by its key path in the str
 - ``delays``: every rule's ``delay`` (``rule[i].delay``), 0 to 2 s;
 - ``timings``: per effector ``give_up`` (0.3 to 3 s), ``move_after`` (0 to 2 s; only where the
   strategy sets one), ``move_limit`` (0.2 to 3 s), ``reach_tolerance`` (0.05 to 0.6 rad) and
-  ``move_ramp`` (0 to 1.5 s), ``swing_ramp`` (0 to 1 s) and ``release_ramp`` (0 to 0.5 s), written
-  as ``[limb.<effector>]`` tables;
+  ``move_ramp`` (0 to 1.5 s), ``swing_ramp`` (0 to 1 s) and ``release_ramp`` (0 to 0.5 s), and per
+  hand the spring bounds ``moving_arm_spring``, ``hang_arm_spring`` and ``hang_trunk_spring`` (0.05 to
+  1, fractions of strength; read from the hands only), written as ``[limb.<effector>]`` tables;
 - ``poses``: the desired DOF angles of ``[pose.hands|feet.swing|hold]`` (both sides together), the
   start value +-30 degrees (and within +-360).
 
@@ -43,6 +44,13 @@ TIMING_RANGES: dict[str, tuple[float, float]] = {
     "swing_ramp": (0.0, 1.0),
     "release_ramp": (0.0, 0.5),
 }
+HAND_TIMING_RANGES: dict[str, tuple[float, float]] = {
+    "moving_arm_spring": (0.05, 1.0),
+    "hang_arm_spring": (0.05, 1.0),
+    "hang_trunk_spring": (0.05, 1.0),
+}
+"""Timing keys read from the hands only (issue 13's spring bounds, fractions of strength): searched per hand."""
+SPRING_QUANTUM = 1e-3
 POSE_SPAN_DEG = 30.0
 TIME_QUANTUM_S = 1e-3
 ANGLE_QUANTUM_RAD = 1e-3
@@ -103,11 +111,14 @@ class ParameterSpace:
         if "timings" in groups:
             for e in EFFECTORS:
                 timing = base.timing(e)
-                for key, (low, high) in TIMING_RANGES.items():
+                ranges = TIMING_RANGES | (HAND_TIMING_RANGES if e.endswith("_hand") else {})
+                for key, (low, high) in ranges.items():
                     start = getattr(timing, key)
                     if start is None:
                         continue  # move_after unset: Fixed -> Moving only when a rule says so
-                    q = ANGLE_QUANTUM_RAD if key == "reach_tolerance" else TIME_QUANTUM_S
+                    q = {"reach_tolerance": ANGLE_QUANTUM_RAD}.get(
+                        key, SPRING_QUANTUM if key in HAND_TIMING_RANGES else TIME_QUANTUM_S
+                    )
                     params.append(_param(f"limb.{e}.{key}", low, high, float(start), q))
         if "poses" in groups:
             poses = resolve_poses(base.poses)
