@@ -18,14 +18,11 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from wallclimb import __version__
-from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
 from wallclimb.control.support import SupportGains
 from wallclimb.errors import RouteError
 from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
-from wallclimb.model.skeleton import EFFECTORS, HINGES
 from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.controller import ClimbController
@@ -33,9 +30,11 @@ from wallclimb.simulation.effort import EffortMeter
 from wallclimb.simulation.grip_forces import GripForceMeter
 from wallclimb.simulation.grip_limits import GripLimitedController
 from wallclimb.simulation.metrics import ClimbMetrics
-from wallclimb.simulation.recorder import FORMAT_VERSION, TrajectoryRecorder
+from wallclimb.simulation.recorder import TrajectoryRecorder
 from wallclimb.simulation.route_controller import RouteController
+from wallclimb.simulation.run_summary import run_metadata, run_summary
 from wallclimb.simulation.scene_cache import prepared_scene
+from wallclimb.simulation.trajectory_layout import record_fields, trajectory_constants
 
 _INSTABILITY_WARNINGS = np.array(
     [
@@ -269,23 +268,7 @@ class ClimbSimulation:
 
     # ---------------------------------------------------------------- recording
     def _record_fields(self) -> dict[str, tuple[tuple[int, ...], Any]]:
-        m = self.model
-        k = len(EFFECTORS)
-        return {
-            "time_s": ((), np.float64),
-            "qpos": ((m.nq,), np.float64),
-            "qvel": ((m.nv,), np.float64),
-            "com_m": ((3,), np.float64),
-            "state": ((k,), np.int8),
-            "holding": ((k,), np.bool_),
-            "grip_point_m": ((k, 3), np.float64),
-            "effector_pos_m": ((k, 3), np.float64),
-            "joint_torque_nm": ((m.nu,), np.float64),
-        } | (
-            {"held_hold": ((k,), np.int16), "target_hold": ((k,), np.int16)}
-            if self.route_controller is not None
-            else {}
-        )
+        return record_fields(self.model, self.route_controller is not None)
 
     def _record(self, rec: TrajectoryRecorder) -> None:
         d = self.data
@@ -312,106 +295,13 @@ class ClimbSimulation:
         )
 
     def _constants(self) -> dict[str, np.ndarray]:
-        return {
-            "effector_names": np.array(EFFECTORS),
-            "joint_names": np.array([h.name for h in HINGES]),
-            "state_names": np.array([s.name.lower() for s in EndEffectorState]),
-            "torque_limit_nm": self.model.actuator_forcerange[:, 1].copy(),
-            "scene_xml": np.array(self.scene.scene_xml),
-            "climber_xml": np.array(self.scene.climber_xml),
-        } | (self._route_constants() if self.route_controller is not None else {})
-
-    def _route_constants(self) -> dict[str, np.ndarray]:
-        from wallclimb.routes.geometry import hold_kind_codes
-        from wallclimb.routes.route import HOLD_KINDS
-
-        rc = self.route_controller
-        assert rc is not None
-        route = rc.setup.route
-        return {
-            "hold_pos_m": rc.hold_points.copy(),
-            "hold_face_yz_m": rc.hold_yz.copy(),
-            "hold_kind": hold_kind_codes(route),
-            "hold_kind_names": np.array(HOLD_KINDS),
-            "hold_ids": np.array([h.id for h in route.holds]),
-            "hold_radius_m": rc.hold_radius_m.copy(),
-            "hold_pull_limit_n": rc.hold_pull_n.copy(),
-        }
+        return trajectory_constants(self.model, self.scene, self.route_controller)
 
     def metadata(self, summary: dict[str, Any]) -> dict[str, Any]:
-        """Everything needed to rebuild the scene and interpret the file."""
-        cfg = self.config
-        return {
-            "format_version": FORMAT_VERSION,
-            "wallclimb_version": __version__,
-            "mujoco_version": mujoco.__version__,
-            "strategy": cfg.strategy.name,
-            "strategy_source": self.strategy_source,
-            "height_m": cfg.body.height_m,
-            "mass_kg": cfg.body.mass_kg,
-            "wall_height_m": cfg.effective_wall.height_m,
-            "wall_angle_deg": cfg.effective_wall_angle_deg,
-            "route": None if cfg.route is None else cfg.route.name,
-            "wall_width_m": cfg.wall.width_m,
-            "wall_thickness_m": cfg.wall.thickness_m,
-            "wall_friction": cfg.wall.friction,
-            "timestep_s": cfg.timestep_s,
-            "control_rate_hz": cfg.effective_control_rate_hz,
-            "record_rate_hz": 1.0 / (cfg.ticks_per_record * cfg.control_dt_s),
-            "summary": summary,
-        }
+        """Everything needed to rebuild the scene and interpret the file (:func:`run_metadata`)."""
+        return run_metadata(self, summary)
 
     # ------------------------------------------------------------------ summary
     def summary(self) -> dict[str, Any]:
-        """The run's numbers (the content of ``summary.json``)."""
-        cfg = self.config
-        m = self.metrics
-        c = self.controller
-        t = self.time_s
-        limits = self.model.actuator_forcerange[:, 1]
-        names = [h.name for h in HINGES]
-        wall = max(self.wall_time_s, 1e-9)
-        max_reach = max(max(f.longest_reach_s, f.current_reach_s(t)) for f in c.fsms)
-        return {
-            "strategy": cfg.strategy.name,
-            "duration_s": t,
-            "requested_duration_s": cfg.duration_s,
-            "timestep_s": cfg.timestep_s,
-            "control_rate_hz": cfg.effective_control_rate_hz,
-            "height_m": cfg.body.height_m,
-            "mass_kg": cfg.body.mass_kg,
-            "wall_height_m": cfg.effective_wall.height_m,
-            "start_com_height_m": m.start_com_z,
-            "height_gain_m": m.height_gain_m,
-            "max_height_gain_m": m.max_height_gain_m,
-            "climb_rate_mps": m.height_gain_m / t if t > 0 else 0.0,
-            "fell": m.fell,
-            "fall_time_s": m.fall_time_s,
-            "topped_out": self.topped_out,
-            "swings": {f.name: f.swings for f in c.fsms},
-            "give_ups": {f.name: f.give_ups for f in c.fsms},
-            "max_reach_time_s": max_reach,
-            "max_wall_penetration_m": m.max_wall_penetration_m,
-            "max_torso_yaw_deg": m.max_torso_yaw_deg,
-            "max_torso_roll_deg": m.max_torso_roll_deg,
-            "peak_torque_nm": dict(zip(names, map(float, m.peak_torque), strict=True)),
-            "torque_limit_nm": dict(zip(names, map(float, limits), strict=True)),
-            "peak_torque_fraction": float(np.max(m.peak_torque / limits)),
-            "torque_saturated_fraction": dict(zip(names, map(float, m.saturated_fraction), strict=True)),
-            "joints_at_limit": int(np.sum(m.peak_torque >= 0.999 * limits)),
-            "grip_distribution": c.support.gains.distribution,
-            "effort": self.effort.effort,
-            "work_per_potential": self.effort.work_per_potential(m.height_gain_m),
-            "peak_grip_force_bw": self.grip_meter.peak_bw(),
-            "peak_grip_force_0p5s_bw": self.grip_meter.peak_average_bw(),
-            "wall_time_s": self.wall_time_s,
-            "real_time_factor": t / wall,
-            "interrupted": self.interrupted,
-            "diverged": self.diverged,
-        } | self._mode_summary(t)
-
-    def _mode_summary(self, t_s: float) -> dict[str, Any]:
-        if self.route_controller is not None:
-            return self.route_controller.summary(t_s)
-        free = {"route": None, "wall_angle_deg": 0.0}
-        return free if self.grip_limited is None else free | self.grip_limited.grip_summary()
+        """The run's numbers (the content of ``summary.json``; :func:`run_summary`)."""
+        return run_summary(self)
