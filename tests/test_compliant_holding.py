@@ -14,30 +14,13 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from _spring_probe import springs
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.control.pd import HOLDING_SPRING_BOUNDS, TWO_GRIP_TRUNK_BOUNDS
 from wallclimb.control.support import SupportGains
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.simulator import ClimbSimulation
-
-
-def _springs(sim: ClimbSimulation, seconds: float):
-    """Yield (holding, states, spring / strength, its one-step slack, clamped) after each control tick."""
-    m, d, c = sim.model, sim.data, sim.controller
-    kd = -m.actuator_biasprm[:, 2]
-    kp = m.actuator_gainprm[:, 0]
-    limit = m.actuator_forcerange[:, 1]
-    probe = mujoco.MjData(m)
-    for _ in range(round(seconds / sim.config.control_dt_s)):
-        assert sim.step_tick()
-        mujoco.mj_copyData(probe, m, d)
-        mujoco.mj_forward(m, probe)
-        f = probe.actuator_force
-        v = probe.actuator_velocity
-        spring = (f - c.feedforward + kd * v) / limit
-        slack = kp * np.abs(probe.actuator_length - d.actuator_length) / limit + 1e-9
-        yield c.holding.copy(), c.states, spring, slack, np.abs(f) >= 0.999 * limit
 
 
 def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
@@ -47,7 +30,7 @@ def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
     c = sim.controller
     assert c.effort_shaping
     bound_seen = free_seen = 0
-    for holding, states, spring, slack, clamped in _springs(sim, 4.0):
+    for holding, states, spring, slack, clamped in springs(sim, 4.0):
         closed = holding.sum() >= 2
         for i, e in enumerate(c.climber.effectors):
             if not e.name.endswith("hand"):
@@ -72,7 +55,7 @@ def test_the_trunks_spring_is_bounded_while_exactly_two_effectors_grip() -> None
     sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=4.0))
     acts = {sim.model.actuator(n).id: bound for n, bound in TWO_GRIP_TRUNK_BOUNDS.items()}
     bound_seen = free_seen = 0
-    for holding, _, spring, slack, clamped in _springs(sim, 4.0):
+    for holding, _, spring, slack, clamped in springs(sim, 4.0):
         for a, bound in acts.items():
             if clamped[a]:
                 continue
@@ -92,7 +75,7 @@ def test_a_lone_holding_hand_keeps_its_full_spring() -> None:
     right = sim.controller.climber.effectors[0]
     assert right.name == "right_hand"
     over = 0
-    for holding, _, spring, _, clamped in _springs(sim, 6.0):
+    for holding, _, spring, _, clamped in springs(sim, 6.0):
         if holding.sum() == 1 and holding[0]:
             over += int(np.any((np.abs(spring[right.chain]) > 0.6 + 0.05) & ~clamped[right.chain]))
     assert over > 0

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import re
 
-import mujoco
 import numpy as np
 import pytest
 
+from _spring_probe import springs
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.errors import StrategyError
@@ -63,25 +63,6 @@ def _grips(sim: ClimbSimulation, seconds: float):
         assert sim.step_tick()
         f = grip_forces(d, eq_effector, len(sim.climber.effectors)) / weight_n
         yield float(d.time), sim.controller.holding.copy(), sim.controller.states, f
-
-
-def _springs(sim: ClimbSimulation, seconds: float):
-    """Yield (holding, states, spring / strength, its one-step slack, clamped) after each control tick."""
-    m, d, c = sim.model, sim.data, sim.controller
-    kd = -m.actuator_biasprm[:, 2]
-    kp = m.actuator_gainprm[:, 0]
-    limit = m.actuator_forcerange[:, 1]
-    probe = mujoco.MjData(m)
-    for _ in range(round(seconds / sim.config.control_dt_s)):
-        assert sim.step_tick()
-        mujoco.mj_copyData(probe, m, d)
-        mujoco.mj_forward(m, probe)
-        f = probe.actuator_force
-        dmax = c.pd.damping_max  # bounded damping (change 9): the excess is carried by the control
-        damping = -np.clip(kd * probe.actuator_velocity, -dmax, dmax)
-        spring = (f - c.feedforward - damping) / limit
-        slack = kp * np.abs(probe.actuator_length - d.actuator_length) / limit + 1e-9
-        yield c.holding.copy(), c.states, spring, slack, np.abs(f) >= 0.999 * limit
 
 
 def _hand_peak(text: str, seconds: float, body: BodyDimensions | None = None) -> float:
@@ -135,7 +116,7 @@ def test_a_moving_hands_arm_springs_stay_within_the_bound() -> None:
         sim = _sim(text, 4.0)
         hands = [(i, e) for i, e in enumerate(sim.climber.effectors) if e.name.endswith("hand")]
         bound_seen = over = 0
-        for holding, states, spring, slack, clamped in _springs(sim, 4.0):
+        for holding, states, spring, slack, clamped in springs(sim, 4.0):
             if holding.sum() < 2:
                 continue
             for i, e in hands:
@@ -166,7 +147,7 @@ def test_frogs_hanging_trunk_spring_is_bounded() -> None:
         acts = np.array([m.actuator("spine_flex").id, m.actuator("neck_flex").id])
         hands = np.array([e.name.endswith("hand") for e in sim.climber.effectors])
         seen = over = 0
-        for holding, states, spring, slack, clamped in _springs(sim, 4.0):
+        for holding, states, spring, slack, clamped in springs(sim, 4.0):
             feet_swing = all(s == EndEffectorState.SWINGING for s, h in zip(states, hands, strict=True) if not h)
             if not (np.all(holding == hands) and feet_swing):
                 continue

@@ -85,7 +85,7 @@ def test_the_trunk_is_compliant_from_the_start_of_the_unloading() -> None:
     carries the load: the spine's springs keep the two-grip bound (MuJoCo's actuator force, as in
     ``tests/test_compliant_holding.py``). Without the ramp they exceed it before crosswise's second
     release (1.86 s; at the first, from the start pose, the spine's spring is near zero)."""
-    from test_compliant_holding import _springs
+    from _spring_probe import springs
 
     seconds = 2.0
 
@@ -95,7 +95,7 @@ def test_the_trunk_is_compliant_from_the_start_of_the_unloading() -> None:
         acts = [sim.model.actuator(n).id for n in TWO_GRIP_TRUNK_BOUNDS]
         rows = [
             (h, np.where(clamped[acts], 0.0, np.abs(spring[acts]) - slack[acts]))
-            for h, _, spring, slack, clamped in _springs(sim, seconds)
+            for h, _, spring, slack, clamped in springs(sim, seconds)
         ]
         held = np.array([h.sum() for h, _ in rows])
         releases = np.flatnonzero((held[:-1] == 4) & (held[1:] == 2)) + 1

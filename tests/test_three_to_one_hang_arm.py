@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from test_moving_arm_spring import _sim, _springs, _text
+from _spring_probe import springs
+from test_moving_arm_spring import _sim, _text
 from wallclimb.climbing.loader import builtin_text
 from wallclimb.climbing.states import EndEffectorState
 
@@ -32,7 +33,7 @@ def _hang(text: str) -> tuple[int, int, int, int]:
     hands = np.array([n.endswith("hand") for n in names])
     abd = sim.model.actuator("right_shoulder_abd").id
     ticks = over = at_bound = clamped_abd = 0
-    for holding, states, spring, slack, clamped in _springs(sim, SECONDS):
+    for holding, states, spring, slack, clamped in springs(sim, SECONDS):
         if not (np.all(holding == hands) and states[right] == EndEffectorState.MOVING):
             continue
         ticks += 1
