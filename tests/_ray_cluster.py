@@ -133,6 +133,27 @@ def _node_ports() -> list[str]:
     ]
 
 
+def _wait_for_both_nodes(cluster: RayCluster) -> None:
+    """Block until the cluster itself lists both nodes alive and their 2 CPUs (at most START_TIMEOUT_S).
+
+    ``ray start`` of the second node can return before the head has registered it; on a loaded
+    machine a client that connects then sees one CPU, and its executor sizes itself to one worker.
+    """
+    code = (
+        f"import ray, sys, time; ray.init(address={cluster.address!r}, log_to_driver=False, logging_level='ERROR')\n"
+        f"deadline = time.monotonic() + {START_TIMEOUT_S}\n"
+        "while time.monotonic() < deadline:\n"
+        "    if sum(n['Alive'] for n in ray.nodes()) >= 2 and ray.cluster_resources().get('CPU', 0) >= 2:\n"
+        "        sys.exit(0)\n"
+        "    time.sleep(0.5)\n"
+        "sys.exit(1)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], env=cluster.env, capture_output=True, text=True,
+                          timeout=2 * START_TIMEOUT_S, check=False)  # fmt: skip
+    if done.returncode != 0:
+        raise RuntimeError(f"the second Ray node did not join within {START_TIMEOUT_S} s:\n{done.stderr}")
+
+
 @contextlib.contextmanager
 def two_node_cluster() -> Iterator[RayCluster]:
     """Start the head and a second node (resource ``node2``); always stop both."""
@@ -144,6 +165,8 @@ def two_node_cluster() -> Iterator[RayCluster]:
         head = ["--head", f"--port={port}", "--include-dashboard=false", f"--dashboard-port={free_port()}"]
         _ray_start([*head, *_node_ports()], temp_dir)
         _ray_start([f"--address={address}", '--resources={"node2": 1}', *_node_ports()], temp_dir)
-        yield RayCluster(address, temp_dir, client_env(temp_dir))
+        cluster = RayCluster(address, temp_dir, client_env(temp_dir))
+        _wait_for_both_nodes(cluster)
+        yield cluster
     finally:
         stop_cluster(temp_dir)
