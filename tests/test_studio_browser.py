@@ -60,6 +60,19 @@ def _canvas_pixels(path: Path) -> np.ndarray:
     return image[:, : image.shape[1] * 2 // 3]  # the 3-D view, left of the panel
 
 
+def _sim_time(page: Any) -> float:
+    return float(_field(page, "Simulated time").input_value().split()[0])
+
+
+def _sim_time_after(page: Any, t_s: float, timeout_s: float = 20.0) -> float:
+    """The displayed simulated time once it is past ``t_s`` (fails if it is not within ``timeout_s``)."""
+    deadline = time.monotonic() + timeout_s
+    while (now := _sim_time(page)) <= t_s:
+        assert time.monotonic() < deadline, f"the displayed simulated time stayed at {now} s for {timeout_s} s"
+        time.sleep(0.1)
+    return now
+
+
 def test_a_user_climbs_pushes_edits_and_saves_in_the_browser(studio: dict[str, Any], tmp_path: Path) -> None:
     from playwright.sync_api import sync_playwright
 
@@ -72,15 +85,14 @@ def test_a_user_climbs_pushes_edits_and_saves_in_the_browser(studio: dict[str, A
             _field(page, "Simulated time").wait_for(timeout=60_000)
             time.sleep(3.0)  # let the scene arrive and the software renderer settle
             first, second = tmp_path / "a.png", tmp_path / "b.png"
-            t_first = float(_field(page, "Simulated time").input_value().split()[0])
+            t_first = _sim_time(page)
             page.screenshot(path=str(first))
             time.sleep(1.0)
+            _sim_time_after(page, t_first + 0.5)  # the climb runs (a loaded machine may take longer)
             page.screenshot(path=str(second))
-            t_second = float(_field(page, "Simulated time").input_value().split()[0])
             readme_image(second, "studio.png")
-            assert t_second > t_first  # the climb runs
             moved = np.abs(_canvas_pixels(second) - _canvas_pixels(first))
-            assert (moved > 8).mean() > 0.001, "the 3-D view did not change in 1 s"
+            assert (moved > 8).mean() > 0.001, "the 3-D view did not change while 0.5 s were simulated"
 
             page.get_by_role("button", name="Push", exact=True).click()
             _message(page, "pushed back with 300 N")
@@ -105,7 +117,7 @@ def test_a_user_climbs_pushes_edits_and_saves_in_the_browser(studio: dict[str, A
             page.get_by_role("button", name="Record", exact=True).click()
             _message(page, "recorded", timeout_s=60.0)
 
-            t_before = float(_field(page, "Simulated time").input_value().split()[0])
+            t_before = _sim_time(page)
             page.get_by_role("button", name="Reset", exact=True).click()
             _message(page, "climbing again from the start")
             # A second tab watches the same session; closing it abruptly leaves the climb running.
@@ -117,8 +129,7 @@ def test_a_user_climbs_pushes_edits_and_saves_in_the_browser(studio: dict[str, A
             assert 0 < seen < t_before  # the climb started again, and the new tab sees it
             other.close()
             page.bring_to_front()  # a background tab is throttled by the browser, not by the studio
-            time.sleep(1.5)
-            assert float(_field(page, "Simulated time").input_value().split()[0]) > seen
+            _sim_time_after(page, seen)
         finally:
             browser.close()
     root = studio["root"]
