@@ -164,13 +164,8 @@ class RouteController(PlannedController):
         gap = target - self.data.site_xpos[e.site]
         along = gap - float(gap @ n) * n
         out = STANDOFF_M if float(along @ along) > APPROACH_M**2 else AIM_STANDOFF_M
-        hinges, balls, _ = self.reach_pose.solve(self.data, i, target + out * n)
-        pd = self.pd
-        pd.follow(e.chain, False)
-        for act, angle in hinges:
-            pd.angle[act] = angle
-        for k, q in balls:
-            pd.quat[k] = q
+        self.pd.follow(e.chain, False)
+        self._pose_onto(i, target + out * n)
 
     def _aim_swing(self, i: int, t_s: float) -> None:
         """Set swinging hand ``i``'s PD targets to the chain pose that puts it :data:`SWING_AIM_OUT_M`
@@ -193,7 +188,11 @@ class RouteController(PlannedController):
         self.fitted.sensors[i].swing_arrived = float(gap @ gap) < SWING_NEAR_M**2
         if float((here - target) @ n) < SWING_CLEAR_M:  # still at the face: first straight out from it
             point = here + SWING_AIM_OUT_M * n
-        hinges, balls, _ = self.reach_pose.solve(self.data, i, point)
+        self._pose_onto(i, point)
+
+    def _pose_onto(self, i: int, world_p_aim: np.ndarray) -> None:
+        """Set limb ``i``'s PD targets to its chain pose that puts its effector site at ``world_p_aim``."""
+        hinges, balls, _ = self.reach_pose.solve(self.data, i, world_p_aim)
         pd = self.pd
         for act, angle in hinges:
             pd.angle[act] = angle
