@@ -1,25 +1,47 @@
 # wallclimb: the two set-up commands are `make demo` and `make test`; each creates .venv if missing.
+# Every Python package comes from uv.lock (exact versions and hashes); uv itself from
+# requirements/uv.txt (hashes). `make lock` refreshes both after a change to pyproject.toml.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
+TOOLS := .venv-tools
+UV := $(TOOLS)/bin/uv
 STAMP := $(VENV)/.installed
 TEST_STAMP := $(VENV)/.installed-test
 MUT_STAMP := $(VENV)/.installed-mutation
+INSTALL_DEPS := pyproject.toml uv.lock setup.py src/wallclimb/control/_hotpath.c
 export MUJOCO_GL ?= egl
+# uv uses this machine's Python and never downloads one; the project's environment is .venv.
+export UV_PYTHON_DOWNLOADS := never
+export UV_PROJECT_ENVIRONMENT := $(VENV)
+# `uv sync --locked` on a lock that no longer matches pyproject.toml says this, once, and stops.
+LOCK_CHECK = $(UV) lock --check --quiet --python $(PYTHON) 2>/dev/null || \
+	{ echo "uv.lock does not match pyproject.toml: run \`make lock\` and commit uv.lock" >&2; exit 1; }
 
-.PHONY: demo test lint format bench clean images system-deps studio mutation
+.PHONY: demo test lint format bench clean images system-deps studio mutation lock lock-check
 
-$(PY):
-	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-
-$(STAMP): pyproject.toml src/wallclimb/control/_hotpath.c | $(PY)
-	$(PY) -m pip install --quiet -e .
+$(UV): requirements/uv.txt
+	$(PYTHON) -m venv $(TOOLS)
+	$(TOOLS)/bin/pip install --quiet --disable-pip-version-check --require-hashes -r requirements/uv.txt
 	touch $@
 
-$(TEST_STAMP): pyproject.toml src/wallclimb/control/_hotpath.c | $(PY)
-	$(PY) -m pip install --quiet -e '.[test]'
+$(STAMP): $(INSTALL_DEPS) | $(UV)
+	@$(LOCK_CHECK)
+	$(UV) sync --locked --inexact --quiet --python $(PYTHON)
+	touch $@
+
+$(TEST_STAMP): $(INSTALL_DEPS) | $(UV)
+	@$(LOCK_CHECK)
+	$(UV) sync --locked --extra test --quiet --python $(PYTHON)
 	touch $@ $(STAMP)
+
+# `make lock-check`: fails with one line when pyproject.toml changed and uv.lock was not refreshed.
+lock-check:
+	@$(LOCK_CHECK)
+
+# `make lock`: re-resolve uv.lock from pyproject.toml (newest versions within its ranges) and commit it.
+lock: | $(UV)
+	$(UV) lock --python $(PYTHON)
 
 # `make demo`: 30 s of the default strategy with video, then the five paper strategies compared.
 demo: $(STAMP)
@@ -51,8 +73,9 @@ system-deps:
 test: $(TEST_STAMP) system-deps lint
 	$(PY) -m pytest -n 2 tests
 
-$(MUT_STAMP): pyproject.toml src/wallclimb/control/_hotpath.c | $(PY)
-	$(PY) -m pip install --quiet -e '.[test,mutation]'
+$(MUT_STAMP): $(INSTALL_DEPS) | $(UV)
+	@$(LOCK_CHECK)
+	$(UV) sync --locked --extra test --extra mutation --quiet --python $(PYTHON)
 	touch $@ $(TEST_STAMP) $(STAMP)
 
 # `make mutation`: mutmut over climbing/, control/ and simulation/metrics.py, module group by module

@@ -237,6 +237,9 @@ def _multipliers_times(
         lam = np.linalg.solve(q, rhs)
         k = int(np.argmin(lam))
         if lam[k] >= 0.0:
-            return sum(lam[a] * vs[j] for a, j in enumerate(active))
+            out: np.ndarray = np.zeros_like(f0)
+            for a, j in enumerate(active):
+                out += lam[a] * vs[j]
+            return out
         del active[k]
     return np.zeros_like(f0)

@@ -153,12 +153,12 @@ class ClimbEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         c = sim.controller
         com = d.subtree_com[sim.climber.root_body]
         t = float(d.time)
-        limbs = []
+        limbs: list[np.ndarray] = []
         for i, (fsm, e) in enumerate(zip(c.fsms, sim.climber.effectors, strict=True)):
             onehot = np.zeros(N_STATES)
             onehot[int(fsm.state)] = 1.0
-            limbs += [onehot, [float(c.holding[i]), t - fsm.entered_s], d.site_xpos[e.site] - com]
-        parts = [d.qpos, d.qvel, com, *map(np.ravel, limbs), [t / self.duration_s]]
+            limbs += [onehot, np.array([float(c.holding[i]), t - fsm.entered_s]), d.site_xpos[e.site] - com]
+        parts: list[np.ndarray] = [d.qpos, d.qvel, com, *limbs, np.array([t / self.duration_s])]
         if self.holds is not None:
             parts.append(self.holds.observe(d.site_xpos[[e.site for e in sim.climber.effectors]]))
         return np.concatenate(parts).astype(np.float32)
