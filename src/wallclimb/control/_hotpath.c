@@ -11,7 +11,7 @@
  *                                           strength bound s of touch_wall.strength_scale (1 without it)
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
  * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
- * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in control/*.py.
+ * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in the control package.
  */
 #include <math.h>
 #include <string.h>
