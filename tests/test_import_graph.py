@@ -13,7 +13,7 @@ cycle. The subpackages form layers, and each may import only the layers below it
     routes
     climbing, control
     model
-    foundation: errors, signals, outputs.atomic, outputs.gl (import nothing but errors)
+    foundation: errors, signals, outputs.atomic, outputs.gl, outputs.run_dir (import only each other)
 
 Subpackages on one line do not import each other. The package root (``wallclimb/__init__.py``) is
 the public facade above everything; the other modules may take only ``__version__`` from it.
@@ -40,8 +40,16 @@ LAYERS: tuple[frozenset[str], ...] = (
 )
 """Bottom to top: a subpackage may import any subpackage of a lower layer, none of its own or a higher."""
 
-FOUNDATION = frozenset({"wallclimb.errors", "wallclimb.signals", "wallclimb.outputs.atomic", "wallclimb.outputs.gl"})
-"""Leaf modules every layer may use: they import nothing from wallclimb but the errors."""
+FOUNDATION = frozenset(
+    {
+        "wallclimb.errors",
+        "wallclimb.signals",
+        "wallclimb.outputs.atomic",
+        "wallclimb.outputs.gl",
+        "wallclimb.outputs.run_dir",
+    }
+)
+"""Small leaf modules every layer may use: they import nothing from wallclimb but one another."""
 
 KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {
     ("wallclimb.outputs.sweep", "wallclimb.optimize.objective"): (
@@ -196,10 +204,10 @@ def test_every_subpackage_has_a_layer() -> None:
     assert subpackages == set().union(*LAYERS)
 
 
-def test_foundation_modules_import_nothing_but_the_errors() -> None:
+def test_foundation_modules_import_only_each_other() -> None:
     graph = _imports(_modules())
     for module in FOUNDATION:
-        assert set(graph[module]) <= {"wallclimb.errors"}, (module, sorted(graph[module]))
+        assert set(graph[module]) <= FOUNDATION, (module, sorted(graph[module]))
 
 
 def test_only_the_version_is_taken_from_the_package_root() -> None:
