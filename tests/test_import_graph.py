@@ -22,6 +22,7 @@ the public facade above everything; the other modules may take only ``__version_
 from __future__ import annotations
 
 import ast
+import functools
 from collections import defaultdict
 from pathlib import Path
 
@@ -98,6 +99,14 @@ def _nodes(tree: ast.AST, import_time_only: bool) -> list[ast.AST]:
 
 def _imports(modules: dict[str, Path], import_time_only: bool = False) -> dict[str, dict[str, set[str]]]:
     """``{module: {imported module: {names taken from it}}}`` for the wallclimb imports in the source."""
+    return _read_imports(tuple(modules.items()), import_time_only)
+
+
+@functools.cache
+def _read_imports(
+    modules_items: tuple[tuple[str, Path], ...], import_time_only: bool
+) -> dict[str, dict[str, set[str]]]:
+    modules = dict(modules_items)
     graph: dict[str, dict[str, set[str]]] = {m: defaultdict(set) for m in modules}
     for module, path in modules.items():
         package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
