@@ -25,8 +25,8 @@ from wallclimb.outputs.trajectory import Trajectory, load_trajectory, rebuild_mo
 
 RUN_SECONDS = 10.0
 TOOLS = Path(__file__).parent / "tools"
-C = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
-"""z-up (MuJoCo) to y-up (BVH, glTF): (x, y, z) -> (x, z, -y), as docs/export.md states."""
+C = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+"""z-up (MuJoCo) to y-up (BVH, glTF), the climber facing +Z: (x, y, z) -> (y, z, x), as docs/export.md states."""
 
 
 def shared_dir(factory: pytest.TempPathFactory) -> Path:

@@ -3,9 +3,11 @@ joint within 1 mm of MuJoCo's body origin (``xpos``) at the same instant, for ev
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import bvhio
+import mujoco
 import numpy as np
 import pytest
 
@@ -134,3 +136,93 @@ def test_centimetres_keep_the_real_size(run_dir: Path, truth: Truth, tmp_path: P
         xpos, _ = truth.poses(truth.row(4 + k / 30))
         for name, p in pos.items():
             assert np.linalg.norm(C.T @ p[k] / 100 - xpos[truth.model.body(name).id]) < 1 * MM
+
+
+MIXAMO_ON_BODIES = {
+    "Hips": "pelvis",
+    "Spine": "torso",
+    "Neck": "head",
+    **{
+        f"{s}{m}": f"{side}_{b}"
+        for s, side in (("Left", "left"), ("Right", "right"))
+        for m, b in (
+            ("Arm", "upper_arm"),
+            ("ForeArm", "forearm"),
+            ("Hand", "hand"),
+            ("UpLeg", "thigh"),
+            ("Leg", "shank"),
+            ("Foot", "foot"),
+        )
+    },
+}
+"""Mixamo bones that sit on a body origin of the MJCF (the rest are fixed bones between them)."""
+LIMBS = ("Shoulder", "Arm", "ForeArm", "Hand", "UpLeg", "Leg", "Foot", "ToeBase")
+MIXAMO = {"Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", *(f"{s}{m}" for s in ("Left", "Right") for m in LIMBS)}
+
+
+def test_mixamo_tpose_root_motion(run_dir: Path, truth: Truth, tmp_path: Path) -> None:
+    # --skeleton mixamo --rest tpose --root-motion, read by bvhio: Mixamo's 22 names under a ground
+    # `root`; the rest pose (all channels 0) is a T-pose; the motion puts the bones on MuJoCo's bodies.
+    out = tmp_path / "mixamo.bvh"
+    args = ["--skeleton", "mixamo", "--rest", "tpose", "--root-motion", "--fps", "50", "--end", "2"]
+    assert main(["export", str(run_dir / "trajectory.npz"), "--out", str(out), *args]) == 0
+    root = bvhio.readAsHierarchy(str(out))
+    assert root.Name == "root"
+    joints = {j.Name: j for j, _, _ in root.layout()}
+    assert set(joints) == MIXAMO | {"root"}
+    root.loadRestPose()
+    rest = {n: np.array(j.PositionWorld) for n, j in joints.items()}
+    up, left, front = C @ [0, 0, 1], C @ [0, 1, 0], C @ [1, 0, 0]
+    for s, side in (("Left", 1.0), ("Right", -1.0)):
+        arm = [rest[f"{s}{b}"] for b in ("Arm", "ForeArm", "Hand")]
+        for a, b in itertools.pairwise(arm):  # arms straight out sideways: level, along +-left
+            d = (b - a) / np.linalg.norm(b - a)
+            assert float(d @ left) * side > 0.9999, s
+        leg = [rest[f"{s}{b}"] for b in ("UpLeg", "Leg", "Foot")]
+        for a, b in itertools.pairwise(leg):  # legs straight down
+            assert float((b - a) @ up) / np.linalg.norm(b - a) < -0.9999, s
+        assert float((rest[f"{s}ToeBase"] - rest[f"{s}Foot"]) @ front) > 0.05  # toes forward
+    assert float((rest["Head"] - rest["Neck"]) @ up) > 0.05
+    assert float(rest["root"] @ up) == pytest.approx(0.0, abs=1e-9)  # on the ground
+    worst = 0.0
+    for k in range(0, 101, 5):
+        root.loadPose(k)
+        xpos, _ = truth.poses(truth.row(k / 50))
+        for bone, body in MIXAMO_ON_BODIES.items():
+            p = np.array(joints[bone].PositionWorld)
+            worst = max(worst, float(np.linalg.norm(C.T @ p - xpos[truth.model.body(body).id])))
+        ground = C.T @ np.array(joints["root"].PositionWorld)  # the hips' horizontal position, on the floor
+        np.testing.assert_allclose(ground, [*xpos[truth.model.body("pelvis").id][:2], 0.0], atol=1e-5)
+    assert worst < 1 * MM, f"worst joint error {worst * 1e3:.3f} mm"
+
+
+def test_head_end_site_is_the_top_of_the_head(run_dir: Path, truth: Truth) -> None:
+    # The head's End Site is as high as the head's highest geom surface, found by MuJoCo's own ray
+    # casts (mju_rayGeom) straight down onto each of the head's visible geoms.
+    bvh = bvhio.readAsBvh(str(run_dir / "climb.bvh"))
+    stack, head = [bvh.Root], None
+    while stack:
+        j = stack.pop()
+        head = j if j.Name == "head" else head
+        stack.extend(j.Children)
+    assert head is not None
+    top = C.T @ np.array(head.EndSite)  # in the head's frame (the model rest pose has identity rotations)
+    model = truth.model
+    b = model.body("head").id
+    geoms = np.flatnonzero((model.geom_bodyid == b) & (model.geom_group <= 2))
+    assert top[2] == pytest.approx(max(_top_z(model, int(g)) for g in geoms), abs=0.5 * MM)
+    assert top[2] > 0.2  # well above the neck joint: the head's whole height
+
+
+def _top_z(model: mujoco.MjModel, g: int) -> float:
+    """The highest z of geom ``g`` in its body's frame: rays cast down on a 5 mm grid (``mju_rayGeom``)."""
+    pos, mat, size, kind = model.geom_pos[g], np.empty(9), model.geom_size[g], int(model.geom_type[g])
+    mujoco.mju_quat2Mat(mat, model.geom_quat[g])
+    best = -np.inf
+    down = np.array([0.0, 0.0, -1.0])
+    for x in np.arange(-0.15, 0.1501, 0.005):
+        for y in np.arange(-0.15, 0.1501, 0.005):
+            dist = mujoco.mju_rayGeom(pos, mat, size, np.array([x, y, 1.0]), down, kind)
+            if dist >= 0:
+                best = max(best, 1.0 - dist)
+    return float(best)

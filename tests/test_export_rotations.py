@@ -57,6 +57,7 @@ def test_quaternions_agree_with_mujoco(v: list[float]) -> None:
 
 def test_z_up_to_y_up() -> None:
     np.testing.assert_allclose(Z_UP_TO_Y_UP @ [0, 0, 1], [0, 1, 0])  # up is +Y
-    np.testing.assert_allclose(Z_UP_TO_Y_UP @ [0, 1, 0], [0, 0, -1])  # the climber's left is -Z
+    np.testing.assert_allclose(Z_UP_TO_Y_UP @ [0, 1, 0], [1, 0, 0])  # the climber's left is +X
+    np.testing.assert_allclose(Z_UP_TO_Y_UP @ [1, 0, 0], [0, 0, 1])  # the climber faces +Z (glTF front)
     np.testing.assert_allclose(quat_to_mat(Z_UP_TO_Y_UP_QUAT), Z_UP_TO_Y_UP, atol=1e-15)
     assert np.linalg.det(Z_UP_TO_Y_UP) == 1.0

@@ -10,7 +10,7 @@ from typing import Any
 
 from wallclimb.errors import ExportError, OutputDirectoryError
 from wallclimb.outputs.export.formats import FORMATS, ExportFormat, format_for_suffix, get_format
-from wallclimb.outputs.export.motion import FPS_RANGE, UNIT_SCALE
+from wallclimb.outputs.export.motion import FPS_RANGE, REST_POSES, SKELETON_NAMINGS, UNIT_SCALE
 
 DEFAULT_FPS = 30.0
 
@@ -92,6 +92,26 @@ def add_parser(sub: Any) -> None:
         default="m",
         help="length unit of BVH and USD files (default m; glTF is always metres)",
     )
+    p.add_argument(
+        "--skeleton",
+        choices=SKELETON_NAMINGS,
+        default="mjcf",
+        help="bone names: mjcf (one bone per body, named like it) or mixamo (Hips, Spine, Spine1, Spine2, Neck, "
+        "Head, LeftShoulder, LeftArm, LeftForeArm, LeftHand, LeftUpLeg, LeftLeg, LeftFoot, LeftToeBase, Right*; "
+        "22 bones, the extra ones fixed) (default %(default)s)",
+    )
+    p.add_argument(
+        "--rest",
+        choices=REST_POSES,
+        default="model",
+        help="rest (bind) pose: model (the MJCF reference pose, arms down) or tpose (arms straight out) "
+        "(default %(default)s)",
+    )
+    p.add_argument(
+        "--root-motion",
+        action="store_true",
+        help="add a ground bone 'root' under the hips that carries their horizontal motion (for engines' root motion)",
+    )
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     p.set_defaults(handler=handle)
 
@@ -123,7 +143,15 @@ def handle(args: argparse.Namespace) -> int:
 
     fmt, out = _format_and_out(args)
     fmt.check_available()
-    options = ExportOptions(fps=args.fps, start_s=args.start, end_s=args.end, units=args.units)
+    options = ExportOptions(
+        fps=args.fps,
+        start_s=args.start,
+        end_s=args.end,
+        units=args.units,
+        skeleton=args.skeleton,
+        rest=args.rest,
+        root_motion=args.root_motion,
+    )
     traj = load_trajectory(args.trajectory)
     motion = sample_motion(traj, options)
     try:
@@ -134,7 +162,8 @@ def handle(args: argparse.Namespace) -> int:
     units = "m" if fmt.name == "glb" else options.units
     print(
         f"{traj.strategy}: {motion.times_s[0]:.2f}-{motion.times_s[-1]:.2f} s as {motion.frames} frames "
-        f"({options.fps:g} fps, {len(motion.bodies)} bodies, {fmt.name}, {units})",
+        f"({options.fps:g} fps, {len(motion.bodies)} bodies, {options.skeleton} skeleton, {options.rest} rest, "
+        f"{fmt.name}, {units})",
         file=sys.stdout,
     )
     print(f"  wrote {out}", file=sys.stdout)

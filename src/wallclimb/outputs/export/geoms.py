@@ -2,8 +2,9 @@
 
 Two groups are exported. The *figure*: every visible geom of the articulated bodies (capsules,
 spheres, ellipsoids, boxes, cylinders, meshes), attached to its body. The *static scene*: every
-visible geom of the world and of bodies welded to it (the wall, the metre marks, and the holds of a
-route when the scene has them), except planes (the infinite floor has no mesh). A geom is visible
+visible geom of the world and of bodies welded to it (the wall, the metre marks, the holds of a
+route when the scene has them, and the floor: a plane, exported as a finite square of
+:data:`FLOOR_HALF_SIZE_M` where MuJoCo's is infinite). A geom is visible
 when its group is one MuJoCo's viewer shows by default (0-2).
 """
 
@@ -19,7 +20,10 @@ import numpy as np
 from wallclimb.outputs.export.rotations import quat_to_mat
 
 VISIBLE_GROUPS = (0, 1, 2)
+FLOOR_HALF_SIZE_M = 5.0
+"""Half-size of an infinite plane (MuJoCo size 0) when exported as a mesh."""
 _TYPES = {
+    int(mujoco.mjtGeom.mjGEOM_PLANE): "plane",
     int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere",
     int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
     int(mujoco.mjtGeom.mjGEOM_ELLIPSOID): "ellipsoid",
@@ -38,7 +42,7 @@ class Shape:
     """The geom's name, or ``geom<id>`` when it has none."""
     body_id: int
     kind: str
-    """``sphere``, ``capsule``, ``ellipsoid``, ``cylinder``, ``box`` or ``mesh``."""
+    """``sphere``, ``capsule``, ``ellipsoid``, ``cylinder``, ``box``, ``mesh`` or ``plane``."""
     size: np.ndarray
     """MuJoCo ``geom_size``: radius (sphere), radius and half-length (capsule, cylinder), half-extents."""
     pos: np.ndarray
@@ -86,12 +90,15 @@ def geom_rgba(model: Any, g: int) -> np.ndarray:
 
 
 def _shape(model: Any, g: int) -> Shape:
+    size = np.array(model.geom_size[g], dtype=np.float64)
+    if int(model.geom_type[g]) == int(mujoco.mjtGeom.mjGEOM_PLANE):
+        size[:2] = np.where(size[:2] > 0, size[:2], FLOOR_HALF_SIZE_M)
     return Shape(
         geom_id=g,
         name=model.geom(g).name or f"geom{g}",
         body_id=int(model.geom_bodyid[g]),
         kind=_TYPES[int(model.geom_type[g])],
-        size=np.array(model.geom_size[g], dtype=np.float64),
+        size=size,
         pos=np.array(model.geom_pos[g], dtype=np.float64),
         quat=np.array(model.geom_quat[g], dtype=np.float64),
         material=model.material(int(model.geom_matid[g])).name if model.geom_matid[g] >= 0 else "",
@@ -109,7 +116,7 @@ def body_shapes(model: Any, body: int) -> list[Shape]:
 
 
 def static_shapes(model: Any) -> list[Shape]:
-    """Geoms of the world and of bodies welded to it (not mocap bodies), except planes.
+    """Geoms of the world and of bodies welded to it (not mocap bodies), planes included.
 
     Their pose is returned in the world frame (the body's fixed pose composed with the geom's).
     """
@@ -157,3 +164,30 @@ def far_end(shape: Shape) -> np.ndarray:
         direction = shape.pos / d if d > 1e-9 else np.array([0.0, 0.0, 1.0])
         return shape.pos + direction * shape.size[0]
     return shape.pos.copy()
+
+
+def support(model: Any, shape: Shape, direction: np.ndarray) -> float:
+    r"""How far ``shape`` reaches along unit ``direction`` (body frame): :math:`\max_{x \in S} d \cdot x`.
+
+    Exact for every shape: a sphere :math:`d \cdot p + r`; an ellipsoid :math:`d \cdot p + \lVert
+    \operatorname{diag}(s) R^\top d \rVert`; a box :math:`d \cdot p + \sum_i s_i |R_i \cdot d|`; a capsule
+    :math:`d \cdot p + h |a \cdot d| + r`; a cylinder :math:`d \cdot p + h |a \cdot d| + r \sqrt{1 - (a
+    \cdot d)^2}` (:math:`a` its axis); a mesh its farthest vertex.
+    """
+    d = np.asarray(direction, dtype=np.float64)
+    r = quat_to_mat(shape.quat)
+    base = float(d @ shape.pos)
+    local = r.T @ d
+    s = shape.size
+    if shape.kind == "sphere":
+        return base + float(s[0])
+    if shape.kind == "ellipsoid":
+        return base + float(np.linalg.norm(s[:3] * local))
+    if shape.kind in ("box", "plane"):
+        return base + float(np.sum(np.abs(local[:3]) * np.append(s[:2], s[2] if shape.kind == "box" else 0.0)))
+    if shape.kind == "capsule":
+        return base + float(s[1] * abs(local[2]) + s[0])
+    if shape.kind == "cylinder":
+        return base + float(s[1] * abs(local[2]) + s[0] * np.sqrt(max(0.0, 1.0 - local[2] ** 2)))
+    vertices, _ = shape.mesh_arrays(model)
+    return base + float((vertices @ local).max())

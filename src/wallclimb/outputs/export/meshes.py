@@ -26,6 +26,10 @@ def shape_mesh(model: Any, shape: Shape) -> tuple[np.ndarray, np.ndarray, np.nda
     Boxes, cylinders and meshes get one normal per face (their vertices are split per face so that
     edges stay sharp).
     """
+    if shape.kind == "plane":  # a square of the plane's half-sizes, facing +z
+        a, b = shape.size[:2]
+        quad = np.array([[-a, -b, 0.0], [a, -b, 0.0], [a, b, 0.0], [-a, b, 0.0]])
+        return quad, np.tile([0.0, 0.0, 1.0], (4, 1)), np.array([[0, 1, 2], [0, 2, 3]])
     if shape.kind == "mesh":  # the model's own triangles, one normal per face
         vertices, faces = shape.mesh_arrays(model)
         return _flat(vertices, faces)
@@ -60,3 +64,17 @@ def _flat(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarr
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     return v, np.repeat(n, 3, axis=0), np.arange(len(v)).reshape(-1, 3)
+
+
+def spherical_uv(vertices: np.ndarray) -> np.ndarray:
+    r"""Texture coordinates ``(V, 2)`` of vertices in their geom's frame, a spherical projection about its centre.
+
+    :math:`u = \tfrac12 + \operatorname{atan2}(y, x) / 2\pi`, :math:`v = \tfrac12 - \operatorname{asin}(z /
+    \lVert x \rVert) / \pi` (glTF's :math:`v` runs downwards), so every vertex has UVs in [0, 1] that an
+    artist can paint on or re-unwrap; the vertex at the centre gets (0.5, 0.5).
+    """
+    radius = np.linalg.norm(vertices, axis=1)
+    safe = np.maximum(radius, 1e-12)
+    u = 0.5 + np.arctan2(vertices[:, 1], vertices[:, 0]) / (2.0 * np.pi)
+    v = 0.5 - np.arcsin(np.clip(vertices[:, 2] / safe, -1.0, 1.0)) / np.pi
+    return np.stack([u, v], axis=1)

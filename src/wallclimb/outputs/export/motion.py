@@ -20,6 +20,12 @@ from wallclimb.outputs.export.rotations import continuous_quats, quat_conj, quat
 from wallclimb.outputs.trajectory import Trajectory, rebuild_model
 
 Units = Literal["m", "cm"]
+SkeletonNaming = Literal["mjcf", "mixamo"]
+RestPose = Literal["model", "tpose"]
+SKELETON_NAMINGS: tuple[str, ...] = ("mjcf", "mixamo")
+"""Bone naming schemes (``--skeleton``): the MJCF body names, or Mixamo's humanoid names."""
+REST_POSES: tuple[str, ...] = ("model", "tpose")
+"""Rest (bind) poses (``--rest``): the model's reference pose, or a T-pose."""
 UNIT_SCALE: dict[str, float] = {"m": 1.0, "cm": 100.0}
 """Length units an export can be written in, and the factor from metres."""
 FPS_RANGE = (1.0, 1000.0)
@@ -39,12 +45,22 @@ class ExportOptions:
     """Last time that may get a frame; ``None``: the trajectory's last sample."""
     units: Units = "m"
     """Length unit of the file (BVH, USD); glTF is metres by specification."""
+    skeleton: SkeletonNaming = "mjcf"
+    """Bone names and bones (:data:`SKELETON_NAMINGS`): one bone per body named like it, or Mixamo's 22."""
+    rest: RestPose = "model"
+    """Rest pose of the skeleton and bind pose of the skinned mesh (:data:`REST_POSES`)."""
+    root_motion: bool = False
+    """Add a ``root`` bone on the ground under the hips that carries their horizontal motion."""
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.fps) and FPS_RANGE[0] <= self.fps <= FPS_RANGE[1]):
             raise InvalidParameterError(f"fps {self.fps:g} is out of range; allowed: {FPS_RANGE[0]:g}-{FPS_RANGE[1]:g}")
         if self.units not in UNIT_SCALE:
             raise InvalidParameterError(f"units {self.units!r} unknown; allowed: {', '.join(UNIT_SCALE)}")
+        if self.skeleton not in SKELETON_NAMINGS:
+            raise InvalidParameterError(f"skeleton {self.skeleton!r} unknown; allowed: {', '.join(SKELETON_NAMINGS)}")
+        if self.rest not in REST_POSES:
+            raise InvalidParameterError(f"rest pose {self.rest!r} unknown; allowed: {', '.join(REST_POSES)}")
         for name, value in (("start", self.start_s), ("end", self.end_s)):
             if value is not None and not math.isfinite(value):
                 raise InvalidParameterError(f"--{name} must be a finite number of seconds, got {value}")
@@ -53,6 +69,35 @@ class ExportOptions:
     def scale(self) -> float:
         """Multiplier from metres to :attr:`units`."""
         return UNIT_SCALE[self.units]
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """What each effector holds at each export frame: the trajectory's latest sample at or before the frame.
+
+    Frame :math:`k` takes sample :math:`i` with :math:`t_i \\le t_k < t_{i+1}` (a frame on a sample
+    takes that sample): contact is a discrete state and is not interpolated.
+    """
+
+    effector_names: tuple[str, ...]
+    """``right_hand, left_hand, right_foot, left_foot`` (the trajectory's ``effector_names``)."""
+    sample: np.ndarray
+    """(F,) the trajectory row each frame's contact data come from."""
+    holding: np.ndarray
+    """(F, E) bool, the effector's grip is active (``holding``)."""
+    held_hold: np.ndarray
+    """(F, E) int, index of the held hold (``held_hold``); -1 while holding none, or on the free wall."""
+    grip_point_m: np.ndarray
+    """(F, E, 3) world point held (``grip_point_m``, MuJoCo axes); NaN while not holding."""
+    effector_pos_m: np.ndarray
+    """(F, E, 3) world position of the effector site (``effector_pos_m``)."""
+    hold_ids: tuple[str, ...] | None
+    """The route's hold ids (``held_hold`` indexes them); ``None`` on the free wall."""
+
+    def hold_id(self, frame: int, effector: int) -> str | None:
+        """Id of the hold ``effector`` holds at ``frame`` (``None``: none, or the free wall)."""
+        h = int(self.held_hold[frame, effector])
+        return self.hold_ids[h] if h >= 0 and self.hold_ids is not None and h < len(self.hold_ids) else None
 
 
 @dataclass(frozen=True)
@@ -71,6 +116,8 @@ class Motion:
     """(F, B, 4) body orientations in the world, ``data.xquat`` (w, x, y, z)."""
     fps: float
     """Frames per second."""
+    contacts: Contacts | None = None
+    """Grip data per frame (``None`` for a motion built without a trajectory)."""
 
     @property
     def frames(self) -> int:
@@ -170,7 +217,48 @@ def sample_motion(traj: Trajectory, options: ExportOptions) -> Motion:
         mujoco.mj_kinematics(model, data)
         xpos[k] = data.xpos[index]
         xquat[k] = data.xquat[index]
-    return Motion(model=model, times_s=times, bodies=bodies, xpos_m=xpos, xquat=xquat, fps=options.fps)
+    return Motion(
+        model=model,
+        times_s=times,
+        bodies=bodies,
+        xpos_m=xpos,
+        xquat=xquat,
+        fps=options.fps,
+        contacts=sample_contacts(traj, times),
+    )
+
+
+def sample_contacts(traj: Trajectory, times_s: np.ndarray) -> Contacts:
+    """The trajectory's grip data at ``times_s`` (see :class:`Contacts`)."""
+    t = np.asarray(traj.time_s, dtype=np.float64)
+    rows = np.clip(np.searchsorted(t, times_s + 1e-9, side="right") - 1, 0, len(t) - 1)
+    holding = np.asarray(traj.holding, dtype=bool)[rows]
+    held = (
+        np.asarray(traj.held_hold, dtype=np.int64)[rows]
+        if traj.held_hold is not None
+        else np.full(holding.shape, -1, dtype=np.int64)
+    )
+    hold_ids = _hold_ids(traj)
+    return Contacts(
+        effector_names=tuple(traj.effector_names),
+        sample=rows,
+        holding=holding,
+        held_hold=held,
+        grip_point_m=np.asarray(traj.grip_point_m, dtype=np.float64)[rows],
+        effector_pos_m=np.asarray(traj.effector_pos_m, dtype=np.float64)[rows],
+        hold_ids=hold_ids,
+    )
+
+
+def _hold_ids(traj: Trajectory) -> tuple[str, ...] | None:
+    """The route's hold ids stored in the file (``hold_ids``), ``None`` on the free wall."""
+    if traj.held_hold is None:
+        return None
+    try:
+        with np.load(traj.path, allow_pickle=False) as z:
+            return tuple(str(x) for x in z["hold_ids"]) if "hold_ids" in z.files else None
+    except (OSError, ValueError):
+        return None
 
 
 def local_poses(motion: Motion) -> tuple[np.ndarray, np.ndarray]:

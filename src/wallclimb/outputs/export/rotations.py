@@ -8,14 +8,47 @@ from __future__ import annotations
 
 import numpy as np
 
-Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
-r"""Proper rotation :math:`C` (a -90 degree turn about x) taking MuJoCo's z-up axes to the y-up axes of
-BVH and glTF: :math:`(x, y, z) \mapsto (x, z, -y)`. Up (+z) becomes +Y, the wall normal (+x) stays +X,
-the climber's left (+y) becomes -Z. Blender's and glTF importers undo exactly this turn, so a
-climb imported into a z-up tool has MuJoCo's coordinates again."""
+Z_UP_TO_Y_UP = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+r"""Proper rotation :math:`C` taking MuJoCo's z-up axes to the y-up axes of BVH and glTF, with the
+climber facing +Z: :math:`(x, y, z) \mapsto (y, z, x)`. Up (+z) becomes +Y, the direction the
+climber faces (+x, the wall normal pointing into the wall) becomes +Z (glTF's "front", Unity's and
+Mixamo's forward), the climber's left (+y) becomes +X. Blender's BVH and glTF importers turn y-up
+into z-up as :math:`(X, Y, Z) \mapsto (X, -Z, Y)`, so there a MuJoCo point :math:`(x, y, z)` lands
+on :math:`(y, -x, z)`: the climber faces -Y, Blender's front view."""
 
-Z_UP_TO_Y_UP_QUAT = np.array([np.sqrt(0.5), -np.sqrt(0.5), 0.0, 0.0])
-""":data:`Z_UP_TO_Y_UP` as a unit quaternion ``(w, x, y, z)``."""
+Z_UP_TO_Y_UP_QUAT = np.array([0.5, -0.5, -0.5, -0.5])
+""":data:`Z_UP_TO_Y_UP` as a unit quaternion ``(w, x, y, z)`` (a -120 degree turn about (1, 1, 1))."""
+
+
+def to_y_up_quat(q: np.ndarray) -> np.ndarray:
+    r"""Rotations ``(..., 4)`` given in MuJoCo axes, expressed in y-up axes: :math:`C R C^\top`.
+
+    For a quaternion :math:`(w, v)` that is :math:`(w, C v)`.
+    """
+    out = np.array(q, dtype=np.float64, copy=True)
+    out[..., 1:] = out[..., 1:] @ Z_UP_TO_Y_UP.T
+    return out
+
+
+def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Vectors ``v`` (..., 3) rotated by unit quaternions ``q`` (..., 4), broadcast."""
+    return np.einsum("...ij,...j->...i", quat_to_mat(q), v)
+
+
+def quat_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The shortest-arc unit quaternion turning direction ``a`` onto direction ``b`` (3-vectors)."""
+    a = np.asarray(a, dtype=np.float64) / np.linalg.norm(a)
+    b = np.asarray(b, dtype=np.float64) / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    c = float(np.dot(a, b))
+    if np.linalg.norm(axis) < 1e-12:
+        if c > 0:
+            return np.array([1.0, 0.0, 0.0, 0.0])
+        other = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        axis = np.cross(a, other)
+        return np.append(0.0, axis / np.linalg.norm(axis))
+    q = np.append(1.0 + c, axis)
+    return q / np.linalg.norm(q)
 
 
 def quat_conj(q: np.ndarray) -> np.ndarray:
