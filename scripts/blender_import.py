@@ -3,14 +3,20 @@
 Run by Blender's own Python, not wallclimb's::
 
     blender --background --factory-startup --python scripts/blender_import.py -- \
-        [--bvh climb.bvh] [--glb climb.glb] [--fps 30] [--report report.json] [--render climb.png --frame 150]
+        [--bvh climb.bvh] [--glb climb.glb] [--fbx climb.fbx] [--frames 0,30,60] [--report report.json] \
+        [--render climb.png --frame 150 --size 800x600]
 
-``--report`` writes, for each file imported, what Blender made of it: bone / object names, the
-animation's frame range, the scene's frame rate and the root's world position at the last frame.
-``--render`` renders the imported glb with the Workbench engine (material colours, studio light),
-from a camera beside and behind the climber at ``--frame``. Blender's frame 1 (BVH) or 0 (glTF) is
-the export's first frame. The BVH importer sets the scene's frame rate from the file; the glTF
-importer keys its frames at the scene's rate, which ``--fps`` sets first (the export's fps).
+``--report`` writes, for each file imported, what Blender made of it: the armature (bone names, the
+rest heads), the mesh skinned to it (vertex groups and how many vertices each holds), the other
+objects, the animation's frame range, the scene's frame rate, and at each of ``--frames`` (the
+export's frame numbers, counted from 0) every bone's head in the world and a sample of the skinned
+mesh's deformed vertices per vertex group. ``--render`` renders the skinned glb with the Workbench
+engine (material colours, studio light) from a camera behind and beside the climber at ``--frame``.
+
+Frame rate: the BVH importer sets the scene's rate from the file's ``Frame Time``; the FBX importer
+from the file's time mode; the glTF importer keys its frames at the scene's rate, which this script
+sets first from the frame rate the glb states in its ``asset.extras`` (``fps``; else ``--fps``).
+Blender's frame 1 (BVH) or 0 (glTF, FBX) is the export's first frame.
 
 Debian's Blender 3.4.1 runs on Python 3.11 and NumPy 1.24, which its bundled importers predate:
 the BVH importer opens files in mode ``"rU"`` (removed in Python 3.11) and the glTF importer uses
@@ -23,6 +29,7 @@ from __future__ import annotations
 import argparse
 import builtins
 import json
+import struct
 import sys
 
 import numpy
@@ -33,9 +40,23 @@ if not hasattr(numpy, "bool"):  # glTF importer of Blender 3.4 on NumPy >= 1.24
 import bpy
 from mathutils import Vector
 
+SAMPLE_VERTICES = 24
+"""Deformed vertices reported per vertex group and frame."""
+
 
 def _open_without_u(file, mode="r", *args, **kwargs):
     return builtins.open(file, mode.replace("U", ""), *args, **kwargs)
+
+
+def glb_extras(path: str) -> dict:
+    """``asset.extras`` of a glb (its JSON chunk), ``{}`` if it has none."""
+    with open(path, "rb") as f:
+        magic, _, _ = struct.unpack("<4sII", f.read(12))
+        length, kind = struct.unpack("<II", f.read(8))
+        if magic != b"glTF" or kind != 0x4E4F534A:
+            return {}
+        doc = json.loads(f.read(length))
+    return dict(doc.get("asset", {}).get("extras", {}))
 
 
 def _clear() -> None:
@@ -50,52 +71,114 @@ def _frame_range() -> list[float]:
     return [min(r[0] for r in ranges), max(r[1] for r in ranges)] if ranges else [0.0, 0.0]
 
 
-def import_bvh(path: str, root: str = "pelvis") -> dict:
-    """Import a BVH as an armature; return its bones, frame range, fps and the root's last position."""
+def _set_fps(fps: float) -> None:
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = round(fps), round(fps) / fps
+
+
+def _armature_report(frames: list[int], first: int) -> dict:
+    """The single armature and the meshes skinned to it, posed at each export frame (Blender frame = first + k)."""
+    scene = bpy.context.scene
+    arms = [o for o in bpy.data.objects if o.type == "ARMATURE"]
+    out: dict = {
+        "armatures": [a.name for a in arms],
+        "objects": sorted(o.name for o in bpy.data.objects),
+        "mesh_objects": sorted(o.name for o in bpy.data.objects if o.type == "MESH"),
+        "frame_range": _frame_range(),
+        "fps": scene.render.fps / scene.render.fps_base,
+        "scene_props": {k: scene[k] for k in scene.keys() if isinstance(scene[k], (int, float, str))},  # noqa: SIM118
+    }
+    if len(arms) != 1:
+        return out
+    arm = arms[0]
+    out["bones"] = [b.name for b in arm.data.bones]
+    out["rest_heads"] = {b.name: list(arm.matrix_world @ b.head_local) for b in arm.data.bones}
+    skinned = [
+        o
+        for o in bpy.data.objects
+        if o.type == "MESH" and any(m.type == "ARMATURE" and m.object == arm for m in o.modifiers)
+    ]
+    out["skinned_meshes"] = []
+    for obj in skinned:
+        counts = [0] * len(obj.vertex_groups)
+        members: list[list[int]] = [[] for _ in obj.vertex_groups]
+        for v in obj.data.vertices:
+            for g in v.groups:
+                if g.weight > 0.0:
+                    counts[g.group] += 1
+                    members[g.group].append(v.index)
+        out["skinned_meshes"].append(
+            {
+                "name": obj.name,
+                "vertices": len(obj.data.vertices),
+                "materials": [m.name for m in obj.data.materials if m is not None],
+                "uv_layers": len(obj.data.uv_layers),
+                "vertex_groups": {vg.name: counts[vg.index] for vg in obj.vertex_groups},
+                "_members": {vg.name: members[vg.index] for vg in obj.vertex_groups},
+            }
+        )
+    poses = {}
+    for k in frames:
+        scene.frame_set(first + k)
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        pose = {"heads": {b.name: list(arm.matrix_world @ b.head) for b in arm.pose.bones}, "vertices": {}}
+        for obj, info in zip(skinned, out["skinned_meshes"], strict=True):
+            evaluated = obj.evaluated_get(depsgraph)
+            mesh = evaluated.to_mesh()
+            for group, idx in info["_members"].items():
+                step = max(1, len(idx) // SAMPLE_VERTICES)
+                pose["vertices"][group] = [list(evaluated.matrix_world @ mesh.vertices[i].co) for i in idx[::step]]
+            evaluated.to_mesh_clear()
+        poses[str(k)] = pose
+    for info in out["skinned_meshes"]:
+        del info["_members"]
+    out["poses"] = poses
+    return out
+
+
+def import_bvh(path: str, frames: list[int]) -> dict:
+    """Import a BVH as an armature (its own frame rate and range); report it (export frame k = Blender frame k + 1)."""
     import io_anim_bvh.import_bvh as importer
 
     importer.open = _open_without_u  # Python 3.11 removed mode "rU"
     _clear()
     bpy.ops.import_anim.bvh(filepath=path, update_scene_fps=True, update_scene_duration=True)
-    arm = next(o for o in bpy.data.objects if o.type == "ARMATURE")
-    first, last = _frame_range()
-    scene = bpy.context.scene
-    scene.frame_set(round(last))
-    head = arm.matrix_world @ arm.pose.bones[root].head
-    return {
-        "bones": [b.name for b in arm.data.bones],
-        "frame_range": [first, last],
-        "fps": scene.render.fps / scene.render.fps_base,
-        "root_last_m": list(head),
-    }
+    return _armature_report(frames, first=1)
 
 
-def import_glb(path: str, root: str = "pelvis") -> dict:
-    """Import a glb; return its objects (mesh ones apart), frame range and the root's last position."""
+def import_glb(path: str, frames: list[int], fps: float) -> dict:
+    """Import a glb at the frame rate it states (``asset.extras.fps``, else ``fps``); report it."""
     _clear()
+    extras = glb_extras(path)
+    _set_fps(float(extras.get("fps", fps)))
     bpy.ops.import_scene.gltf(filepath=path)
-    first, last = _frame_range()
-    bpy.context.scene.frame_set(round(last))
-    return {
-        "objects": sorted(o.name for o in bpy.data.objects),
-        "mesh_objects": sorted(o.name for o in bpy.data.objects if o.type == "MESH"),
-        "frame_range": [first, last],
-        "root_last_m": list(bpy.data.objects[root].matrix_world.translation),
-    }
+    report = _armature_report(frames, first=0)
+    report["asset_extras"] = extras
+    return report
 
 
-def render(path: str, out: str, frame: int, size: tuple[int, int], root: str = "pelvis") -> None:
-    """Render the imported glb at ``frame`` with the Workbench engine into ``out`` (PNG)."""
+def import_fbx(path: str, frames: list[int]) -> dict:
+    """Import an FBX (the importer takes the file's frame rate); report it."""
     _clear()
+    bpy.ops.import_scene.fbx(filepath=path, use_anim=True)
+    return _armature_report(frames, first=0)
+
+
+def render(path: str, out: str, frame: int, size: tuple[int, int], fps: float) -> None:
+    """Render the imported glb at export ``frame`` with the Workbench engine into ``out`` (PNG)."""
+    _clear()
+    _set_fps(float(glb_extras(path).get("fps", fps)))
     bpy.ops.import_scene.gltf(filepath=path)
     scene = bpy.context.scene
     scene.frame_set(frame)
-    target = bpy.data.objects[root].matrix_world.translation + Vector((0.0, 0.0, 0.2))
+    arm = next(o for o in bpy.data.objects if o.type == "ARMATURE")
+    hips = next(b for b in arm.pose.bones if b.name in ("Hips", "pelvis"))
+    target = arm.matrix_world @ hips.head + Vector((0.0, 0.0, 0.25))
     cam_data = bpy.data.cameras.new("camera")
     cam_data.lens = 35
     cam = bpy.data.objects.new("camera", cam_data)
     scene.collection.objects.link(cam)
-    cam.location = target + Vector((-3.2, -2.4, 0.6))
+    cam.location = target + Vector((-1.6, 2.9, 0.5))  # behind the climber (Blender +Y) and to their right
     cam.rotation_euler = (target - cam.location).to_track_quat("-Z", "Y").to_euler()
     scene.camera = cam
     scene.render.engine = "BLENDER_WORKBENCH"
@@ -117,24 +200,28 @@ def main(argv: list[str]) -> None:
     p = argparse.ArgumentParser(prog="blender_import.py")
     p.add_argument("--bvh")
     p.add_argument("--glb")
+    p.add_argument("--fbx")
+    p.add_argument("--frames", default="", help="export frames to report poses at, comma-separated (from 0)")
     p.add_argument("--report")
     p.add_argument("--render")
     p.add_argument("--frame", type=int, default=0)
     p.add_argument("--size", default="960x720")
-    p.add_argument("--fps", type=int, default=30, help="scene frame rate, which the glTF importer keys frames at")
+    p.add_argument("--fps", type=float, default=30.0, help="glTF frame rate when the glb does not state one")
     args = p.parse_args(argv)
-    bpy.context.scene.render.fps, bpy.context.scene.render.fps_base = args.fps, 1.0
+    frames = [int(x) for x in args.frames.split(",") if x.strip()]
     report: dict = {"blender": bpy.app.version_string}
     if args.bvh:
-        report["bvh"] = import_bvh(args.bvh)
+        report["bvh"] = import_bvh(args.bvh, frames)
     if args.glb:
-        report["glb"] = import_glb(args.glb)
+        report["glb"] = import_glb(args.glb, frames, args.fps)
+    if args.fbx:
+        report["fbx"] = import_fbx(args.fbx, frames)
     if args.report:
         with open(args.report, "w", encoding="utf-8") as f:
             json.dump(report, f, indent=1)
     if args.render:
         w, h = (int(x) for x in args.size.split("x"))
-        render(args.glb, args.render, args.frame, (w, h))
+        render(args.glb, args.render, args.frame, (w, h), args.fps)
 
 
 main(sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else [])
