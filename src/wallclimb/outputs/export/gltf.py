@@ -36,10 +36,10 @@ from typing import Any
 import numpy as np
 
 from wallclimb.outputs.atomic import write_with_atomic
-from wallclimb.outputs.export.geoms import Shape, body_shapes, static_shapes
-from wallclimb.outputs.export.meshes import shape_mesh, spherical_uv
+from wallclimb.outputs.export.geoms import Shape, static_shapes
+from wallclimb.outputs.export.meshes import figure_parts, shape_mesh
 from wallclimb.outputs.export.motion import ExportOptions, Motion
-from wallclimb.outputs.export.rotations import Z_UP_TO_Y_UP, Z_UP_TO_Y_UP_QUAT, quat_mul, quat_to_mat, to_y_up_quat
+from wallclimb.outputs.export.rotations import Z_UP_TO_Y_UP, Z_UP_TO_Y_UP_QUAT, quat_mul, to_y_up_quat
 from wallclimb.outputs.export.skeleton import Skeleton, build_skeleton
 
 RIG_NODE = "climber"
@@ -133,29 +133,11 @@ def _static_nodes(b: _Builder, model: Any) -> list[int]:
     return nodes
 
 
-def skinned_parts(
-    motion: Motion, skeleton: Skeleton
-) -> list[tuple[Shape, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """The figure's geoms in the rest pose, world (MuJoCo axes): per shape ``(shape, vertices, normals,
-    uvs, triangles, bone index per vertex)``."""
-    model = motion.model
-    parts = []
-    for i, body in enumerate(motion.bodies):
-        rest_r = quat_to_mat(skeleton.rest_xquat[i])
-        for s in body_shapes(model, body):
-            v, n, f = shape_mesh(model, s)
-            uv = spherical_uv(v)
-            r = rest_r @ quat_to_mat(s.quat)
-            world_v = v @ r.T + (rest_r @ s.pos + skeleton.rest_xpos_m[i])
-            parts.append((s, world_v, n @ r.T, uv, f, skeleton.nearest_bone(i, world_v)))
-    return parts
-
-
 def _skinned_mesh(b: _Builder, motion: Motion, skeleton: Skeleton) -> int:
     """The merged, skinned mesh of the figure: one primitive per material."""
     g, c = b.g, Z_UP_TO_Y_UP
     groups: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]] = {}
-    for s, v, n, uv, f, bone in skinned_parts(motion, skeleton):
+    for s, v, n, uv, f, bone in figure_parts(motion, skeleton):
         groups.setdefault(b.material(s), []).append((v @ c.T, n @ c.T, uv, f, bone))
     primitives = []
     for material, parts in groups.items():

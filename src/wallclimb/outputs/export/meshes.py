@@ -7,11 +7,16 @@ unit sphere scaled by :math:`\operatorname{diag}(a, b, c)`; a box's size is its 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from wallclimb.outputs.export.geoms import Shape
+from wallclimb.outputs.export.geoms import Shape, body_shapes
+from wallclimb.outputs.export.rotations import quat_to_mat
+
+if TYPE_CHECKING:
+    from wallclimb.outputs.export.motion import Motion
+    from wallclimb.outputs.export.skeleton import Skeleton
 
 SEGMENTS = 16
 """Segments around a round shape (and rings from pole to pole)."""
@@ -78,3 +83,25 @@ def spherical_uv(vertices: np.ndarray) -> np.ndarray:
     u = 0.5 + np.arctan2(vertices[:, 1], vertices[:, 0]) / (2.0 * np.pi)
     v = 0.5 - np.arcsin(np.clip(vertices[:, 2] / safe, -1.0, 1.0)) / np.pi
     return np.stack([u, v], axis=1)
+
+
+def figure_parts(
+    motion: Motion, skeleton: Skeleton
+) -> list[tuple[Shape, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The figure's visible geoms as one mesh each, in the skeleton's rest (bind) pose, world (MuJoCo axes).
+
+    Per shape: ``(shape, vertices (V, 3), normals (V, 3), uvs (V, 2), triangles (T, 3), bone (V,))``;
+    ``bone`` is the index of the skeleton bone each vertex is bound to (rigidly, weight 1): the bone
+    of the geom's body whose segment is nearest (:meth:`Skeleton.nearest_bone`).
+    """
+    model = motion.model
+    parts = []
+    for i, body in enumerate(motion.bodies):
+        rest_r = quat_to_mat(skeleton.rest_xquat[i])
+        for s in body_shapes(model, body):
+            v, n, f = shape_mesh(model, s)
+            uv = spherical_uv(v)
+            r = rest_r @ quat_to_mat(s.quat)
+            world_v = v @ r.T + (rest_r @ s.pos + skeleton.rest_xpos_m[i])
+            parts.append((s, world_v, n @ r.T, uv, f, skeleton.nearest_bone(i, world_v)))
+    return parts
