@@ -158,10 +158,15 @@ def import_glb(path: str, frames: list[int], fps: float) -> dict:
 
 
 def import_fbx(path: str, frames: list[int]) -> dict:
-    """Import an FBX (the importer takes the file's frame rate); report it."""
+    """Import an FBX; report it (export frame k = Blender frame k + 1: the importer's Animation Offset is 1).
+
+    The scene starts at Blender's default 24 fps, so the reported rate is the one the importer read
+    from the file.
+    """
     _clear()
+    _set_fps(24.0)
     bpy.ops.import_scene.fbx(filepath=path, use_anim=True)
-    return _armature_report(frames, first=0)
+    return _armature_report(frames, first=1)
 
 
 def render(path: str, out: str, frame: int, size: tuple[int, int], fps: float) -> None:

@@ -3,6 +3,7 @@ atomically (no temporary left, an old file kept when the export fails); stale an
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -15,8 +16,11 @@ from test_cli_errors import assert_one_error_line, run_cli
 BAD: list[tuple[str, list[str], tuple[str, ...]]] = [
     ("missing-file", ["{dir}/nope.npz", "--out", "{tmp}/a.bvh"], ("nope.npz: no such file",)),
     ("foreign-file", ["{dir}/summary.json", "--out", "{tmp}/a.bvh"], ("not a readable .npz trajectory",)),
-    ("unknown-format", ["{npz}", "--out", "{tmp}/a.fbx", "--format", "fbx"], ("invalid choice: 'fbx'",)),
-    ("unknown-suffix", ["{npz}", "--out", "{tmp}/a.fbx"], ("cannot tell the format", "use .bvh, .glb, .usda")),
+    ("unknown-format", ["{npz}", "--out", "{tmp}/a.obj", "--format", "obj"], ("invalid choice: 'obj'",)),
+    ("unknown-suffix", ["{npz}", "--out", "{tmp}/a.obj"], ("cannot tell the format", "use .bvh, .glb, .usda")),
+    ("fbx-suffix", ["{npz}", "--out", "{tmp}/a.glb", "--format", "fbx"], ("a fbx file name must end in .fbx",)),
+    ("bad-skeleton", ["{npz}", "--out", "{tmp}/a.bvh", "--skeleton", "ue5"], ("invalid choice: 'ue5'",)),
+    ("bad-rest", ["{npz}", "--out", "{tmp}/a.bvh", "--rest", "apose"], ("invalid choice: 'apose'",)),
     ("suffix-mismatch", ["{npz}", "--out", "{tmp}/a.glb", "--format", "usd"], ("must end in .usda or .usdc",)),
     ("empty-range", ["{npz}", "--out", "{tmp}/a.bvh", "--start", "6", "--end", "5"], ("empty time range",)),
     ("equal-range", ["{npz}", "--out", "{tmp}/a.bvh", "--start", "5", "--end", "5"], ("empty time range",)),
@@ -73,9 +77,9 @@ def test_run_export_files_reported_and_no_temporaries(run_dir: Path) -> None:
 
 
 def test_run_export_unknown_format_fails_before_simulating(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, err = run_cli(["run", "--duration", "0.5", "--out", str(tmp_path / "r"), "--export", "bvh,fbx"], capsys)
+    code, _, err = run_cli(["run", "--duration", "0.5", "--out", str(tmp_path / "r"), "--export", "bvh,obj"], capsys)
     assert code == 2
-    assert_one_error_line(err, "--export: unknown format 'fbx'; allowed: bvh, glb, usd")
+    assert_one_error_line(err, "--export: unknown format 'obj'; allowed: bvh, glb, usd, fbx")
     assert not (tmp_path / "r").exists()
 
 
@@ -109,3 +113,32 @@ def test_rerun_without_export_removes_stale_and_refuses_foreign(
     assert code == 2
     assert_one_error_line(err, "climb.glb already exists and was not written by wallclimb")
     assert (foreign / "climb.glb").read_bytes() == b"not ours"
+
+
+def test_missing_blender_is_one_line(tmp_path: Path, run_dir: Path) -> None:
+    # No `blender` on PATH (an empty directory) and no WALLCLIMB_BLENDER: --format fbx and
+    # run --export fbx stop with one line that names Blender and how to install it, exit 2.
+    empty = tmp_path / "bin"
+    empty.mkdir()
+    env = {k: v for k, v in os.environ.items() if k != "WALLCLIMB_BLENDER"} | {"PATH": str(empty)}
+    code = "import sys\nfrom wallclimb.cli.main import main\nsys.exit(main(sys.argv[1:]))\n"
+    for args in (
+        ["export", str(run_dir / "trajectory.npz"), "--out", str(tmp_path / "a.fbx")],
+        ["run", "--duration", "0.5", "--out", str(tmp_path / "r"), "--export", "fbx"],
+    ):
+        done = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120, env=env)
+        assert done.returncode == 2, done.stderr
+        line = assert_one_error_line(done.stderr, "needs Blender (the `blender` command), which is not found")
+        assert "apt-get install blender" in line and "Traceback" not in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bin"]
+
+
+def test_failing_blender_is_one_line_and_leaves_no_file(tmp_path: Path, run_dir: Path) -> None:
+    # WALLCLIMB_BLENDER names a program that fails (`false`): one line, exit 2, no FBX nor temporary left.
+    env = os.environ | {"WALLCLIMB_BLENDER": "false"}
+    code = "import sys\nfrom wallclimb.cli.main import main\nsys.exit(main(sys.argv[1:]))\n"
+    args = ["export", str(run_dir / "trajectory.npz"), "--out", str(tmp_path / "a.fbx")]
+    done = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 2, done.stderr
+    assert_one_error_line(done.stderr, "--format fbx: Blender (false) could not convert the glb")
+    assert list(tmp_path.iterdir()) == []

@@ -1,4 +1,4 @@
-"""The export formats: their names, file suffixes, the optional library each needs, and the writer."""
+"""The export formats: their names, file suffixes, the optional library (or tool) each needs, and the writer."""
 
 from __future__ import annotations
 
@@ -43,6 +43,10 @@ class ExportFormat:
                 f"--format {self.name} needs {', '.join(missing)}, which is not installed; "
                 f"install the optional extra: {INSTALL_HINT}"
             )
+        if self.name == "fbx":
+            from wallclimb.outputs.export.fbx import blender_executable
+
+            blender_executable()
 
     def writer(self) -> Callable[[Motion, Path, ExportOptions], Path]:
         """The function that writes this format (imported on demand)."""
@@ -55,6 +59,10 @@ class ExportFormat:
             from wallclimb.outputs.export.gltf import write_glb
 
             return write_glb
+        if self.name == "fbx":
+            from wallclimb.outputs.export.fbx import write_fbx
+
+            return write_fbx
         from wallclimb.outputs.export.usd import write_usd
 
         return write_usd
@@ -69,14 +77,21 @@ FORMATS: dict[str, ExportFormat] = {
             (".glb",),
             "climb.glb",
             (("pygltflib", "pygltflib"), ("trimesh", "trimesh")),
-            "glTF 2.0 binary (meshes + node animation, metres, y-up)",
+            "glTF 2.0 binary (skinned character + joint animation, metres, y-up)",
         ),
         ExportFormat(
             "usd",
             (".usda", ".usdc", ".usd"),
             "climb.usda",
             (("pxr", "usd-core"),),
-            "USD stage (xforms with time samples, z-up)",
+            "USD stage (UsdSkel skeleton, animation and skinned mesh, z-up)",
+        ),
+        ExportFormat(
+            "fbx",
+            (".fbx",),
+            "climb.fbx",
+            (("pygltflib", "pygltflib"), ("trimesh", "trimesh")),
+            "FBX (the skinned glb converted by Blender, headless; needs the `blender` command)",
         ),
     )
 }
