@@ -9,9 +9,10 @@ Run by Blender's own Python, not wallclimb's::
 ``--report`` writes, for each file imported, what Blender made of it: the armature (bone names, the
 rest heads), the mesh skinned to it (vertex groups and how many vertices each holds), the other
 objects, the animation's frame range, the scene's frame rate, and at each of ``--frames`` (the
-export's frame numbers, counted from 0) every bone's head in the world and a sample of the skinned
-mesh's deformed vertices per vertex group. ``--render`` renders the skinned glb with the Workbench
-engine (material colours, studio light) from a camera behind and beside the climber at ``--frame``.
+export's frame numbers, counted from 0) every bone's head in the world, every empty's position (the
+grip locators) and a sample of the skinned mesh's deformed vertices per vertex group.
+``--render`` renders the skinned glb with the Workbench engine (material colours, studio light)
+from a camera behind and beside the climber at ``--frame``.
 
 Frame rate: the BVH importer sets the scene's rate from the file's ``Frame Time``; the FBX importer
 from the file's time mode; the glTF importer keys its frames at the scene's rate, which this script
@@ -121,7 +122,11 @@ def _armature_report(frames: list[int], first: int) -> dict:
     for k in frames:
         scene.frame_set(first + k)
         depsgraph = bpy.context.evaluated_depsgraph_get()
-        pose = {"heads": {b.name: list(arm.matrix_world @ b.head) for b in arm.pose.bones}, "vertices": {}}
+        pose = {
+            "heads": {b.name: list(arm.matrix_world @ b.head) for b in arm.pose.bones},
+            "empties": {o.name: list(o.matrix_world.translation) for o in bpy.data.objects if o.type == "EMPTY"},
+            "vertices": {},
+        }
         for obj, info in zip(skinned, out["skinned_meshes"], strict=True):
             evaluated = obj.evaluated_get(depsgraph)
             mesh = evaluated.to_mesh()

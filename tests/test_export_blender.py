@@ -61,6 +61,7 @@ def blender_run(tmp_path_factory: pytest.TempPathFactory) -> dict:
     assert done.returncode == 0 and report.is_file(), done.stdout[-3000:] + done.stderr[-3000:]
     data = json.loads(report.read_text())
     data["truth"] = truth_of(run)
+    data["npz"] = dict(np.load(run / "trajectory.npz"))
     data["image"] = image
     return data
 
@@ -103,18 +104,33 @@ def _check_skin(imported: dict, truth: Truth) -> None:
             assert inside.all(), (group, k, int((~inside).sum()))
 
 
+def _check_locators(imported: dict, z: dict) -> None:
+    # The grip empties sit on the trajectory's grip point at frames on samples while the effector holds.
+    checked = 0
+    for k in FRAMES[::2]:  # 0, 30, 60: samples 0, 100, 200
+        row = round(k / FPS * 100)
+        for e, name in enumerate(str(n) for n in z["effector_names"]):
+            if z["holding"][row, e]:
+                got = np.array(imported["poses"][str(k)]["empties"][f"{name}_grip"])
+                np.testing.assert_allclose(got, B @ z["grip_point_m"][row, e], atol=0.1 * MM)
+                checked += 1
+    assert checked >= 6
+
+
 def test_blender_reads_the_skinned_glb(blender_run: dict) -> None:
     glb = blender_run["glb"]
     _check_armature(glb, blender_run["truth"], first=0)
     _check_skin(glb, blender_run["truth"])
     assert glb["scene_props"]["fps"] == FPS and glb["scene_props"]["frame_end"] == SECONDS * FPS
     assert {"wall", "floor", "right_hand_grip", "hold_0"} <= set(glb["objects"])
+    _check_locators(glb, blender_run["npz"])
 
 
 def test_blender_reads_the_fbx(blender_run: dict) -> None:
     fbx = blender_run["fbx"]
     _check_armature(fbx, blender_run["truth"], first=1)  # Blender's FBX importer starts at frame 1
     _check_skin(fbx, blender_run["truth"])
+    _check_locators(fbx, blender_run["npz"])
 
 
 def test_blender_reads_the_bvh_with_a_tpose_rest(blender_run: dict) -> None:

@@ -30,6 +30,7 @@ BAD: list[tuple[str, list[str], tuple[str, ...]]] = [
     ("zero-fps", ["{npz}", "--out", "{tmp}/a.bvh", "--fps", "0"], ("--fps: 0 is out of range; allowed: 1-1000",)),
     ("bad-units", ["{npz}", "--out", "{tmp}/a.bvh", "--units", "mm"], ("invalid choice: 'mm'",)),
     ("glb-in-cm", ["{npz}", "--out", "{tmp}/a.glb", "--units", "cm"], ("glTF is in metres by specification",)),
+    ("fbx-in-cm", ["{npz}", "--out", "{tmp}/a.fbx", "--units", "cm"], ("FBX is converted from the metre glb",)),
     ("out-is-dir", ["{npz}", "--out", "{tmp}"], ("cannot tell the format",)),
     ("exists", ["{npz}", "--out", "{dir}/climb.bvh"], ("exists; pass --force",)),
 ]
@@ -142,3 +143,30 @@ def test_failing_blender_is_one_line_and_leaves_no_file(tmp_path: Path, run_dir:
     assert done.returncode == 2, done.stderr
     assert_one_error_line(done.stderr, "--format fbx: Blender (false) could not convert the glb")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_mixamo_and_tpose_need_the_figure_s_bodies(tmp_path: Path, run_dir: Path) -> None:
+    # A figure whose torso is called otherwise: --skeleton mixamo and --rest tpose refuse it in one
+    # sentence that names the missing bodies and the option that works; --skeleton mjcf exports it.
+    import dataclasses
+
+    from wallclimb.errors import ExportError
+    from wallclimb.outputs.export import ExportOptions, export_trajectory
+    from wallclimb.outputs.trajectory import load_trajectory
+
+    traj = load_trajectory(run_dir / "trajectory.npz")
+    assert traj.climber_xml is not None and traj.climber_xml.count('<body name="torso"') == 1
+    renamed = dataclasses.replace(
+        traj, climber_xml=traj.climber_xml.replace('<body name="torso"', '<body name="chest"')
+    )
+    short = {"end_s": 0.2}
+    with pytest.raises(ExportError, match=r"--skeleton mixamo needs .* lacks the bodies torso \(use --skeleton mjcf\)"):
+        export_trajectory(renamed, tmp_path / "a.bvh", "bvh", ExportOptions(skeleton="mixamo", **short))
+    no_arm = dataclasses.replace(
+        traj, climber_xml=traj.climber_xml.replace('<body name="left_upper_arm"', '<body name="left_wing"')
+    )
+    with pytest.raises(ExportError, match=r"--rest tpose needs the bodies left_upper_arm and left_forearm"):
+        export_trajectory(no_arm, tmp_path / "b.bvh", "bvh", ExportOptions(rest="tpose", **short))
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+    export_trajectory(renamed, tmp_path / "c.bvh", "bvh", ExportOptions(**short))
+    assert "JOINT chest" in (tmp_path / "c.bvh").read_text()

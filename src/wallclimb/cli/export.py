@@ -1,4 +1,4 @@
-"""``wallclimb export FILE --format bvh|glb|usd --out OUT``: a saved climb for animation tools (docs/export.md)."""
+"""``wallclimb export FILE --format bvh|glb|usd|fbx --out OUT``: a saved climb for animation tools (docs/export.md)."""
 
 from __future__ import annotations
 
@@ -70,7 +70,7 @@ def add_parser(sub: Any) -> None:
     formats = "; ".join(f"{f.name}: {f.description}" for f in FORMATS.values())
     p = sub.add_parser(
         "export",
-        help="export a saved trajectory.npz as BVH, glTF (.glb) or USD",
+        help="export a saved trajectory.npz as BVH, glTF (.glb), USD or FBX",
         description=f"Export a saved trajectory.npz for animation tools ({formats}). See docs/export.md.",
     )
     p.add_argument("trajectory", type=Path, metavar="FILE", help="a trajectory.npz written by wallclimb run")
@@ -78,7 +78,7 @@ def add_parser(sub: Any) -> None:
         "--format",
         choices=tuple(FORMATS),
         default=None,
-        help="output format (default: from the --out suffix: .bvh, .glb, .usda/.usdc/.usd)",
+        help="output format (default: from the --out suffix: .bvh, .glb, .usda/.usdc/.usd, .fbx)",
     )
     p.add_argument("--out", type=Path, required=True, metavar="FILE", help="file to write")
     p.add_argument(
@@ -90,7 +90,7 @@ def add_parser(sub: Any) -> None:
         "--units",
         choices=tuple(UNIT_SCALE),
         default="m",
-        help="length unit of BVH and USD files (default m; glTF is always metres)",
+        help="length unit of BVH and USD files (default m; glTF is always metres, FBX states its unit scale)",
     )
     p.add_argument(
         "--skeleton",
@@ -122,12 +122,16 @@ def _format_and_out(args: argparse.Namespace) -> tuple[ExportFormat, Path]:
     if fmt is None:
         raise OutputDirectoryError(
             f"--out {path}: cannot tell the format from the suffix {path.suffix!r}; "
-            f"pass --format ({', '.join(FORMATS)}) or use .bvh, .glb, .usda"
+            f"pass --format ({', '.join(FORMATS)}) or use .bvh, .glb, .usda, .fbx"
         )
     if path.suffix.lower() not in fmt.suffixes:
         raise OutputDirectoryError(f"--out {path}: a {fmt.name} file name must end in {' or '.join(fmt.suffixes)}")
     if fmt.name == "glb" and args.units != "m":
         raise OutputDirectoryError("--units cm: glTF is in metres by specification; drop --units for glb")
+    if fmt.name == "fbx" and args.units != "m":
+        raise OutputDirectoryError(
+            "--units cm: FBX is converted from the metre glb and states its own unit scale; drop --units for fbx"
+        )
     if path.is_dir():
         raise OutputDirectoryError(f"--out {path}: is a directory; give a file name such as {path / fmt.run_file}")
     if path.exists() and not args.force:

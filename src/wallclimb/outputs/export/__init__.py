@@ -1,14 +1,16 @@
-"""Motion export for animation tools: BVH, glTF 2.0 binary (``.glb``) and USD (docs/export.md).
+"""Motion export for animation tools: BVH, glTF 2.0 binary (``.glb``), USD and FBX (docs/export.md).
 
 Every format is written from the same :class:`~wallclimb.outputs.export.motion.Motion`: the
 trajectory resampled at ``fps`` and run through MuJoCo's own kinematics (``mj_kinematics``) on the
-model rebuilt from the MJCF stored in ``trajectory.npz``. Python API::
+model rebuilt from the MJCF stored in ``trajectory.npz``, with the grip data of each frame; and
+with the same skeleton (:mod:`~wallclimb.outputs.export.skeleton`: ``mjcf`` or ``mixamo`` names,
+``model`` or ``tpose`` rest, an optional ground ``root`` bone). Python API::
 
     from wallclimb.outputs.export import ExportOptions, export_trajectory
-    export_trajectory("out/demo/trajectory.npz", "climb.glb", "glb", ExportOptions(fps=30))
+    export_trajectory("out/demo/trajectory.npz", "climb.glb", "glb", ExportOptions(fps=30, skeleton="mixamo"))
 
-BVH needs nothing beyond wallclimb's own dependencies; glb and USD need the optional extra
-``pip install 'wallclimb[export]'`` (pygltflib, trimesh, usd-core).
+BVH needs nothing beyond wallclimb's own dependencies; glb, USD and FBX need the optional extra
+``pip install 'wallclimb[export]'`` (pygltflib, trimesh, usd-core); FBX also needs Blender.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import IO
 
 from wallclimb.errors import WallclimbError
 from wallclimb.outputs.export.formats import FORMATS, INSTALL_HINT, ExportFormat, format_for_suffix, get_format
-from wallclimb.outputs.export.motion import ExportOptions, Motion, sample_motion
+from wallclimb.outputs.export.motion import Contacts, ExportOptions, Motion, sample_motion
 from wallclimb.outputs.trajectory import Trajectory, load_trajectory
 
 RUN_EXPORT_FILES: tuple[str, ...] = tuple(f.run_file for f in FORMATS.values())
@@ -35,7 +37,7 @@ def export_motion(motion: Motion, out: Path | str, fmt: str, options: ExportOpti
 def export_trajectory(
     trajectory: Trajectory | Path | str, out: Path | str, fmt: str, options: ExportOptions | None = None
 ) -> Path:
-    """Export a trajectory (a loaded one or a ``trajectory.npz`` path) as ``fmt`` (``bvh``, ``glb``, ``usd``).
+    """Export a trajectory (a loaded one or a ``trajectory.npz`` path) as ``fmt`` (``bvh``, ``glb``, ``usd``, ``fbx``).
 
     Raises:
         WallclimbError: A bad file, format, time range, or a missing optional library.
@@ -82,6 +84,7 @@ __all__ = [
     "FORMATS",
     "INSTALL_HINT",
     "RUN_EXPORT_FILES",
+    "Contacts",
     "ExportFormat",
     "ExportOptions",
     "Motion",

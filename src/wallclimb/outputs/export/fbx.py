@@ -5,9 +5,10 @@ FBX is a closed format without a maintained Python writer; Blender's bundled exp
 ``blender --background --factory-startup --python-expr SCRIPT`` imports it at the export's frame
 rate and writes the FBX: one armature (the skeleton, no extra leaf bones), the mesh skinned to it,
 the static scene and the grip locators (empties), the climb baked as one take over frames
-``0 .. F-1`` at ``fps``, y-up, the climber facing +Z (Blender's ``-Z`` forward / ``Y`` up axes), in
-metres with FBX's unit scale (Blender's default: ``UnitScaleFactor`` 100, centimetres, which Unity,
-Unreal and Maya read as real size).
+``0 .. F-1`` at ``fps`` (``TimeMode`` / ``CustomFrameRate``), y-up with the climber facing +Z
+(``UpAxis`` Y, ``FrontAxis`` Z: Blender's ``-Z`` forward / ``Y`` up export axes), in centimetres
+(``UnitScaleFactor`` 1, lengths times 100: Blender's default unit scaling), which FBX readers turn
+back into real size.
 
 Blender is found as ``$WALLCLIMB_BLENDER`` or ``blender`` on ``PATH``; without it ``--format fbx``
 stops with one line that says so (:func:`blender_executable`). Debian's Blender 3.4.1 needs the
