@@ -1,4 +1,4 @@
-"""``wallclimb export FILE --format bvh|glb|usd --out OUT``: a saved climb for animation tools (docs/export.md)."""
+"""``wallclimb export FILE --format bvh|glb|usd|fbx --out OUT``: a saved climb for animation tools (docs/export.md)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from typing import Any
 
 from wallclimb.errors import ExportError, OutputDirectoryError
 from wallclimb.outputs.export.formats import FORMATS, ExportFormat, format_for_suffix, get_format
-from wallclimb.outputs.export.motion import FPS_RANGE, UNIT_SCALE
+from wallclimb.outputs.export.motion import FPS_RANGE, REST_POSES, SKELETON_NAMINGS, UNIT_SCALE
 
 DEFAULT_FPS = 30.0
 
@@ -70,7 +70,7 @@ def add_parser(sub: Any) -> None:
     formats = "; ".join(f"{f.name}: {f.description}" for f in FORMATS.values())
     p = sub.add_parser(
         "export",
-        help="export a saved trajectory.npz as BVH, glTF (.glb) or USD",
+        help="export a saved trajectory.npz as BVH, glTF (.glb), USD or FBX",
         description=f"Export a saved trajectory.npz for animation tools ({formats}). See docs/export.md.",
     )
     p.add_argument("trajectory", type=Path, metavar="FILE", help="a trajectory.npz written by wallclimb run")
@@ -78,7 +78,7 @@ def add_parser(sub: Any) -> None:
         "--format",
         choices=tuple(FORMATS),
         default=None,
-        help="output format (default: from the --out suffix: .bvh, .glb, .usda/.usdc/.usd)",
+        help="output format (default: from the --out suffix: .bvh, .glb, .usda/.usdc/.usd, .fbx)",
     )
     p.add_argument("--out", type=Path, required=True, metavar="FILE", help="file to write")
     p.add_argument(
@@ -90,7 +90,27 @@ def add_parser(sub: Any) -> None:
         "--units",
         choices=tuple(UNIT_SCALE),
         default="m",
-        help="length unit of BVH and USD files (default m; glTF is always metres)",
+        help="length unit of BVH and USD files (default m; glTF is always metres, FBX states its unit scale)",
+    )
+    p.add_argument(
+        "--skeleton",
+        choices=SKELETON_NAMINGS,
+        default="mjcf",
+        help="bone names: mjcf (one bone per body, named like it) or mixamo (Hips, Spine, Spine1, Spine2, Neck, "
+        "Head, LeftShoulder, LeftArm, LeftForeArm, LeftHand, LeftUpLeg, LeftLeg, LeftFoot, LeftToeBase, Right*; "
+        "22 bones, the extra ones fixed) (default %(default)s)",
+    )
+    p.add_argument(
+        "--rest",
+        choices=REST_POSES,
+        default="model",
+        help="rest (bind) pose: model (the MJCF reference pose, arms down) or tpose (arms straight out) "
+        "(default %(default)s)",
+    )
+    p.add_argument(
+        "--root-motion",
+        action="store_true",
+        help="add a ground bone 'root' under the hips that carries their horizontal motion (for engines' root motion)",
     )
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     p.set_defaults(handler=handle)
@@ -102,12 +122,16 @@ def _format_and_out(args: argparse.Namespace) -> tuple[ExportFormat, Path]:
     if fmt is None:
         raise OutputDirectoryError(
             f"--out {path}: cannot tell the format from the suffix {path.suffix!r}; "
-            f"pass --format ({', '.join(FORMATS)}) or use .bvh, .glb, .usda"
+            f"pass --format ({', '.join(FORMATS)}) or use .bvh, .glb, .usda, .fbx"
         )
     if path.suffix.lower() not in fmt.suffixes:
         raise OutputDirectoryError(f"--out {path}: a {fmt.name} file name must end in {' or '.join(fmt.suffixes)}")
     if fmt.name == "glb" and args.units != "m":
         raise OutputDirectoryError("--units cm: glTF is in metres by specification; drop --units for glb")
+    if fmt.name == "fbx" and args.units != "m":
+        raise OutputDirectoryError(
+            "--units cm: FBX is converted from the metre glb and states its own unit scale; drop --units for fbx"
+        )
     if path.is_dir():
         raise OutputDirectoryError(f"--out {path}: is a directory; give a file name such as {path / fmt.run_file}")
     if path.exists() and not args.force:
@@ -123,7 +147,15 @@ def handle(args: argparse.Namespace) -> int:
 
     fmt, out = _format_and_out(args)
     fmt.check_available()
-    options = ExportOptions(fps=args.fps, start_s=args.start, end_s=args.end, units=args.units)
+    options = ExportOptions(
+        fps=args.fps,
+        start_s=args.start,
+        end_s=args.end,
+        units=args.units,
+        skeleton=args.skeleton,
+        rest=args.rest,
+        root_motion=args.root_motion,
+    )
     traj = load_trajectory(args.trajectory)
     motion = sample_motion(traj, options)
     try:
@@ -134,7 +166,8 @@ def handle(args: argparse.Namespace) -> int:
     units = "m" if fmt.name == "glb" else options.units
     print(
         f"{traj.strategy}: {motion.times_s[0]:.2f}-{motion.times_s[-1]:.2f} s as {motion.frames} frames "
-        f"({options.fps:g} fps, {len(motion.bodies)} bodies, {fmt.name}, {units})",
+        f"({options.fps:g} fps, {len(motion.bodies)} bodies, {options.skeleton} skeleton, {options.rest} rest, "
+        f"{fmt.name}, {units})",
         file=sys.stdout,
     )
     print(f"  wrote {out}", file=sys.stdout)
