@@ -14,6 +14,7 @@
  * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in control/*.py.
  */
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define WC_MAX_EFFECTORS 4
@@ -695,4 +696,153 @@ void wc_grip_meter_update(wc_grip_meter* g, const double* efc_force) {
     old[i] = v;
     if (full && g->sum[i] > g->peak_average[i] * g->window) g->peak_average[i] = g->sum[i] / g->window;
   }
+}
+
+/* The binding's layout table: each struct Python fills, as its size (an entry with field "") and every
+ * field's offset, size and kind. control/kernel.py checks its ctypes mirrors against it, field by field, when
+ * it loads this library, so a mirror that drifts from these structs stops the import with the field
+ * that differs instead of corrupting data. */
+typedef struct {
+  const char* type;
+  const char* field;
+  long offset;
+  long size;
+  char kind; /* 'i' int, 'l' long, 'd' double, 'p' pointer; 's' for the struct's own entry */
+} wc_field;
+
+#define WC_KIND(x) _Generic((x), int: 'i', long: 'l', double: 'd', default: 'p')
+#define WC_STRUCT(S) {#S, "", 0, (long)sizeof(S), 's'}
+#define WC_FIELD(S, f) {#S, #f, (long)offsetof(S, f), (long)sizeof(((S*)0)->f), WC_KIND(((S*)0)->f)}
+
+static const wc_field WC_LAYOUT[] = {
+  WC_STRUCT(wc_hot),
+  WC_FIELD(wc_hot, nu),
+  WC_FIELD(wc_hot, nball),
+  WC_FIELD(wc_hot, xmat),
+  WC_FIELD(wc_hot, xanchor),
+  WC_FIELD(wc_hot, subtree_com),
+  WC_FIELD(wc_hot, subtree_linvel),
+  WC_FIELD(wc_hot, cvel),
+  WC_FIELD(wc_hot, qpos),
+  WC_FIELD(wc_hot, actuator_length),
+  WC_FIELD(wc_hot, ctrl),
+  WC_FIELD(wc_hot, dof_body),
+  WC_FIELD(wc_hot, dof_joint),
+  WC_FIELD(wc_hot, dof_axis),
+  WC_FIELD(wc_hot, dof_mass),
+  WC_FIELD(wc_hot, inv_kp),
+  WC_FIELD(wc_hot, ball_qadr),
+  WC_FIELD(wc_hot, ball_acts),
+  WC_FIELD(wc_hot, ball_gear),
+  WC_FIELD(wc_hot, root_body),
+  WC_FIELD(wc_hot, torso_body),
+  WC_FIELD(wc_hot, weight_n),
+  WC_FIELD(wc_hot, gravity),
+  WC_FIELD(wc_hot, kx),
+  WC_FIELD(wc_hot, dx),
+  WC_FIELD(wc_hot, ky),
+  WC_FIELD(wc_hot, dy),
+  WC_FIELD(wc_hot, kr),
+  WC_FIELD(wc_hot, dr),
+  WC_FIELD(wc_hot, wall_distance_m),
+  WC_FIELD(wc_hot, line_y_m),
+  WC_FIELD(wc_hot, npoints),
+  WC_FIELD(wc_hot, points),
+  WC_FIELD(wc_hot, weights),
+  WC_FIELD(wc_hot, point_effector),
+  WC_FIELD(wc_hot, path_mask),
+  WC_FIELD(wc_hot, centroid),
+  WC_FIELD(wc_hot, inverse),
+  WC_FIELD(wc_hot, sum_weights),
+  WC_FIELD(wc_hot, ntouch),
+  WC_FIELD(wc_hot, touch_points),
+  WC_FIELD(wc_hot, touch_forces),
+  WC_FIELD(wc_hot, touch_mask),
+  WC_FIELD(wc_hot, angle),
+  WC_FIELD(wc_hot, angle_mask),
+  WC_FIELD(wc_hot, spring_max),
+  WC_FIELD(wc_hot, target_quat),
+  WC_FIELD(wc_hot, ball_active),
+  WC_FIELD(wc_hot, xquat),
+  WC_FIELD(wc_hot, npose),
+  WC_FIELD(wc_hot, pose_parent),
+  WC_FIELD(wc_hot, pose_parts),
+  WC_FIELD(wc_hot, pose_desired),
+  WC_FIELD(wc_hot, pose_out),
+  WC_FIELD(wc_hot, axis_world),
+  WC_FIELD(wc_hot, feedforward),
+  WC_FIELD(wc_hot, grip_force),
+  WC_FIELD(wc_hot, wrench),
+  WC_FIELD(wc_hot, distribution),
+  WC_FIELD(wc_hot, inv_limit),
+  WC_FIELD(wc_hot, wrench_weights),
+  WC_FIELD(wc_hot, regularisation),
+  WC_FIELD(wc_hot, effort_weight),
+  WC_FIELD(wc_hot, nrows),
+  WC_FIELD(wc_hot, row_effector),
+  WC_FIELD(wc_hot, row_dir),
+  WC_FIELD(wc_hot, row_bound),
+  WC_FIELD(wc_hot, caps),
+  WC_FIELD(wc_hot, point_force),
+  WC_FIELD(wc_hot, sweeps),
+  WC_FIELD(wc_hot, touch_bounded),
+  WC_FIELD(wc_hot, touch_fraction),
+  WC_FIELD(wc_hot, actuator_velocity),
+  WC_FIELD(wc_hot, bias_velocity),
+  WC_FIELD(wc_hot, limit),
+  WC_FIELD(wc_hot, touch_scale),
+  WC_FIELD(wc_hot, site_xpos),
+  WC_FIELD(wc_hot, touch_effector),
+  WC_FIELD(wc_hot, effector_site),
+  WC_FIELD(wc_hot, effector_root),
+  WC_FIELD(wc_hot, effector_body),
+  WC_FIELD(wc_hot, touch_kp),
+  WC_FIELD(wc_hot, touch_kd),
+  WC_FIELD(wc_hot, y_min),
+  WC_FIELD(wc_hot, y_max),
+  WC_FIELD(wc_hot, z_min),
+  WC_FIELD(wc_hot, z_max),
+  WC_FIELD(wc_hot, touch_given),
+  WC_FIELD(wc_hot, damping_max),
+  WC_FIELD(wc_hot, nv),
+  WC_FIELD(wc_hot, qvel),
+  WC_FIELD(wc_hot, velocity_map),
+  WC_STRUCT(wc_effort),
+  WC_FIELD(wc_effort, nu),
+  WC_FIELD(wc_effort, force),
+  WC_FIELD(wc_effort, velocity),
+  WC_FIELD(wc_effort, inv_limit),
+  WC_FIELD(wc_effort, dt),
+  WC_FIELD(wc_effort, rms_sum),
+  WC_FIELD(wc_effort, work),
+  WC_FIELD(wc_effort, ticks),
+  WC_STRUCT(wc_ramp),
+  WC_FIELD(wc_ramp, nhinge),
+  WC_FIELD(wc_ramp, nball),
+  WC_FIELD(wc_ramp, hinges),
+  WC_FIELD(wc_ramp, start),
+  WC_FIELD(wc_ramp, span),
+  WC_FIELD(wc_ramp, balls),
+  WC_FIELD(wc_ramp, qa),
+  WC_FIELD(wc_ramp, qb),
+  WC_FIELD(wc_ramp, th),
+  WC_FIELD(wc_ramp, sin_th),
+  WC_FIELD(wc_ramp, angle),
+  WC_FIELD(wc_ramp, quat),
+  WC_STRUCT(wc_grip_meter),
+  WC_FIELD(wc_grip_meter, neff),
+  WC_FIELD(wc_grip_meter, window),
+  WC_FIELD(wc_grip_meter, nblocks),
+  WC_FIELD(wc_grip_meter, block_effector),
+  WC_FIELD(wc_grip_meter, ring),
+  WC_FIELD(wc_grip_meter, sum),
+  WC_FIELD(wc_grip_meter, peak),
+  WC_FIELD(wc_grip_meter, peak_average),
+  WC_FIELD(wc_grip_meter, slot),
+  WC_FIELD(wc_grip_meter, ticks),
+};
+
+const wc_field* wc_layout(int* n) {
+  *n = (int)(sizeof(WC_LAYOUT) / sizeof(WC_LAYOUT[0]));
+  return WC_LAYOUT;
 }

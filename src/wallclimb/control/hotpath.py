@@ -7,7 +7,7 @@ through pointers taken once. The same library holds the PD targets' ramps
 (:mod:`wallclimb.simulation.move_ramp`) and the effort and grip-force meters.
 The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
 agree and, through them, MuJoCo's own Jacobians. The C struct's mirror and the library's loading
-are in :mod:`wallclimb.control.hotpath_abi`.
+are in :mod:`wallclimb.control.kernel`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from wallclimb.control.hotpath_abi import MAX_NU, MAX_POINTS, MAX_ROWS, Hot, library, ptr
+from wallclimb.control.kernel import MAX_NU, MAX_POINTS, MAX_ROWS, Hot, library, ptr
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.support import GripSupport

@@ -28,21 +28,8 @@ import ctypes
 import mujoco
 import numpy as np
 
-from wallclimb.control.hotpath_abi import library
+from wallclimb.control.kernel import EffortState, library
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
-
-
-class _State(ctypes.Structure):
-    _fields_ = [
-        ("nu", ctypes.c_int),
-        ("force", ctypes.c_void_p),
-        ("velocity", ctypes.c_void_p),
-        ("inv_limit", ctypes.c_void_p),
-        ("dt", ctypes.c_double),
-        ("rms_sum", ctypes.c_double),
-        ("work", ctypes.c_double),
-        ("ticks", ctypes.c_long),
-    ]
 
 
 class EffortMeter:
@@ -52,7 +39,7 @@ class EffortMeter:
         self._inv_limit = np.ascontiguousarray(1.0 / climber.model.actuator_forcerange[:, 1])
         self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self._data = data  # keeps the live arrays the C side reads alive
-        s = _State()
+        s = EffortState()
         s.nu = climber.nu
         s.force = data.actuator_force.ctypes.data
         s.velocity = data.actuator_velocity.ctypes.data
@@ -60,10 +47,7 @@ class EffortMeter:
         s.dt = control_dt_s
         self._state = s
         self._ref = ctypes.byref(s)
-        lib = library()
-        self._fn = lib.wc_effort_update
-        self._fn.argtypes = [ctypes.POINTER(_State)]
-        self._fn.restype = None
+        self._fn = library().wc_effort_update
 
     def update(self) -> None:
         """Read this tick's torques and joint velocities (of the ``data`` given at construction)."""

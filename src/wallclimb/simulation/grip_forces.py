@@ -29,10 +29,8 @@ import ctypes
 import mujoco
 import numpy as np
 
-from wallclimb.control.hotpath_abi import library
+from wallclimb.control.kernel import MAX_EFFECTORS, GripMeterState, library
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
-
-_MAX_EFFECTORS = 4  # WC_MAX_EFFECTORS in control/_hotpath.c
 
 AVERAGE_WINDOW_S = 0.5
 """Length of the moving average of :attr:`GripForceMeter.peak_average_bw`."""
@@ -60,21 +58,6 @@ def grip_forces(data: mujoco.MjData, eq_effector: np.ndarray, n_effectors: int) 
     return out
 
 
-class _Meter(ctypes.Structure):
-    _fields_ = [
-        ("neff", ctypes.c_int),
-        ("window", ctypes.c_int),
-        ("nblocks", ctypes.c_int),
-        ("block_effector", ctypes.c_void_p),
-        ("ring", ctypes.c_void_p),
-        ("sum", ctypes.c_void_p),
-        ("peak", ctypes.c_void_p),
-        ("peak_average", ctypes.c_void_p),
-        ("slot", ctypes.c_int),
-        ("ticks", ctypes.c_long),
-    ]
-
-
 class GripForceMeter:
     """Peak grip force per effector, and peak of its moving average, in body weights.
 
@@ -89,8 +72,8 @@ class GripForceMeter:
         self._active = data.eq_active  # live view
         self.names = [e.name for e in climber.effectors]
         k = len(self.names)
-        if k > _MAX_EFFECTORS:
-            raise ValueError(f"{k} effectors exceed the grip-force meter's buffer of {_MAX_EFFECTORS}")
+        if k > MAX_EFFECTORS:
+            raise ValueError(f"{k} effectors exceed the grip-force meter's buffer of {MAX_EFFECTORS}")
         self._eq_effector = np.full(m.neq, -1, dtype=np.int64)
         for i, e in enumerate(climber.effectors):
             self._eq_effector[list(e.grip_eqs)] = i
@@ -104,16 +87,13 @@ class GripForceMeter:
         """Peak :math:`|F_e|` so far (N)."""
         self.peak_average_n = np.zeros(k)
         """Peak of the 0.5 s moving average of :math:`|F_e|` so far (N)."""
-        g = _Meter()
+        g = GripMeterState()
         g.neff, g.window = k, self._window
         g.ring, g.sum = self._ring.ctypes.data, self._sum.ctypes.data
         g.peak, g.peak_average = self.peak_n.ctypes.data, self.peak_average_n.ctypes.data
         self._g = g
         self._ref = ctypes.byref(g)
-        lib = library()
-        self._fn = lib.wc_grip_meter_update
-        self._fn.argtypes = [ctypes.POINTER(_Meter), ctypes.POINTER(ctypes.c_double)]
-        self._fn.restype = None
+        self._fn = library().wc_grip_meter_update
         self._maps: dict[bytes, tuple[int, np.ndarray]] = {}
         self._key = b""
 

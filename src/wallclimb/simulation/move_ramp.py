@@ -20,32 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wallclimb.control.hotpath_abi import library
+from wallclimb.control.kernel import RampState, library
 from wallclimb.control.pd import PdTargets
-
-
-class _Ramp(ctypes.Structure):
-    _fields_ = [
-        ("nhinge", ctypes.c_int),
-        ("nball", ctypes.c_int),
-        ("hinges", ctypes.c_void_p),
-        ("start", ctypes.c_void_p),
-        ("span", ctypes.c_void_p),
-        ("balls", ctypes.c_void_p),
-        ("qa", ctypes.c_void_p),
-        ("qb", ctypes.c_void_p),
-        ("th", ctypes.c_void_p),
-        ("sin_th", ctypes.c_void_p),
-        ("angle", ctypes.c_void_p),
-        ("quat", ctypes.c_void_p),
-    ]
-
-
-def _ramp_function() -> Callable[..., None]:
-    fn = library().wc_ramp_advance
-    fn.argtypes = [ctypes.POINTER(_Ramp), ctypes.c_double]
-    fn.restype = None
-    return fn
 
 
 class HotRamp:
@@ -66,7 +42,7 @@ class HotRamp:
         balls: list[int],
         arcs: list[tuple[np.ndarray, np.ndarray, float, float]],
     ) -> None:
-        self._fn = _ramp_function()
+        self._fn = library().wc_ramp_advance
         nb = len(balls)
         self._keep: list[np.ndarray] = [
             np.ascontiguousarray(hinges, dtype=np.int32),
@@ -78,7 +54,7 @@ class HotRamp:
             np.ascontiguousarray([a[2] for a in arcs], dtype=np.float64),
             np.ascontiguousarray([a[3] for a in arcs], dtype=np.float64),
         ]
-        r = _Ramp()
+        r = RampState()
         r.nhinge = len(self._keep[0])
         r.nball = nb
         for name, arr in zip(("hinges", "start", "span", "balls", "qa", "qb", "th", "sin_th"), self._keep, strict=True):

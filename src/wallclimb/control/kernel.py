@@ -1,0 +1,282 @@
+"""The one binding of the C kernel (``_hotpath.c``): its structs' ctypes mirrors, checked, and the library.
+
+The kernel's structs are mirrored here and only here: :class:`Hot` (``wc_hot``, the control tick),
+:class:`EffortState` (``wc_effort``, the effort meter), :class:`RampState` (``wc_ramp``, a limb's ramp of
+PD targets) and :class:`GripMeterState` (``wc_grip_meter``, the grip-force meter). The C library
+exports a layout table (``wc_layout``: each struct's size, every field's offset and size, from
+``offsetof`` and ``sizeof``); :func:`library` checks every mirror against it, field by field, when it
+loads the library, and refuses a mirror that differs (:class:`KernelLayoutError` names the fields).
+A field added to, removed from or moved in a C struct without its mirror therefore stops the
+import instead of corrupting data silently.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.machinery
+from pathlib import Path
+
+import numpy as np
+
+from wallclimb.errors import WallclimbError
+
+_P = ctypes.c_void_p
+MAX_POINTS = 8  # WC_MAX_VARS / 3 in _hotpath.c
+MAX_NU = 64  # WC_MAX_NU
+MAX_ROWS = 48  # WC_MAX_ROWS
+MAX_EFFECTORS = 4  # WC_MAX_EFFECTORS
+
+
+class KernelLayoutError(WallclimbError):
+    """A ctypes mirror does not match the C struct it mirrors (the library and the package disagree)."""
+
+
+class Hot(ctypes.Structure):
+    """The ``wc_hot`` struct of ``_hotpath.c``, field for field (``_P``: a pointer into a live array)."""
+
+    _fields_ = [
+        ("nu", ctypes.c_int),
+        ("nball", ctypes.c_int),
+        ("xmat", _P),
+        ("xanchor", _P),
+        ("subtree_com", _P),
+        ("subtree_linvel", _P),
+        ("cvel", _P),
+        ("qpos", _P),
+        ("actuator_length", _P),
+        ("ctrl", _P),
+        ("dof_body", _P),
+        ("dof_joint", _P),
+        ("dof_axis", _P),
+        ("dof_mass", _P),
+        ("inv_kp", _P),
+        ("ball_qadr", _P),
+        ("ball_acts", _P),
+        ("ball_gear", _P),
+        ("root_body", ctypes.c_int),
+        ("torso_body", ctypes.c_int),
+        ("weight_n", ctypes.c_double),
+        ("gravity", ctypes.c_double),
+        ("kx", ctypes.c_double),
+        ("dx", ctypes.c_double),
+        ("ky", ctypes.c_double),
+        ("dy", ctypes.c_double),
+        ("kr", ctypes.c_double),
+        ("dr", ctypes.c_double),
+        ("wall_distance_m", ctypes.c_double),
+        ("line_y_m", ctypes.c_double),
+        ("npoints", ctypes.c_int),
+        ("points", _P),
+        ("weights", _P),
+        ("point_effector", _P),
+        ("path_mask", _P),
+        ("centroid", _P),
+        ("inverse", _P),
+        ("sum_weights", ctypes.c_double),
+        ("ntouch", ctypes.c_int),
+        ("touch_points", _P),
+        ("touch_forces", _P),
+        ("touch_mask", _P),
+        ("angle", _P),
+        ("angle_mask", _P),
+        ("spring_max", _P),
+        ("target_quat", _P),
+        ("ball_active", _P),
+        ("xquat", _P),
+        ("npose", ctypes.c_int),
+        ("pose_parent", _P),
+        ("pose_parts", _P),
+        ("pose_desired", _P),
+        ("pose_out", _P),
+        ("axis_world", _P),
+        ("feedforward", _P),
+        ("grip_force", _P),
+        ("wrench", _P),
+        ("distribution", ctypes.c_int),
+        ("inv_limit", _P),
+        ("wrench_weights", _P),
+        ("regularisation", ctypes.c_double),
+        ("effort_weight", ctypes.c_double),
+        ("nrows", ctypes.c_int),
+        ("row_effector", _P),
+        ("row_dir", _P),
+        ("row_bound", _P),
+        ("caps", _P),
+        ("point_force", _P),
+        ("sweeps", ctypes.c_int),
+        ("touch_bounded", ctypes.c_int),
+        ("touch_fraction", ctypes.c_double),
+        ("actuator_velocity", _P),
+        ("bias_velocity", _P),
+        ("limit", _P),
+        ("touch_scale", _P),
+        ("site_xpos", _P),
+        ("touch_effector", _P),
+        ("effector_site", _P),
+        ("effector_root", _P),
+        ("effector_body", _P),
+        ("touch_kp", _P),
+        ("touch_kd", _P),
+        ("y_min", ctypes.c_double),
+        ("y_max", ctypes.c_double),
+        ("z_min", ctypes.c_double),
+        ("z_max", ctypes.c_double),
+        ("touch_given", ctypes.c_int),
+        ("damping_max", _P),
+        ("nv", ctypes.c_int),
+        ("qvel", _P),
+        ("velocity_map", _P),
+    ]
+
+
+class EffortState(ctypes.Structure):
+    """The ``wc_effort`` struct: the effort meter's inputs and sums (:mod:`wallclimb.simulation.effort`)."""
+
+    _fields_ = [
+        ("nu", ctypes.c_int),
+        ("force", _P),
+        ("velocity", _P),
+        ("inv_limit", _P),
+        ("dt", ctypes.c_double),
+        ("rms_sum", ctypes.c_double),
+        ("work", ctypes.c_double),
+        ("ticks", ctypes.c_long),
+    ]
+
+
+class RampState(ctypes.Structure):
+    """The ``wc_ramp`` struct: one limb's ramp of PD targets (:mod:`wallclimb.control.move_ramp`)."""
+
+    _fields_ = [
+        ("nhinge", ctypes.c_int),
+        ("nball", ctypes.c_int),
+        ("hinges", _P),
+        ("start", _P),
+        ("span", _P),
+        ("balls", _P),
+        ("qa", _P),
+        ("qb", _P),
+        ("th", _P),
+        ("sin_th", _P),
+        ("angle", _P),
+        ("quat", _P),
+    ]
+
+
+class GripMeterState(ctypes.Structure):
+    """The ``wc_grip_meter`` struct: the grip-force meter's ring buffer and peaks
+    (:mod:`wallclimb.simulation.grip_forces`)."""
+
+    _fields_ = [
+        ("neff", ctypes.c_int),
+        ("window", ctypes.c_int),
+        ("nblocks", ctypes.c_int),
+        ("block_effector", _P),
+        ("ring", _P),
+        ("sum", _P),
+        ("peak", _P),
+        ("peak_average", _P),
+        ("slot", ctypes.c_int),
+        ("ticks", ctypes.c_long),
+    ]
+
+
+MIRRORS: dict[str, type[ctypes.Structure]] = {
+    "wc_hot": Hot,
+    "wc_effort": EffortState,
+    "wc_ramp": RampState,
+    "wc_grip_meter": GripMeterState,
+}
+"""Each C struct's name and its mirror."""
+
+
+class _Field(ctypes.Structure):
+    _fields_ = [
+        ("type", ctypes.c_char_p),
+        ("field", ctypes.c_char_p),
+        ("offset", ctypes.c_long),
+        ("size", ctypes.c_long),
+        ("kind", ctypes.c_char),
+    ]
+
+
+_KINDS = {ctypes.c_int: "i", ctypes.c_long: "l", ctypes.c_double: "d", ctypes.c_void_p: "p"}
+"""The kind code of each ctypes field type, as the C table's ``_Generic`` writes it."""
+
+
+def c_layout(lib: ctypes.CDLL) -> dict[str, dict[str, tuple[int, int, str]]]:
+    """The library's layout table: ``{struct: {field: (offset, size, kind)}}``, the struct's size under ``""``."""
+    fn = lib.wc_layout
+    fn.argtypes = [ctypes.POINTER(ctypes.c_int)]
+    fn.restype = ctypes.POINTER(_Field)
+    n = ctypes.c_int()
+    rows = fn(ctypes.byref(n))
+    table: dict[str, dict[str, tuple[int, int, str]]] = {}
+    for k in range(n.value):
+        r = rows[k]
+        table.setdefault(r.type.decode(), {})[r.field.decode()] = (int(r.offset), int(r.size), r.kind.decode())
+    return table
+
+
+def check_layout(mirror: type[ctypes.Structure], c_fields: dict[str, tuple[int, int, str]], c_name: str) -> None:
+    """Raise :class:`KernelLayoutError` unless ``mirror`` has exactly the C struct's fields (offset, size and
+    kind of each, in C order) and size."""
+    problems = []
+    size = c_fields.get("", (0, -1, "s"))[1]
+    if ctypes.sizeof(mirror) != size:
+        problems.append(f"size {ctypes.sizeof(mirror)} bytes, C {size}")
+    names = [f[0] for f in mirror._fields_]
+    for name, ctype in mirror._fields_:
+        if name not in c_fields:
+            problems.append(f"{name}: not in the C struct")
+            continue
+        desc = getattr(mirror, name)
+        here = (desc.offset, desc.size, _KINDS.get(ctype, "?"))
+        if here != c_fields[name]:
+            problems.append(f"{name}: offset, size, kind {here}, C {c_fields[name]}")
+    problems += [f"{name}: in the C struct, not in the mirror" for name in c_fields if name and name not in names]
+    if problems:
+        raise KernelLayoutError(
+            f"{mirror.__name__} does not match {c_name} in _hotpath.c ({'; '.join(problems)}); "
+            "rebuild the package (make .venv/.installed-test) or fix the mirror in control/kernel.py"
+        )
+
+
+def _library() -> ctypes.CDLL:
+    here = Path(__file__).parent
+    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+        path = here / f"_hotpath{suffix}"
+        if path.exists():
+            lib = ctypes.CDLL(str(path))
+            table = c_layout(lib)
+            for c_name, mirror in MIRRORS.items():
+                check_layout(mirror, table.get(c_name, {}), c_name)
+            for fn in (lib.wc_tick, lib.wc_pose_metrics):
+                fn.argtypes = [ctypes.POINTER(Hot)]
+                fn.restype = None
+            lib.wc_effort_update.argtypes = [ctypes.POINTER(EffortState)]
+            lib.wc_effort_update.restype = None
+            lib.wc_ramp_advance.argtypes = [ctypes.POINTER(RampState), ctypes.c_double]
+            lib.wc_ramp_advance.restype = None
+            lib.wc_grip_meter_update.argtypes = [ctypes.POINTER(GripMeterState), ctypes.POINTER(ctypes.c_double)]
+            lib.wc_grip_meter_update.restype = None
+            return lib
+    raise WallclimbError(f"wallclimb's compiled hot path is missing in {here}; reinstall with `pip install -e .`")
+
+
+_LIB: ctypes.CDLL | None = None
+
+
+def library() -> ctypes.CDLL:
+    """The compiled kernel (loaded once, its structs checked against their mirrors)."""
+    global _LIB
+    if _LIB is None:
+        _LIB = _library()
+    return _LIB
+
+
+def ptr(a: np.ndarray) -> int:
+    """The address of ``a``'s data, for a pointer field (``a`` must be C-contiguous)."""
+    if not a.flags.c_contiguous:
+        raise ValueError("hot-path arrays must be C-contiguous")
+    return int(a.ctypes.data)
