@@ -50,11 +50,7 @@ def _run(out: Path, name: str, extra: list[str]) -> None:
 
 def _strip(value: object) -> object:
     if isinstance(value, dict):
-        return {
-            k: _strip(v)
-            for k, v in value.items()
-            if not any(w in k.lower() for w in WALL_TIME_KEYS)
-        }
+        return {k: _strip(v) for k, v in value.items() if not any(w in k.lower() for w in WALL_TIME_KEYS)}
     if isinstance(value, list):
         return [_strip(v) for v in value]
     return value

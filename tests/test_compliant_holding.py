@@ -16,10 +16,10 @@ import numpy as np
 
 from _spring_probe import springs
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
+from wallclimb.control.controller import ClimbController
 from wallclimb.control.pd import HOLDING_SPRING_BOUNDS, TWO_GRIP_TRUNK_BOUNDS
 from wallclimb.control.support import SupportGains
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.simulator import ClimbSimulation
 
 

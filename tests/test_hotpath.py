@@ -15,11 +15,12 @@ import pytest
 from conftest import per_mutant
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.gravity import GravityCompensation
+from wallclimb.control.move_ramp import MoveRamp, linear, minimum_jerk
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE, strength_scale
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.move_ramp import MoveRamp, linear, minimum_jerk
 from wallclimb.simulation.simulator import ClimbSimulation
 
 SAMPLE_TIMES_S = np.arange(0.1, 4.0, 0.13)
@@ -29,7 +30,7 @@ SAMPLE_TIMES_S = np.arange(0.1, 4.0, 0.13)
 def states(request: pytest.FixtureRequest) -> list[tuple[float, np.ndarray, np.ndarray]]:
     """(time, feed-forward from C, controls from C) and the simulation at each sample time (computed
     once per process, see ``conftest.per_mutant``). With grip limits the effort solve has the hands'
-    caps of a jug (``--grip-limits``) and the feet's ledge rows (``GripLimitedController.foot_ledge_rows``)."""
+    caps of a jug (``--grip-limits``) and the feet's ledge rows (``HoldPolicy.foot_ledge_rows``)."""
     limits = request.param == "grip limits"
     return per_mutant(f"hotpath-states-{request.param}", lambda: _live_states(limits))
 
@@ -39,7 +40,7 @@ def _live_states(grip_limits: bool = False) -> list[tuple[float, np.ndarray, np.
         SimulationConfig(strategy=load_strategy("crosswise"), duration_s=5.0, grip_limits=grip_limits)
     )
     if grip_limits:  # the feet's one-sided ledge rows too, as in route mode
-        sim.controller.foot_ledge_rows = True  # type: ignore[attr-defined]
+        sim.controller.holds.foot_ledge_rows = True
         sim.controller._grips_changed()
     out = []
     seen = set()
@@ -61,14 +62,14 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     hot = c.hot
     # Pose metrics.
     c_metrics = np.array(hot.pose_metrics())
-    py_metrics = np.array([mt[k](d.xquat) for mt in c._metrics for k in ("swing", "hold")])
+    py_metrics = np.array([mt[k](d.xquat) for mt in c.metrics for k in ("swing", "hold")])
     # Feed-forward and controls, from the same state.
     ctrl_before = d.ctrl.copy()
     hot.tick()
     c_ff = hot.feedforward.copy()
     c_ctrl = d.ctrl.copy()
     c_grip = hot.grip_force.copy()
-    py_ff = c.gravity.limb_torques(d).copy() + c.support.torques(d, c.holding)
+    py_ff = GravityCompensation(c.climber).limb_torques(d).copy() + c.support.torques(d, c.holding)
     for i, f in enumerate(c.fsms):
         if f.state.is_reaching:
             e = c.climber.effectors[i]
@@ -289,7 +290,7 @@ def test_move_ramp_in_c_equals_python_reference_on_built_ramps(turn_rad: float, 
 
 
 def test_route_modes_touch_target_force_goes_through_the_c_path() -> None:
-    """Route mode swaps in another force law (``TouchTargetControl``: to the target hold, not the wall):
+    """A route's hold policy gives another force law (``TouchTargetControl``: to the target hold, not the wall):
     its force comes from Python each tick and the C tick maps it to torques like the reference."""
     from wallclimb.control.touch_target import TouchTargetControl
     from wallclimb.routes import load_route
@@ -298,7 +299,7 @@ def test_route_modes_touch_target_force_goes_through_the_c_path() -> None:
         SimulationConfig(strategy=load_strategy("crosswise"), duration_s=3.0, route=load_route("ladder"))
     )
     c, d = sim.controller, sim.data
-    assert isinstance(c.touch, TouchTargetControl) and c.hot._touch is c.touch
+    assert isinstance(c.touch, TouchTargetControl) and c.hot._touch_law is c.touch
     compared = 0
     while d.time < 3.0 - 1e-9 and compared < 40:
         assert sim.step_tick()

@@ -20,11 +20,11 @@ import pytest
 
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.controller import ClimbController
 from wallclimb.errors import WallclimbError
 from wallclimb.outputs.report import plot_run
 from wallclimb.outputs.trajectory import load_trajectory
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.live import LiveSession
 from wallclimb.simulation.push import PUSH_DURATION_S
 from wallclimb.simulation.simulator import ClimbSimulation

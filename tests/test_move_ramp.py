@@ -89,6 +89,6 @@ def test_ramp_lowers_the_grip_force_peaks(monkeypatch: pytest.MonkeyPatch) -> No
     """The step of the paper's Moving jolts the grips (MuJoCo's grip constraint forces peak right after
     a limb enters Moving); the ramp spreads the same motion over time. Measured with the paper's
     unbounded Holding springs (compliant Holding, which lowers the same peaks, off)."""
-    monkeypatch.setattr("wallclimb.simulation.effort_shaping.HOLDING_SPRING_BOUNDS", {})
+    monkeypatch.setattr("wallclimb.control.effort_shaping.HOLDING_SPRING_BOUNDS", {})
     step, ramp = _peak_hand_grip_bw(_sim(0.0)), _peak_hand_grip_bw(_sim(0.4))
     assert ramp < 0.85 * step

@@ -40,7 +40,7 @@ def _sim(route: Route, strategy: str = "crosswise", duration_s: float = 2.0, **k
 
 
 def _distance_to_hold(sim: ClimbSimulation, i: int, j: int) -> float:
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     e = sim.climber.effectors[i]
     radius = sim.model.geom_size[e.geom, 0]
@@ -60,7 +60,7 @@ def test_holds_are_geoms_of_the_scene_coloured_by_kind_and_the_start_is_on_the_s
     data = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, data, m.key("start").id)
     mujoco.mj_forward(m, data)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     for i, j in enumerate(rc.setup.start):
         e = sim.climber.effectors[i]
@@ -88,7 +88,7 @@ def test_grip_and_contact_forces_add_up_to_mujocos_constraint_force_on_the_root(
         )
         if others:
             continue  # a knee or the floor on the wall: not part of the effectors' loads
-        np.testing.assert_allclose(total, sim.data.qfrc_constraint[:3], atol=1e-6 * sim.route_controller.weight_n)
+        np.testing.assert_allclose(total, sim.data.qfrc_constraint[:3], atol=1e-6 * sim.controller.weight_n)
         checked += 1
     assert checked >= 5
 
@@ -97,7 +97,7 @@ def test_a_weak_hold_breaks_after_the_break_time_and_the_hand_reaches_another_ho
     # The right hand starts on a crimp that holds 0.02 body weights: it breaks once over-loaded > 0.1 s.
     route = _grid(kinds="[kinds.crimp]\nhand_pull_bw = 0.02\n")
     sim = _sim(route, strategy="still", duration_s=3.0)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     weak = route.index("r7c0")
     assert rc.setup.start[0] == weak
@@ -138,7 +138,7 @@ def test_a_foot_cannot_pull_on_a_hold_but_a_hand_can(mode: str) -> None:
     if mode != "free wall":
         assert broke_before == set()  # the hand holds its jug under 0.3 bw (its limit: 1.0)
         assert "left_foot" in broke  # the same pull takes the foot off its hold
-        assert sim.grip_limited is not None and sim.grip_limited.grip_breaks[3] >= 1
+        assert sim.grip_strength is not None and sim.grip_strength.grip_breaks[3] >= 1
     else:
         assert broke == set() and sim.controller.holding.all()  # the paper's grips hold anything
 
@@ -197,7 +197,7 @@ def test_a_tilted_wall_its_holds_and_the_start_pose_share_the_walls_frame(angle_
     a = np.radians(angle_deg)
     np.testing.assert_allclose(face_normal, [-np.cos(a), 0.0, -np.sin(a)], atol=1e-9)
     half_thickness = m.geom_size[wall, 0]
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     for p in rc.hold_points:  # every hold lies on MuJoCo's wall face
         assert abs(float((d.geom_xpos[wall] - p) @ -face_normal) - half_thickness) < 1e-5  # MJCF numbers carry 6 digits
@@ -220,7 +220,7 @@ def test_a_tilted_free_wall_and_an_angle_out_of_range_are_refused(
 
 def test_a_reach_that_does_not_arrive_tries_each_hold_in_reach_nearest_first_before_any_again() -> None:
     sim = _sim(load_route("ladder"), duration_s=0.01)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     mujoco.mj_forward(sim.model, sim.data)
     i = 2  # the right foot: the ladder's grid leaves several holds within its reach

@@ -73,7 +73,7 @@ def test_the_reach_is_measured_on_the_model_and_scales_with_the_body() -> None:
             strategy=load_strategy("crosswise"), duration_s=0.01, body=BodyDimensions(h, m), route=load_route("ladder")
         )
         sim = ClimbSimulation(config)
-        rc = sim.route_controller
+        rc = sim.route_holds
         assert rc is not None
         reach[h] = rc.reach_m
         # the arm's reach is at least the shoulder-to-hand distance of the (bent) start pose, in MuJoCo's data

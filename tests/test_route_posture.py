@@ -11,9 +11,9 @@ from _climber_helpers import write_limb_pose
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.control.holding_posture import FEASIBLE_MISS_M, LIMITING, HoldingPosture
 from wallclimb.control.reach_pose import ReachPose
+from wallclimb.control.route_posture import MOVING_RAMP_S, SETTLE_S
 from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_posture import MOVING_RAMP_S, SETTLE_S
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
@@ -31,7 +31,7 @@ def test_the_fitted_poses_keep_every_limiting_grip_with_the_root_moved_up_the_fa
     sim = _sim(duration_s=0.1, wall_angle_deg=15.0)
     m, d = sim.model, sim.data
     mujoco.mj_forward(m, d)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     frame = rc.setup.frame
     posture = HoldingPosture(sim.climber, ReachPose(sim.climber))
@@ -79,7 +79,7 @@ def test_on_the_overhang_the_centre_of_mass_stays_near_its_start_distance_from_t
     # With the paper's fixed holding pose the centre of mass of this run drifted from 0.30 m to 0.94 m
     # from the face (and the climber fell at 7.2 s); with the fitted legs at most to 0.50 m (docs/routes.md).
     sim = _sim(route="beginner", duration_s=8.0, wall_angle_deg=15.0)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     n = rc.setup.frame.normal
     mujoco.mj_forward(sim.model, sim.data)

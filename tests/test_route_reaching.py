@@ -71,13 +71,13 @@ def test_a_limb_lets_go_only_while_three_others_hold() -> None:
 @pytest.mark.parametrize("angle_deg", [0.0, 15.0])
 def test_the_first_reaching_foot_takes_its_target_hold_within_a_second(angle_deg: float) -> None:
     sim = _sim(duration_s=4.0, wall_angle_deg=angle_deg)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     i = 2  # the right foot: crosswise's first pair is the left hand and the right foot
     chosen = -1
     t_reached = None
-    while sim.advance(None) and (t_reached is None or rc.fsms[i].state.name != "FIXED"):
-        if t_reached is None and rc.fsms[i].state.name == "REACHED":
+    while sim.advance(None) and (t_reached is None or sim.controller.fsms[i].state.name != "FIXED"):
+        if t_reached is None and sim.controller.fsms[i].state.name == "REACHED":
             t_reached, chosen = float(sim.data.time), int(rc.target[i])
     assert t_reached is not None and sim.data.time < 4.0
     assert chosen >= 0 and rc.setup.route.holds[chosen].z_m > rc.setup.route.holds[rc.setup.start[i]].z_m  # a step up

@@ -34,11 +34,11 @@ def test_a_foot_the_split_would_ask_to_pull_is_left_out_and_the_others_still_car
     m, d = sim.model, sim.data
     mujoco.mj_forward(m, d)
     mujoco.mj_subtreeVel(m, d)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     frame = rc.setup.frame
     mu = _friction(rc)
-    support = rc.support
+    support = sim.controller.support
     # Ask for the centre of mass 0.6 m behind the face: the split pulls the body hard towards the wall.
     support.wall_distance_m = -0.6
     full = (True, True, True, True)
@@ -66,24 +66,24 @@ def test_a_foot_the_split_would_ask_to_pull_is_left_out_and_the_others_still_car
 
 def test_the_hot_path_asks_a_dropped_foot_for_nothing() -> None:
     sim = _sim()
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
-    rc.hot.set_wall_distance(-0.6)  # as above: the split would pull the feet off
+    sim.controller.hot.set_wall_distance(-0.6)  # as above: the split would pull the feet off
     sim.step_tick()
     dropped = [i for i in FOOT if rc.one_sided.dropped_ticks[i] > 0]
     assert dropped
     for i in dropped:
-        assert np.allclose(rc.hot.grip_force[i], 0.0)  # the C solve's own per-effector force
-    assert not np.allclose(rc.hot.grip_force[0], 0.0)
+        assert np.allclose(sim.controller.hot.grip_force[i], 0.0)  # the C solve's own per-effector force
+    assert not np.allclose(sim.controller.hot.grip_force[0], 0.0)
 
 
 def test_with_the_body_at_its_start_distance_no_foot_is_left_out() -> None:
     sim = _sim()
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     mujoco.mj_forward(sim.model, sim.data)
     full = (True, True, True, True)
     # Ask for the body farther from the wall than it is: every foot pushes.
-    rc.support.wall_distance_m = 0.6
+    sim.controller.support.wall_distance_m = 0.6
     frame = rc.setup.frame
     assert rc.one_sided.active(sim.data, full, frame.normal, frame.up, _friction(rc)) == full

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from wallclimb.climbing.loader import load_strategy
+from wallclimb.control.holds import SWING_AIM_OUT_M, SWING_CLEAR_M, SWING_NEAR_M
 from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_controller import SWING_AIM_OUT_M, SWING_CLEAR_M, SWING_NEAR_M
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
@@ -19,7 +19,7 @@ def test_a_swinging_hand_arrives_in_front_of_its_target_hold(angle_deg: float) -
         strategy=load_strategy("crosswise"), duration_s=8.0, route=load_route("ladder"), wall_angle_deg=angle_deg
     )
     sim = ClimbSimulation(config)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     n = rc.setup.frame.normal
     hands = [i for i, e in enumerate(sim.climber.effectors) if e.name.endswith("hand")]
@@ -28,7 +28,7 @@ def test_a_swinging_hand_arrives_in_front_of_its_target_hold(angle_deg: float) -
     while sim.advance(None) and sim.data.time < 8.0:
         if swing is None:
             for i in hands:
-                state = rc.fsms[i].state.name
+                state = sim.controller.fsms[i].state.name
                 if state == "SWINGING" and int(rc.target[i]) not in (-1, last_held[i]):
                     e = sim.climber.effectors[i]
                     aim = rc.hold_points[rc.target[i]] + (sim.model.geom_size[e.geom, 0] + SWING_AIM_OUT_M) * n
@@ -36,12 +36,12 @@ def test_a_swinging_hand_arrives_in_front_of_its_target_hold(angle_deg: float) -
                     break
                 if rc.held[i] >= 0:
                     last_held[i] = int(rc.held[i])
-        elif rc.fsms[swing[0]].state.name != "SWINGING":
+        elif sim.controller.fsms[swing[0]].state.name != "SWINGING":
             break
     assert swing is not None
     i, chosen, start_gap = swing
     assert start_gap > 2 * SWING_NEAR_M  # a real move to another hold
-    assert rc.fsms[i].state.name == "REACHED"  # arrived, not given up
+    assert sim.controller.fsms[i].state.name == "REACHED"  # arrived, not given up
     e = sim.climber.effectors[i]
     aim = rc.hold_points[chosen] + (sim.model.geom_size[e.geom, 0] + SWING_AIM_OUT_M) * n
     # MuJoCo's site at the end of the swing: near the point in front of the hold chosen at swing start
@@ -51,7 +51,7 @@ def test_a_swinging_hand_arrives_in_front_of_its_target_hold(angle_deg: float) -
 def test_a_swinging_hand_leaves_the_face_before_it_travels_along_it() -> None:
     config = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=8.0, route=load_route("beginner"))
     sim = ClimbSimulation(config)
-    rc = sim.route_controller
+    rc = sim.route_holds
     assert rc is not None
     n = rc.setup.frame.normal
     hands = [i for i, e in enumerate(sim.climber.effectors) if e.name.endswith("hand")]
@@ -63,7 +63,7 @@ def test_a_swinging_hand_leaves_the_face_before_it_travels_along_it() -> None:
             for i in hands:
                 e = sim.climber.effectors[i]
                 target = rc.target_touch.targets.get(e.name)
-                if rc.fsms[i].state.name == "SWINGING" and int(rc.target[i]) not in (-1, last_held[i]):
+                if sim.controller.fsms[i].state.name == "SWINGING" and int(rc.target[i]) not in (-1, last_held[i]):
                     assert target is not None
                     site = sim.data.site_xpos[e.site].copy()
                     if float((site - target) @ n) < 0.5 * SWING_CLEAR_M:  # it lets go at the face
@@ -74,7 +74,7 @@ def test_a_swinging_hand_leaves_the_face_before_it_travels_along_it() -> None:
             continue
         i, p0 = start
         e = sim.climber.effectors[i]
-        if rc.fsms[i].state.name != "SWINGING":
+        if sim.controller.fsms[i].state.name != "SWINGING":
             break
         p = sim.data.site_xpos[e.site]
         out = float((p - rc.target_touch.targets[e.name]) @ n)

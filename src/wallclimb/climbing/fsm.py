@@ -16,6 +16,7 @@ the controller turns its states into grips, targets and torques.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Protocol
 
 from wallclimb.climbing.states import EndEffectorState
@@ -60,6 +61,10 @@ class EndEffectorStateMachine:
         self.reach_started_s: float | None = None
         self.longest_reach_s = 0.0
         """Longest time spent in Reached / Gave-Up before holding again."""
+        self.swing_gate: Callable[[float], bool] | None = None
+        """Whether a requested swing may start now (``gate(t_s)``, asked only while one is pending in
+        Holding); ``None``: always. A route's hold policy sets it (three points of contact, a target
+        hold in reach); while it says no, the swing stays pending."""
 
     def set_timing(self, timing: LimbTiming) -> None:
         """New timings, taking effect at this limb's next state change (a live edit).
@@ -84,8 +89,18 @@ class EndEffectorStateMachine:
         """Advance by one control tick; return the names of the events fired (possibly none).
 
         The returned list is new when events fired; when none did it is a shared empty list that
-        the caller must not modify.
+        the caller must not modify. A swing that :attr:`swing_gate` holds back stays pending.
         """
+        gate = self.swing_gate
+        if gate is not None and "swing" in self.pending and self.state.is_holding and not gate(t_s):
+            self.pending.discard("swing")
+            try:
+                return self._update(t_s, sensor)
+            finally:
+                self.pending.add("swing")
+        return self._update(t_s, sensor)
+
+    def _update(self, t_s: float, sensor: LimbSensor) -> list[str]:
         state = self.state
         if (
             state is S.FIXED

@@ -27,13 +27,40 @@ A hand grip whose condition fails for longer than :data:`HAND_BREAK_S` breaks. A
 for longer than :data:`FOOT_BREAK_S` comes off (breaks); a foot that slides for that long settles
 where it is now (its grip moves with it), and breaks once it has slid out of the hold's capture
 radius (stick-slip friction).
+
+:class:`GripStrength` is the controller's grip-strength part (:class:`~wallclimb.control.controller.ClimbController`
+``grip_strength=True``; without it grips hold whatever they are asked). Every tick, before the
+state machines, it judges each grip's load (:mod:`wallclimb.control.grip_load`) against what the
+controller's hold policy says the effector holds (:meth:`~wallclimb.control.holds.HoldPolicy.limits`):
+
+- a hand's load over its hold's limit for longer than :data:`HAND_BREAK_S` breaks its grip;
+- a foot pulled off for longer than :data:`FOOT_BREAK_S` comes off (breaks). The foot is judged as a
+  whole (the sum over toe and heel): the couple between its toe and heel, by which the model's foot
+  bears on its sole and resists pitching, is not limited (judged point by point, the paper's
+  controller cannot even hold its start pose: it relies on that couple);
+- a foot whose load along the face exceeds the ledge and friction for that long slides: its grip
+  settles where the foot is now (the hold policy's :meth:`~wallclimb.control.holds.HoldPolicy.still_on_hold`
+  decides whether it is still on its hold; if not, the grip breaks).
+
+The over-load clock of an effector restarts from zero only once its load is within the limit: it
+stops while the effector holds nothing, so a hand that breaks its grip and at once takes another it
+cannot hold either lets go again at once (it cannot hang on by grabbing again and again). A broken
+grip sends the limb to Gave-Up (``grip_broke`` and ``gave_up`` events), which reaches again.
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from wallclimb.control.grip_distribution import EffectorLimit
+from wallclimb.control.grip_load import GripLoad
+from wallclimb.model.climber import GRAVITY_MPS2
+
+if TYPE_CHECKING:
+    from wallclimb.control.controller import ClimbController
 
 HAND_BREAK_S = 0.1
 """A hand's sustained over-load breaks its grip after this long."""
@@ -67,3 +94,97 @@ def foot_excess(
     off = -fn - friction * push_ledge
     slip = max(-fu - friction * push_face, lateral - friction * (push_face + push_ledge))
     return off - tolerance_n, slip - tolerance_n
+
+
+class GripStrength:
+    """Judges every grip's load each tick and breaks the over-loaded ones (see the module docstring)."""
+
+    def __init__(self, controller: ClimbController) -> None:
+        climber = controller.climber
+        self._c = controller
+        neff = len(climber.effectors)
+        self.weight_n = climber.total_mass_kg * GRAVITY_MPS2
+        self.load = GripLoad(climber)
+        self._is_hand = [e.name.endswith("hand") for e in climber.effectors]
+        self._last_t = float(controller.data.time)
+        self.over_s = np.zeros(neff)
+        """How long each effector's load has been over its limit without a break (s; 0: within it)."""
+        self.max_overload_s = np.zeros(neff)
+        """Longest stretch each effector's load stayed over its limit (s)."""
+        self.grip_breaks = [0] * neff
+        self.slips = [0] * neff
+        """Times each foot slid and settled again (friction exceeded, still on its hold)."""
+
+    def limit_support(self) -> None:
+        """Give the effort solve each grip's strength before it takes a new grip layout.
+
+        A hand is asked at most ``hold_margin`` of its hold's pull; where the hold policy's
+        ``foot_ledge_rows`` is set a foot only pushes on its ledge, within ``hold_margin`` of the hold's
+        friction (:mod:`wallclimb.control.grip_distribution`).
+        """
+        c = self._c
+        support, holds = c.support, c.holds
+        margin = support.gains.hold_margin
+        limits: list[EffectorLimit | None] = []
+        for i, hand in enumerate(self._is_hand):
+            limit = holds.limits(i) if c.holding[i] else None
+            if limit is None:
+                limits.append(None)
+            elif hand:
+                limits.append(EffectorLimit(cap_n=margin * limit[0]))
+            elif holds.foot_ledge_rows:
+                limits.append(EffectorLimit(ledge_friction=margin * limit[1]))
+            else:
+                limits.append(None)
+        support.set_limits(limits, holds.frame.normal, holds.frame.up)
+
+    def judge(self, t_s: float) -> None:
+        """Judge every grip's load now (breaking the over-loaded ones, settling the sliding feet)."""
+        dt_s = t_s - self._last_t
+        self._last_t = t_s
+        c = self._c
+        if not c.holding.any():
+            return
+        self.load.update(c.data)
+        holds = c.holds
+        normal, up = holds.frame.normal, holds.frame.up
+        tol = FOOT_TOLERANCE_BW * self.weight_n
+        for i, hand in enumerate(self._is_hand):
+            if not c.holding[i]:
+                continue
+            grip = self.load.grip_n[i]
+            limits = holds.limits(i)
+            if limits is None:
+                continue
+            pull_n, friction = limits
+            force = grip + self.load.contact_n[i]
+            if hand:
+                excess = hand_excess(force, normal, pull_n, friction)
+                slip, limit_s = 0.0, HAND_BREAK_S
+            else:
+                excess, slip = foot_excess(force, normal, up, friction, tol)
+                limit_s = FOOT_BREAK_S
+            if excess <= 0.0 and slip <= 0.0:
+                self.over_s[i] = 0.0
+                continue
+            self.over_s[i] += dt_s
+            self.max_overload_s[i] = max(self.max_overload_s[i], self.over_s[i])
+            if self.over_s[i] <= limit_s:
+                continue
+            if excess > 0.0 or not holds.still_on_hold(i):
+                self.grip_breaks[i] += 1
+                c.break_grip(i, t_s)
+            else:  # a foot sliding on its hold: it settles where it is now (stick-slip friction)
+                c.regrip(i)
+                self.over_s[i] = 0.0
+                self.slips[i] += 1
+
+    def summary(self) -> dict[str, Any]:
+        """The grip-strength keys of ``summary.json``."""
+        names = [e.name for e in self._c.climber.effectors]
+        return {
+            "grip_limits": True,
+            "grip_breaks": dict(zip(names, self.grip_breaks, strict=True)),
+            "foot_slips": dict(zip(names, self.slips, strict=True)),
+            "max_overload_s": dict(zip(names, map(float, self.max_overload_s), strict=True)),
+        }

@@ -4,7 +4,7 @@ One call per tick computes the DOF frames, gravity compensation (:mod:`gravity`)
 (:mod:`support`), the touch-wall forces with their strength bound and their torques (:mod:`touch_wall`)
 and the PD controls (:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's live arrays
 through pointers taken once. The same library holds the PD targets' ramps
-(:mod:`wallclimb.simulation.move_ramp`) and the effort and grip-force meters.
+(:mod:`wallclimb.control.move_ramp`) and the effort and grip-force meters.
 The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
 agree and, through them, MuJoCo's own Jacobians. The C struct's mirror and the library's loading
 are in :mod:`wallclimb.control.kernel`.
@@ -13,7 +13,6 @@ are in :mod:`wallclimb.control.kernel`.
 from __future__ import annotations
 
 import ctypes
-from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -167,14 +166,14 @@ class HotPath:
         h.pose_out = ptr(self.pose_out)
         self._keep = keep
         self._h = h
-        self._touch = touch
+        self._touch_law = touch
+        self._touch_in_python = type(touch) is not TouchWallControl
+        """Eq. 3 itself (:class:`TouchWallControl`) runs in C; another law (a route's
+        :class:`~wallclimb.control.touch_target.TouchTargetControl`) gives each reaching effector's force
+        from Python every tick, and C bounds it and maps it to torques."""
+        h.touch_given = int(self._touch_in_python)
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
-        self.before_tick: Callable[[], bool] | None = None
-        """A seam for route mode's one-sided feet (:mod:`wallclimb.control.route_support`): called first in
-        :meth:`tick`, it may take another grip layout (:meth:`set_grips`) and returns whether it has
-        brought the COM velocity (``mj_subtreeVel``) up to date this tick, so that :meth:`tick` does not
-        compute it again. ``None`` (the free wall): nothing is called."""
 
     def set_pose_metric(self, index: int, metric: PoseMetric) -> None:
         """Replace pose metric ``index`` (same effector) by ``metric``, for a desired pose edited live."""
@@ -237,19 +236,6 @@ class HotPath:
         self._h.ntouch = len(reaching)
 
     @property
-    def _touch(self) -> TouchWallControl:
-        """The touch-wall force law. Eq. 3 (:class:`TouchWallControl` itself) runs in C; another one (route
-        mode's :class:`~wallclimb.control.touch_target.TouchTargetControl`, swapped in by its controller)
-        gives each reaching effector's force from Python every tick, and C bounds it and maps it to torques."""
-        return self._touch_law
-
-    @_touch.setter
-    def _touch(self, touch: TouchWallControl) -> None:
-        self._touch_law = touch
-        self._touch_in_python = type(touch) is not TouchWallControl
-        self._h.touch_given = int(self._touch_in_python)
-
-    @property
     def touch_bound(self) -> float | None:
         """Largest share of a chain joint's strength the touch-wall force may need (``None``: Eq. 3 as is).
 
@@ -272,9 +258,13 @@ class HotPath:
         self._lib.wc_pose_metrics(self._ref)
         return self.pose_out.tolist()
 
-    def tick(self) -> None:
-        """Feed-forward and controls for this tick, written into ``data.ctrl`` (after :attr:`before_tick`)."""
-        fresh = self.before_tick is not None and self.before_tick()
+    def tick(self, com_velocity_fresh: bool = False) -> None:
+        """Feed-forward and controls for this tick, written into ``data.ctrl``.
+
+        ``com_velocity_fresh``: ``mj_subtreeVel`` already ran this tick (a route's one-sided feet), so it is
+        not computed again.
+        """
+        fresh = com_velocity_fresh
         if self._touch_in_python and self._reaching:
             d, touch = self._data, self._touch_law
             for k, i in enumerate(self._reaching):

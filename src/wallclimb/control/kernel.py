@@ -226,7 +226,8 @@ def check_layout(mirror: type[ctypes.Structure], c_fields: dict[str, tuple[int, 
     if ctypes.sizeof(mirror) != size:
         problems.append(f"size {ctypes.sizeof(mirror)} bytes, C {size}")
     names = [f[0] for f in mirror._fields_]
-    for name, ctype in mirror._fields_:
+    for field in mirror._fields_:
+        name, ctype = field[0], field[1]
         if name not in c_fields:
             problems.append(f"{name}: not in the C struct")
             continue

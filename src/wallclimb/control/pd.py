@@ -72,7 +72,7 @@ HOLDING_SPRING_BOUNDS: dict[str, float] = {
 so the holding pose the PD tracks is in general unreachable (the body moved since the pose was taken
 or set) and its unbounded spring pushes against the grip with the joint's full strength; a hand that
 holds alone is an open chain and keeps its full spring. 0.6 was chosen on the strategy matrix
-(0.5 and 0.7 measured, docs/effort.md). Applied by :class:`~wallclimb.simulation.effort_shaping.EffortShaping`
+(0.5 and 0.7 measured, docs/effort.md). Applied by :class:`~wallclimb.control.effort_shaping.EffortShaping`
 (owned by the controller) through :meth:`PdTargets.bound_springs`."""
 
 

@@ -16,7 +16,7 @@ foot is asked for no force at all (with no push on the face it has no friction t
 along it either); it still holds its grip, whose real load MuJoCo's constraint decides. At least
 one effector is always kept.
 
-Only route mode uses this (:mod:`wallclimb.simulation.route_controller`); the free wall's support is
+Only a route uses this (:class:`~wallclimb.control.holds.RouteHolds`); the free wall's support is
 unchanged.
 """
 

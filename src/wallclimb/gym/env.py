@@ -143,7 +143,7 @@ class ClimbEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         return sim
 
     def _grip_breaks(self) -> int:
-        g = self.sim.grip_limited
+        g = self.sim.grip_strength
         return 0 if g is None else int(sum(g.grip_breaks))
 
     # ---------------------------------------------------------------- observation

@@ -59,6 +59,16 @@ class WallFrame:
         return float(p[1]), float(p @ self.up), float(p @ self.normal)
 
 
+@dataclass(frozen=True)
+class RouteSetup:
+    """A route placed on a wall, with the start hold of each effector."""
+
+    route: Route
+    frame: WallFrame
+    start: tuple[int, int, int, int]
+    """Index of each effector's start hold (effector order)."""
+
+
 def hold_points(route: Route, frame: WallFrame) -> np.ndarray:
     """(n, 3) world position of each hold's point on the face."""
     return np.array([frame.world(h.y_m, h.z_m) for h in route.holds])

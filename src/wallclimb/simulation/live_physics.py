@@ -27,12 +27,12 @@ from typing import TypeVar
 import mujoco
 import numpy as np
 
+from wallclimb.control.holds import RouteHolds
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.live_edits import StrategyEditor
 from wallclimb.simulation.live_snapshot import HISTORY_S, ComHistory, LiveSnapshot, RateWindow
 from wallclimb.simulation.push import Push
 from wallclimb.simulation.recorder import TrajectoryRecorder
-from wallclimb.simulation.route_controller import RouteController
 from wallclimb.simulation.simulator import ClimbSimulation
 
 T = TypeVar("T")
@@ -282,9 +282,10 @@ class LivePhysics:
 
 def _target_points(controller: object) -> tuple[tuple[float, float, float] | None, ...]:
     """Route mode: the world point of each effector's target hold (``None`` where it has none)."""
-    if not isinstance(controller, RouteController):
+    holds = getattr(controller, "holds", None)
+    if not isinstance(holds, RouteHolds):
         return ()
     return tuple(
-        None if j < 0 else tuple(float(v) for v in controller.hold_points[j])  # type: ignore[misc]
-        for j in controller.target.tolist()
+        None if j < 0 else tuple(float(v) for v in holds.hold_points[j])  # type: ignore[misc]
+        for j in holds.target.tolist()
     )

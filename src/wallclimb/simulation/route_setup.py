@@ -19,9 +19,8 @@ from wallclimb.model.builder import SceneSpec
 from wallclimb.model.keyframe import grip_targets
 from wallclimb.model.mjcf import StartLayout
 from wallclimb.model.skeleton import EFFECTORS
-from wallclimb.routes.geometry import WallFrame, hold_points, holds_xml
+from wallclimb.routes.geometry import RouteSetup, WallFrame, hold_points, holds_xml
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_planning import RouteSetup
 
 STRETCHED_LEG_FRACTION = 0.18
 """A start foot whose hold lies this fraction of the leg's length farther below its own hand's hold than

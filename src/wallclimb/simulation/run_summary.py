@@ -18,15 +18,15 @@ import mujoco
 import numpy as np
 
 from wallclimb import __version__
+from wallclimb.control.controller import ClimbController
+from wallclimb.control.grip_strength import GripStrength
+from wallclimb.control.holds import RouteHolds
 from wallclimb.model.skeleton import HINGES
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.effort import EffortMeter
 from wallclimb.simulation.grip_forces import GripForceMeter
-from wallclimb.simulation.grip_limits import GripLimitedController
 from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import FORMAT_VERSION
-from wallclimb.simulation.route_controller import RouteController
 
 
 class RunState(Protocol):
@@ -41,9 +41,9 @@ class RunState(Protocol):
     @property
     def controller(self) -> ClimbController: ...
     @property
-    def route_controller(self) -> RouteController | None: ...
+    def route_holds(self) -> RouteHolds | None: ...
     @property
-    def grip_limited(self) -> GripLimitedController | None: ...
+    def grip_strength(self) -> GripStrength | None: ...
     @property
     def metrics(self) -> ClimbMetrics: ...
     @property
@@ -113,10 +113,10 @@ def run_summary(run: RunState) -> dict[str, Any]:
 
 def _mode_summary(run: RunState, t_s: float) -> dict[str, Any]:
     """Route mode's figures, or the free wall's (with the grip-strength figures when grips have one)."""
-    if run.route_controller is not None:
-        return run.route_controller.summary(t_s)
-    free = {"route": None, "wall_angle_deg": 0.0}
-    return free if run.grip_limited is None else free | run.grip_limited.grip_summary()
+    grips = {} if run.grip_strength is None else run.grip_strength.summary()
+    if run.route_holds is not None:
+        return grips | run.route_holds.summary(t_s)
+    return {"route": None, "wall_angle_deg": 0.0} | grips
 
 
 def run_metadata(run: RunState, summary: dict[str, Any]) -> dict[str, Any]:

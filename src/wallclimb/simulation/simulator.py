@@ -18,20 +18,19 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from wallclimb.control.controller import ClimbController
+from wallclimb.control.grip_strength import GripStrength
+from wallclimb.control.holds import RouteHolds
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
 from wallclimb.control.support import SupportGains
 from wallclimb.errors import RouteError
 from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
-from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.controller import ClimbController
 from wallclimb.simulation.effort import EffortMeter
 from wallclimb.simulation.grip_forces import GripForceMeter
-from wallclimb.simulation.grip_limits import GripLimitedController
 from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import TrajectoryRecorder
-from wallclimb.simulation.route_controller import RouteController
 from wallclimb.simulation.run_summary import run_metadata, run_summary
 from wallclimb.simulation.scene_cache import prepared_scene
 from wallclimb.simulation.trajectory_layout import record_fields, trajectory_constants
@@ -78,8 +77,6 @@ class ClimbSimulation:
         """
         self.config = config
         self.strategy_source = strategy_source
-        self.route_controller: RouteController | None = None
-        """The controller in route mode (``config.route``), else ``None``."""
         if config.route is None:
             spec = SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
         else:
@@ -112,20 +109,19 @@ class ClimbSimulation:
         self._qacc = self.data.qacc  # live view
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
-        self.grip_limited: GripLimitedController | None = None
-        """The controller when grips have a strength (route mode, or ``grip_limits``), else ``None``."""
         gains = None if config.grip_distribution is None else SupportGains(distribution=config.grip_distribution)
-        if config.route is None and not config.grip_limits:
-            self.controller = ClimbController(self.climber, self.data, config.strategy, support_gains=gains)
-        elif config.route is None:
-            self.controller = self.grip_limited = GripLimitedController(
-                self.climber, self.data, config.strategy, WallFrame(0.0), support_gains=gains
-            )
-        else:
-            self.controller = self.route_controller = RouteController(
-                self.climber, self.data, config.strategy, setup, support_gains=gains
-            )
-            self.grip_limited = self.route_controller
+        self.route_holds: RouteHolds | None = None if config.route is None else RouteHolds(setup)
+        """The route's hold policy (``config.route``), else ``None`` (the free wall)."""
+        self.controller = ClimbController(
+            self.climber,
+            self.data,
+            config.strategy,
+            holds=self.route_holds,
+            grip_strength=config.route is not None or config.grip_limits,
+            support_gains=gains,
+        )
+        self.grip_strength: GripStrength | None = self.controller.strength
+        """The controller's grip strength (a route, or ``grip_limits``), else ``None``."""
         self.controller.start()
         self.metrics = ClimbMetrics(self.climber, self.data, config.fall_drop_m)
         self.effort = EffortMeter(self.climber, self.data, config.control_dt_s)
@@ -200,8 +196,8 @@ class ClimbSimulation:
         return self._check_top()
 
     def _check_top(self) -> bool:
-        if self.route_controller is not None:
-            return self.route_controller.topped_out()
+        if self.route_holds is not None:
+            return self.route_holds.topped_out()
         c = self.controller
         for i, e in enumerate(self.climber.effectors):
             if e.name.endswith("hand") and c.holding[i] and c.grips.grip_point(e)[2] >= self._top_z:
@@ -268,7 +264,7 @@ class ClimbSimulation:
 
     # ---------------------------------------------------------------- recording
     def _record_fields(self) -> dict[str, tuple[tuple[int, ...], Any]]:
-        return record_fields(self.model, self.route_controller is not None)
+        return record_fields(self.model, self.route_holds is not None)
 
     def _record(self, rec: TrajectoryRecorder) -> None:
         d = self.data
@@ -279,7 +275,7 @@ class ClimbSimulation:
                 for i, e in enumerate(self.climber.effectors)
             ]
         )
-        route = self.route_controller
+        route = self.route_holds
         extra = {} if route is None else {"held_hold": route.held, "target_hold": route.target}
         rec.append(
             **extra,
@@ -295,7 +291,7 @@ class ClimbSimulation:
         )
 
     def _constants(self) -> dict[str, np.ndarray]:
-        return trajectory_constants(self.model, self.scene, self.route_controller)
+        return trajectory_constants(self.model, self.scene, self.route_holds)
 
     def metadata(self, summary: dict[str, Any]) -> dict[str, Any]:
         """Everything needed to rebuild the scene and interpret the file (:func:`run_metadata`)."""

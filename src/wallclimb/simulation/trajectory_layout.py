@@ -15,9 +15,9 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.holds import RouteHolds
 from wallclimb.model.builder import BuiltScene
 from wallclimb.model.skeleton import EFFECTORS, HINGES
-from wallclimb.simulation.route_controller import RouteController
 
 
 def record_fields(model: mujoco.MjModel, route: bool) -> dict[str, tuple[tuple[int, ...], Any]]:
@@ -37,7 +37,7 @@ def record_fields(model: mujoco.MjModel, route: bool) -> dict[str, tuple[tuple[i
 
 
 def trajectory_constants(
-    model: mujoco.MjModel, scene: BuiltScene, route_controller: RouteController | None
+    model: mujoco.MjModel, scene: BuiltScene, route_holds: RouteHolds | None
 ) -> dict[str, np.ndarray]:
     """The arrays written once per trajectory file (route mode: with the route's holds)."""
     return {
@@ -47,10 +47,10 @@ def trajectory_constants(
         "torque_limit_nm": model.actuator_forcerange[:, 1].copy(),
         "scene_xml": np.array(scene.scene_xml),
         "climber_xml": np.array(scene.climber_xml),
-    } | (_route_constants(route_controller) if route_controller is not None else {})
+    } | (_route_constants(route_holds) if route_holds is not None else {})
 
 
-def _route_constants(rc: RouteController) -> dict[str, np.ndarray]:
+def _route_constants(rc: RouteHolds) -> dict[str, np.ndarray]:
     from wallclimb.routes.geometry import hold_kind_codes
     from wallclimb.routes.route import HOLD_KINDS
 

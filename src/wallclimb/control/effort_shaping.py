@@ -1,6 +1,6 @@
 """Free-wall effort shaping: compliant Holding, the release ramp and the hang under the hands.
 
-:class:`EffortShaping` is owned by :class:`~wallclimb.simulation.controller.ClimbController`, which
+:class:`EffortShaping` is owned by :class:`~wallclimb.control.controller.ClimbController`, which
 calls it on every grip or state change and, while a release is announced, every tick. Switched on
 (``effort_shaping``; by default with the effort-optimal grip support, off in route mode) it does:
 
@@ -32,6 +32,7 @@ from wallclimb.climbing.manager import StrategyManager
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
 from wallclimb.control.hotpath import HotPath
+from wallclimb.control.move_ramp import minimum_jerk
 from wallclimb.control.pd import (
     HOLDING_SPRING_BOUNDS,
     TWO_GRIP_TRUNK_BOUNDS,
@@ -41,7 +42,6 @@ from wallclimb.control.pd import (
 )
 from wallclimb.control.support import GripSupport
 from wallclimb.model.climber import ClimberModel
-from wallclimb.simulation.move_ramp import minimum_jerk
 
 HANG_TRUNK_SPRINGS = ("spine_flex", "neck_flex")
 """The trunk's springs bounded at a strategy's ``hang_trunk_spring`` while the body hangs on its hands

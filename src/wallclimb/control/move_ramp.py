@@ -77,7 +77,7 @@ def minimum_jerk(tau: float) -> float:
 
 
 def linear(tau: float) -> float:
-    """:math:`s(\\tau) = \\tau`: route mode's ramp (:mod:`wallclimb.simulation.route_controller`)."""
+    """:math:`s(\\tau) = \\tau`: route mode's ramp (:mod:`wallclimb.control.holds`)."""
     return tau
 
 

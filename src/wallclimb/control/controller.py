@@ -1,6 +1,29 @@
-"""The climbing controller: four state machines, the strategy manager and the limb controllers.
+"""The climbing controller: one class composed of parts, configured for the free wall, grip limits or a route.
 
-One control tick (at :attr:`ClimbController.control_dt_s`):
+:class:`ClimbController` is made of
+
+- **the paper's state machines and strategy manager** (:mod:`wallclimb.climbing`): one
+  :class:`~wallclimb.climbing.fsm.EndEffectorStateMachine` per effector, whose events the
+  :class:`~wallclimb.climbing.manager.StrategyManager` turns into actions;
+- **a hold policy** (:mod:`wallclimb.control.holds`): what a reach aims at and when it has arrived,
+  whether a limb may let go, what each grip holds. :class:`~wallclimb.control.holds.WallHolds` is the
+  paper's free wall (the nearest point of the face), :class:`~wallclimb.control.holds.RouteHolds` a
+  route (the planner and its capture rule);
+- **grip strength** (:mod:`wallclimb.control.grip_strength`): unlimited (``None``), or a
+  :class:`~wallclimb.control.grip_strength.GripStrength` that breaks a grip loaded past its hold;
+- **the torque law**: the PD targets (:class:`~wallclimb.control.pd.PdTargets`), the grip support's
+  layout (:class:`~wallclimb.control.support.GripSupport`), the reaching force law, the effort
+  shaping (:class:`~wallclimb.control.effort_shaping.EffortShaping`), all evaluated per tick by the C
+  kernel (:class:`~wallclimb.control.hotpath.HotPath`).
+
+The free wall, grip limits on the free wall and a route are configurations of this one class: the
+parts call no private attribute of each other; the hold policy and grip strength act through their
+hooks at fixed points of the tick.
+
+One control tick (at the simulation's control period):
+
+0. the hold policy's :meth:`~wallclimb.control.holds.HoldPolicy.before_tick` (a route aims its reaching
+   limbs), then grip strength judges every grip's load (breaking the over-loaded ones);
 
 1. advance each end effector's state machine and feed its events to the strategy manager, whose
    due actions are handed back to the state machines;
@@ -10,7 +33,7 @@ One control tick (at :attr:`ClimbController.control_dt_s`):
    it had; Swinging: swinging pose, likewise with ``swing_ramp``; Reached / Gave-Up: the current
    pose, i.e. damping only); compliant Holding: while two or more effectors grip, the springs of
    the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``), and while exactly
-   two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``; :mod:`wallclimb.simulation.effort_shaping`);
+   two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``; :mod:`wallclimb.control.effort_shaping`);
 4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
    body (with the strategy's ``release_ramp`` > 0, a grip whose release a rule has announced is
    unloaded first, also in ``effort_shaping``), and the touch-wall Jacobian-transpose torques of
@@ -31,57 +54,25 @@ from wallclimb.climbing.poses import LimbPoses, resolve_poses
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
 from wallclimb.control import touch_wall
-from wallclimb.control.gravity import GravityCompensation
+from wallclimb.control.effort_shaping import EffortShaping
+from wallclimb.control.grip_strength import GripStrength
 from wallclimb.control.grips import Grips
+from wallclimb.control.holds import HoldPolicy, WallHolds
 from wallclimb.control.hotpath import HotPath
+from wallclimb.control.limb_sensor import LimbObserver
+from wallclimb.control.move_ramp import MoveRamp, minimum_jerk
 from wallclimb.control.pd import SPRING_BOUNDS, PdTargets, PoseTarget
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
-from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
-from wallclimb.model.climber import ClimberModel, EffectorIndex
-from wallclimb.simulation.effort_shaping import EffortShaping
-from wallclimb.simulation.move_ramp import MoveRamp, minimum_jerk
+from wallclimb.control.touch_wall import TouchWallGains
+from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
 
 S = EndEffectorState
 POSE_KINDS = ("swing", "hold")
 
 
-class _LimbSensor:
-    """:class:`~wallclimb.climbing.fsm.LimbSensor` over live MuJoCo data.
-
-    The controller fills :attr:`cached` with this tick's pose metric (all eight computed in one call
-    into the C hot path) and :attr:`touching` with whether the effector's geom touches the wall.
-    """
-
-    def __init__(
-        self, data: mujoco.MjData, climber: ClimberModel, effector: EffectorIndex, metrics: dict[str, PoseMetric]
-    ):
-        self._data = data
-        self._metrics = metrics
-        self.cached: tuple[str, float] | None = None
-        self.touching = False
-
-    def pose_error(self, kind: str) -> float:
-        cached = self.cached
-        if cached is not None and cached[0] == kind:
-            return cached[1]
-        return self._metrics[kind](self._data.xquat)
-
-    def touching_wall(self) -> bool:
-        return self.touching
-
-
-def wall_contacts(data: mujoco.MjData, wall_geom: int) -> set[int]:
-    """Geoms in real contact with the wall now."""
-    if data.ncon == 0:
-        return set()
-    g = data.contact.geom
-    pairs = g[(g[:, 0] == wall_geom) | (g[:, 1] == wall_geom)]
-    return set((pairs.sum(axis=1) - wall_geom).tolist())
-
-
 class ClimbController:
-    """Runs the paper's controller on a :class:`ClimberModel` and its ``MjData``."""
+    """Runs the paper's controller on a :class:`ClimberModel` and its ``MjData`` (see the module docstring)."""
 
     def __init__(
         self,
@@ -89,6 +80,8 @@ class ClimbController:
         data: mujoco.MjData,
         strategy: Strategy,
         poses: Mapping[str, LimbPoses] | None = None,
+        holds: HoldPolicy | None = None,
+        grip_strength: bool = False,
         touch_gains: TouchWallGains | None = None,
         support_gains: SupportGains | None = None,
         trunk_target_rad: Mapping[str, float] | None = None,
@@ -100,6 +93,10 @@ class ClimbController:
     ) -> None:
         """Set up the controller on ``data`` (call :meth:`start` next).
 
+        ``holds``: the hold policy (``None``: :class:`~wallclimb.control.holds.WallHolds`, the free wall);
+        ``grip_strength``: grips hold only what their holds carry (:class:`GripStrength`); ``support_gains``
+        ``None``: the hold policy's own (a route: the least-norm split), else the effort solve.
+
         ``effort_shaping`` switches compliant Holding (``holding_spring_bounds``, default
         :data:`~wallclimb.control.pd.HOLDING_SPRING_BOUNDS`, and ``trunk_spring_bounds``, default
         :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_BOUNDS`, with ``trunk_damping_bounds``, default
@@ -107,42 +104,47 @@ class ClimbController:
         ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
         split (route mode, whose constants were tuned on the paper's springs and step).
         Effort shaping also turns on the strategy's ``hang_m`` and ``release_ramp``
-        (:class:`~wallclimb.simulation.effort_shaping.EffortShaping`).
+        (:class:`~wallclimb.control.effort_shaping.EffortShaping`).
         """
         self.climber = climber
         self.data = data
         self.strategy = strategy
+        self.holds: HoldPolicy = WallHolds() if holds is None else holds
+        """The hold policy (:mod:`wallclimb.control.holds`)."""
+        self.weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self.poses = dict(poses or resolve_poses(strategy.poses))
         self.manager = StrategyManager(strategy)
         self.fsms = [EndEffectorStateMachine(e.name, strategy.timing(e.name), data.time) for e in climber.effectors]
         self.grips = Grips(climber)
-        self.gravity = GravityCompensation(climber)
-        self.touch = TouchWallControl(climber, touch_gains)
-        self.support = GripSupport(climber, support_gains)
+        self.touch = self.holds.touch_law(climber, touch_gains)
+        """The reaching force law (the hold policy's)."""
+        self.support = GripSupport(climber, support_gains or self.holds.support_gains)
         self.pd = PdTargets(climber, data, SPRING_BOUNDS if spring_bounds is None else spring_bounds)
         m = climber.model
         base = data.qpos.copy()
         self._base_qpos = base
         self._pose_targets: list[dict[str, PoseTarget]] = []
-        self._metrics: list[dict[str, PoseMetric]] = []
+        self.metrics: list[dict[str, PoseMetric]] = []
+        """Each effector's pose metrics, ``swing`` and ``hold``."""
         for e in climber.effectors:
             lp = self.poses[e.name]
             self._pose_targets.append({k: self.pd.pose(m, e.chain, lp.pose(k)) for k in POSE_KINDS})
-            self._metrics.append({k: PoseMetric(e, relative_orientations(m, base, e, lp.pose(k))) for k in POSE_KINDS})
-        self._sensors = [
-            _LimbSensor(data, climber, e, mt) for e, mt in zip(climber.effectors, self._metrics, strict=True)
-        ]
+            self.metrics.append({k: PoseMetric(e, relative_orientations(m, base, e, lp.pose(k))) for k in POSE_KINDS})
+        self.sensors: list[LimbObserver] = [LimbObserver(data, mt) for mt in self.metrics]
+        """What each state machine observes (a hold policy may give its own)."""
         trunk = [int(a) for a in range(climber.nu) if not any(a in e.chain for e in climber.effectors)]
         self.pd.apply(self.pd.pose(m, np.array(trunk), dict(trunk_target_rad or {})))
         self.hot = HotPath(
-            climber, data, self.pd, self.support, self.touch, [mt[k] for mt in self._metrics for k in POSE_KINDS]
+            climber, data, self.pd, self.support, self.touch, [mt[k] for mt in self.metrics for k in POSE_KINDS]
         )
         self.feedforward = self.hot.feedforward
         """This tick's feed-forward torque of every actuator (N m)."""
         self.holding = np.zeros(len(climber.effectors), dtype=bool)
         self.state_codes = np.zeros(len(climber.effectors), dtype=np.int8)
-        self._reaching: list[int] = []
-        self._holding_key = tuple(bool(h) for h in self.holding)
+        self.reaching: list[int] = []
+        """Effectors in Reached or Gave-Up now."""
+        self.holding_key = tuple(bool(h) for h in self.holding)
+        """:attr:`holding` as a tuple, the grip layout's key."""
         self.events: list[tuple[float, str, str]] = []
         """Every (time, effector, event) so far."""
         self._next_pose: list[dict[str, Mapping[str, float]]] = [{} for _ in climber.effectors]
@@ -162,10 +164,13 @@ class ClimbController:
             trunk_spring_bounds,
             trunk_damping_bounds,
         )
-        """Compliant Holding, the release ramp and the hang (:mod:`wallclimb.simulation.effort_shaping`)."""
+        """Compliant Holding, the release ramp and the hang (:mod:`wallclimb.control.effort_shaping`)."""
         self.shaping.apply_hang_settings(self.holding)
         if shaping:
             self.hot.touch_bound = touch_wall.TOUCH_STRENGTH_SHARE
+        self.strength = GripStrength(self) if grip_strength else None
+        """Grip strength (:mod:`wallclimb.control.grip_strength`); ``None``: grips hold whatever they are asked."""
+        self.holds.bind(self)
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).
@@ -185,7 +190,7 @@ class ClimbController:
         m = self.climber.model
         self._pose_targets[i][kind] = self.pd.pose(m, e.chain, angles)
         metric = PoseMetric(e, relative_orientations(m, self._base_qpos, e, angles))
-        self._metrics[i][kind] = metric
+        self.metrics[i][kind] = metric
         self.hot.set_pose_metric(2 * i + POSE_KINDS.index(kind), metric)
 
     def set_pose_target(self, effector: int, kind: str, pose_rad: Mapping[str, float]) -> None:
@@ -204,6 +209,7 @@ class ClimbController:
 
     def start(self) -> None:
         """Grip all four effectors where they are, hold the current pose, fire ``start``."""
+        self.holds.on_start()
         d = self.data
         mujoco.mj_forward(self.climber.model, d)
         self.support.wall_distance_m = -float(d.subtree_com[self.climber.root_body][0])
@@ -221,11 +227,36 @@ class ClimbController:
         self.tick()
 
     def _grips_changed(self) -> None:
-        self._holding_key = tuple(bool(h) for h in self.holding)
+        if self.strength is not None:
+            self.strength.limit_support()
+        self.holding_key = tuple(bool(h) for h in self.holding)
         self.support.invalidate()
-        self.hot.set_grips(self._holding_key)
+        self.hot.set_grips(self.holding_key)
         if self.shaping.hang_m:
             self.shaping.hang_under_hands(self.holding)
+        self.holds.grips_changed(self.holding_key)
+
+    def break_grip(self, i: int, t_s: float) -> None:
+        """The grip of effector ``i`` breaks (grip strength): let go, enter Gave-Up, which reaches again."""
+        e = self.climber.effectors[i]
+        self.grips.release(self.data, e)
+        self.holding[i] = False
+        self._grips_changed()
+        fsm = self.fsms[i]
+        events = fsm.let_go(t_s)
+        self.holds.after_break(i, e, t_s)
+        self._on_enter(i, e, fsm.state)
+        self.state_codes[i] = int(fsm.state)
+        for ev in ["grip_broke", *events]:
+            self.manager.notify(f"{e.name}:{ev}", t_s)
+            self.events.append((t_s, e.name, ev))
+        self.reaching = [k for k, f in enumerate(self.fsms) if f.state.is_reaching]
+        self.hot.set_reaching(self.reaching)
+
+    def regrip(self, i: int) -> None:
+        """Effector ``i``'s grip settles where the effector is now (a foot that slid on its hold)."""
+        self.grips.hold(self.data, self.climber.effectors[i])
+        self._grips_changed()
 
     def set_timing(self, index: int, timing: LimbTiming) -> None:
         """New timings of effector ``index`` (a live edit).
@@ -249,7 +280,10 @@ class ClimbController:
         return self.shaping.enabled
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
+        """Limb ``i`` entered ``state``: its grip and PD targets follow (the hold policy's hooks around)."""
         d = self.data
+        holds = self.holds
+        holds.before_enter(i, e, state)
         self._move_ramps.pop(i, None)
         if state == S.FIXED:
             if not self.holding[i]:
@@ -260,11 +294,12 @@ class ClimbController:
         elif state == S.MOVING:
             if self._next_pose[i]:
                 self._take_pose(i, e, "hold")
-            length_s, profile = self._moving_ramp(i)
+            target = holds.moving_target(i, e, self._pose_targets[i]["hold"])
+            length_s, profile = holds.moving_ramp(i) or (self.fsms[i].timing.move_ramp, minimum_jerk)
             start = self._start_pose(e) if length_s > 0.0 else None
-            self.pd.apply(self._pose_targets[i]["hold"])
+            self.pd.apply(target)
             if start is not None:
-                self._start_move_ramp(i, start, length_s, profile)
+                self._start_move_ramp(i, start, length_s, profile, target)
         elif state == S.SWINGING:
             self.grips.release(d, e)
             self.holding[i] = False
@@ -275,9 +310,10 @@ class ClimbController:
             start = self._start_pose(e) if ramp_s > 0.0 else None
             self.pd.apply(self._pose_targets[i]["swing"])
             if start is not None:
-                self._start_move_ramp(i, start, ramp_s, minimum_jerk, "swing")
+                self._start_move_ramp(i, start, ramp_s, minimum_jerk, self._pose_targets[i]["swing"])
         elif state.is_reaching:
             self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb
+        holds.after_enter(i, e, state)
 
     def _start_pose(self, e: EffectorIndex) -> tuple[np.ndarray, list[np.ndarray]]:
         """The limb's pose now: hinge angles of its chain and its ball joints' quaternions."""
@@ -286,20 +322,16 @@ class ClimbController:
         bj = self.climber.ball_joints
         return d.actuator_length[acts].copy(), [d.qpos[bj[k].qposadr : bj[k].qposadr + 4].copy() for k in balls]
 
-    def _moving_ramp(self, i: int) -> tuple[float, Callable[[float], float]]:
-        """Length (s; 0: a step, as in the paper) and profile of limb ``i``'s ramp to its holding pose."""
-        return self.fsms[i].timing.move_ramp, minimum_jerk
-
     def _start_move_ramp(
         self,
         i: int,
         start: tuple[np.ndarray, list[np.ndarray]],
         length_s: float,
         profile: Callable[[float], float],
-        kind: str = "hold",
+        goal: PoseTarget,
     ) -> None:
-        """From ``start`` (the pose on entering) to the ``kind`` pose over ``length_s`` (Moving: ``hold``)."""
-        acts, angles, balls, quats = self._pose_targets[i][kind]
+        """From ``start`` (the pose on entering) to ``goal`` over ``length_s``."""
+        acts, angles, balls, quats = goal
         hinge = ~np.isin(acts, self._ball_actuators)
         a0, q0 = start
         ramp = MoveRamp(
@@ -322,16 +354,13 @@ class ClimbController:
             if ramp.advance(self.pd, t_s):
                 del self._move_ramps[i]
 
-    def _observe_reaching(self) -> None:
-        """Whether each reaching effector has arrived: here, real contact with the wall."""
-        touching = wall_contacts(self.data, self.climber.wall_geom)
-        for i in self._reaching:
-            self._sensors[i].touching = self.climber.effectors[i].geom in touching
-
     def tick(self) -> None:
         """One control tick (see the module docstring)."""
         d = self.data
         t = d.time
+        self.holds.before_tick(float(t))
+        if self.strength is not None:
+            self.strength.judge(float(t))
         manager = self.manager
         fsms = self.fsms
         shaping = self.shaping
@@ -342,18 +371,18 @@ class ClimbController:
         metrics: list[float] | None = None
         for i, fsm in enumerate(fsms):
             state = fsm.state
-            sensor = self._sensors[i]
+            sensor = self.sensors[i]
             sensor.cached = None
             if state is S.SWINGING or state is S.MOVING:
                 if metrics is None:
                     metrics = self.hot.pose_metrics()  # all eight at once, in C
                 k = 0 if state is S.SWINGING else 1
                 sensor.cached = (POSE_KINDS[k], metrics[2 * i + k])
-        if self._reaching:
-            self._observe_reaching()
+        if self.reaching:
+            self.holds.observe_reaching(self.reaching)
         changed = False
         for i, fsm in enumerate(fsms):
-            events = fsm.update(t, self._sensors[i])
+            events = fsm.update(t, self.sensors[i])
             if events:
                 changed = True
                 e = self.climber.effectors[i]
@@ -365,8 +394,8 @@ class ClimbController:
         if changed:
             if shaping.springs:
                 shaping.update_springs(self.holding, fsms)
-            self._reaching = [i for i, f in enumerate(fsms) if f.state.is_reaching]
-            self.hot.set_reaching(self._reaching)
+            self.reaching = [i for i, f in enumerate(fsms) if f.state.is_reaching]
+            self.hot.set_reaching(self.reaching)
             if manager.has_armed:
                 for effector_name, action in manager.due_actions(t):
                     fsms[_EFFECTOR_INDEX[effector_name]].request(action)
@@ -376,8 +405,8 @@ class ClimbController:
         if shaping.enabled and (shaping.releasing or manager.has_armed):
             shaping.unload_releasing(t, self.holding, fsms, manager)
         # Feed-forward torques (gravity compensation, grip support, touch-wall) and the PD controls,
-        # in one C call (control/hotpath.py; the Python classes are its reference).
-        self.hot.tick()
+        # in one call into the C kernel (control/hotpath.py).
+        self.hot.tick(self.holds.before_support())
 
 
 _EFFECTOR_INDEX = {"right_hand": 0, "left_hand": 1, "right_foot": 2, "left_foot": 3}

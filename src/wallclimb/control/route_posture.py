@@ -23,12 +23,12 @@ import mujoco
 import numpy as np
 
 from wallclimb.control.holding_posture import HoldingPosture
+from wallclimb.control.limb_sensor import LimbObserver
 from wallclimb.control.pd import PoseTarget
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame
-from wallclimb.simulation.controller import _LimbSensor
 
 MOVING_RAMP_S = 0.6
 """Route mode's Moving approaches the holding pose along a linear ramp of this length (a step jolts the grips)."""
@@ -43,13 +43,13 @@ POSTURE_SHARED_S = 0.25
 """Limbs entering Moving within this long of each other share one root placement (their poses fit together)."""
 
 
-class FittedSensor(_LimbSensor):
+class FittedSensor(LimbObserver):
     """A limb sensor whose Moving ends at :attr:`moved_at_s` (the fitted pose's ramp and settling), and
     whose aimed swing ends when :attr:`swing_arrived`.
 
     The paper's Moving ends when the limb's pose is near the strategy's holding pose; route mode's
     Moving goes to a pose fitted to the grips instead, so it ends on time. Likewise a hand's swing
-    aimed at its hold (:mod:`wallclimb.simulation.route_controller`) ends on arrival, not at the
+    aimed at its hold (:mod:`wallclimb.control.holds`) ends on arrival, not at the
     strategy's swing pose.
     """
 
@@ -81,7 +81,7 @@ class FittedHolding:
         self._arms_fitted = frame.angle_deg < ARMS_FITTED_BELOW_DEG
         self._shift = np.zeros(3)
         self._shift_s = -math.inf
-        self.sensors = [FittedSensor(data, climber, e, mt) for e, mt in zip(climber.effectors, metrics, strict=True)]
+        self.sensors = [FittedSensor(data, mt) for mt in metrics]
         """Each limb's sensor (its Moving ends on time)."""
 
     def applies(self, e: EffectorIndex) -> bool:
