@@ -6,7 +6,7 @@ Usage::
 
 Runs one free-wall climb and, at every control tick and for every holding hand, reads from MuJoCo's
 state alone: the hand's grip force :math:`F` (the ``connect`` equality rows of ``efc_force``,
-:func:`wallclimb.simulation.grip_forces.grip_forces`), the palm's grip point :math:`p`, the wrist's
+:class:`wallclimb.control.grip_load.GripLoad`), the palm's grip point :math:`p`, the wrist's
 and shoulder's joint anchors :math:`q` and axes :math:`a` (the wrist's hinge axis; the shoulder's
 three actuator axes :math:`R g_k`, its body frame times the actuator's gear), and the actuators'
 ``actuator_force``. The moment a joint must hold for the hand to carry :math:`F` with the limb at
@@ -38,10 +38,10 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.loader import load_strategy
+from wallclimb.control.grip_load import GripLoad
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.climber import GRAVITY_MPS2
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.grip_forces import grip_forces
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
@@ -96,9 +96,7 @@ def main() -> None:
     m, d, c = sim.model, sim.data, sim.controller
     climber = c.climber
     weight_n = climber.total_mass_kg * GRAVITY_MPS2
-    eq_effector = np.full(m.neq, -1, dtype=np.int64)
-    for i, e in enumerate(climber.effectors):
-        eq_effector[list(e.grip_eqs)] = i
+    load = GripLoad(climber)
     normal = c.support.normal
     lateral = c.support.lateral
     limit = m.actuator_forcerange[:, 1]
@@ -125,7 +123,8 @@ def main() -> None:
         if pattern == "RL--" and previous != "RL--":
             hang_starts.append(float(np.degrees(d.qpos[m.jnt_qposadr[arms[0][3]]])))
         previous = pattern
-        forces = grip_forces(d, eq_effector, len(climber.effectors))
+        load.update(d)
+        forces = load.grip_n
         for i, (w, sf, sa, jw, js) in enumerate(arms):
             if not holding[i]:
                 continue

@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 
 from _climber_helpers import fresh_model, random_qpos
+from oracles.pd import compose
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.pd import TWO_GRIP_TRUNK_DAMPING_BOUNDS, PdTargets, apply_gains, reference_scaled_gains
@@ -45,7 +46,7 @@ def test_bounded_damping_is_what_mujocos_actuators_exert() -> None:
     pd.capture(np.arange(model.nu))  # at the target: no spring
     bounded = np.arange(0, model.nu, 2)
     pd.bound_damping(bounded, np.full(len(bounded), 0.1))
-    pd.compose(np.zeros(model.nu), data.ctrl)
+    compose(pd, np.zeros(model.nu), data.ctrl)
     mujoco.mj_forward(model, data)
     limit = model.actuator_forcerange[:, 1]
     damping = -model.actuator_biasprm[:, 2] * data.actuator_velocity  # kd v, MuJoCo's velocity
@@ -55,7 +56,7 @@ def test_bounded_damping_is_what_mujocos_actuators_exert() -> None:
     assert np.sum(np.abs(damping[bounded]) > 0.1 * limit[bounded]) >= 3, "the bound never acted"
     np.testing.assert_allclose(data.actuator_force, expected, rtol=1e-7, atol=1e-7)
     pd.unbound_damping(bounded)
-    pd.compose(np.zeros(model.nu), data.ctrl)
+    compose(pd, np.zeros(model.nu), data.ctrl)
     mujoco.mj_forward(model, data)
     np.testing.assert_allclose(data.actuator_force, np.clip(-damping, -limit, limit), rtol=1e-7, atol=1e-7)
 
@@ -70,7 +71,7 @@ def test_c_hot_path_bounds_damping_like_the_python_reference() -> None:
     c.hot.tick()
     c_ctrl = d.ctrl.copy()
     py_ctrl = np.zeros_like(c_ctrl)
-    c.pd.compose(c.hot.feedforward.copy(), py_ctrl)
+    compose(c.pd, c.hot.feedforward.copy(), py_ctrl)
     np.testing.assert_allclose(c_ctrl, py_ctrl, rtol=1e-9, atol=1e-9)
     c.pd.unbound_damping(everything)
     c.hot.tick()

@@ -5,9 +5,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from oracles.effort import EffortReference
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.effort import EffortReference
 from wallclimb.simulation.simulator import ClimbSimulation
 
 

@@ -29,7 +29,7 @@ from _climber_helpers import (
     warnings_set,
     with_trunk_welded,
 )
-from wallclimb.control.gravity import GravityCompensation
+from oracles.gravity import GravityCompensation
 from wallclimb.control.pd import apply_gains, reference_scaled_gains
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.pose import set_pose

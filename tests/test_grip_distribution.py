@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from _climber_helpers import fresh_model, keyframe_data, moment_matrix
+from oracles.support import SupportOracle
 from wallclimb.control.grip_distribution import EffectorLimit
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.model.climber import ClimberModel
@@ -57,7 +58,7 @@ class _Problem:
             jp = np.zeros((3, model.nv))
             mujoco.mj_jac(model, data, jp, None, p, body)
             self.jacs.append(jp)
-        self.b = np.array(support.desired_wrench(data))
+        self.b = np.array(SupportOracle(support).desired_wrench(data))
         self.com = data.subtree_com[climber.root_body].copy()
         self.limit = model.actuator_forcerange[:, 1]
         self.weight = float(model.body_mass.sum()) * -model.opt.gravity[2]
@@ -117,7 +118,7 @@ class _Problem:
 
 
 def _solution(problem: _Problem) -> np.ndarray:
-    return np.array(problem.s.effort_forces(problem.d, problem.layout)).ravel()
+    return np.array(SupportOracle(problem.s).effort_forces(problem.d, problem.layout)).ravel()
 
 
 HOLDING = [(True, True, True, True), (False, True, True, True), (True, True, False, True), (False, False, True, True)]

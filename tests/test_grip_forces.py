@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from _climber_helpers import fresh_model, keyframe_data
+from oracles.grip_forces import grip_forces
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.grip_forces import AVERAGE_WINDOW_S, grip_forces
+from wallclimb.simulation.grip_forces import AVERAGE_WINDOW_S
 from wallclimb.simulation.simulator import ClimbSimulation
 
 

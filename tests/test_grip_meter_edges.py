@@ -7,9 +7,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from oracles.grip_forces import grip_forces
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.grip_forces import GripForceMeter, grip_forces
+from wallclimb.simulation.grip_forces import GripForceMeter
 from wallclimb.simulation.simulator import ClimbSimulation
 
 

@@ -16,11 +16,12 @@ import re
 import numpy as np
 import pytest
 
+from oracles.grip_forces import grip_forces
+from oracles.support import SupportOracle
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.errors import StrategyError
 from wallclimb.model.climber import GRAVITY_MPS2
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.grip_forces import grip_forces
 from wallclimb.simulation.simulator import ClimbSimulation
 
 SECONDS = 3.2
@@ -91,7 +92,8 @@ def test_the_hot_path_solves_the_hang_like_its_python_reference() -> None:
             np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-6, atol=1e-6, err_msg=key)
         c.support.hands_only_effort_weight = 0.0
         c.support.invalidate()
-        off = c.support.torques(d, c.holding), c.support.grip_force.copy()
+        oracle = SupportOracle(c.support, c.hot.caps_n)
+        off = oracle.torques(d, c.holding), oracle.grip_force.copy()
         c.support.hands_only_effort_weight = 1e4
         c.support.invalidate()
         assert np.abs(off[1][:2] - c_out["grip"][:2]).max() > 10.0  # N: the weight moves the split

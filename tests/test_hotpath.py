@@ -1,6 +1,6 @@
 """The C hot path (``control/_hotpath.c``) equals the Python reference classes, which the other
 tests check against MuJoCo itself (mj_jac, mj_jacSite, mj_rne, mju_subQuat), and the PD targets'
-ramps equal ``MoveRamp.advance_reference`` (which tests/test_move_ramp.py checks against the pose).
+ramps equal the numpy ramp of ``oracles/move_ramp.py`` (which tests/test_move_ramp.py checks against the pose).
 
 Checked on live climbing states: several instants of a crosswise climb, so that Fixed, Moving,
 Swinging and Reached / Gave-Up limbs, two to four grips and the touch-wall force all occur.
@@ -13,13 +13,18 @@ import numpy as np
 import pytest
 
 from conftest import per_mutant
+from oracles.gravity import GravityCompensation
+from oracles.move_ramp import advance as advance_reference
+from oracles.pd import compose
+from oracles.pose_metric import pose_metric
+from oracles.support import SupportOracle
+from oracles.touch_wall import TouchWallOracle, strength_scale
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
-from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.move_ramp import MoveRamp, linear, minimum_jerk
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.support import SupportGains
-from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE, strength_scale
+from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -62,20 +67,21 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     hot = c.hot
     # Pose metrics.
     c_metrics = np.array(hot.pose_metrics())
-    py_metrics = np.array([mt[k](d.xquat) for mt in c.metrics for k in ("swing", "hold")])
+    py_metrics = np.array([pose_metric(mt[k], d.xquat) for mt in c.metrics for k in ("swing", "hold")])
     # Feed-forward and controls, from the same state.
     ctrl_before = d.ctrl.copy()
     hot.tick()
     c_ff = hot.feedforward.copy()
     c_ctrl = d.ctrl.copy()
     c_grip = hot.grip_force.copy()
-    py_ff = GravityCompensation(c.climber).limb_torques(d).copy() + c.support.torques(d, c.holding)
+    support = SupportOracle(c.support, hot.caps_n)
+    py_ff = GravityCompensation(c.climber).limb_torques(d).copy() + support.torques(d, c.holding)
     for i, f in enumerate(c.fsms):
         if f.state.is_reaching:
             e = c.climber.effectors[i]
-            py_ff[e.chain] += c.touch.torques(d, e, hot.touch_bound)
+            py_ff[e.chain] += TouchWallOracle(c.touch).torques(d, e, hot.touch_bound)
     py_ctrl = np.zeros_like(c_ctrl)
-    c.pd.compose(py_ff, py_ctrl)
+    compose(c.pd, py_ff, py_ctrl)
     d.ctrl[:] = ctrl_before
     spring = c_ctrl - d.actuator_length - c_ff / c.pd.kp
     clipped = np.abs(spring) >= c.pd.spring_max * (1 - 1e-9)
@@ -83,7 +89,7 @@ def _compare(sim: ClimbSimulation) -> tuple[dict[str, np.ndarray], dict[str, np.
     bound = hot._h.sweeps > 0
     return (
         {"metrics": c_metrics, "ff": c_ff, "ctrl": c_ctrl, "grip": c_grip, "clipped": clipped, "bound": bound},
-        {"metrics": py_metrics, "ff": py_ff, "ctrl": py_ctrl, "grip": c.support.grip_force.copy()},
+        {"metrics": py_metrics, "ff": py_ff, "ctrl": py_ctrl, "grip": support.grip_force.copy()},
     )
 
 
@@ -203,7 +209,7 @@ def test_every_limb_reaching_at_once() -> None:
 def test_touch_bound_in_c_equals_python_reference_while_climbing() -> None:
     """Eq. 3's force and its strength bound, computed in C, on the live ticks of a crosswise climb where it
     scales a reaching limb's force: the feed-forward and the controls equal the Python reference
-    (``TouchWallControl.torques(..., bound)``: ``mj_applyFT``'s torques and ``strength_scale``), and the
+    (``TouchWallOracle.torques(..., bound)``: ``mj_applyFT``'s torques and ``strength_scale``), and the
     factor C reports is the reference's own ``strength_scale`` of the unscaled force."""
     sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=1.1))
     c, d, m = sim.controller, sim.data, sim.model
@@ -219,13 +225,17 @@ def test_touch_bound_in_c_equals_python_reference_while_climbing() -> None:
         for k, i in enumerate(reaching):
             e = c.climber.effectors[i]
             qfrc = np.zeros(m.nv)
-            mujoco.mj_applyFT(m, d, c.touch.force(d, e), np.zeros(3), d.site_xpos[e.site], e.body, qfrc)
+            mujoco.mj_applyFT(
+                m, d, TouchWallOracle(c.touch).force(d, e), np.zeros(3), d.site_xpos[e.site], e.body, qfrc
+            )
             tau = c.climber.dof_to_actuator[e.chain] @ qfrc[6:]
             damping = m.actuator_biasprm[e.chain, 2] * d.actuator_velocity[e.chain]
             s = strength_scale(tau, damping, m.actuator_forcerange[e.chain, 1], TOUCH_STRENGTH_SHARE)
             assert hot.touch_scale[k] == pytest.approx(s, rel=1e-9, abs=1e-12)
             # Eq. 3's force, computed in C, is the reference's (mj_objectVelocity), times the factor.
-            np.testing.assert_allclose(hot.touch_forces[k], s * c.touch.force(d, e), rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(
+                hot.touch_forces[k], s * TouchWallOracle(c.touch).force(d, e), rtol=1e-9, atol=1e-9
+            )
             np.testing.assert_array_equal(hot.touch_points[k], d.site_xpos[e.site])
             bounded += s < 1.0
             unbounded += s == 1.0
@@ -234,19 +244,19 @@ def test_touch_bound_in_c_equals_python_reference_while_climbing() -> None:
 
 # --------------------------------------------------------------------------- the PD targets' ramps
 def _ramp_outputs(ramp: MoveRamp, pd: PdTargets, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(angle, quat) after the C ``advance`` and after the numpy ``advance_reference``, from the same targets."""
+    """(angle, quat) after the C ``advance`` and after the numpy ramp (``oracles/move_ramp.py``), same targets."""
     angle, quat = pd.angle.copy(), pd.quat.copy()
     done_c = ramp.advance(pd, t_s)
     c_out = pd.angle.copy(), pd.quat.copy()
     pd.angle[:], pd.quat[:] = angle, quat
-    done_py = ramp.advance_reference(pd, t_s)
+    done_py = advance_reference(ramp, pd, t_s)
     assert done_c == done_py
     return (*c_out, pd.angle.copy(), pd.quat.copy())
 
 
 def test_move_ramps_in_c_equal_python_reference_while_climbing() -> None:
     """Every Moving and Swinging ramp of a crosswise climb's first 2.5 s, at every tick: C's targets
-    are numpy's (``MoveRamp.advance_reference``) to rounding."""
+    are numpy's (``oracles/move_ramp.py``) to rounding."""
     sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=2.5))
     c = sim.controller
     compared = moved = 0

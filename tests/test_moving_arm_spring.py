@@ -18,13 +18,13 @@ import numpy as np
 import pytest
 
 from _spring_probe import springs
+from oracles.grip_forces import grip_forces
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.errors import StrategyError
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.climber import GRAVITY_MPS2
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.grip_forces import grip_forces
 from wallclimb.simulation.simulator import ClimbSimulation
 
 ARM_KEYS = re.compile(r"(moving|hang)_arm_spring = [0-9.]+")

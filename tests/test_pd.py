@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from _climber_helpers import axis_angle_quat, fresh_model, keyframe_data, quat_mul, random_qpos, rotation_vector
+from oracles.pd import compose
 from wallclimb.control.pd import PdTargets, apply_gains, joint_masses_kg, reference_scaled_gains
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.skeleton import HINGES
@@ -121,11 +122,11 @@ def test_compose_emulates_a_feedforward_torque() -> None:
     rng = np.random.default_rng(7)
     limit = model.actuator_forcerange[:, 1]
     ff = rng.uniform(-0.5, 0.5, model.nu) * limit
-    pd.compose(ff, data.ctrl)
+    compose(pd, ff, data.ctrl)
     mujoco.mj_forward(model, data)
     np.testing.assert_allclose(data.actuator_force, ff, rtol=1e-7, atol=1e-9)
     # Beyond the strength the total joint torque is clamped.
-    pd.compose(3.0 * limit, data.ctrl)
+    compose(pd, 3.0 * limit, data.ctrl)
     mujoco.mj_forward(model, data)
     np.testing.assert_allclose(data.actuator_force, limit)
 
@@ -152,7 +153,7 @@ def test_pd_targets_drive_each_joint_to_its_target_pose(seed: int) -> None:
     angles = {h.name: float(rng.uniform(*np.radians(h.range_deg))) for h in HINGES}
     pd = PdTargets(ClimberModel(model), data)
     pd.apply(pd.pose(model, np.arange(model.nu), angles))
-    pd.compose(np.zeros(model.nu), data.ctrl)
+    compose(pd, np.zeros(model.nu), data.ctrl)
     mujoco.mj_forward(model, data)
     expected = np.zeros(model.nu)
     for a in range(model.nu):
@@ -211,7 +212,7 @@ def test_spring_bound_caps_the_pd_spring_at_a_fraction_of_strength() -> None:
     pd.apply(pd.pose(model, np.array([model.actuator(n).id for n in angles]), angles))
     limit = model.actuator_forcerange[:, 1]
     ff = np.full(model.nu, 0.1) * limit
-    pd.compose(ff, data.ctrl)
+    compose(pd, ff, data.ctrl)
     data.qvel[:] = 0.0
     mujoco.mj_forward(model, data)
     for name, alpha in bounds.items():
@@ -264,7 +265,7 @@ def test_following_joints_get_damping_only_and_captured_ones_hold() -> None:
     data.qpos[:] = random_qpos(model, np.random.default_rng(3), max_ball_angle_rad=0.4)
     mujoco.mj_forward(model, data)
     zero = np.zeros(model.nu)
-    pd.compose(zero, data.ctrl)
+    compose(pd, zero, data.ctrl)
     others = np.setdiff1d(everything, arm)
     # Following: no pull, the control is the actuator's current length (its force is damping only).
     np.testing.assert_allclose(data.ctrl[others], data.actuator_length[others], atol=1e-12)
@@ -282,7 +283,7 @@ def test_following_joints_get_damping_only_and_captured_ones_hold() -> None:
         assert np.linalg.norm(err) > 0.05
     # And following again: the arm lets go too.
     pd.follow(arm, True)
-    pd.compose(zero, data.ctrl)
+    compose(pd, zero, data.ctrl)
     np.testing.assert_allclose(data.ctrl, data.actuator_length, atol=1e-12)
 
 
@@ -300,7 +301,7 @@ def test_applying_a_pose_to_one_limb_leaves_a_following_limb_following() -> None
     pd.apply(pd.pose(model, leg, {"right_knee_flex": 1.0, "right_hip_flex": 0.5}))
     data.qpos[:] = random_qpos(model, np.random.default_rng(8), max_ball_angle_rad=0.4)
     mujoco.mj_forward(model, data)
-    pd.compose(np.zeros(model.nu), data.ctrl)
+    compose(pd, np.zeros(model.nu), data.ctrl)
     np.testing.assert_allclose(data.ctrl[arm], data.actuator_length[arm], atol=1e-12)
     knee = model.actuator("right_knee_flex").id
     assert data.ctrl[knee] == pytest.approx(1.0)

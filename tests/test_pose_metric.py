@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from _climber_helpers import axis_angle_quat, fresh_model, quat_mul, random_unit_quat
+from oracles.pose_metric import pose_metric
 from wallclimb.climbing.poses import resolve_poses
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.model.climber import ClimberModel
@@ -43,7 +44,7 @@ def _setup(effector: str, kind: str = "hold") -> tuple[mujoco.MjModel, np.ndarra
 @pytest.mark.parametrize("kind", ["swing", "hold"])
 def test_zero_at_the_desired_pose(effector: str, kind: str) -> None:
     model, desired, metric, _ = _setup(effector, kind)
-    assert metric(_xquat(model, desired)) == pytest.approx(0.0, abs=1e-6)
+    assert pose_metric(metric, _xquat(model, desired)) == pytest.approx(0.0, abs=1e-6)
 
 
 @pytest.mark.parametrize("effector", EFFECTORS)
@@ -58,21 +59,21 @@ def test_equals_the_angle_one_joint_is_turned_by(effector: str, angle_deg: float
     adr = model.jnt_qposadr[ball]
     turned = desired.copy()
     turned[adr : adr + 4] = quat_mul(desired[adr : adr + 4], axis_angle_quat(rng.normal(size=3), angle))
-    assert metric(_xquat(model, turned)) == pytest.approx(angle, rel=1e-6)
+    assert pose_metric(metric, _xquat(model, turned)) == pytest.approx(angle, rel=1e-6)
     # Hinge (elbow / knee): every part beyond it turns by exactly `angle` relative to the parent.
     hinge = model.joint(f"{side}_{'elbow' if part == 'hand' else 'knee'}").id
     bent = desired.copy()
     hi = model.jnt_range[hinge][1]
     q = bent[model.jnt_qposadr[hinge]]
     bent[model.jnt_qposadr[hinge]] = q + angle if q + angle <= hi else q - angle
-    assert metric(_xquat(model, bent)) == pytest.approx(angle, rel=1e-6)
+    assert pose_metric(metric, _xquat(model, bent)) == pytest.approx(angle, rel=1e-6)
     # The distal joint (wrist / ankle) alone: only the hand or foot is off, by `angle`.
     distal = model.joint(f"{side}_{'wrist' if part == 'hand' else 'ankle'}").id
     tipped = desired.copy()
     hi = model.jnt_range[distal][1]
     q = tipped[model.jnt_qposadr[distal]]
     tipped[model.jnt_qposadr[distal]] = q + angle if q + angle <= hi else q - angle
-    assert metric(_xquat(model, tipped)) == pytest.approx(angle, rel=1e-6)
+    assert pose_metric(metric, _xquat(model, tipped)) == pytest.approx(angle, rel=1e-6)
 
 
 @pytest.mark.parametrize("effector", EFFECTORS)
@@ -83,14 +84,14 @@ def test_invariant_to_the_parent_world_orientation(effector: str) -> None:
     off = desired.copy()
     knee_or_elbow = model.joint(f"{effector.split('_')[0]}_{'elbow' if effector.endswith('hand') else 'knee'}").id
     off[model.jnt_qposadr[knee_or_elbow]] += 0.3
-    reference = metric(_xquat(model, off))
+    reference = pose_metric(metric, _xquat(model, off))
     for _ in range(3):
         moved = off.copy()
         moved[0:3] += rng.normal(size=3)
         moved[3:7] = random_unit_quat(rng)  # root orientation
         spine = model.jnt_qposadr[model.joint("spine").id]
         moved[spine : spine + 4] = axis_angle_quat(rng.normal(size=3), 0.4)  # trunk above the arms
-        assert metric(_xquat(model, moved)) == pytest.approx(reference, rel=1e-9, abs=1e-9)
+        assert pose_metric(metric, _xquat(model, moved)) == pytest.approx(reference, rel=1e-9, abs=1e-9)
     assert reference == pytest.approx(0.3, rel=1e-6)
 
 
@@ -99,7 +100,7 @@ def test_other_limbs_do_not_count() -> None:
     other = desired.copy()
     for joint in ("left_elbow", "right_knee", "left_knee"):
         other[model.jnt_qposadr[model.joint(joint).id]] += 0.5
-    assert metric(_xquat(model, other)) == pytest.approx(0.0, abs=1e-6)
+    assert pose_metric(metric, _xquat(model, other)) == pytest.approx(0.0, abs=1e-6)
 
 
 def test_quaternion_product_is_mujocos() -> None:
@@ -128,7 +129,7 @@ def test_desired_orientations_from_any_base_pose(effector: str) -> None:
     metric = PoseMetric(e, relative_orientations(model, base, e, pose))
     desired = base.copy()
     set_pose(model, desired, pose)
-    assert metric(_xquat(model, desired)) == pytest.approx(0.0, abs=1e-6)
+    assert pose_metric(metric, _xquat(model, desired)) == pytest.approx(0.0, abs=1e-6)
     knee_or_elbow = model.joint(f"{effector.split('_')[0]}_{'elbow' if effector.endswith('hand') else 'knee'}").id
     desired[model.jnt_qposadr[knee_or_elbow]] -= 0.25
-    assert metric(_xquat(model, desired)) == pytest.approx(0.25, rel=1e-6)
+    assert pose_metric(metric, _xquat(model, desired)) == pytest.approx(0.25, rel=1e-6)

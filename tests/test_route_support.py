@@ -6,6 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from oracles.support import SupportOracle
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
@@ -40,9 +41,9 @@ def test_a_foot_the_split_would_ask_to_pull_is_left_out_and_the_others_still_car
     mu = _friction(rc)
     support = sim.controller.support
     # Ask for the centre of mass 0.6 m behind the face: the split pulls the body hard towards the wall.
-    support.wall_distance_m = -0.6
+    sim.controller.hot.set_wall_distance(-0.6)
     full = (True, True, True, True)
-    b = support.desired_wrench(d)
+    b = SupportOracle(support).desired_wrench(d)
     com = d.subtree_com[sim.climber.root_body].tolist()
     layout = support.layout(full)
     assert layout is not None
@@ -84,6 +85,6 @@ def test_with_the_body_at_its_start_distance_no_foot_is_left_out() -> None:
     mujoco.mj_forward(sim.model, sim.data)
     full = (True, True, True, True)
     # Ask for the body farther from the wall than it is: every foot pushes.
-    sim.controller.support.wall_distance_m = 0.6
+    sim.controller.hot.set_wall_distance(0.6)
     frame = rc.setup.frame
     assert rc.one_sided.active(sim.data, full, frame.normal, frame.up, _friction(rc)) == full

@@ -29,6 +29,7 @@ from _climber_helpers import (
     quat_mul,
     rotation_vector,
 )
+from oracles.support import SupportOracle
 from wallclimb.climbing.strategy import Rule, Strategy
 from wallclimb.control.support import GripSupport, SupportGains
 from wallclimb.model.climber import ClimberModel
@@ -120,7 +121,8 @@ def test_grip_forces_solve_the_wrench_equations_and_torques_emulate_them(holding
     support = GripSupport(climber, GAINS, wall_distance_m=0.31)
     line_y = 0.02
     support.line_y_m = line_y
-    tau = support.torques(data, np.array(holding)).copy()
+    oracle = SupportOracle(support)
+    tau = oracle.torques(data, np.array(holding)).copy()
     b = _expected_wrench(model, data, 0.31, line_y)
     # Independent solution: every gripping point of every holding effector, with the documented weights.
     points, sites, weights, owner = [], [], [], []
@@ -143,9 +145,9 @@ def test_grip_forces_solve_the_wrench_equations_and_torques_emulate_them(holding
     for k, fp in zip(owner, f, strict=True):
         expected_grip[k] += fp
     # (tolerance: the implementation regularises its normal equations by 1e-6)
-    np.testing.assert_allclose(support.grip_force, expected_grip, rtol=1e-4, atol=1e-3)
+    np.testing.assert_allclose(oracle.grip_force, expected_grip, rtol=1e-4, atol=1e-3)
     # ... carry the weight plus the posture force ...
-    np.testing.assert_allclose(support.grip_force.sum(axis=0), b[:3], rtol=1e-6, atol=1e-4)
+    np.testing.assert_allclose(oracle.grip_force.sum(axis=0), b[:3], rtol=1e-6, atol=1e-4)
     # ... and the joint torques are the Jacobian transpose (mj_jac at the grip point, on the effector's
     # body) of the reactions -f at each point.
     moment = moment_matrix(model, data)
@@ -163,8 +165,9 @@ def test_no_grip_no_support() -> None:
     model, data = _perturbed_keyframe(3)
     climber = ClimberModel(model)
     support = GripSupport(climber, GAINS)
-    np.testing.assert_array_equal(support.torques(data, np.zeros(4, dtype=bool)), 0.0)
-    np.testing.assert_array_equal(support.grip_force, 0.0)
+    oracle = SupportOracle(support)
+    np.testing.assert_array_equal(oracle.torques(data, np.zeros(4, dtype=bool)), 0.0)
+    np.testing.assert_array_equal(oracle.grip_force, 0.0)
 
 
 def test_body_stays_near_its_start_pose_on_four_grips() -> None:

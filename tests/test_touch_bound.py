@@ -10,9 +10,10 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from oracles.touch_wall import strength_scale
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
-from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE, strength_scale
+from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 

@@ -27,7 +27,8 @@ from _climber_helpers import (
     warnings_set,
     with_trunk_welded,
 )
-from wallclimb.control.gravity import GravityCompensation
+from oracles.gravity import GravityCompensation
+from oracles.touch_wall import TouchWallOracle
 from wallclimb.control.pd import apply_gains, reference_scaled_gains
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
 from wallclimb.model.climber import ClimberModel
@@ -71,7 +72,7 @@ def test_eq3_force_against_finite_differences(seed: int) -> None:
     rng = np.random.default_rng(seed)
     data = _random_state_in_front_of_the_wall(model, rng)
     climber = ClimberModel(model)
-    touch = TouchWallControl(climber, GAINS)
+    touch = TouchWallOracle(TouchWallControl(climber, GAINS))
     for e in climber.effectors:
         p = data.site_xpos[e.site].copy()
         wall_point = np.array([0.0, p[1], p[2]])
@@ -94,7 +95,7 @@ def test_eq3_at_rest_points_straight_at_the_wall(effector: str) -> None:
         data.qvel[:] = 0.0
         mujoco.mj_forward(model, data)
         distance = -data.site_xpos[e.site][0]
-        force = TouchWallControl(climber, GAINS).force(data, e)
+        force = TouchWallOracle(TouchWallControl(climber, GAINS)).force(data, e)
         np.testing.assert_allclose(force[1:], 0.0, atol=1e-9)
         np.testing.assert_allclose(force[0], GAINS.kp_per_kg * _limb_mass(model, effector) * distance, rtol=1e-9)
         assert force[0] > 0  # towards the wall (+x)
@@ -111,7 +112,7 @@ def test_target_stays_on_the_wall_face() -> None:
     e = climber.effector("left_foot")
     z = data.site_xpos[e.site][2]
     assert z < -0.05
-    force = TouchWallControl(climber, GAINS).force(data, e)
+    force = TouchWallOracle(TouchWallControl(climber, GAINS)).force(data, e)
     kp = GAINS.kp_per_kg * _limb_mass(model, "left_foot")
     assert force[2] >= kp * (0.0 - z) - 1e-9  # pulled up at least to the wall's bottom edge (z = 0)
     assert force[0] > 0
@@ -133,7 +134,7 @@ def test_target_is_clamped_to_the_face_beside_and_above_the_wall(axis: int, side
     mujoco.mj_forward(model, data)
     p = data.site_xpos[e.site].copy()
     assert side * (p[axis] - edge) == pytest.approx(0.3)
-    force = TouchWallControl(climber, GAINS).force(data, e)
+    force = TouchWallOracle(TouchWallControl(climber, GAINS)).force(data, e)
     target = p + force / (GAINS.kp_per_kg * _limb_mass(model, "right_hand"))  # at rest: F = kp (target - p)
     assert target[0] == pytest.approx(centre[0] - half[0], abs=1e-9)  # on the face
     # on the face's extent, within 10 cm of its edge
@@ -149,7 +150,7 @@ def test_touch_torques_are_jt_of_the_eq3_force(seed: int) -> None:
     rng = np.random.default_rng(100 + seed)
     data = _random_state_in_front_of_the_wall(model, rng)
     climber = ClimberModel(model)
-    touch = TouchWallControl(climber, GAINS)
+    touch = TouchWallOracle(TouchWallControl(climber, GAINS))
     moment = moment_matrix(model, data)
     for e in climber.effectors:
         force = touch.force(data, e)
@@ -183,7 +184,7 @@ def _reach_for_wall(effector: str, gap_m: float, touch_on: bool, seconds: float 
     mujoco.mj_forward(model, data)
     gap = mujoco.mj_geomDistance(model, data, e.geom, climber.wall_geom, 1.0, None)
     gravity = GravityCompensation(climber)
-    touch = TouchWallControl(climber, GAINS)
+    touch = TouchWallOracle(TouchWallControl(climber, GAINS))
     kp = model.actuator_gainprm[:, 0]
     hold = data.actuator_length.copy()  # the rest of the body: PD to its start pose
     for _ in range(round(seconds / model.opt.timestep)):

@@ -11,7 +11,8 @@
  *                                           strength bound s of touch_wall.strength_scale (1 without it)
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
  * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
- * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in control/*.py.
+ * Jacobians (mj_jac, mj_jacSite) and mj_rne, through the numpy oracles in tests/oracles/. This file is the
+ * only implementation of these laws; control/kernel.py is its binding.
  */
 #include <math.h>
 #include <stddef.h>
@@ -87,7 +88,7 @@ typedef struct {
   double* feedforward;         /* nu */
   double* grip_force;          /* neff x 3 */
   double* wrench;              /* 6 */
-  /* effort-optimal distribution (control/grip_distribution.py is the reference) */
+  /* effort-optimal distribution (control/grip_distribution.py; oracle tests/oracles/grip_distribution.py) */
   int distribution;            /* 0: least-norm (wc_support), 1: effort (wc_distribute) */
   const double* inv_limit;     /* nu: 1 / strength */
   const double* wrench_weights;/* 6: (priority / scale)^2 */
@@ -100,14 +101,14 @@ typedef struct {
   const double* caps;          /* neff: magnitude cap, N (inf: none) */
   double* point_force;         /* out: npoints x 3 */
   int sweeps;                  /* out: rows the active set took in during the last solve */
-  /* touch-wall strength bound (touch_wall.strength_scale is the reference) */
+  /* touch-wall strength bound (oracle: tests/oracles/touch_wall.py, strength_scale) */
   int touch_bounded;           /* 0: Eq. 3 as is */
   double touch_fraction;       /* f: share of each chain joint's strength the force may need */
   const double* actuator_velocity; /* live */
   const double* bias_velocity; /* nu: biasprm[:, 2] = -kd, so the damping torque is bias_velocity * v */
   const double* limit;         /* nu: strength, N m */
   double* touch_scale;         /* out: ntouch, the factor s applied to each touch force */
-  /* touch-wall force, Eq. 3 (touch_wall.TouchWallControl.force is the reference) */
+  /* touch-wall force, Eq. 3 (oracle: tests/oracles/touch_wall.py) */
   const double* site_xpos;     /* live, nsite x 3 */
   const int* touch_effector;   /* ntouch: effector of each touch force (set by Python with the reaching set) */
   const int* effector_site;    /* neff */
@@ -116,7 +117,7 @@ typedef struct {
   const double* touch_kp;      /* neff: N/m */
   const double* touch_kd;      /* neff: N s/m */
   double y_min, y_max, z_min, z_max; /* the wall face's extent, less its margin */
-  int touch_given;             /* 1: touch_points / touch_forces were set by Python (another force law) */
+  const unsigned char* touch_given; /* ntouch: 1 where Python set touch_points / touch_forces (another force law) */
   const double* damping_max;   /* nu: bound of the damping torque kd |v|, N m (inf: none; PdTargets.damping_max) */
   int nv;
   const double* qvel;          /* live, nv */
@@ -333,7 +334,7 @@ static void add_row(wc_rows* R, const wc_hot* h, const double* L, int e, const d
 
 /* Effort-optimal grip forces: min alpha sum_i ((tau_g,i - g_i . f) / tau_max,i)^2 + |W (A f - b)|^2 + sum_k rho/w_k |f_k|^2
  * subject to C f <= d (linear rows, then cutting planes of the magnitude caps); Cholesky for the
- * unconstrained optimum, a dual active set for the rows. grip_distribution.solve is the reference. */
+ * unconstrained optimum, a dual active set for the rows. Oracle: tests/oracles/grip_distribution.py, solve. */
 void wc_distribute(wc_hot* h) {
   memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
   h->sweeps = 0;
@@ -502,7 +503,7 @@ void wc_touch(wc_hot* h) {
     const unsigned char* mask = h->touch_mask + h->nu * k;
     double* p = h->touch_points + 3 * k;
     double* f = h->touch_forces + 3 * k;
-    if (!h->touch_given) touch_force(h, h->touch_effector[k], p, f);
+    if (!h->touch_given[k]) touch_force(h, h->touch_effector[k], p, f);
     for (int i = 0; i < h->nu; i++) {
       if (!mask[i]) continue;
       tau[i] = axis_moment(h, i, p, f); /* J^T F on the chain */
@@ -599,7 +600,7 @@ void wc_tick(wc_hot* h) {
   wc_compose(h);
 }
 
-/* Effort of one control tick (simulation/effort.py is the reference):
+/* Effort of one control tick (simulation/effort.py; oracle tests/oracles/effort.py):
  *   rms_sum += sqrt(sum_i (f_i / limit_i)^2 / nu),   work += sum_i max(0, f_i v_i) dt */
 typedef struct {
   int nu;
@@ -625,8 +626,8 @@ void wc_effort_update(wc_effort* e) {
   e->ticks += 1;
 }
 
-/* One limb's ramp of PD targets at profile value s (simulation/move_ramp.py, MoveRamp.advance_reference,
- * is the reference): hinges  angle_j = q0_j + s (q1_j - q0_j);
+/* One limb's ramp of PD targets at profile value s (control/move_ramp.py; oracle
+ * tests/oracles/move_ramp.py): hinges  angle_j = q0_j + s (q1_j - q0_j);
  * balls   quat_b = (sin((1 - s) th) qa + sin(s th) qb) / sin th   (slerp; th = 0: normalised blend). */
 typedef struct {
   int nhinge;
@@ -661,7 +662,7 @@ void wc_ramp_advance(const wc_ramp* r, double s) {
   }
 }
 
-/* Grip-force meter of one control tick (simulation/grip_forces.py; grip_forces() is the reference
+/* Grip-force meter of one control tick (simulation/grip_forces.py; oracle tests/oracles/grip_forces.py,
  * decoding): F_e = sum of the effector's equality rows' efc_force (three per connect), |F_e|, its peak,
  * and the peak of its moving sum over the last `window` ticks (a ring buffer). */
 typedef struct {

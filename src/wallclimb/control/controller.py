@@ -44,6 +44,7 @@ One control tick (at the simulation's control period):
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from functools import partial
 
 import mujoco
 import numpy as np
@@ -130,7 +131,9 @@ class ClimbController:
             lp = self.poses[e.name]
             self._pose_targets.append({k: self.pd.pose(m, e.chain, lp.pose(k)) for k in POSE_KINDS})
             self.metrics.append({k: PoseMetric(e, relative_orientations(m, base, e, lp.pose(k))) for k in POSE_KINDS})
-        self.sensors: list[LimbObserver] = [LimbObserver(data, mt) for mt in self.metrics]
+        self.sensors: list[LimbObserver] = [
+            LimbObserver(data, partial(self.pose_error_now, i)) for i in range(len(climber.effectors))
+        ]
         """What each state machine observes (a hold policy may give its own)."""
         trunk = [int(a) for a in range(climber.nu) if not any(a in e.chain for e in climber.effectors)]
         self.pd.apply(self.pd.pose(m, np.array(trunk), dict(trunk_target_rad or {})))
@@ -171,6 +174,10 @@ class ClimbController:
         self.strength = GripStrength(self) if grip_strength else None
         """Grip strength (:mod:`wallclimb.control.grip_strength`); ``None``: grips hold whatever they are asked."""
         self.holds.bind(self)
+
+    def pose_error_now(self, i: int, kind: str) -> float:
+        """Effector ``i``'s pose metric against its ``kind`` pose now (rad), from the kernel."""
+        return self.hot.pose_metrics()[2 * i + POSE_KINDS.index(kind)]
 
     def set_pose(self, effector: str, kind: str, angles_rad: Mapping[str, float]) -> None:
         """New ``swing`` or ``hold`` pose ``{dof name: rad}`` of ``effector``'s chain (a live edit).

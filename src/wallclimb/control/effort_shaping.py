@@ -21,7 +21,6 @@ wall-distance target, never the physics of a grip.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 
 import mujoco
@@ -251,9 +250,7 @@ class EffortShaping:
             t0, t1, f0 = ramp
             tau = min(1.0, (t_s - t0) / max(t1 - t0, 1e-9))
             caps[i] = min(limits[i].cap_n, f0 * (1.0 - minimum_jerk(tau)))
-            self.support.tick_caps_n[i] = caps[i]  # the Python reference solves with the same cap
         for i in self.releasing.keys() - active.keys():
-            self.support.tick_caps_n[i] = math.inf
             if holding[i]:
                 caps[i] = limits[i].cap_n
         changed = active.keys() != self.releasing.keys()

@@ -274,10 +274,12 @@ class RouteHolds(HoldPolicy):
         self.reach_pose = ReachPose(climber)
         self._aimed_s = np.full(neff, -np.inf)
         self._swing_aimed = [e.name.endswith(SWING_AIMED) for e in climber.effectors]
-        self.fitted = FittedHolding(climber, data, self.reach_pose, c.metrics, setup.frame)
+        self.fitted = FittedHolding(climber, data, self.reach_pose, c.pose_error_now, setup.frame)
         c.sensors[:] = self.fitted.sensors
         self._is_hand = [e.name.endswith("hand") for e in climber.effectors]
-        self.one_sided = OneSidedFeet(c.support, [e.name.endswith("foot") for e in climber.effectors], c.weight_n)
+        self.one_sided = OneSidedFeet(
+            c.support, c.hot, [e.name.endswith("foot") for e in climber.effectors], c.weight_n
+        )
         self._split_key: tuple[bool, ...] | None = None
         self._one_sided_on = c.support.gains.distribution == "least-norm"
         self._com_distance_m = 0.0

@@ -1,18 +1,19 @@
 """The control tick's numeric hot path, in C (``_hotpath.c``, built at install, loaded with ctypes).
 
-One call per tick computes the DOF frames, gravity compensation (:mod:`gravity`), the grip support
-(:mod:`support`), the touch-wall forces with their strength bound and their torques (:mod:`touch_wall`)
-and the PD controls (:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's live arrays
-through pointers taken once. The same library holds the PD targets' ramps
-(:mod:`wallclimb.control.move_ramp`) and the effort and grip-force meters.
-The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
-agree and, through them, MuJoCo's own Jacobians. The C struct's mirror and the library's loading
-are in :mod:`wallclimb.control.kernel`.
+One call per tick computes the DOF frames, gravity compensation (paper Sec. V-C), the grip support
+(:mod:`~wallclimb.control.support`), the touch-wall forces with their strength bound and their torques
+(:mod:`~wallclimb.control.touch_wall`) and the PD controls (:class:`~wallclimb.control.pd.PdTargets`),
+reading MuJoCo's live arrays through pointers taken once. The same library holds the PD targets'
+ramps (:mod:`wallclimb.control.move_ramp`) and the effort and grip-force meters. The C file is the
+one implementation of these laws; ``tests/oracles/`` writes them out in numpy, and
+``tests/test_hotpath.py`` checks that both agree and, through the oracles, MuJoCo's own Jacobians.
+The C structs' mirrors and the library's loading are in :mod:`wallclimb.control.kernel`.
 """
 
 from __future__ import annotations
 
 import ctypes
+from typing import TYPE_CHECKING, cast
 
 import mujoco
 import numpy as np
@@ -22,6 +23,9 @@ from wallclimb.control.pd import PdTargets
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.support import GripSupport
 from wallclimb.control.touch_wall import TouchWallControl
+
+if TYPE_CHECKING:
+    from wallclimb.control.touch_target import TouchTargetControl
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 
@@ -169,9 +173,11 @@ class HotPath:
         self._touch_law = touch
         self._touch_in_python = type(touch) is not TouchWallControl
         """Eq. 3 itself (:class:`TouchWallControl`) runs in C; another law (a route's
-        :class:`~wallclimb.control.touch_target.TouchTargetControl`) gives each reaching effector's force
-        from Python every tick, and C bounds it and maps it to torques."""
-        h.touch_given = int(self._touch_in_python)
+        :class:`~wallclimb.control.touch_target.TouchTargetControl`) gives the force of each reaching
+        effector that has a target from Python every tick (``force`` ``None``: Eq. 3 in C), and C bounds it
+        and maps it to torques."""
+        self._touch_given = np.zeros(neff, dtype=np.uint8)
+        h.touch_given = ptr(self._touch_given)
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
 
@@ -253,6 +259,12 @@ class HotPath:
         self._h.touch_bounded = 0 if fraction is None else 1
         self._h.touch_fraction = 0.0 if fraction is None else float(fraction)
 
+    def desired_wrench(self) -> list[float]:
+        """The grip support's desired wrench :math:`b` now (``wc_wrench``; brings the COM velocity up to date)."""
+        mujoco.mj_subtreeVel(self._c.model, self._data)
+        self._lib.wc_wrench(self._ref)
+        return self.wrench.tolist()
+
     def pose_metrics(self) -> list[float]:
         """Every pose metric (in the order given), from the current ``data.xquat``."""
         self._lib.wc_pose_metrics(self._ref)
@@ -266,11 +278,15 @@ class HotPath:
         """
         fresh = com_velocity_fresh
         if self._touch_in_python and self._reaching:
-            d, touch = self._data, self._touch_law
+            d, touch = self._data, cast("TouchTargetControl", self._touch_law)
+            given = self._touch_given
             for k, i in enumerate(self._reaching):
                 e = self._c.effectors[i]
-                self.touch_points[k] = d.site_xpos[e.site]
-                self.touch_forces[k] = touch.force(d, e)
+                force = touch.force(d, e)
+                given[k] = force is not None
+                if force is not None:
+                    self.touch_points[k] = d.site_xpos[e.site]
+                    self.touch_forces[k] = force
         if self._h.npoints and not fresh:
             mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)

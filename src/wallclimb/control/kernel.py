@@ -121,7 +121,7 @@ class Hot(ctypes.Structure):
         ("y_max", ctypes.c_double),
         ("z_min", ctypes.c_double),
         ("z_max", ctypes.c_double),
-        ("touch_given", ctypes.c_int),
+        ("touch_given", _P),
         ("damping_max", _P),
         ("nv", ctypes.c_int),
         ("qvel", _P),
@@ -252,7 +252,7 @@ def _library() -> ctypes.CDLL:
             table = c_layout(lib)
             for c_name, mirror in MIRRORS.items():
                 check_layout(mirror, table.get(c_name, {}), c_name)
-            for fn in (lib.wc_tick, lib.wc_pose_metrics):
+            for fn in (lib.wc_tick, lib.wc_pose_metrics, lib.wc_wrench):
                 fn.argtypes = [ctypes.POINTER(Hot)]
                 fn.restype = None
             lib.wc_effort_update.argtypes = [ctypes.POINTER(EffortState)]

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import mujoco
+from collections.abc import Callable
 
-from wallclimb.control.pose_metric import PoseMetric
+import mujoco
 
 
 class LimbObserver:
@@ -12,12 +12,12 @@ class LimbObserver:
 
     The controller fills :attr:`cached` with this tick's pose metric (all eight computed in one call
     into the C kernel) and its hold policy fills :attr:`touching` with whether the reaching effector
-    has arrived at a hold.
+    has arrived at a hold. ``metric_now(kind)`` evaluates the metric in the kernel when none is cached.
     """
 
-    def __init__(self, data: mujoco.MjData, metrics: dict[str, PoseMetric]) -> None:
+    def __init__(self, data: mujoco.MjData, metric_now: Callable[[str], float]) -> None:
         self._data = data
-        self._metrics = metrics
+        self._metric_now = metric_now
         self.cached: tuple[str, float] | None = None
         self.touching = False
 
@@ -25,7 +25,7 @@ class LimbObserver:
         cached = self.cached
         if cached is not None and cached[0] == kind:
             return cached[1]
-        return self._metrics[kind](self._data.xquat)
+        return self._metric_now(kind)
 
     def touching_wall(self) -> bool:
         return self.touching

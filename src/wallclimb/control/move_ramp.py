@@ -30,7 +30,7 @@ class HotRamp:
     :class:`MoveRamp` holds the ramp; this binds its constants and
     the targets of one :class:`PdTargets` (``angle``, ``quat``) once, so that a tick is one C call:
     hinge targets :math:`q_0 + s (q_1 - q_0)` and ball targets :math:`\\mathrm{slerp}(q_a, q_b, s)`
-    (:meth:`MoveRamp.advance_reference` is the same in numpy).
+    (``tests/oracles/move_ramp.py`` is the same in numpy).
     """
 
     def __init__(
@@ -113,25 +113,11 @@ class MoveRamp:
         """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived.
 
         One call into the C hot path (:class:`HotRamp`, bound to ``pd`` on
-        the first call); :meth:`advance_reference` is the same in numpy.
+        the first call); ``tests/oracles/move_ramp.py`` is the same in numpy.
         """
         tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
         hot = self._hot
         if hot is None or hot.pd is not pd:
             hot = self._hot = HotRamp(pd, self.hinges, self.start_rad, self._span_rad, self.balls, self._arcs)
         hot.advance(self.profile(tau))
-        return tau >= 1.0
-
-    def advance_reference(self, pd: PdTargets, t_s: float) -> bool:
-        """:meth:`advance` in numpy (the reference of the C path)."""
-        tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
-        s = self.profile(tau)
-        pd.angle[self.hinges] = self.start_rad + s * self._span_rad
-        quat = pd.quat
-        for k, (qa, qb, th, sin_th) in zip(self.balls, self._arcs, strict=True):
-            if th == 0.0:  # nearly the same orientation: a normalised linear blend (as slerp)
-                q = qa + s * (qb - qa)
-                quat[k] = q / np.linalg.norm(q)
-            else:
-                quat[k] = (math.sin((1.0 - s) * th) * qa + math.sin(s * th) * qb) / sin_th
         return tau >= 1.0

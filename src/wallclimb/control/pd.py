@@ -190,7 +190,6 @@ class PdTargets:
         self._qvel = data.qvel  # live view
         self.damping_max = np.full(climber.nu, np.inf)
         """Largest damping torque :math:`\\beta_i \\bar\\tau_i` of each DOF, N m (inf: unbounded)."""
-        self._damping = np.zeros(climber.nu)
         self.angle = np.zeros(climber.nu)
         """Hinge targets, rad (entries of ball-joint actuators are unused)."""
         balls = climber.ball_joints
@@ -204,9 +203,7 @@ class PdTargets:
         for k, b in enumerate(balls):
             self._ball_matrix[b.actuators, 3 * k : 3 * k + 3] = b.gear
         self._err = np.zeros((len(balls), 3))
-        self._err_flat = self._err.reshape(-1)  # a view
         self._length = data.actuator_length  # live view
-        self._spring = np.zeros(climber.nu)
         self._follow = np.zeros(climber.nu, dtype=bool)
         self._angle_mask = np.zeros(climber.nu)
         self.angle_mask = self._angle_mask
@@ -284,34 +281,3 @@ class PdTargets:
         self.angle[actuators] = angles
         for k, q in zip(balls, quats, strict=True):
             self.quat[k] = q
-
-    def compose(self, feedforward: np.ndarray, out: np.ndarray) -> None:
-        """Write the actuators' controls ``out`` (``data.ctrl``) from the targets and feed-forward.
-
-        .. math:: u = L + \\tau_{ff} / k_p + \\mathrm{clip}\\big(m_a \\odot (q_d - L) + B\\, e,
-                  \\pm e_{max}\\big) + \\big(k_d \\dot q - \\mathrm{clip}(k_d \\dot q, \\pm d_{max})\\big) / k_p
-
-        with :math:`L` the actuator lengths, :math:`m_a` selecting the hinges that track a target
-        (the ball actuators and following hinges have :math:`m_a = 0`: their spring is :math:`B e`
-        or nothing), :math:`B e` the ball joints' geodesic errors projected on their gears and
-        :math:`e_{max}` :attr:`spring_max`, :math:`d_{max}` :attr:`damping_max`.
-        """
-        spring = self._spring
-        np.subtract(self.angle, self._length, out=spring)
-        np.multiply(spring, self._angle_mask, out=spring)
-        err = self._err
-        quat = self.quat
-        qpos = self._ball_qpos
-        for k in self._balls_active:
-            mujoco.mju_subQuat(err[k], quat[k], qpos[k])
-        spring += self._ball_matrix @ self._err_flat
-        np.clip(spring, -self.spring_max, self.spring_max, out=spring)
-        np.multiply(feedforward, self._inv_kp, out=out)
-        out += self._length
-        out += spring
-        damping = self._damping
-        np.matmul(self.velocity_map, self._qvel, out=damping)
-        damping *= self._kd
-        excess = damping - np.clip(damping, -self.damping_max, self.damping_max)
-        excess *= self._inv_kp
-        out += excess

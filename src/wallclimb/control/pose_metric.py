@@ -12,7 +12,6 @@ and :math:`\\bar q_b` the part's relative orientation in the desired pose.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 
 import mujoco
@@ -51,32 +50,15 @@ def relative_orientations(
     return quat_multiply(np.broadcast_to(parent, (len(effector.limb_bodies), 4)), data.xquat[effector.limb_bodies])
 
 
-def _left_matrix_basis() -> np.ndarray:
-    """``E[k]`` with :math:`L(q) = \\sum_k q_k E_k`, :math:`L(q)` the matrix of :math:`x \\mapsto q x`."""
-    basis = np.zeros((4, 4, 4))
-    for k in range(4):
-        q = np.zeros(4)
-        q[k] = 1.0
-        for j in range(4):
-            x = np.zeros(4)
-            x[j] = 1.0
-            basis[k][:, j] = quat_multiply(q, x)
-    return basis
-
-
-_LEFT_BASIS = _left_matrix_basis()
-
-
 class PoseMetric:
-    """Fast evaluation of :math:`d` for one effector against a precomputed desired pose.
+    """One effector's desired pose for :math:`d`: its parent, its parts, their desired relative orientations.
 
-    :math:`\\langle q_p^{-1} q_b, \\bar q_b\\rangle = \\langle q_b, q_p \\bar q_b\\rangle = q_b^T D_b\\, q_p`
-    with :math:`D_b = [E_0 \\bar q_b, \\dots, E_3 \\bar q_b]` precomputed, so one tick costs one ``einsum``.
+    The C kernel evaluates :math:`d` (``wc_pose_metrics``, all metrics in one call:
+    :meth:`~wallclimb.control.hotpath.HotPath.pose_metrics`); ``tests/oracles/pose_metric.py`` is the
+    numpy version it is checked against.
     """
 
     def __init__(self, effector: EffectorIndex, desired_relative: np.ndarray) -> None:
-        self._bodies = effector.limb_bodies
-        self._parent = effector.root_parent
         desired = np.asarray(desired_relative)
         self.parent = int(effector.root_parent)
         """Body the limb hangs from."""
@@ -84,17 +66,3 @@ class PoseMetric:
         """The limb's body parts."""
         self.desired = desired.copy()
         """Desired orientation (parent^-1 * part) of each part, (parts, 4)."""
-        # (parts * 4, 4): row block b is D_b, so D @ q_p stacks D_b q_p.
-        self._D = np.ascontiguousarray(np.einsum("kij,bj->bik", _LEFT_BASIS, desired).reshape(-1, 4))
-        self._first = int(self._bodies[0])
-        self._contiguous = bool(np.array_equal(self._bodies, np.arange(self._first, self._first + len(self._bodies))))
-
-    def __call__(self, xquat: np.ndarray) -> float:
-        """Metric for the world quaternions ``xquat`` (``data.xquat``)."""
-        rotated = self._D @ xquat[self._parent]
-        if self._contiguous:  # the limb's parts are consecutive bodies: a view, no gather
-            parts = xquat[self._first : self._first + len(self._bodies)].ravel()
-        else:
-            parts = xquat[self._bodies].ravel()
-        dots = (parts * rotated).reshape(-1, 4).sum(axis=1)
-        return 2.0 * math.acos(min(1.0, float(np.abs(dots).min())))

@@ -18,6 +18,8 @@ along a linear ramp of :data:`MOVING_RAMP_S` and ends :data:`SETTLE_S` after it 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from functools import partial
 
 import mujoco
 import numpy as np
@@ -25,7 +27,6 @@ import numpy as np
 from wallclimb.control.holding_posture import HoldingPosture
 from wallclimb.control.limb_sensor import LimbObserver
 from wallclimb.control.pd import PoseTarget
-from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame
@@ -73,7 +74,7 @@ class FittedHolding:
         climber: ClimberModel,
         data: mujoco.MjData,
         reach_pose: ReachPose,
-        metrics: list[dict[str, PoseMetric]],
+        pose_error_now: Callable[[int, str], float],
         frame: WallFrame,
     ) -> None:
         self.posture = HoldingPosture(climber, reach_pose)
@@ -81,7 +82,7 @@ class FittedHolding:
         self._arms_fitted = frame.angle_deg < ARMS_FITTED_BELOW_DEG
         self._shift = np.zeros(3)
         self._shift_s = -math.inf
-        self.sensors = [FittedSensor(data, mt) for mt in metrics]
+        self.sensors = [FittedSensor(data, partial(pose_error_now, i)) for i in range(len(climber.effectors))]
         """Each limb's sensor (its Moving ends on time)."""
 
     def applies(self, e: EffectorIndex) -> bool:

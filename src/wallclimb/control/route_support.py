@@ -25,6 +25,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from wallclimb.control.hotpath import HotPath
 from wallclimb.control.support import GripSupport
 
 PULL_TOLERANCE_BW = 0.0
@@ -34,10 +35,12 @@ PULL_TOLERANCE_BW = 0.0
 class OneSidedFeet:
     """Chooses, each tick, which holding effectors the least-norm split may ask for force."""
 
-    def __init__(self, support: GripSupport, is_foot: list[bool], weight_n: float) -> None:
+    def __init__(self, support: GripSupport, hot: HotPath, is_foot: list[bool], weight_n: float) -> None:
         self._support = support
+        self._hot = hot
         self._is_foot = is_foot
         self._tolerance_n = PULL_TOLERANCE_BW * weight_n
+        self._root_body = support._c.root_body
         self.dropped_ticks = np.zeros(len(is_foot), dtype=np.int64)
         """Ticks each foot was left out of the split because it would have pulled."""
         self.com_velocity_fresh = False
@@ -68,9 +71,9 @@ class OneSidedFeet:
             if layout is None:
                 return key
             if b is None:
-                b = s.desired_wrench(data)  # calls mj_subtreeVel
+                b = self._hot.desired_wrench()  # calls mj_subtreeVel
                 self.com_velocity_fresh = True
-                com = s.views(data)[0].tolist()
+                com = data.subtree_com[self._root_body].tolist()
             forces = layout.forces(com, b)
             pulling = []
             for i, _, first, count in layout.groups:

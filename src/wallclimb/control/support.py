@@ -33,6 +33,10 @@ contact carries the rest.
 That weighted least-norm distribution is :attr:`SupportGains.distribution` ``"least-norm"``. The
 default, ``"effort"``, takes instead the grip forces that need the least joint effort relative to
 each joint's strength, within each grip's limits (:mod:`wallclimb.control.grip_distribution`).
+
+:class:`GripSupport` holds the gains, the targets and the grip layouts (:meth:`GripSupport.layout`,
+built when a grip is taken or released); the per-tick law runs in the C kernel (``wc_wrench``,
+``wc_support``, ``wc_distribute``). ``tests/oracles/support.py`` writes it out in numpy.
 """
 
 from __future__ import annotations
@@ -40,11 +44,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from wallclimb.control import grip_distribution as gd
-from wallclimb.control.gravity import GravityCompensation
 from wallclimb.control.grip_distribution import EffectorLimit
 from wallclimb.control.grip_layout import GripLayout
 from wallclimb.errors import InvalidParameterError
@@ -119,7 +121,7 @@ class SupportGains:
 
 
 class GripSupport:
-    """Computes :math:`f_e` and :math:`\\tau^s` for the holding effectors."""
+    """The grip support's gains, targets and layouts (the kernel computes :math:`f_e` and :math:`\\tau^s`)."""
 
     def __init__(self, climber: ClimberModel, gains: SupportGains | None = None, wall_distance_m: float = 0.3) -> None:
         self._c = climber
@@ -140,8 +142,6 @@ class GripSupport:
         """The effort weight :math:`\\alpha` while both hands and no foot grip (0: ``two_grip_effort_weight``;
         a strategy's ``hang_effort_weight``, set by the controller; call :meth:`invalidate` after a change)."""
         self._hands_only = tuple(e.name.endswith("hand") for e in climber.effectors)
-        self.torque = np.zeros(climber.nu)
-        self.grip_force = np.zeros((len(climber.effectors), 3))
         leg = np.array([e.name.endswith("foot") for e in climber.effectors])
         # Gripping points per effector: (world grip site, body, weight); a foot's weight is split over
         # its toe and heel.
@@ -150,13 +150,6 @@ class GripSupport:
             weight = (self.gains.leg_weight if is_leg else 1.0) / len(e.grip_world_sites)
             self._points.append([(site, e.body, weight) for site in e.grip_world_sites])
         self._layouts: dict[tuple[bool, ...], GripLayout | None] = {}
-        self._bound: mujoco.MjData | None = None
-        self._bound_views: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = ()  # type: ignore[assignment]
-        self._grip_force_rows = [self.grip_force[i] for i in range(len(climber.effectors))]
-        self._reaction = np.zeros(3)
-        self._couple = np.zeros(3)
-        self._point = np.zeros(3)
-        self._qfrc = np.zeros(climber.model.nv)
         # The effort solve (grip_distribution): strengths, wrench weights, limits, wall frame.
         self.inv_limit = 1.0 / climber.model.actuator_forcerange[:, 1].copy()
         self.wrench_weights = gd.wrench_weights(
@@ -167,14 +160,9 @@ class GripSupport:
         """Issue 13's caps on what the solve asks of each effector (N)."""
         self.limits: list[EffectorLimit] = [EffectorLimit(float(cap)) for cap in self.human_caps_n]
         """What the solve may ask of each effector now (:meth:`set_limits`)."""
-        self.tick_caps_n = np.full(len(climber.effectors), math.inf)
-        """A lower magnitude cap per effector for the ticks to come (N; inf: none), on top of the layout's:
-        the controller's release ramp writes it, together with the C hot path's caps."""
         self.normal = np.array([-1.0, 0.0, 0.0])
         self.up = np.array([0.0, 0.0, 1.0])
         self.lateral = np.array([0.0, 1.0, 0.0])
-        self._gravity = GravityCompensation(climber)
-        self._jacp = np.zeros((3, climber.model.nv))
 
     def set_limits(self, holds: list[EffectorLimit | None], normal: np.ndarray, up: np.ndarray) -> None:
         """Grip strength for the effort solve: per effector its hold's limit (None: the human cap only).
@@ -191,39 +179,6 @@ class GripSupport:
             for cap, hold in zip(self.human_caps_n, holds, strict=True)
         ]
         self.invalidate()
-
-    def views(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Live views of what the solve reads: COM, COM velocity, torso frame and velocity."""
-        if data is not self._bound:
-            c = self._c
-            self._bound = data
-            self._bound_views = (
-                data.subtree_com[c.root_body],
-                data.subtree_linvel[c.root_body],
-                data.xmat[c.torso_body],  # row-major 3x3
-                data.cvel[c.torso_body],  # [angular; linear], world frame
-            )
-        return self._bound_views
-
-    def desired_wrench(self, data: mujoco.MjData) -> list[float]:
-        """``b = [force; moment about the COM]`` the grips should exert on the body (N, N m)."""
-        c = self._c
-        com, linvel, xmat, cvel = self.views(data)
-        mujoco.mj_subtreeVel(c.model, data)  # whole-body COM velocity
-        com_x, com_y, _ = com.tolist()
-        vx, vy, _ = linvel.tolist()
-        R = xmat.tolist()
-        w = cvel.tolist()
-        kr, dr = self._kr, self._dr
-        # e_R = -vee(skew(R)): the small rotation that brings the torso back to the wall-facing frame.
-        return [
-            -self._kx * (com_x + self.wall_distance_m) - self._dx * vx,
-            -self._ky * (com_y - self.line_y_m) - self._dy * vy,
-            self._weight_n,
-            -0.5 * kr * (R[7] - R[5]) - dr * w[0],
-            -0.5 * kr * (R[2] - R[6]) - dr * w[1],
-            -0.5 * kr * (R[3] - R[1]) - dr * w[2],
-        ]
 
     def invalidate(self) -> None:
         """Forget the cached grip layouts (call whenever a grip is taken or released)."""
@@ -262,82 +217,3 @@ class GripSupport:
             )
             self._layouts[holding] = cached
         return cached
-
-    def torques(self, data: mujoco.MjData, holding: np.ndarray) -> np.ndarray:
-        """:math:`\\tau^s` for the effectors flagged in ``holding`` (bool per effector), shape (nu,)."""
-        qfrc = self._qfrc
-        qfrc[:] = 0.0
-        self.add_generalized(data, tuple(bool(h) for h in holding), qfrc)
-        return np.matmul(self._c.dof_to_actuator, qfrc[6:], out=self.torque)
-
-    def add_generalized(self, data: mujoco.MjData, holding: tuple[bool, ...], qfrc: np.ndarray) -> None:
-        """Add :math:`-\\sum_e J_e^T f_e` to the generalized force ``qfrc`` (nv).
-
-        The grip forces act at the grip points (the world grip sites). Their reactions :math:`-f` are
-        turned into generalized forces by MuJoCo's own Jacobian transpose (``mj_applyFT``, i.e.
-        Eq. 2 over every DOF between the root and the grip), one call per effector: a foot's two
-        points as their summed force at the toe plus the couple of the heel's.
-        """
-        layout = self.layout(holding)
-        self.grip_force[:] = 0.0
-        if layout is None:
-            return
-        c = self._c
-        if self.gains.distribution == "effort":
-            forces = self.effort_forces(data, layout)
-        else:
-            forces = layout.forces(self.views(data)[0].tolist(), self.desired_wrench(data))
-        points = layout.points
-        reaction, couple, point = self._reaction, self._couple, self._point
-        grip_force = self._grip_force_rows
-        for i, body, first, count in layout.groups:
-            px, py, pz = points[first]
-            fx, fy, fz = forces[first]
-            tx = ty = tz = 0.0
-            for k in range(first + 1, first + count):
-                rx, ry, rz = points[k][0] - px, points[k][1] - py, points[k][2] - pz
-                gx, gy, gz = forces[k]
-                fx, fy, fz = fx + gx, fy + gy, fz + gz
-                tx, ty, tz = tx + ry * gz - rz * gy, ty + rz * gx - rx * gz, tz + rx * gy - ry * gx
-            row = grip_force[i]
-            row[0], row[1], row[2] = fx, fy, fz
-            reaction[0], reaction[1], reaction[2] = -fx, -fy, -fz
-            couple[0], couple[1], couple[2] = -tx, -ty, -tz
-            point[0], point[1], point[2] = px, py, pz
-            mujoco.mj_applyFT(c.model, data, reaction, couple, point, body, qfrc)
-
-    def effort_forces(self, data: mujoco.MjData, layout: GripLayout) -> list[tuple[float, float, float]]:
-        """The effort-optimal point forces (:func:`grip_distribution.solve`), from MuJoCo's Jacobians.
-
-        :math:`g_{ik}` is the actuator row of ``mj_jac`` at each point on its effector's body (the
-        reaction's Jacobian transpose), :math:`\\tau_g` :class:`GravityCompensation`'s
-        ``mj_jacSubtreeCom``: the C hot path writes both out by cross products.
-        """
-        c = self._c
-        m = c.model
-        points = np.array(layout.points)
-        jac_t = np.zeros((c.nu, 3 * len(points)))
-        jacp = self._jacp
-        for _, body, first, count in layout.groups:
-            for k in range(first, first + count):
-                mujoco.mj_jac(m, data, jacp, None, points[k], body)
-                jac_t[:, 3 * k : 3 * k + 3] = c.dof_to_actuator @ jacp[:, 6:].T
-        tau_g = self._gravity.limb_torques(data).copy()
-        com = self.views(data)[0].copy()
-        b = np.array(self.desired_wrench(data))
-        f = gd.solve(
-            jac_t,
-            tau_g,
-            self.inv_limit,
-            gd.wrench_matrix(points, com),
-            b,
-            self.wrench_weights,
-            self.regularisation,
-            np.array(layout.weights),
-            layout.effort_weight,
-            layout.rows,
-            layout.point_effector,
-            np.minimum(layout.caps, self.tick_caps_n),
-            self._weight_n,
-        )
-        return [(float(x), float(y), float(z)) for x, y, z in f.tolist()]

@@ -10,7 +10,8 @@ emulated through the limb's Jacobian-transpose chain (Eq. 2), with the same gain
 touch-wall control. While the effector is farther than :data:`APPROACH_M` from :math:`p^*` along the
 face, it aims at a point :data:`STANDOFF_M` in front of it, :math:`p^* + s\\,\\hat n`, so that it
 travels clear of the face (an effector sliding on the face is held back by friction) and comes onto
-the hold from the front. An effector without a target falls back to the paper's nearest wall point.
+the hold from the front. An effector without a target falls back to the paper's nearest wall point
+(Eq. 3 itself, in the C kernel).
 """
 
 from __future__ import annotations
@@ -28,10 +29,11 @@ STANDOFF_M = 0.06
 
 
 class TouchTargetControl(TouchWallControl):
-    """:class:`TouchWallControl` with a per-effector target point (world, m)."""
+    """:class:`TouchWallControl`'s gains with a per-effector target point (world, m)."""
 
     def __init__(self, climber: ClimberModel, gains: TouchWallGains | None = None) -> None:
         super().__init__(climber, gains)
+        self._vel = np.zeros(6)
         self.targets: dict[str, np.ndarray] = {}
         """Target point of each effector that has one."""
         self._normals: dict[str, np.ndarray] = {}
@@ -46,11 +48,11 @@ class TouchTargetControl(TouchWallControl):
             n = np.array([-1.0, 0.0, 0.0]) if normal is None else np.asarray(normal, dtype=float)
             self._normals[effector.name] = n / np.linalg.norm(n)
 
-    def force(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray:
-        """:math:`F_v` towards the target point (world frame, N)."""
+    def force(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray | None:
+        """:math:`F_v` towards the target point (world frame, N); ``None`` without a target (Eq. 3, in C)."""
         target = self.targets.get(effector.name)
         if target is None:
-            return super().force(data, effector)
+            return None
         p = data.site_xpos[effector.site]
         n = self._normals[effector.name]
         gap = target - p

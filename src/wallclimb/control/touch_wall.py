@@ -8,22 +8,22 @@ extent, so near an edge it is the nearest point of the face), by a virtual PD fo
 
 emulated through the limb's Jacobian-transpose chain (Eq. 2). The paper leaves the gains free ("tuned
 to the desired speed of the end effector towards the wall"); ours are per kilogram of limb mass.
+
+The force, its torques and their strength bound run in the C kernel (``wc_touch``); this module holds
+their constants. ``tests/oracles/touch_wall.py`` is the numpy version the tests check it against.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
-import numpy as np
-
-from wallclimb.model.climber import ClimberModel, EffectorIndex
+from wallclimb.model.climber import ClimberModel
 
 WALL_PLANE_X_M = 0.0
 """The wall's climbing face."""
 TOUCH_STRENGTH_SHARE = 0.8
 """With effort shaping (free wall): the touch-wall force needs at most this share of a chain joint's
-strength (:func:`bound_to_strength`)."""
+strength (the kernel's ``touch_scale``)."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class TouchWallGains:
 
 
 class TouchWallControl:
-    """Eq. 3 force and its Jacobian-transpose torques for one effector at a time."""
+    """The constants of Eq. 3 per effector: its gains and the face's extent (the law itself runs in the C kernel)."""
 
     def __init__(self, climber: ClimberModel, gains: TouchWallGains | None = None) -> None:
         self._c = climber
@@ -55,57 +55,3 @@ class TouchWallControl:
         margin = 0.05
         self._y_range = (centre[1] - half[1] + margin, centre[1] + half[1] - margin)
         self._z_range = (centre[2] - half[2] + margin, centre[2] + half[2] - margin)
-        self._vel = np.zeros(6)
-        self._qfrc = np.zeros(m.nv)
-        self._zero3 = np.zeros(3)
-
-    def force(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray:
-        """:math:`F_v` of Eq. 3 (world frame, N)."""
-        p = data.site_xpos[effector.site]
-        mujoco.mj_objectVelocity(self._c.model, data, mujoco.mjtObj.mjOBJ_SITE, effector.site, self._vel, 0)
-        target = p.copy()
-        target[0] = WALL_PLANE_X_M
-        target[1] = min(max(target[1], self._y_range[0]), self._y_range[1])
-        target[2] = min(max(target[2], self._z_range[0]), self._z_range[1])
-        return self._kp[effector.name] * (target - p) - self._kd[effector.name] * self._vel[3:6]
-
-    def torques(self, data: mujoco.MjData, effector: EffectorIndex, bound: float | None = None) -> np.ndarray:
-        """Joint torques of the effector's JT chain, shape (len(chain),).
-
-        :math:`J^T F_v` by MuJoCo's ``mj_applyFT`` (Eq. 2), kept on the chain's DOFs only; with
-        ``bound``, scaled by :func:`strength_scale` against the chain's damping :math:`-k_d \\dot q`
-        (in Reached the PD follows the limb, so its spring is zero).
-        """
-        p = data.site_xpos[effector.site]
-        qfrc = self._qfrc
-        qfrc[:] = 0.0
-        mujoco.mj_applyFT(self._c.model, data, self.force(data, effector), self._zero3, p, effector.body, qfrc)
-        tau = self._c.dof_to_actuator[effector.chain] @ qfrc[6:]
-        if bound is None:
-            return tau
-        m, chain = self._c.model, effector.chain
-        damping = m.actuator_biasprm[chain, 2] * data.actuator_velocity[chain]
-        return tau * strength_scale(tau, damping, m.actuator_forcerange[chain, 1], bound)
-
-
-def strength_scale(tau_nm: np.ndarray, other_nm: np.ndarray, limit_nm: np.ndarray, fraction: float) -> float:
-    """The factor :math:`s \\in [0, 1]` that keeps a force within ``fraction`` of each chain joint's strength.
-
-    The chain's torques :math:`\\tau = J^T F` (``tau_nm``) are linear in the force :math:`F` and add
-    to the joints' other torques :math:`o` (``other_nm``, e.g. their damping), so the largest
-    :math:`s` with :math:`|o_j + s \\tau_j| \\le f\\, \\tau_{max,j}` on the side :math:`F` pushes to is
-
-    .. math:: s = \\operatorname{clip}\\left(\\min_{j: \\tau_j \\ne 0}
-        \\frac{f\\, \\tau_{max,j} - \\operatorname{sign}(\\tau_j)\\, o_j}{|\\tau_j|}, 0, 1\\right)
-
-    (not in the paper, issue 13: Eq. 3's force at the start of Reached, with the hand still moving
-    away from the wall and its damping pulling the same way, drove the shoulder and wrist to their
-    strength for a few milliseconds). :math:`s F` keeps the direction of :math:`F`: the effector
-    still goes to the wall, only less hard.
-    """
-    mag = np.abs(tau_nm)
-    moving = mag > 1e-12
-    if not moving.any():
-        return 1.0
-    room = fraction * limit_nm[moving] - np.sign(tau_nm[moving]) * other_nm[moving]
-    return min(1.0, max(0.0, float(np.min(room / mag[moving]))))

@@ -1,0 +1,25 @@
+"""A limb's ramp of PD targets in numpy: the oracle of the kernel's ``wc_ramp_advance``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wallclimb.control.move_ramp import MoveRamp
+from wallclimb.control.pd import PdTargets
+
+
+def advance(ramp: MoveRamp, pd: PdTargets, t_s: float) -> bool:
+    """:meth:`MoveRamp.advance` in numpy."""
+    tau = min(1.0, max(0.0, (t_s - ramp.t0_s) / ramp.length_s))
+    s = ramp.profile(tau)
+    pd.angle[ramp.hinges] = ramp.start_rad + s * ramp._span_rad
+    quat = pd.quat
+    for k, (qa, qb, th, sin_th) in zip(ramp.balls, ramp._arcs, strict=True):
+        if th == 0.0:  # nearly the same orientation: a normalised linear blend (as slerp)
+            q = qa + s * (qb - qa)
+            quat[k] = q / np.linalg.norm(q)
+        else:
+            quat[k] = (math.sin((1.0 - s) * th) * qa + math.sin(s * th) * qb) / sin_th
+    return tau >= 1.0
