@@ -44,7 +44,7 @@ from wallclimb.model.climber import ClimberModel
 
 HANG_TRUNK_SPRINGS = ("spine_flex", "neck_flex")
 """The trunk's springs bounded at a strategy's ``hang_trunk_spring`` while the body hangs on its hands
-with both legs swinging (issue 13, change 10: frog's spine and neck flexion reached their strength on the
+with both legs swinging (measured, docs/effort.md: frog's spine and neck flexion reached their strength on the
 spring, 240-330 ms after the feet let go, with the spine's two-grip bound of 0.4)."""
 
 
@@ -130,7 +130,7 @@ class EffortShaping:
         and then also the spine's and neck's flexion springs at the hands' ``hang_trunk_spring``.
         A hand in Moving gets at most its timing's ``moving_arm_spring`` (``hang_arm_spring`` while both
         hands alone grip): its arm pulls the body up against the limbs that hold their captured pose,
-        and what the grips carry of that pull is a force pair on top of the weight (issue 13, change 10).
+        and what the grips carry of that pull is a force pair on top of the weight (docs/effort.md).
         """
         grips = int(holding.sum())
         closed = grips >= 2

@@ -1,7 +1,7 @@
 """Moving's minimum-jerk ramp: the PD targets go smoothly from the pose a limb had to its holding pose.
 
 The paper's Moving state steps a limb's PD target to the holding pose; the whole pose error then
-drives the joints at once (often at their strength limit) and jolts the grips (issue 13 measured
+drives the joints at once (often at their strength limit) and jolts the grips (docs/effort.md measures
 the grip forces peaking within 0.05 s of a limb entering Moving). With a strategy's ``move_ramp``
 :math:`T > 0` the target follows the minimum-jerk profile
 

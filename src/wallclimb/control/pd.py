@@ -25,7 +25,7 @@ that the spring part of Eq. 1 never asks more than that,
 A target pose the closed chain of the grips cannot reach (the hip rotation of a leg whose foot is
 held at toe and heel) is then pursued with a bounded effort instead of the full strength.
 
-Bounded damping (issue 13, free wall): a DOF may also be given a *damping bound* :math:`\\beta_i`; the
+Bounded damping (effort shaping, free wall): a DOF may also be given a *damping bound* :math:`\\beta_i`; the
 damping part is then clipped, :math:`-\\mathrm{clip}(k_{d,i} \\dot q_i, \\pm \\beta_i \\bar\\tau_i)`. MuJoCo's
 actuator computes :math:`-k_d \\dot q` itself, so the control carries the excess back,
 :math:`u \\mathrel{+}= (k_d \\dot q - \\mathrm{clip}(k_d \\dot q, \\pm \\beta \\bar\\tau)) / k_p`, with the velocity of
@@ -67,7 +67,7 @@ HOLDING_SPRING_BOUNDS: dict[str, float] = {
     for side in ("right", "left")
     for dof in ("shoulder_flex", "shoulder_abd", "shoulder_rot", "elbow_flex", "wrist_flex")
 }
-"""Compliant Holding (issue 13): spring bounds :math:`\\alpha_i` of an arm's DOFs while its hand holds
+"""Compliant Holding (effort shaping): spring bounds :math:`\\alpha_i` of an arm's DOFs while its hand holds
 (Fixed or Moving) and at least one other effector holds too. Two grips close a loop through the body,
 so the holding pose the PD tracks is in general unreachable (the body moved since the pose was taken
 or set) and its unbounded spring pushes against the grip with the joint's full strength; a hand that
@@ -77,7 +77,7 @@ holds alone is an open chain and keeps its full spring. 0.6 was chosen on the st
 
 
 TWO_GRIP_TRUNK_BOUNDS: dict[str, float] = {"spine_flex": 0.4, "spine_bend": 0.4, "spine_twist": 0.4}
-"""Compliant trunk (issue 13): spring bounds of the spine while exactly two effectors grip. The spine's
+"""Compliant trunk (effort shaping): spring bounds of the spine while exactly two effectors grip. The spine's
 mass-scaled gains reach its strength at 2-5 degrees of error; with two grips (a diagonal, or both
 hands) the whole load passes through the trunk and the grip support's feed-forward alone asks
 0.75-0.95 of the side bend's strength during the first 0.3 s of a swing (measured in crosswise),
@@ -87,7 +87,7 @@ three-to-one slower and let it roll further (docs/effort.md)."""
 
 
 TWO_GRIP_TRUNK_DAMPING_BOUNDS: dict[str, float] = {"spine_flex": 0.2, "neck_flex": 0.2}
-"""Hanging trunk's damping (issue 13, control change 9): damping bounds :math:`\\beta_i` of the spine's
+"""Hanging trunk's damping (effort shaping): damping bounds :math:`\\beta_i` of the spine's
 and the neck's flexion while the body hangs on both hands with both feet in Swinging. In frog the
 spine's flexion was at its strength 3.7-4.0 % of the run, 95 % of those ticks on damping, and the
 neck's 1.1-1.3 %, while the legs swing up (docs/effort.md, which also has the values and patterns

@@ -9,7 +9,7 @@ support torques then pull the foot off its hold, which the grip rules (a foot ne
 
 The active set: solve with every holding effector; drop each foot whose total force (toe plus heel)
 would pull it off its ledge, :math:`-F_n - \\mu F_u^+ >` :data:`PULL_TOLERANCE_BW` body weights
-(issue 10's foot rule, :func:`~wallclimb.control.grip_strength.foot_excess`: a ledge pushed up by
+(the foot rule of grip strength, :func:`~wallclimb.control.grip_strength.foot_excess`: a ledge pushed up by
 :math:`F_u` holds a pull off the face up to :math:`\\mu F_u` by friction), and solve again
 with the others, until no remaining foot pulls (at most two rounds: there are two feet). A dropped
 foot is asked for no force at all (with no push on the face it has no friction to carry a load

@@ -76,7 +76,7 @@ class SupportGains:
     """:math:`d_r` per kg, N m s/rad/kg."""
     distribution: str = "effort"
     """``"effort"``: least joint effort within the grips' limits; ``"least-norm"``: the weighted
-    least-norm forces (legs :attr:`leg_weight` times the hands), the controller before issue 13."""
+    least-norm forces (legs :attr:`leg_weight` times the hands), closest to the paper."""
     support_priority: float = 1000.0
     """:math:`\\pi` of the vertical force row of the effort solve (carrying the weight comes first)."""
     posture_priority: float = 300.0
@@ -86,9 +86,9 @@ class SupportGains:
     force_regularisation: float = 1e-3
     """:math:`\\rho`: cost of a force of one body weight at a point, in the units of a joint at its strength."""
     hand_cap_bw: float = 1.0
-    """Largest force the effort solve asks of a hand, body weights (issue 13: peaks <= 1.2; inf: none)."""
+    """Largest force the effort solve asks of a hand, body weights (goal: peaks <= 1.2, docs/effort.md; inf: none)."""
     foot_cap_bw: float = 1.3
-    """Largest force the effort solve asks of a foot, body weights (issue 13: peaks <= 1.5; inf: none)."""
+    """Largest force the effort solve asks of a foot, body weights (goal: peaks <= 1.5, docs/effort.md; inf: none)."""
     effort_weight: float = 1.0
     """:math:`\\alpha` of the effort term while three or four effectors hold (0: least-norm within the limits)."""
     two_grip_effort_weight: float = 1.0
@@ -157,7 +157,7 @@ class GripSupport:
         )
         self.regularisation = self.gains.force_regularisation / self._weight_n**2
         self.human_caps_n = np.where(leg, self.gains.foot_cap_bw, self.gains.hand_cap_bw) * self._weight_n
-        """Issue 13's caps on what the solve asks of each effector (N)."""
+        """The human caps on what the solve asks of each effector (N)."""
         self.limits: list[EffectorLimit] = [EffectorLimit(float(cap)) for cap in self.human_caps_n]
         """What the solve may ask of each effector now (:meth:`set_limits`)."""
         self.normal = np.array([-1.0, 0.0, 0.0])

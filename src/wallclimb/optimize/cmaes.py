@@ -32,7 +32,7 @@ first step 0.07): 15 per generation found 1.23x the built-in's climb rate over 6
 both with no more joint saturation (docs/optimize.md)."""
 DEFAULT_SIGMA0 = 0.07
 """Initial CMA-ES step in scaled units: 7 % of every parameter's range. A search near the start: with
-issue 13's compliant Holding the built-in ``crosswise`` hardly saturates a joint, and a wider first
+compliant Holding the built-in ``crosswise`` hardly saturates a joint, and a wider first
 step (0.15) found faster strategies only by putting joints at their strength limit (docs/optimize.md)."""
 
 

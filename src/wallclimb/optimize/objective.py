@@ -41,10 +41,10 @@ class ObjectiveWeights:
     """Per unit of mean joint saturation (0.1 of the run at the limit costs 0.4 m/s, more than the climb
     rate a faster strategy wins: a faster climb must not be bought with effort at the strength limit)."""
     saturation_excess_mps: float = 100.0
-    """Per unit of mean joint saturation above the start strategy's: issue 12's "no more joint saturation
+    """Per unit of mean joint saturation above the start strategy's: the goal "no more joint saturation
     than the built-in" as a near-hard limit (0.001 above it, about 1.3 s at the limit of one joint in a
     30 s run, costs 0.1 m/s, half the built-in's climb rate). Without it a search from a strategy that
-    hardly saturates (issue 13's compliant Holding) found a 1.8x faster strategy with five times the
+    hardly saturates (with compliant Holding) found a 1.8x faster strategy with five times the
     built-in's saturation."""
     grip_mps_per_bw: float = 0.02
     """Per body weight of hand grip force above one body weight, per hand."""

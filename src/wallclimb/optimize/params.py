@@ -49,7 +49,7 @@ HAND_TIMING_RANGES: dict[str, tuple[float, float]] = {
     "hang_arm_spring": (0.05, 1.0),
     "hang_trunk_spring": (0.05, 1.0),
 }
-"""Timing keys read from the hands only (issue 13's spring bounds, fractions of strength): searched per hand."""
+"""Timing keys read from the hands only (spring bounds, fractions of strength): searched per hand."""
 SPRING_QUANTUM = 1e-3
 POSE_SPAN_DEG = 30.0
 TIME_QUANTUM_S = 1e-3

@@ -25,11 +25,11 @@ from wallclimb.simulation.config import SimulationConfig
 STRETCHED_LEG_FRACTION = 0.18
 """A start foot whose hold lies this fraction of the leg's length farther below its own hand's hold than
 the layout's span stretches the leg (the body sags onto it and the leg pulls the foot up off its ledge):
-the feet then keep their own side's span. Measured on the route matrix (docs/routes.md, round 8): of
+the feet then keep their own side's span. Measured on the route matrix (docs/routes.md): of
 the 15 climber-route pairs, the hands' mean lift stretched 3 this far (25 % of the leg for 1.55 m on
 random:2, which ran out of time at 0 degrees; 19 % for 1.95 m on random:1, which fell 1.5 s in, and on
 beginner, whose own-side look finds the same holds); the next was 17 % (1.55 m on random:1: with its
-own-side feet, measured on a variant of round 8 that was not kept, it fell at +15 degrees). A threshold
+own-side feet, measured on a variant that was not kept, it fell at +15 degrees). A threshold
 between measured cases, not a physical constant."""
 
 
