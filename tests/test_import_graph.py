@@ -10,8 +10,9 @@ cycle. The subpackages form layers, and each may import only the layers below it
     optimize
     simulation
     outputs
+    control     (the one climbing controller: the laws, and the parts that join them to the state machines)
     routes
-    climbing, control
+    climbing    (the paper's state machines, strategy manager and strategy files)
     model
     foundation: errors, signals, outputs.atomic, outputs.gl, outputs.run_dir (import only each other)
 
@@ -31,8 +32,9 @@ PACKAGE = "wallclimb"
 
 LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"model"}),
-    frozenset({"climbing", "control"}),
+    frozenset({"climbing"}),
     frozenset({"routes"}),
+    frozenset({"control"}),
     frozenset({"outputs"}),
     frozenset({"simulation"}),
     frozenset({"optimize"}),

@@ -11,9 +11,11 @@
  *                                           strength bound s of touch_wall.strength_scale (1 without it)
  *   5. the actuator controls:               u = L + tau / kp + clip(m_a (q_d - L) + sum_b G_b log(q_b^-1 q_d,b), +-e_max)
  * Steps 2-4 are Eq. 2 (Jacobian transpose) written out; tests check them against MuJoCo's own
- * Jacobians (mj_jac, mj_jacSite) and mj_rne. The Python reference lives in the control package.
+ * Jacobians (mj_jac, mj_jacSite) and mj_rne, through the numpy oracles in tests/oracles/. This file is the
+ * only implementation of these laws; control/kernel.py is its binding.
  */
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 #define WC_MAX_EFFECTORS 4
@@ -86,7 +88,7 @@ typedef struct {
   double* feedforward;         /* nu */
   double* grip_force;          /* neff x 3 */
   double* wrench;              /* 6 */
-  /* effort-optimal distribution (control/grip_distribution.py is the reference) */
+  /* effort-optimal distribution (control/grip_distribution.py; oracle tests/oracles/grip_distribution.py) */
   int distribution;            /* 0: least-norm (wc_support), 1: effort (wc_distribute) */
   const double* inv_limit;     /* nu: 1 / strength */
   const double* wrench_weights;/* 6: (priority / scale)^2 */
@@ -99,14 +101,14 @@ typedef struct {
   const double* caps;          /* neff: magnitude cap, N (inf: none) */
   double* point_force;         /* out: npoints x 3 */
   int sweeps;                  /* out: rows the active set took in during the last solve */
-  /* touch-wall strength bound (touch_wall.strength_scale is the reference) */
+  /* touch-wall strength bound (oracle: tests/oracles/touch_wall.py, strength_scale) */
   int touch_bounded;           /* 0: Eq. 3 as is */
   double touch_fraction;       /* f: share of each chain joint's strength the force may need */
   const double* actuator_velocity; /* live */
   const double* bias_velocity; /* nu: biasprm[:, 2] = -kd, so the damping torque is bias_velocity * v */
   const double* limit;         /* nu: strength, N m */
   double* touch_scale;         /* out: ntouch, the factor s applied to each touch force */
-  /* touch-wall force, Eq. 3 (touch_wall.TouchWallControl.force is the reference) */
+  /* touch-wall force, Eq. 3 (oracle: tests/oracles/touch_wall.py) */
   const double* site_xpos;     /* live, nsite x 3 */
   const int* touch_effector;   /* ntouch: effector of each touch force (set by Python with the reaching set) */
   const int* effector_site;    /* neff */
@@ -115,7 +117,7 @@ typedef struct {
   const double* touch_kp;      /* neff: N/m */
   const double* touch_kd;      /* neff: N s/m */
   double y_min, y_max, z_min, z_max; /* the wall face's extent, less its margin */
-  int touch_given;             /* 1: touch_points / touch_forces were set by Python (another force law) */
+  const unsigned char* touch_given; /* ntouch: 1 where Python set touch_points / touch_forces (another force law) */
   const double* damping_max;   /* nu: bound of the damping torque kd |v|, N m (inf: none; PdTargets.damping_max) */
   int nv;
   const double* qvel;          /* live, nv */
@@ -332,7 +334,7 @@ static void add_row(wc_rows* R, const wc_hot* h, const double* L, int e, const d
 
 /* Effort-optimal grip forces: min alpha sum_i ((tau_g,i - g_i . f) / tau_max,i)^2 + |W (A f - b)|^2 + sum_k rho/w_k |f_k|^2
  * subject to C f <= d (linear rows, then cutting planes of the magnitude caps); Cholesky for the
- * unconstrained optimum, a dual active set for the rows. grip_distribution.solve is the reference. */
+ * unconstrained optimum, a dual active set for the rows. Oracle: tests/oracles/grip_distribution.py, solve. */
 void wc_distribute(wc_hot* h) {
   memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
   h->sweeps = 0;
@@ -501,7 +503,7 @@ void wc_touch(wc_hot* h) {
     const unsigned char* mask = h->touch_mask + h->nu * k;
     double* p = h->touch_points + 3 * k;
     double* f = h->touch_forces + 3 * k;
-    if (!h->touch_given) touch_force(h, h->touch_effector[k], p, f);
+    if (!h->touch_given[k]) touch_force(h, h->touch_effector[k], p, f);
     for (int i = 0; i < h->nu; i++) {
       if (!mask[i]) continue;
       tau[i] = axis_moment(h, i, p, f); /* J^T F on the chain */
@@ -598,7 +600,7 @@ void wc_tick(wc_hot* h) {
   wc_compose(h);
 }
 
-/* Effort of one control tick (simulation/effort.py is the reference):
+/* Effort of one control tick (simulation/effort.py; oracle tests/oracles/effort.py):
  *   rms_sum += sqrt(sum_i (f_i / limit_i)^2 / nu),   work += sum_i max(0, f_i v_i) dt */
 typedef struct {
   int nu;
@@ -624,8 +626,8 @@ void wc_effort_update(wc_effort* e) {
   e->ticks += 1;
 }
 
-/* One limb's ramp of PD targets at profile value s (simulation/move_ramp.py, MoveRamp.advance_reference,
- * is the reference): hinges  angle_j = q0_j + s (q1_j - q0_j);
+/* One limb's ramp of PD targets at profile value s (control/move_ramp.py; oracle
+ * tests/oracles/move_ramp.py): hinges  angle_j = q0_j + s (q1_j - q0_j);
  * balls   quat_b = (sin((1 - s) th) qa + sin(s th) qb) / sin th   (slerp; th = 0: normalised blend). */
 typedef struct {
   int nhinge;
@@ -660,7 +662,7 @@ void wc_ramp_advance(const wc_ramp* r, double s) {
   }
 }
 
-/* Grip-force meter of one control tick (simulation/grip_forces.py; grip_forces() is the reference
+/* Grip-force meter of one control tick (simulation/grip_forces.py; oracle tests/oracles/grip_forces.py,
  * decoding): F_e = sum of the effector's equality rows' efc_force (three per connect), |F_e|, its peak,
  * and the peak of its moving sum over the last `window` ticks (a ring buffer). */
 typedef struct {
@@ -695,4 +697,153 @@ void wc_grip_meter_update(wc_grip_meter* g, const double* efc_force) {
     old[i] = v;
     if (full && g->sum[i] > g->peak_average[i] * g->window) g->peak_average[i] = g->sum[i] / g->window;
   }
+}
+
+/* The binding's layout table: each struct Python fills, as its size (an entry with field "") and every
+ * field's offset, size and kind. control/kernel.py checks its ctypes mirrors against it, field by field, when
+ * it loads this library, so a mirror that drifts from these structs stops the import with the field
+ * that differs instead of corrupting data. */
+typedef struct {
+  const char* type;
+  const char* field;
+  long offset;
+  long size;
+  char kind; /* 'i' int, 'l' long, 'd' double, 'p' pointer; 's' for the struct's own entry */
+} wc_field;
+
+#define WC_KIND(x) _Generic((x), int: 'i', long: 'l', double: 'd', default: 'p')
+#define WC_STRUCT(S) {#S, "", 0, (long)sizeof(S), 's'}
+#define WC_FIELD(S, f) {#S, #f, (long)offsetof(S, f), (long)sizeof(((S*)0)->f), WC_KIND(((S*)0)->f)}
+
+static const wc_field WC_LAYOUT[] = {
+  WC_STRUCT(wc_hot),
+  WC_FIELD(wc_hot, nu),
+  WC_FIELD(wc_hot, nball),
+  WC_FIELD(wc_hot, xmat),
+  WC_FIELD(wc_hot, xanchor),
+  WC_FIELD(wc_hot, subtree_com),
+  WC_FIELD(wc_hot, subtree_linvel),
+  WC_FIELD(wc_hot, cvel),
+  WC_FIELD(wc_hot, qpos),
+  WC_FIELD(wc_hot, actuator_length),
+  WC_FIELD(wc_hot, ctrl),
+  WC_FIELD(wc_hot, dof_body),
+  WC_FIELD(wc_hot, dof_joint),
+  WC_FIELD(wc_hot, dof_axis),
+  WC_FIELD(wc_hot, dof_mass),
+  WC_FIELD(wc_hot, inv_kp),
+  WC_FIELD(wc_hot, ball_qadr),
+  WC_FIELD(wc_hot, ball_acts),
+  WC_FIELD(wc_hot, ball_gear),
+  WC_FIELD(wc_hot, root_body),
+  WC_FIELD(wc_hot, torso_body),
+  WC_FIELD(wc_hot, weight_n),
+  WC_FIELD(wc_hot, gravity),
+  WC_FIELD(wc_hot, kx),
+  WC_FIELD(wc_hot, dx),
+  WC_FIELD(wc_hot, ky),
+  WC_FIELD(wc_hot, dy),
+  WC_FIELD(wc_hot, kr),
+  WC_FIELD(wc_hot, dr),
+  WC_FIELD(wc_hot, wall_distance_m),
+  WC_FIELD(wc_hot, line_y_m),
+  WC_FIELD(wc_hot, npoints),
+  WC_FIELD(wc_hot, points),
+  WC_FIELD(wc_hot, weights),
+  WC_FIELD(wc_hot, point_effector),
+  WC_FIELD(wc_hot, path_mask),
+  WC_FIELD(wc_hot, centroid),
+  WC_FIELD(wc_hot, inverse),
+  WC_FIELD(wc_hot, sum_weights),
+  WC_FIELD(wc_hot, ntouch),
+  WC_FIELD(wc_hot, touch_points),
+  WC_FIELD(wc_hot, touch_forces),
+  WC_FIELD(wc_hot, touch_mask),
+  WC_FIELD(wc_hot, angle),
+  WC_FIELD(wc_hot, angle_mask),
+  WC_FIELD(wc_hot, spring_max),
+  WC_FIELD(wc_hot, target_quat),
+  WC_FIELD(wc_hot, ball_active),
+  WC_FIELD(wc_hot, xquat),
+  WC_FIELD(wc_hot, npose),
+  WC_FIELD(wc_hot, pose_parent),
+  WC_FIELD(wc_hot, pose_parts),
+  WC_FIELD(wc_hot, pose_desired),
+  WC_FIELD(wc_hot, pose_out),
+  WC_FIELD(wc_hot, axis_world),
+  WC_FIELD(wc_hot, feedforward),
+  WC_FIELD(wc_hot, grip_force),
+  WC_FIELD(wc_hot, wrench),
+  WC_FIELD(wc_hot, distribution),
+  WC_FIELD(wc_hot, inv_limit),
+  WC_FIELD(wc_hot, wrench_weights),
+  WC_FIELD(wc_hot, regularisation),
+  WC_FIELD(wc_hot, effort_weight),
+  WC_FIELD(wc_hot, nrows),
+  WC_FIELD(wc_hot, row_effector),
+  WC_FIELD(wc_hot, row_dir),
+  WC_FIELD(wc_hot, row_bound),
+  WC_FIELD(wc_hot, caps),
+  WC_FIELD(wc_hot, point_force),
+  WC_FIELD(wc_hot, sweeps),
+  WC_FIELD(wc_hot, touch_bounded),
+  WC_FIELD(wc_hot, touch_fraction),
+  WC_FIELD(wc_hot, actuator_velocity),
+  WC_FIELD(wc_hot, bias_velocity),
+  WC_FIELD(wc_hot, limit),
+  WC_FIELD(wc_hot, touch_scale),
+  WC_FIELD(wc_hot, site_xpos),
+  WC_FIELD(wc_hot, touch_effector),
+  WC_FIELD(wc_hot, effector_site),
+  WC_FIELD(wc_hot, effector_root),
+  WC_FIELD(wc_hot, effector_body),
+  WC_FIELD(wc_hot, touch_kp),
+  WC_FIELD(wc_hot, touch_kd),
+  WC_FIELD(wc_hot, y_min),
+  WC_FIELD(wc_hot, y_max),
+  WC_FIELD(wc_hot, z_min),
+  WC_FIELD(wc_hot, z_max),
+  WC_FIELD(wc_hot, touch_given),
+  WC_FIELD(wc_hot, damping_max),
+  WC_FIELD(wc_hot, nv),
+  WC_FIELD(wc_hot, qvel),
+  WC_FIELD(wc_hot, velocity_map),
+  WC_STRUCT(wc_effort),
+  WC_FIELD(wc_effort, nu),
+  WC_FIELD(wc_effort, force),
+  WC_FIELD(wc_effort, velocity),
+  WC_FIELD(wc_effort, inv_limit),
+  WC_FIELD(wc_effort, dt),
+  WC_FIELD(wc_effort, rms_sum),
+  WC_FIELD(wc_effort, work),
+  WC_FIELD(wc_effort, ticks),
+  WC_STRUCT(wc_ramp),
+  WC_FIELD(wc_ramp, nhinge),
+  WC_FIELD(wc_ramp, nball),
+  WC_FIELD(wc_ramp, hinges),
+  WC_FIELD(wc_ramp, start),
+  WC_FIELD(wc_ramp, span),
+  WC_FIELD(wc_ramp, balls),
+  WC_FIELD(wc_ramp, qa),
+  WC_FIELD(wc_ramp, qb),
+  WC_FIELD(wc_ramp, th),
+  WC_FIELD(wc_ramp, sin_th),
+  WC_FIELD(wc_ramp, angle),
+  WC_FIELD(wc_ramp, quat),
+  WC_STRUCT(wc_grip_meter),
+  WC_FIELD(wc_grip_meter, neff),
+  WC_FIELD(wc_grip_meter, window),
+  WC_FIELD(wc_grip_meter, nblocks),
+  WC_FIELD(wc_grip_meter, block_effector),
+  WC_FIELD(wc_grip_meter, ring),
+  WC_FIELD(wc_grip_meter, sum),
+  WC_FIELD(wc_grip_meter, peak),
+  WC_FIELD(wc_grip_meter, peak_average),
+  WC_FIELD(wc_grip_meter, slot),
+  WC_FIELD(wc_grip_meter, ticks),
+};
+
+const wc_field* wc_layout(int* n) {
+  *n = (int)(sizeof(WC_LAYOUT) / sizeof(WC_LAYOUT[0]));
+  return WC_LAYOUT;
 }

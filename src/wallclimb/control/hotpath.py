@@ -1,28 +1,31 @@
 """The control tick's numeric hot path, in C (``_hotpath.c``, built at install, loaded with ctypes).
 
-One call per tick computes the DOF frames, gravity compensation (:mod:`gravity`), the grip support
-(:mod:`support`), the touch-wall forces with their strength bound and their torques (:mod:`touch_wall`)
-and the PD controls (:class:`~wallclimb.control.pd.PdTargets`), reading MuJoCo's live arrays
-through pointers taken once. The same library holds the PD targets' ramps
-(:mod:`wallclimb.simulation.move_ramp`) and the effort and grip-force meters.
-The Python classes remain the reference implementation; ``tests/test_hotpath.py`` checks that both
-agree and, through them, MuJoCo's own Jacobians. The C struct's mirror and the library's loading
-are in :mod:`wallclimb.control.hotpath_abi`.
+One call per tick computes the DOF frames, gravity compensation (paper Sec. V-C), the grip support
+(:mod:`~wallclimb.control.support`), the touch-wall forces with their strength bound and their torques
+(:mod:`~wallclimb.control.touch_wall`) and the PD controls (:class:`~wallclimb.control.pd.PdTargets`),
+reading MuJoCo's live arrays through pointers taken once. The same library holds the PD targets'
+ramps (:mod:`wallclimb.control.move_ramp`) and the effort and grip-force meters. The C file is the
+one implementation of these laws; ``tests/oracles/`` writes them out in numpy, and
+``tests/test_hotpath.py`` checks that both agree and, through the oracles, MuJoCo's own Jacobians.
+The C structs' mirrors and the library's loading are in :mod:`wallclimb.control.kernel`.
 """
 
 from __future__ import annotations
 
 import ctypes
-from collections.abc import Callable
+from typing import TYPE_CHECKING, cast
 
 import mujoco
 import numpy as np
 
-from wallclimb.control.hotpath_abi import MAX_NU, MAX_POINTS, MAX_ROWS, Hot, library, ptr
+from wallclimb.control.kernel import MAX_NU, MAX_POINTS, MAX_ROWS, Hot, library, ptr
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.support import GripSupport
 from wallclimb.control.touch_wall import TouchWallControl
+
+if TYPE_CHECKING:
+    from wallclimb.control.touch_target import TouchTargetControl
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 
@@ -167,14 +170,16 @@ class HotPath:
         h.pose_out = ptr(self.pose_out)
         self._keep = keep
         self._h = h
-        self._touch = touch
+        self._touch_law = touch
+        self._touch_in_python = type(touch) is not TouchWallControl
+        """Eq. 3 itself (:class:`TouchWallControl`) runs in C; another law (a route's
+        :class:`~wallclimb.control.touch_target.TouchTargetControl`) gives the force of each reaching
+        effector that has a target from Python every tick (``force`` ``None``: Eq. 3 in C), and C bounds it
+        and maps it to torques."""
+        self._touch_given = np.zeros(neff, dtype=np.uint8)
+        h.touch_given = ptr(self._touch_given)
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
-        self.before_tick: Callable[[], bool] | None = None
-        """A seam for route mode's one-sided feet (:mod:`wallclimb.control.route_support`): called first in
-        :meth:`tick`, it may take another grip layout (:meth:`set_grips`) and returns whether it has
-        brought the COM velocity (``mj_subtreeVel``) up to date this tick, so that :meth:`tick` does not
-        compute it again. ``None`` (the free wall): nothing is called."""
 
     def set_pose_metric(self, index: int, metric: PoseMetric) -> None:
         """Replace pose metric ``index`` (same effector) by ``metric``, for a desired pose edited live."""
@@ -237,19 +242,6 @@ class HotPath:
         self._h.ntouch = len(reaching)
 
     @property
-    def _touch(self) -> TouchWallControl:
-        """The touch-wall force law. Eq. 3 (:class:`TouchWallControl` itself) runs in C; another one (route
-        mode's :class:`~wallclimb.control.touch_target.TouchTargetControl`, swapped in by its controller)
-        gives each reaching effector's force from Python every tick, and C bounds it and maps it to torques."""
-        return self._touch_law
-
-    @_touch.setter
-    def _touch(self, touch: TouchWallControl) -> None:
-        self._touch_law = touch
-        self._touch_in_python = type(touch) is not TouchWallControl
-        self._h.touch_given = int(self._touch_in_python)
-
-    @property
     def touch_bound(self) -> float | None:
         """Largest share of a chain joint's strength the touch-wall force may need (``None``: Eq. 3 as is).
 
@@ -267,20 +259,34 @@ class HotPath:
         self._h.touch_bounded = 0 if fraction is None else 1
         self._h.touch_fraction = 0.0 if fraction is None else float(fraction)
 
+    def desired_wrench(self) -> list[float]:
+        """The grip support's desired wrench :math:`b` now (``wc_wrench``; brings the COM velocity up to date)."""
+        mujoco.mj_subtreeVel(self._c.model, self._data)
+        self._lib.wc_wrench(self._ref)
+        return self.wrench.tolist()
+
     def pose_metrics(self) -> list[float]:
         """Every pose metric (in the order given), from the current ``data.xquat``."""
         self._lib.wc_pose_metrics(self._ref)
         return self.pose_out.tolist()
 
-    def tick(self) -> None:
-        """Feed-forward and controls for this tick, written into ``data.ctrl`` (after :attr:`before_tick`)."""
-        fresh = self.before_tick is not None and self.before_tick()
+    def tick(self, com_velocity_fresh: bool = False) -> None:
+        """Feed-forward and controls for this tick, written into ``data.ctrl``.
+
+        ``com_velocity_fresh``: ``mj_subtreeVel`` already ran this tick (a route's one-sided feet), so it is
+        not computed again.
+        """
+        fresh = com_velocity_fresh
         if self._touch_in_python and self._reaching:
-            d, touch = self._data, self._touch_law
+            d, touch = self._data, cast("TouchTargetControl", self._touch_law)
+            given = self._touch_given
             for k, i in enumerate(self._reaching):
                 e = self._c.effectors[i]
-                self.touch_points[k] = d.site_xpos[e.site]
-                self.touch_forces[k] = touch.force(d, e)
+                force = touch.force(d, e)
+                given[k] = force is not None
+                if force is not None:
+                    self.touch_points[k] = d.site_xpos[e.site]
+                    self.touch_forces[k] = force
         if self._h.npoints and not fresh:
             mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)

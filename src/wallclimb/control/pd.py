@@ -25,7 +25,7 @@ that the spring part of Eq. 1 never asks more than that,
 A target pose the closed chain of the grips cannot reach (the hip rotation of a leg whose foot is
 held at toe and heel) is then pursued with a bounded effort instead of the full strength.
 
-Bounded damping (issue 13, free wall): a DOF may also be given a *damping bound* :math:`\\beta_i`; the
+Bounded damping (effort shaping, free wall): a DOF may also be given a *damping bound* :math:`\\beta_i`; the
 damping part is then clipped, :math:`-\\mathrm{clip}(k_{d,i} \\dot q_i, \\pm \\beta_i \\bar\\tau_i)`. MuJoCo's
 actuator computes :math:`-k_d \\dot q` itself, so the control carries the excess back,
 :math:`u \\mathrel{+}= (k_d \\dot q - \\mathrm{clip}(k_d \\dot q, \\pm \\beta \\bar\\tau)) / k_p`, with the velocity of
@@ -67,17 +67,17 @@ HOLDING_SPRING_BOUNDS: dict[str, float] = {
     for side in ("right", "left")
     for dof in ("shoulder_flex", "shoulder_abd", "shoulder_rot", "elbow_flex", "wrist_flex")
 }
-"""Compliant Holding (issue 13): spring bounds :math:`\\alpha_i` of an arm's DOFs while its hand holds
+"""Compliant Holding (effort shaping): spring bounds :math:`\\alpha_i` of an arm's DOFs while its hand holds
 (Fixed or Moving) and at least one other effector holds too. Two grips close a loop through the body,
 so the holding pose the PD tracks is in general unreachable (the body moved since the pose was taken
 or set) and its unbounded spring pushes against the grip with the joint's full strength; a hand that
 holds alone is an open chain and keeps its full spring. 0.6 was chosen on the strategy matrix
-(0.5 and 0.7 measured, docs/effort.md). Applied by :class:`~wallclimb.simulation.effort_shaping.EffortShaping`
+(0.5 and 0.7 measured, docs/effort.md). Applied by :class:`~wallclimb.control.effort_shaping.EffortShaping`
 (owned by the controller) through :meth:`PdTargets.bound_springs`."""
 
 
 TWO_GRIP_TRUNK_BOUNDS: dict[str, float] = {"spine_flex": 0.4, "spine_bend": 0.4, "spine_twist": 0.4}
-"""Compliant trunk (issue 13): spring bounds of the spine while exactly two effectors grip. The spine's
+"""Compliant trunk (effort shaping): spring bounds of the spine while exactly two effectors grip. The spine's
 mass-scaled gains reach its strength at 2-5 degrees of error; with two grips (a diagonal, or both
 hands) the whole load passes through the trunk and the grip support's feed-forward alone asks
 0.75-0.95 of the side bend's strength during the first 0.3 s of a swing (measured in crosswise),
@@ -87,7 +87,7 @@ three-to-one slower and let it roll further (docs/effort.md)."""
 
 
 TWO_GRIP_TRUNK_DAMPING_BOUNDS: dict[str, float] = {"spine_flex": 0.2, "neck_flex": 0.2}
-"""Hanging trunk's damping (issue 13, control change 9): damping bounds :math:`\\beta_i` of the spine's
+"""Hanging trunk's damping (effort shaping): damping bounds :math:`\\beta_i` of the spine's
 and the neck's flexion while the body hangs on both hands with both feet in Swinging. In frog the
 spine's flexion was at its strength 3.7-4.0 % of the run, 95 % of those ticks on damping, and the
 neck's 1.1-1.3 %, while the legs swing up (docs/effort.md, which also has the values and patterns
@@ -190,7 +190,6 @@ class PdTargets:
         self._qvel = data.qvel  # live view
         self.damping_max = np.full(climber.nu, np.inf)
         """Largest damping torque :math:`\\beta_i \\bar\\tau_i` of each DOF, N m (inf: unbounded)."""
-        self._damping = np.zeros(climber.nu)
         self.angle = np.zeros(climber.nu)
         """Hinge targets, rad (entries of ball-joint actuators are unused)."""
         balls = climber.ball_joints
@@ -204,9 +203,7 @@ class PdTargets:
         for k, b in enumerate(balls):
             self._ball_matrix[b.actuators, 3 * k : 3 * k + 3] = b.gear
         self._err = np.zeros((len(balls), 3))
-        self._err_flat = self._err.reshape(-1)  # a view
         self._length = data.actuator_length  # live view
-        self._spring = np.zeros(climber.nu)
         self._follow = np.zeros(climber.nu, dtype=bool)
         self._angle_mask = np.zeros(climber.nu)
         self.angle_mask = self._angle_mask
@@ -284,34 +281,3 @@ class PdTargets:
         self.angle[actuators] = angles
         for k, q in zip(balls, quats, strict=True):
             self.quat[k] = q
-
-    def compose(self, feedforward: np.ndarray, out: np.ndarray) -> None:
-        """Write the actuators' controls ``out`` (``data.ctrl``) from the targets and feed-forward.
-
-        .. math:: u = L + \\tau_{ff} / k_p + \\mathrm{clip}\\big(m_a \\odot (q_d - L) + B\\, e,
-                  \\pm e_{max}\\big) + \\big(k_d \\dot q - \\mathrm{clip}(k_d \\dot q, \\pm d_{max})\\big) / k_p
-
-        with :math:`L` the actuator lengths, :math:`m_a` selecting the hinges that track a target
-        (the ball actuators and following hinges have :math:`m_a = 0`: their spring is :math:`B e`
-        or nothing), :math:`B e` the ball joints' geodesic errors projected on their gears and
-        :math:`e_{max}` :attr:`spring_max`, :math:`d_{max}` :attr:`damping_max`.
-        """
-        spring = self._spring
-        np.subtract(self.angle, self._length, out=spring)
-        np.multiply(spring, self._angle_mask, out=spring)
-        err = self._err
-        quat = self.quat
-        qpos = self._ball_qpos
-        for k in self._balls_active:
-            mujoco.mju_subQuat(err[k], quat[k], qpos[k])
-        spring += self._ball_matrix @ self._err_flat
-        np.clip(spring, -self.spring_max, self.spring_max, out=spring)
-        np.multiply(feedforward, self._inv_kp, out=out)
-        out += self._length
-        out += spring
-        damping = self._damping
-        np.matmul(self.velocity_map, self._qvel, out=damping)
-        damping *= self._kd
-        excess = damping - np.clip(damping, -self.damping_max, self.damping_max)
-        excess *= self._inv_kp
-        out += excess

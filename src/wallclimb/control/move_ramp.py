@@ -1,7 +1,7 @@
 """Moving's minimum-jerk ramp: the PD targets go smoothly from the pose a limb had to its holding pose.
 
 The paper's Moving state steps a limb's PD target to the holding pose; the whole pose error then
-drives the joints at once (often at their strength limit) and jolts the grips (issue 13 measured
+drives the joints at once (often at their strength limit) and jolts the grips (docs/effort.md measures
 the grip forces peaking within 0.05 s of a limb entering Moving). With a strategy's ``move_ramp``
 :math:`T > 0` the target follows the minimum-jerk profile
 
@@ -20,32 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wallclimb.control.hotpath_abi import library
+from wallclimb.control.kernel import RampState, library
 from wallclimb.control.pd import PdTargets
-
-
-class _Ramp(ctypes.Structure):
-    _fields_ = [
-        ("nhinge", ctypes.c_int),
-        ("nball", ctypes.c_int),
-        ("hinges", ctypes.c_void_p),
-        ("start", ctypes.c_void_p),
-        ("span", ctypes.c_void_p),
-        ("balls", ctypes.c_void_p),
-        ("qa", ctypes.c_void_p),
-        ("qb", ctypes.c_void_p),
-        ("th", ctypes.c_void_p),
-        ("sin_th", ctypes.c_void_p),
-        ("angle", ctypes.c_void_p),
-        ("quat", ctypes.c_void_p),
-    ]
-
-
-def _ramp_function() -> Callable[..., None]:
-    fn = library().wc_ramp_advance
-    fn.argtypes = [ctypes.POINTER(_Ramp), ctypes.c_double]
-    fn.restype = None
-    return fn
 
 
 class HotRamp:
@@ -54,7 +30,7 @@ class HotRamp:
     :class:`MoveRamp` holds the ramp; this binds its constants and
     the targets of one :class:`PdTargets` (``angle``, ``quat``) once, so that a tick is one C call:
     hinge targets :math:`q_0 + s (q_1 - q_0)` and ball targets :math:`\\mathrm{slerp}(q_a, q_b, s)`
-    (:meth:`MoveRamp.advance_reference` is the same in numpy).
+    (``tests/oracles/move_ramp.py`` is the same in numpy).
     """
 
     def __init__(
@@ -66,7 +42,7 @@ class HotRamp:
         balls: list[int],
         arcs: list[tuple[np.ndarray, np.ndarray, float, float]],
     ) -> None:
-        self._fn = _ramp_function()
+        self._fn = library().wc_ramp_advance
         nb = len(balls)
         self._keep: list[np.ndarray] = [
             np.ascontiguousarray(hinges, dtype=np.int32),
@@ -78,7 +54,7 @@ class HotRamp:
             np.ascontiguousarray([a[2] for a in arcs], dtype=np.float64),
             np.ascontiguousarray([a[3] for a in arcs], dtype=np.float64),
         ]
-        r = _Ramp()
+        r = RampState()
         r.nhinge = len(self._keep[0])
         r.nball = nb
         for name, arr in zip(("hinges", "start", "span", "balls", "qa", "qb", "th", "sin_th"), self._keep, strict=True):
@@ -101,7 +77,7 @@ def minimum_jerk(tau: float) -> float:
 
 
 def linear(tau: float) -> float:
-    """:math:`s(\\tau) = \\tau`: route mode's ramp (:mod:`wallclimb.simulation.route_controller`)."""
+    """:math:`s(\\tau) = \\tau`: route mode's ramp (:mod:`wallclimb.control.holds`)."""
     return tau
 
 
@@ -137,25 +113,11 @@ class MoveRamp:
         """Write the targets of time ``t_s`` into ``pd``; ``True`` once the ramp has arrived.
 
         One call into the C hot path (:class:`HotRamp`, bound to ``pd`` on
-        the first call); :meth:`advance_reference` is the same in numpy.
+        the first call); ``tests/oracles/move_ramp.py`` is the same in numpy.
         """
         tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
         hot = self._hot
         if hot is None or hot.pd is not pd:
             hot = self._hot = HotRamp(pd, self.hinges, self.start_rad, self._span_rad, self.balls, self._arcs)
         hot.advance(self.profile(tau))
-        return tau >= 1.0
-
-    def advance_reference(self, pd: PdTargets, t_s: float) -> bool:
-        """:meth:`advance` in numpy (the reference of the C path)."""
-        tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
-        s = self.profile(tau)
-        pd.angle[self.hinges] = self.start_rad + s * self._span_rad
-        quat = pd.quat
-        for k, (qa, qb, th, sin_th) in zip(self.balls, self._arcs, strict=True):
-            if th == 0.0:  # nearly the same orientation: a normalised linear blend (as slerp)
-                q = qa + s * (qb - qa)
-                quat[k] = q / np.linalg.norm(q)
-            else:
-                quat[k] = (math.sin((1.0 - s) * th) * qa + math.sin(s * th) * qb) / sin_th
         return tau >= 1.0

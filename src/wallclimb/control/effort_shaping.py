@@ -1,6 +1,6 @@
 """Free-wall effort shaping: compliant Holding, the release ramp and the hang under the hands.
 
-:class:`EffortShaping` is owned by :class:`~wallclimb.simulation.controller.ClimbController`, which
+:class:`EffortShaping` is owned by :class:`~wallclimb.control.controller.ClimbController`, which
 calls it on every grip or state change and, while a release is announced, every tick. Switched on
 (``effort_shaping``; by default with the effort-optimal grip support, off in route mode) it does:
 
@@ -21,7 +21,6 @@ wall-distance target, never the physics of a grip.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 
 import mujoco
@@ -32,6 +31,7 @@ from wallclimb.climbing.manager import StrategyManager
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
 from wallclimb.control.hotpath import HotPath
+from wallclimb.control.move_ramp import minimum_jerk
 from wallclimb.control.pd import (
     HOLDING_SPRING_BOUNDS,
     TWO_GRIP_TRUNK_BOUNDS,
@@ -41,11 +41,10 @@ from wallclimb.control.pd import (
 )
 from wallclimb.control.support import GripSupport
 from wallclimb.model.climber import ClimberModel
-from wallclimb.simulation.move_ramp import minimum_jerk
 
 HANG_TRUNK_SPRINGS = ("spine_flex", "neck_flex")
 """The trunk's springs bounded at a strategy's ``hang_trunk_spring`` while the body hangs on its hands
-with both legs swinging (issue 13, change 10: frog's spine and neck flexion reached their strength on the
+with both legs swinging (measured, docs/effort.md: frog's spine and neck flexion reached their strength on the
 spring, 240-330 ms after the feet let go, with the spine's two-grip bound of 0.4)."""
 
 
@@ -131,7 +130,7 @@ class EffortShaping:
         and then also the spine's and neck's flexion springs at the hands' ``hang_trunk_spring``.
         A hand in Moving gets at most its timing's ``moving_arm_spring`` (``hang_arm_spring`` while both
         hands alone grip): its arm pulls the body up against the limbs that hold their captured pose,
-        and what the grips carry of that pull is a force pair on top of the weight (issue 13, change 10).
+        and what the grips carry of that pull is a force pair on top of the weight (docs/effort.md).
         """
         grips = int(holding.sum())
         closed = grips >= 2
@@ -251,9 +250,7 @@ class EffortShaping:
             t0, t1, f0 = ramp
             tau = min(1.0, (t_s - t0) / max(t1 - t0, 1e-9))
             caps[i] = min(limits[i].cap_n, f0 * (1.0 - minimum_jerk(tau)))
-            self.support.tick_caps_n[i] = caps[i]  # the Python reference solves with the same cap
         for i in self.releasing.keys() - active.keys():
-            self.support.tick_caps_n[i] = math.inf
             if holding[i]:
                 caps[i] = limits[i].cap_n
         changed = active.keys() != self.releasing.keys()
