@@ -106,7 +106,7 @@ ARGUMENTS: list[tuple[str, list[str], tuple[str, ...]]] = [
     ("duration-inf", ["--duration", "inf"], ("--duration: inf is out of range",)),
     ("duration-text", ["--duration", "ten"], ("--duration: must be a number, got 'ten'",)),
     ("duration-too-long", ["--duration", "1e6"], ("--duration: 1e6 is out of range",)),
-    ("timestep-zero", ["--timestep", "0"], ("--timestep: 0 is out of range; allowed: > 0 and <= 0.01 s",)),
+    ("timestep-zero", ["--timestep", "0"], ("--timestep: 0 is out of range; allowed: >= 1e-06 and <= 0.01 s",)),
     ("timestep-negative", ["--timestep", "-1e-3"], ("--timestep: -1e-3 is out of range",)),
     ("timestep-too-big", ["--timestep", "0.02"], ("--timestep: 0.02 is out of range",)),
     ("height-low", ["--height-m", "1.0"], ("--height-m: 1.0 is out of range; allowed: >= 1.4 and <= 2.1 m",)),

@@ -69,7 +69,7 @@ def session_from(args: argparse.Namespace) -> Any:
         raise InvalidParameterError(f"--strategies-dir {args.strategies_dir}: not a folder")
     if args.out.exists() and not args.out.is_dir():
         raise InvalidParameterError(f"--out {args.out}: not a folder")
-    route = load_route(args.route) if args.route else None
+    route = load_route(args.route) if args.route is not None else None
     wall = WallSpec() if route is None or route.wall_height_m is None else WallSpec(height_m=route.wall_height_m)
     config = SimulationConfig(
         strategy=load_strategy(args.strategy),

@@ -27,7 +27,7 @@ def handle(args: argparse.Namespace) -> int:
     from wallclimb.outputs.run_dir import prepare_output_dir
 
     spec = SceneSpec(body=BodyDimensions(args.height_m, args.mass_kg))
-    if args.route:  # the route's holds on the wall and the start pose on its start holds
+    if args.route is not None:  # the route's holds on the wall and the start pose on its start holds
         from wallclimb.climbing.loader import load_strategy
         from wallclimb.routes import load_route
         from wallclimb.simulation.config import SimulationConfig

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, HEIGHT_RANGE_M, MASS_RANGE_KG
 from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M
 from wallclimb.routes.route import WALL_ANGLE_RANGE_DEG
-from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S, MAX_TIMESTEP_S
+from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S, MAX_TIMESTEP_S, MIN_TIMESTEP_S
 
 
 def number_type(name: str, low: float, high: float, low_open: bool, unit: str) -> Callable[[str], float]:
@@ -30,7 +30,7 @@ def number_type(name: str, low: float, high: float, low_open: bool, unit: str) -
 
 
 duration_type = number_type("--duration", 0.0, MAX_DURATION_S, True, "s")
-timestep_type = number_type("--timestep", 0.0, MAX_TIMESTEP_S, True, "s")
+timestep_type = number_type("--timestep", MIN_TIMESTEP_S, MAX_TIMESTEP_S, False, "s")
 height_type = number_type("--height-m", HEIGHT_RANGE_M[0], HEIGHT_RANGE_M[1], False, "m")
 control_rate_type = number_type("--control-rate-hz", 0.0, 1e5, True, "Hz")
 mass_type = number_type("--mass-kg", MASS_RANGE_KG[0], MASS_RANGE_KG[1], False, "kg")
@@ -70,7 +70,8 @@ def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) 
         type=timestep_type,
         default=DEFAULT_TIMESTEP_S,
         metavar="DT",
-        help=f"physics step, 0 < DT <= {MAX_TIMESTEP_S:g} s (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)",
+        help=f"physics step, {MIN_TIMESTEP_S:g} <= DT <= {MAX_TIMESTEP_S:g} s (default {DEFAULT_TIMESTEP_S:g}; "
+        "the paper's is 1e-4); at most 1e9 steps in --duration",
     )
     add_body_options(p)
 

@@ -76,7 +76,7 @@ def add_parser(sub: Any) -> None:
 def build_config(args: argparse.Namespace) -> tuple[SimulationConfig, str]:
     """Config and strategy source text from parsed arguments (raises WallclimbError on bad input)."""
     strategy = load_strategy(args.strategy)
-    route = load_route(args.route) if getattr(args, "route", None) else None
+    route = load_route(args.route) if getattr(args, "route", None) is not None else None
     height = args.wall_height_m
     if height is None:
         height = route.wall_height_m if route is not None and route.wall_height_m is not None else WallSpec().height_m
@@ -219,8 +219,8 @@ def handle(args: argparse.Namespace) -> int:
     simulation_class = _simulation_class()
     with SignalStop() as stop, MujocoWarnings() as warnings:
         config, source = build_config(args)
+        sim = simulation_class(config, strategy_source=source)  # start holds out of reach: refused before --out
         out = prepare_output_dir(args.out, force=args.force, outputs=(*RUN_OUTPUTS, *RUN_EXPORT_FILES))
-        sim = simulation_class(config, strategy_source=source)
         progress = make_progress(sys.stderr, config.duration_s)
         stop.attach(sim)
         summary = sim.run(out_dir=out, progress=progress.update)

@@ -6,6 +6,7 @@ effector's state); :func:`make_frame_progress` follows video rendering.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import IO, Any
 
@@ -31,8 +32,9 @@ class _Plain:
 
     def update(self, p: Any) -> None:
         if p.time_s + 1e-9 >= self._next:
-            while self._next <= p.time_s + 1e-9:
-                self._next += self._step
+            # The next line's time, computed (a loop adding a tiny step, e.g. of --duration 5e-324, never ends).
+            due = math.floor((p.time_s + 1e-9) / self._step) + 1 if self._step > 0 else math.inf
+            self._next = due * self._step if math.isfinite(due) else math.inf
             states = " ".join(f"{e}={s}" for e, s in zip(_EFFECTORS, p.states, strict=False))
             print(
                 f"t={p.time_s:7.2f}/{p.duration_s:g} s  rtf={p.real_time_factor:5.1f}  "

@@ -59,6 +59,12 @@ def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] =
                     f"--out {path}: {', '.join(clash)} already exists and was not written by wallclimb; "
                     "wallclimb never replaces files it did not write: move it away or choose another directory"
                 )
+        for name in outputs:
+            if (path / name).is_dir() and not (path / name).is_symlink():
+                raise OutputDirectoryError(
+                    f"--out {path}: {name} is a directory, where wallclimb writes a file; move it away or choose "
+                    "another directory"
+                )
         path.mkdir(parents=True, exist_ok=True)
         if not os.access(path, os.W_OK | os.X_OK):
             raise OutputDirectoryError(f"--out {path}: directory is not writable")

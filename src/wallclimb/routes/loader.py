@@ -24,6 +24,7 @@ Every problem raises :class:`~wallclimb.errors.RouteError` with one line:
 
 from __future__ import annotations
 
+import stat
 import tomllib
 from collections.abc import Mapping
 from importlib import resources
@@ -65,11 +66,16 @@ def load_route(name_or_path: str | Path) -> Route:
         from wallclimb.routes.generate import random_route
 
         seed = text[len(RANDOM_PREFIX) :]
-        if not seed.isdigit() or len(seed) > 18:
+        if not (seed.isascii() and seed.isdigit()) or len(seed) > 18:  # isdigit() alone takes superscripts
             raise RouteError(f"route {show(text)}: the seed must be a whole number >= 0, e.g. random:7")
         return random_route(int(seed))
     path = Path(name_or_path)
-    if not text.strip() or (not text.endswith(".toml") and "/" not in text and not path.exists()):
+    if not text.strip():
+        raise RouteError(
+            f"--route {show(text)}: empty; allowed: {', '.join(builtin_route_names())}, random:SEED, or the path "
+            "of a .toml route file (leave --route out to climb the free wall)"
+        )
+    if not text.endswith(".toml") and "/" not in text and not path.exists():
         raise RouteError(
             f"unknown route {show(text)}{suggest(text, builtin_route_names())}; allowed: "
             f"{', '.join(builtin_route_names())}, random:SEED, or the path of a .toml route file"
@@ -79,8 +85,11 @@ def load_route(name_or_path: str | Path) -> Route:
 
 def _read(path: Path) -> str:
     try:
-        if path.is_dir():
+        st = path.stat()
+        if stat.S_ISDIR(st.st_mode):
             raise RouteError(f"{path}: is a directory, expected a .toml route file")
+        if not stat.S_ISREG(st.st_mode):  # a FIFO or a device would block or never end: never opened
+            raise RouteError(f"{path}: is not a regular file, expected a .toml route file")
         with path.open("rb") as f:
             raw = f.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
@@ -102,8 +111,12 @@ def parse_route(text: str, source: str = "<string>") -> Route:
     except tomllib.TOMLDecodeError as exc:
         first = str(exc).splitlines()[0] if str(exc) else "invalid TOML"
         raise RouteError(f"{source}: TOML syntax error: {first}") from None
+    except RecursionError:
+        raise RouteError(f"{source}: TOML syntax error: arrays or tables are nested too deeply") from None
     try:
         return route_from_table(doc)
+    except RecursionError:
+        raise RouteError(f"{source}: document is nested too deeply for a route file") from None
     except RouteError as exc:
         message = str(exc)
         path, sep, problem = message.partition(":")
@@ -112,6 +125,12 @@ def parse_route(text: str, source: str = "<string>") -> Route:
         line = locate_key(text, path)
         where = f"{path} (line {line})" if line else path
         raise RouteError(f"{source}: {where}:{problem}") from None
+
+
+def _printable(text: str, path: str, allowed: str) -> None:
+    """Refuse control characters (ANSI escapes, newlines, NUL): names are printed to terminals and files."""
+    if not text.isprintable():
+        raise RouteError(f"{path}: {show(text)} holds control characters; allowed: {allowed}")
 
 
 def _table(value: Any, path: str, keys: tuple[str, ...]) -> Mapping[str, Any]:
@@ -150,9 +169,11 @@ def route_from_table(doc: Mapping[str, Any]) -> Route:
         raise RouteError(
             f'name: {"missing" if name is None else "must be a non-empty string"}; every route needs name = "..."'
         )
+    _printable(name, "name", "one line of printable text")
     description = doc.get("description", "")
     if not isinstance(description, str):
         raise RouteError(f"description: must be a string, got {type(description).__name__} {show(description)}")
+    _printable(description.replace("\n", " "), "description", "printable text (line breaks allowed)")
     wall = _table(doc.get("wall", {}), "wall", WALL_KEYS)
     height = _number(wall["height_m"], "wall.height_m", 2.0, 100.0, "m") if "height_m" in wall else None
     angle = (
@@ -188,6 +209,7 @@ def route_from_table(doc: Mapping[str, Any]) -> Route:
         hold_id = t.get("id", str(i))
         if not isinstance(hold_id, str) or not hold_id.strip():
             raise RouteError(f"{path}.id: must be a non-empty string, got {show(hold_id)}")
+        _printable(hold_id, f"{path}.id", "one line of printable text")
         if hold_id in seen:
             raise RouteError(
                 f"{path}.id: {show(hold_id)} is already the id of hold[{seen[hold_id]}]; ids must be unique"

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from wallclimb.climbing.strategy import Strategy
-from wallclimb.errors import InvalidParameterError
+from wallclimb.errors import InvalidParameterError, RouteError
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.mjcf import WallSpec
 from wallclimb.routes.route import WALL_ANGLE_RANGE_DEG, Route
@@ -16,9 +16,15 @@ PAPER_TIMESTEP_S = 1e-4
 DEFAULT_TIMESTEP_S = 2e-3
 """Default physics step; docs/performance.md shows it climbs like the paper's step."""
 MAX_TIMESTEP_S = 0.01
+MIN_TIMESTEP_S = 1e-6
+"""Smallest physics step: 100 times finer than the paper's 1e-4 s."""
 DEFAULT_CONTROL_RATE_HZ = 1000.0
 """State machines, strategy and feed-forward torques run at this rate (PD runs every step)."""
 MAX_DURATION_S = 24 * 3600.0
+MAX_PHYSICS_STEPS = 1_000_000_000
+"""Most physics steps one run may ask for (``duration_s / timestep_s``): a day at the paper's 1e-4 s step
+is 8.64e8, so every run that finishes within days fits, and a typo such as ``--timestep 1e-9`` with a
+minute's duration is refused instead of running for years."""
 
 
 def _positive(name: str, value: float, unit: str, upper: float | None = None) -> None:
@@ -87,6 +93,14 @@ class SimulationConfig:
     def __post_init__(self) -> None:
         _positive("duration_s", self.duration_s, "s", MAX_DURATION_S)
         _positive("timestep_s", self.timestep_s, "s", MAX_TIMESTEP_S)
+        if self.timestep_s < MIN_TIMESTEP_S:
+            raise InvalidParameterError(f"timestep_s={self.timestep_s!r} must be at least {MIN_TIMESTEP_S:g} s")
+        if self.duration_s / self.timestep_s > MAX_PHYSICS_STEPS:
+            raise InvalidParameterError(
+                f"duration_s / timestep_s = {self.duration_s:g} / {self.timestep_s:g} asks for "
+                f"{self.duration_s / self.timestep_s:.3g} physics steps; allowed: at most {MAX_PHYSICS_STEPS:.0e} "
+                "(a longer step or a shorter duration)"
+            )
         _positive("control_rate_hz", self.control_rate_hz, "Hz", 1e5)
         _positive("record_rate_hz", self.record_rate_hz, "Hz", 1e4)
         _positive("fall_drop_m", self.fall_drop_m, "m")
@@ -103,11 +117,25 @@ class SimulationConfig:
             )
         if self.grip_distribution is not None:
             self._check_distribution()
+        if self.route is not None:
+            self._check_route_on_wall()
         if self.effective_wall_angle_deg != 0.0 and self.route is None:
             raise InvalidParameterError(
                 f"wall_angle_deg={self.effective_wall_angle_deg:g}: a tilted wall needs a route (--route); "
                 "the paper's free wall is vertical"
             )
+
+    def _check_route_on_wall(self) -> None:
+        """Every hold lies on the wall's face: a hold above the top (``--wall-height-m``) cannot be climbed."""
+        assert self.route is not None
+        top = self.effective_wall.height_m
+        for i, hold in enumerate(self.route.holds):
+            if hold.z_m > top:
+                raise RouteError(
+                    f"route {self.route.name!r}: hold[{i}] ({hold.id!r}) at z = {hold.z_m:g} m is above the top of "
+                    f"the {top:g} m wall (--wall-height-m); allowed: holds at z <= the wall's height (a higher wall, "
+                    "or the route's own [wall] height_m)"
+                )
 
     def _check_distribution(self) -> None:
         from wallclimb.control.support import DISTRIBUTIONS  # imported here: it loads MuJoCo

@@ -1,7 +1,8 @@
 """A climbing simulation: scene, controller, physics loop, metrics and recording.
 
-The loop advances ``substeps`` physics steps in C (``mj_step(..., nstep=n)``), then runs one control
-tick; PD runs inside every physics step. It stops at ``duration_s``, on a fall (if asked), when a
+The loop advances ``substeps`` physics steps in C (``mj_step(..., nstep=n)``, at most
+:data:`MAX_STEPS_PER_CALL` per call, so that a signal handler runs within milliseconds), then runs
+one control tick; PD runs inside every physics step. It stops at ``duration_s``, on a fall (if asked), when a
 hand grips near the top of the wall, on divergence (non-finite state or a MuJoCo instability
 warning), or when :meth:`ClimbSimulation.request_stop` is called (signals).
 """
@@ -47,6 +48,11 @@ _INSTABILITY_WARNINGS = np.array(
         )
     ]
 )
+
+MAX_STEPS_PER_CALL = 256
+"""Most physics steps one ``mj_step`` call takes. Python runs signal handlers only between calls, so
+this bounds how long SIGINT / SIGTERM wait: the climber's step costs about 15-50 us, 256 of them at
+most about 13 ms (well inside 50 ms). Stepping in pieces gives the same state bit for bit."""
 
 
 @dataclass
@@ -158,13 +164,22 @@ class ClimbSimulation:
     def step_tick(self) -> bool:
         """Physics for one control period, then one control tick; ``False`` when the run must end."""
         d = self.data
-        mujoco.mj_step(self.model, d, nstep=self.config.substeps)
+        remaining = self.config.substeps
+        while remaining > MAX_STEPS_PER_CALL and self._stop_reason is None:
+            mujoco.mj_step(self.model, d, nstep=MAX_STEPS_PER_CALL)
+            remaining -= MAX_STEPS_PER_CALL
+        # A signal inside a control period longer than one call: stop part-way (a short period completes).
+        cut_short = remaining > MAX_STEPS_PER_CALL
+        if not cut_short:
+            mujoco.mj_step(self.model, d, nstep=remaining)
         # Cheap first: any warning at all, or a non-finite acceleration (NaN propagates into the sum).
         if (self._warning_number.any() and self._warning_number[_INSTABILITY_WARNINGS].any()) or not math.isfinite(
             self._qacc.sum()
         ):
             self.diverged = True
             self.diverged_at_s = self.ticks * self.config.control_dt_s
+            return False
+        if cut_short:
             return False
         self.grip_meter.update()  # before the tick: the grips the step's constraint solve had
         self.controller.tick()
