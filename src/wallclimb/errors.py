@@ -23,6 +23,13 @@ class OutputDirectoryError(WallclimbError):
     """The requested output directory cannot be used (not ours, not writable, ...)."""
 
 
+class OutputWriteError(WallclimbError):
+    """An output file cannot be written (a full disk, a quota, a read-only or failing device).
+
+    The file is absent (atomic writes leave no partial file); the files written before it are complete.
+    """
+
+
 class TrajectoryFileError(WallclimbError):
     """A trajectory file is missing, unreadable or not a wallclimb trajectory."""
 

@@ -204,11 +204,17 @@ def _simulation_class() -> type[ClimbSimulation]:
     return ClimbSimulation
 
 
+def write_summary(out: Path, summary: dict[str, Any]) -> None:
+    """``summary.json`` (atomically): the first file of a run, written before ``trajectory.npz``."""
+    write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+
+
 def handle(args: argparse.Namespace) -> int:
     """Run the simulation and write ``summary.json``, ``trajectory.npz``, ``climb.png``, ``climb.mp4``.
 
-    ``trajectory.npz`` and ``summary.json`` are written first (also after a signal or a divergence),
-    then the derived files; every file is written atomically.
+    ``summary.json`` then ``trajectory.npz`` are written first (also after a signal or a divergence),
+    then the derived files; every file is written atomically. A write error (a full disk) is one
+    line and exit status 2; the files written before it are complete, the one that failed is absent.
     """
     from wallclimb.cli.main import EXIT_DIVERGED
     from wallclimb.outputs.export import RUN_EXPORT_FILES, write_run_exports
@@ -223,9 +229,8 @@ def handle(args: argparse.Namespace) -> int:
         out = prepare_output_dir(args.out, force=args.force, outputs=(*RUN_OUTPUTS, *RUN_EXPORT_FILES))
         progress = make_progress(sys.stderr, config.duration_s)
         stop.attach(sim)
-        summary = sim.run(out_dir=out, progress=progress.update)
+        summary = sim.run(out_dir=out, progress=progress.update, on_summary=lambda s: write_summary(out, s))
         progress.close()
-        write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
         stop.detach()
         files = write_run_artifacts(
             sim,

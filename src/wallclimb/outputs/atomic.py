@@ -1,6 +1,8 @@
 """Atomic file writes: a temporary file in the same directory, then ``os.replace``.
 
 A crash or a signal at any moment leaves either the old file or the complete new one, never half.
+An ``OSError`` while writing (a full disk: ``ENOSPC``; a quota; a read-only or failing device) becomes
+:class:`~wallclimb.errors.OutputWriteError`, one line naming the file, and the partial file is removed.
 """
 
 from __future__ import annotations
@@ -10,6 +12,8 @@ import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+from wallclimb.errors import OutputWriteError
 
 TEMP_PREFIX = "."
 """Temporary files are named ``.<final name>.<random><suffix>`` beside the final file."""
@@ -38,20 +42,33 @@ def atomic_path(path: Path, suffix: str | None = None) -> Iterator[Path]:
     not ``mkstemp``'s private ``0o600``.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(
-        prefix=f"{TEMP_PREFIX}{path.name}.", suffix=suffix or path.suffix or ".tmp", dir=path.parent
-    )
-    os.close(fd)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(
+            prefix=f"{TEMP_PREFIX}{path.name}.", suffix=suffix or path.suffix or ".tmp", dir=path.parent
+        )
+        os.close(fd)
+    except OSError as exc:
+        raise write_error(path, exc) from None
     tmp = Path(tmp_name)
     try:
         yield tmp
         os.chmod(tmp, 0o666 & ~_umask())
         _fsync(tmp)
         os.replace(tmp, path)
+    except OSError as exc:
+        raise write_error(path, exc) from None
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def write_error(path: Path, exc: OSError) -> OutputWriteError:
+    """The one-line error for an ``OSError`` while writing ``path``."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    return OutputWriteError(
+        f"{path}: cannot write ({reason}); nothing of it is left; the files written before it are complete"
+    )
 
 
 def write_text_atomic(path: Path, text: str) -> None:

@@ -95,7 +95,12 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
             wall_angle_deg=spec.wall_angle_deg,
         )
         out = Path(spec.out) if spec.out is not None else None
-        summary = ClimbSimulation(config, strategy_source=spec.source).run(out_dir=out)
+
+        def write_summary(summary: dict[str, Any]) -> None:  # first, before trajectory.npz
+            if out is not None:
+                write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+
+        summary = ClimbSimulation(config, strategy_source=spec.source).run(out_dir=out, on_summary=write_summary)
         if out is not None:
             traj_path = out / "trajectory.npz"
             if spec.plot and traj_path.is_file():
@@ -103,7 +108,6 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
                 from wallclimb.outputs.trajectory import load_trajectory
 
                 plot_climb(load_trajectory(traj_path), out / PLOT_FILE)
-            write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
         return {"summary": summary, "worker": worker_identity()}
     except WallclimbError as exc:
         return {"error": str(exc)}

@@ -5,6 +5,13 @@ block is appended to a raw file in a temporary folder beside the output. :meth:`
 streams the rows actually recorded into ``trajectory.npz`` (see ``docs/trajectory-format.md``), block
 by block. Peak memory is therefore a few MB whatever the duration (an earlier version wrote into
 memory-mapped files, whose touched pages counted in the resident set and grew with the run).
+
+The temporary folder is also what a killed run leaves behind (``kill -9``, a power cut): every block
+is written to every field's file unbuffered, one field after another, so after a flush all files
+hold the same number of rows; ``fields.json`` (each field's row shape and dtype) and, once
+:meth:`TrajectoryRecorder.write_header` was called, ``header.npz`` (the constants and the metadata of
+the run's start) let :mod:`wallclimb.outputs.recovery` rebuild a valid ``trajectory.npz`` up to the
+last block that every file holds.
 """
 
 from __future__ import annotations
@@ -19,10 +26,14 @@ from typing import IO, Any
 
 import numpy as np
 
-from wallclimb.outputs.atomic import atomic_path
+from wallclimb.outputs.atomic import atomic_path, write_error
 
 FORMAT_VERSION = 1
 _CHUNK_ROWS = 1024
+REC_PREFIX = ".wallclimb-rec-"
+"""Name prefix of the recorder's temporary folder beside the output."""
+FIELDS_FILE = "fields.json"
+HEADER_FILE = "header.npz"
 
 
 class TrajectoryRecorder:
@@ -30,7 +41,10 @@ class TrajectoryRecorder:
 
     def __init__(self, fields: Mapping[str, tuple[tuple[int, ...], Any]], max_rows: int, workdir: Path | None = None):
         """``fields``: ``{name: (row_shape, dtype)}``; ``max_rows``: capacity."""
-        self._dir = Path(tempfile.mkdtemp(prefix=".wallclimb-rec-", dir=workdir))
+        try:
+            self._dir = Path(tempfile.mkdtemp(prefix=REC_PREFIX, dir=workdir))
+        except OSError as exc:
+            raise write_error(Path(workdir or tempfile.gettempdir()) / f"{REC_PREFIX}*", exc) from None
         self.max_rows = max_rows
         self.rows = 0
         self._flushed = 0
@@ -43,7 +57,29 @@ class TrajectoryRecorder:
             self._shapes[name] = tuple(shape)
             self._dtypes[name] = np.dtype(dtype)
             self._blocks[name] = np.zeros((block_rows, *shape), dtype=dtype)
-            self._files[name] = (self._dir / f"{name}.raw").open("w+b")
+        try:
+            layout = {
+                n: {"shape": list(s), "descr": np.lib.format.dtype_to_descr(self._dtypes[n])}
+                for n, s in self._shapes.items()
+            }
+            (self._dir / FIELDS_FILE).write_text(json.dumps(layout), encoding="utf-8")
+            for name in self._shapes:
+                self._files[name] = (self._dir / f"{name}.raw").open("w+b", buffering=0)
+        except OSError as exc:
+            self.close()
+            raise write_error(self._dir, exc) from None
+
+    @property
+    def folder(self) -> Path:
+        """The temporary folder (what a killed run leaves: :mod:`wallclimb.outputs.recovery`)."""
+        return self._dir
+
+    def write_header(self, metadata: Mapping[str, Any], constants: Mapping[str, np.ndarray]) -> None:
+        """Store the run's constants and start metadata in the folder, for recovery after a kill."""
+        with atomic_path(self._dir / HEADER_FILE, suffix=".npz") as tmp, zipfile.ZipFile(tmp, "w") as zf:
+            for name, arr in constants.items():
+                _write_npy(zf, name, np.asarray(arr))
+            _write_npy(zf, "metadata", np.array(json.dumps(dict(metadata), sort_keys=True)))
 
     def append(self, **values: Any) -> None:
         """Store one row; silently ignored once full."""
@@ -60,8 +96,11 @@ class TrajectoryRecorder:
         n = self.rows - self._flushed
         if n <= 0:
             return
-        for name, block in self._blocks.items():
-            self._files[name].write(block[:n].tobytes())
+        try:
+            for name, block in self._blocks.items():
+                _write_all(self._files[name], block[:n].tobytes())
+        except OSError as exc:
+            raise write_error(self._dir / f"{name}.raw", exc) from None
         self._flushed = self.rows
 
     def _iter_blocks(self, name: str) -> Iterator[np.ndarray]:
@@ -118,6 +157,16 @@ class TrajectoryRecorder:
         self._files.clear()
         self._blocks.clear()
         shutil.rmtree(self._dir, ignore_errors=True)
+
+
+def _write_all(f: IO[bytes], data: bytes) -> None:
+    """All of ``data`` to an unbuffered file (a raw write may take fewer bytes)."""
+    view = memoryview(data)
+    while view:
+        written = f.write(view)
+        if not written:
+            raise OSError("short write")
+        view = view[written:]
 
 
 def _write_npy_blocks(

@@ -21,7 +21,7 @@ import numpy as np
 
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
 from wallclimb.control.support import SupportGains
-from wallclimb.errors import RouteError
+from wallclimb.errors import OutputWriteError, RouteError
 from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
 from wallclimb.routes.geometry import WallFrame
@@ -230,8 +230,16 @@ class ClimbSimulation:
         progress: Callable[[Progress], None] | None = None,
         progress_every_s: float = 0.25,
         write_outputs: bool = True,
+        on_summary: Callable[[dict[str, Any]], None] | None = None,
     ) -> dict[str, Any]:
-        """Run to the end; write ``trajectory.npz`` into ``out_dir`` (if given); return the summary."""
+        """Run to the end; write ``trajectory.npz`` into ``out_dir`` (if given); return the summary.
+
+        ``on_summary(summary)`` is called once the run is over and before ``trajectory.npz`` is
+        written (the CLI writes ``summary.json`` there, so that a run whose trajectory cannot be
+        stored still reports its result). A write error of the recorder during the run
+        (:class:`~wallclimb.errors.OutputWriteError`, e.g. a full disk) ends the run there: the
+        summary up to then is passed to ``on_summary``, then the error is raised.
+        """
         cfg = self.config
         n_ticks = round(cfg.duration_s / cfg.control_dt_s)
         rec_every = cfg.ticks_per_record
@@ -240,6 +248,12 @@ class ClimbSimulation:
         recorder = (
             TrajectoryRecorder(self._record_fields(), n_ticks // rec_every + 2, workdir=out_dir) if out_dir else None
         )
+        if recorder is not None and write_outputs:  # what `wallclimb recover` needs after a kill
+            try:
+                recorder.write_header(self.metadata(self.summary()), self._constants())
+            except BaseException:
+                recorder.close()
+                raise
         d = self.data
         start = time.perf_counter()
         next_progress = start + progress_every_s
@@ -250,16 +264,27 @@ class ClimbSimulation:
                 mujoco.mj_fwdActuation(self.model, d)
                 self._record(recorder)
             advance = self.advance
-            for tick in range(1, n_ticks + 1):
-                if not advance(recorder):
-                    break
-                if progress is not None and tick % rec_every == 0 and time.perf_counter() >= next_progress:
-                    next_progress += progress_every_s
-                    progress(self._progress(start))
+            write_failed: OutputWriteError | None = None
+            try:
+                for tick in range(1, n_ticks + 1):
+                    if not advance(recorder):
+                        break
+                    if progress is not None and tick % rec_every == 0 and time.perf_counter() >= next_progress:
+                        next_progress += progress_every_s
+                        progress(self._progress(start))
+                last = recorder.last("time_s") if recorder else None
+                if recorder and last is not None and last < d.time - 1e-12 and not self.diverged:
+                    self._record(recorder)
+            except OutputWriteError as exc:
+                write_failed = exc
+                if recorder:
+                    recorder.close()  # its files filled the disk: free them so that summary.json fits
             self.wall_time_s = time.perf_counter() - start
-            if recorder and recorder.rows and recorder.column("time_s")[-1] < d.time - 1e-12 and not self.diverged:
-                self._record(recorder)
             summary = self.summary()
+            if on_summary is not None:
+                on_summary(summary)
+            if write_failed is not None:
+                raise write_failed
             if out_dir is not None and recorder is not None and write_outputs:
                 recorder.save(Path(out_dir) / "trajectory.npz", self.metadata(summary), self._constants())
             self.recorded = {k: recorder.column(k).copy() for k in ("time_s", "com_m", "state")} if recorder else {}
