@@ -105,6 +105,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str]) -> int:
     parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
+    from wallclimb.outputs.lock import release_output_locks
+
     try:
         return int(args.handler(args))
     except WallclimbError as exc:
@@ -116,6 +118,8 @@ def _main(argv: Sequence[str]) -> int:
         return 128 + int(signum)
     except BrokenPipeError:
         return EXIT_OK
+    finally:
+        release_output_locks()  # the output directories this command held (in-process callers run again)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from wallclimb.errors import OutputDirectoryError
 from wallclimb.outputs.atomic import write_text_atomic
+from wallclimb.outputs.lock import lock_output_dir
 
 MARKER = ".wallclimb-output"
 
@@ -38,9 +39,13 @@ def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] =
         outputs: Names of the files the command will write. In a directory wallclimb did not create,
             an existing file of one of these names is never replaced, even with ``force``.
 
+    The directory's lock (:mod:`wallclimb.outputs.lock`) is taken for this process before anything
+    is written into it.
+
     Raises:
         OutputDirectoryError: ``path`` is a file, a foreign non-empty directory (without ``force``),
-            holds a foreign file that would be replaced, or cannot be created or written.
+            holds a foreign file that would be replaced, is being written by another process, or
+            cannot be created or written.
     """
     path = Path(path)
     try:
@@ -68,6 +73,7 @@ def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] =
         path.mkdir(parents=True, exist_ok=True)
         if not os.access(path, os.W_OK | os.X_OK):
             raise OutputDirectoryError(f"--out {path}: directory is not writable")
+        lock_output_dir(path)  # one writer per directory: a second process is refused here
         if not is_ours(path):
             write_text_atomic(path / MARKER, json.dumps({"written_by": "wallclimb"}) + "\n")
     except OSError as exc:

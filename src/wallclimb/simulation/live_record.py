@@ -16,6 +16,7 @@ from typing import Any
 from wallclimb.climbing.writer import dump_strategy
 from wallclimb.errors import InvalidParameterError
 from wallclimb.outputs.atomic import write_text_atomic
+from wallclimb.outputs.lock import output_lock
 from wallclimb.simulation.recorder import TrajectoryRecorder
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -42,7 +43,8 @@ def write_record(folder: Path, sim: ClimbSimulation, recorder: TrajectoryRecorde
     """Write the run recorded so far into ``folder``; return it. Every file is written atomically."""
     summary = sim.summary()
     summary["studio"] = studio
-    recorder.save(folder / TRAJECTORY_FILE, sim.metadata(summary), sim._constants())
-    write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
-    write_text_atomic(folder / "strategy.toml", dump_strategy(sim.config.strategy))
+    with output_lock(folder):  # one writer per folder, as for every --out
+        write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
+        recorder.save(folder / TRAJECTORY_FILE, sim.metadata(summary), sim._constants())
+        write_text_atomic(folder / "strategy.toml", dump_strategy(sim.config.strategy))
     return folder
