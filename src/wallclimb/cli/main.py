@@ -1,5 +1,5 @@
 """``wallclimb`` command line: ``run``, ``compare``, ``replay``, ``export``, ``model``, ``strategies``, ``routes``,
-``bench``, ``studio``, ``view``.
+``bench``, ``studio``, ``view``, ``recover``.
 
 Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 3 the simulation diverged,
 130 / 143 interrupted by SIGINT / SIGTERM (outputs up to that moment are written).
@@ -49,7 +49,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 COMMANDS = ("run", "compare", "replay", "export", "model", "strategies", "routes", "bench", "optimize", "sweep",
-            "studio", "view")  # fmt: skip
+            "studio", "view", "recover")  # fmt: skip
 """The subcommands; each is the module ``wallclimb.cli.<name>`` with an ``add_parser(sub)``."""
 
 

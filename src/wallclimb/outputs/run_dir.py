@@ -30,6 +30,26 @@ def is_ours(path: Path) -> bool:
     return (Path(path) / MARKER).is_file()
 
 
+def _check_recordings(path: Path, force: bool) -> None:
+    """A recorder folder left by a killed run (we hold the lock: no live run writes here).
+
+    Refused, so that a new run does not silently replace what ``wallclimb recover`` can still
+    save; ``force`` discards it (wallclimb wrote it).
+    """
+    import shutil
+
+    from wallclimb.simulation.recorder import REC_PREFIX
+
+    stale = sorted(p for p in path.glob(f"{REC_PREFIX}*") if p.is_dir())
+    if stale and not force:
+        raise OutputDirectoryError(
+            f"--out {path}: holds the recording of a run that was killed ({stale[0].name}); run `wallclimb recover "
+            f"{path}` to save its trajectory.npz and summary.json, or pass --force to discard it"
+        )
+    for folder in stale:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] = ()) -> Path:
     """Create ``path`` or check that wallclimb may write into it; return it.
 
@@ -74,6 +94,7 @@ def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] =
         if not os.access(path, os.W_OK | os.X_OK):
             raise OutputDirectoryError(f"--out {path}: directory is not writable")
         lock_output_dir(path)  # one writer per directory: a second process is refused here
+        _check_recordings(path, force)
         if not is_ours(path):
             write_text_atomic(path / MARKER, json.dumps({"written_by": "wallclimb"}) + "\n")
     except OSError as exc:

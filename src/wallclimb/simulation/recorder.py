@@ -78,8 +78,8 @@ class TrajectoryRecorder:
         """Store the run's constants and start metadata in the folder, for recovery after a kill."""
         with atomic_path(self._dir / HEADER_FILE, suffix=".npz") as tmp, zipfile.ZipFile(tmp, "w") as zf:
             for name, arr in constants.items():
-                _write_npy(zf, name, np.asarray(arr))
-            _write_npy(zf, "metadata", np.array(json.dumps(dict(metadata), sort_keys=True)))
+                write_npy(zf, name, np.asarray(arr))
+            write_npy(zf, "metadata", np.array(json.dumps(dict(metadata), sort_keys=True)))
 
     def append(self, **values: Any) -> None:
         """Store one row; silently ignored once full."""
@@ -143,12 +143,12 @@ class TrajectoryRecorder:
             zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as zf,
         ):
             for name in self._blocks:
-                _write_npy_blocks(
+                write_npy_blocks(
                     zf, name, self._dtypes[name], (self.rows, *self._shapes[name]), self._iter_blocks(name)
                 )
             for name, arr in (constants or {}).items():
-                _write_npy(zf, name, np.asarray(arr))
-            _write_npy(zf, "metadata", np.array(json.dumps(dict(metadata), sort_keys=True)))
+                write_npy(zf, name, np.asarray(arr))
+            write_npy(zf, "metadata", np.array(json.dumps(dict(metadata), sort_keys=True)))
 
     def close(self) -> None:
         """Delete the temporary folder."""
@@ -169,7 +169,7 @@ def _write_all(f: IO[bytes], data: bytes) -> None:
         view = view[written:]
 
 
-def _write_npy_blocks(
+def write_npy_blocks(
     zf: zipfile.ZipFile, name: str, dtype: np.dtype[Any], shape: tuple[int, ...], blocks: Iterator[np.ndarray]
 ) -> None:
     with zf.open(f"{name}.npy", "w", force_zip64=True) as f:
@@ -179,7 +179,7 @@ def _write_npy_blocks(
             f.write(np.ascontiguousarray(block).tobytes())
 
 
-def _write_npy(zf: zipfile.ZipFile, name: str, arr: np.ndarray) -> None:
+def write_npy(zf: zipfile.ZipFile, name: str, arr: np.ndarray) -> None:
     with zf.open(f"{name}.npy", "w", force_zip64=True) as f:
         header = {"descr": np.lib.format.dtype_to_descr(arr.dtype), "fortran_order": False, "shape": arr.shape}
         np.lib.format.write_array_header_2_0(f, header)
