@@ -18,12 +18,12 @@ from typing import Any
 from wallclimb.cli.options import (
     add_control_rate_option,
     add_execution_options,
-    add_force_option,
     add_route_options,
     add_sim_options,
     add_wall_height_option,
     number_type,
 )
+from wallclimb.errors import InvalidParameterError, OutputDirectoryError
 
 DEFAULT_SIGMA0 = 0.07
 DEFAULT_POPSIZE = 8
@@ -59,9 +59,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--budget",
         type=_int_type("--budget", 2, 1_000_000),
-        default=200,
+        default=None,
         metavar="N",
-        help="evaluations in all, the start strategy's included (default %(default)s)",
+        help="evaluations in all, the start strategy's included (default 200; with --resume: the saved search's, "
+        "or more to extend it)",
     )
     p.add_argument(
         "--seed",
@@ -95,8 +96,21 @@ def add_parser(sub: Any) -> None:
     add_wall_height_option(p, routes=True)
     add_control_rate_option(p)
     add_execution_options(p, "worker processes (default: one per CPU core)")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
-    add_force_option(p)
+    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="output directory (a new search)")
+    p.add_argument(
+        "--resume",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="go on with the interrupted search in DIR (its search.json): the same candidates and scores as "
+        "if it had never stopped; its own settings apply, only --budget and where it runs are read",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into an existing directory wallclimb did not create, or start a new search over the one "
+        "in --out (its files are replaced)",
+    )
     p.set_defaults(handler=handle)
 
 
@@ -120,22 +134,25 @@ def reproduce_command(settings: Any, out: Path) -> str:
 def handle(args: argparse.Namespace) -> int:
     """Run the search and write its files."""
     from wallclimb.climbing.loader import load_strategy
-    from wallclimb.optimize.cmaes import OptimizationResult, OptimizeSettings, optimize
+    from wallclimb.optimize.cmaes import OptimizeSettings
     from wallclimb.optimize.params import parse_groups
-    from wallclimb.optimize.report import CONVERGENCE_FILE, OPTIMIZE_OUTPUTS, plot_convergence, write_results
-    from wallclimb.outputs.run_dir import prepare_output_dir
-    from wallclimb.simulation.executor import check_engine, make_executor, require
+    from wallclimb.simulation.executor import check_engine, require
 
     require("cma", "optimize")
     check_engine(args.address, args.ray)
+    if args.resume is not None:
+        return _search(args, *_resumed(args))
+    if args.out is None:
+        raise InvalidParameterError("optimize: give --out DIR for a new search, or --resume DIR to go on with one")
     base = load_strategy(args.strategy)
+    strategy_text = _strategy_text(str(args.strategy))
     if args.route is not None:
         from wallclimb.routes import load_route
 
         load_route(args.route)  # a bad route: one line now, not one failed run per candidate
     settings = OptimizeSettings(
         source=str(args.strategy),
-        budget=args.budget,
+        budget=args.budget if args.budget is not None else 200,
         duration_s=args.duration,
         groups=parse_groups(args.params),
         seed=args.seed,
@@ -149,7 +166,61 @@ def handle(args: argparse.Namespace) -> int:
         route=args.route,
         wall_angle_deg=args.wall_angle_deg,
     )
-    out = prepare_output_dir(Path(args.out), force=args.force, outputs=OPTIMIZE_OUTPUTS)
+    _refuse_existing_search(Path(args.out), args.force)
+    return _search(args, Path(args.out), settings, base, strategy_text, None)
+
+
+def _strategy_text(source: str) -> str:
+    """The text the start strategy was parsed from (kept in search.json for --resume)."""
+    from wallclimb.climbing.loader import builtin_names, builtin_text, read_strategy_text
+
+    return builtin_text(source) if source in builtin_names() else read_strategy_text(Path(source))
+
+
+def _refuse_existing_search(out: Path, force: bool) -> None:
+    from wallclimb.optimize.report import HISTORY_FILE, SEARCH_FILE
+
+    if not force and ((out / SEARCH_FILE).is_file() or (out / HISTORY_FILE).is_file()):
+        raise OutputDirectoryError(
+            f"--out {out}: holds a search already ({HISTORY_FILE}); pass --resume {out} to go on with it, or "
+            "--force to start a new one in its place"
+        )
+
+
+def _resumed(args: argparse.Namespace) -> tuple[Path, Any, Any, str, Any]:
+    """``(out, settings, base strategy, its text, state)`` of the search saved in ``--resume DIR``."""
+    from dataclasses import replace
+
+    from wallclimb.climbing.loader import parse_strategy
+    from wallclimb.optimize.report import read_search
+
+    out = Path(args.resume)
+    if args.out is not None and Path(args.out).resolve() != out.resolve():
+        raise InvalidParameterError(f"--out {args.out} and --resume {out}: a resumed search writes into its own DIR")
+    settings, text, state = read_search(out)
+    if args.budget is not None:
+        settings = replace(settings, budget=args.budget)
+    if len(state.evaluations) > settings.budget:
+        raise InvalidParameterError(
+            f"--budget {settings.budget}: the saved search has {len(state.evaluations)} evaluations already"
+        )
+    return out, settings, parse_strategy(text, source=settings.source), text, state
+
+
+def _search(args: argparse.Namespace, out: Path, settings: Any, base: Any, strategy_text: str, state: Any) -> int:
+    """Run (or go on with) the search into ``out`` and write its files."""
+    from wallclimb.optimize.cmaes import OptimizationResult, optimize
+    from wallclimb.optimize.report import (
+        CONVERGENCE_FILE,
+        OPTIMIZE_OUTPUTS,
+        plot_convergence,
+        write_results,
+        write_search,
+    )
+    from wallclimb.outputs.run_dir import prepare_output_dir
+    from wallclimb.simulation.executor import make_executor
+
+    out = prepare_output_dir(out, force=args.force, outputs=OPTIMIZE_OUTPUTS)
     start = time.perf_counter()
     with make_executor(args.workers, args.address, args.ray) as executor:
         where = executor.describe()
@@ -161,6 +232,7 @@ def handle(args: argparse.Namespace) -> int:
 
         def progress(r: OptimizationResult) -> None:
             write_results(out, r, settings, where, time.perf_counter() - start)
+            write_search(out, r, settings, strategy_text)
             g = r.evaluations[-1].generation
             print(
                 f"[{len(r.evaluations)}/{settings.budget}] generation {g}: best objective {r.best.objective:+.4f} "
@@ -169,11 +241,12 @@ def handle(args: argparse.Namespace) -> int:
                 flush=True,
             )
 
-        result = optimize(settings, base, executor, on_generation=progress)
+        result = optimize(settings, base, executor, on_generation=progress, resume=state)
     if not result.evaluations:
         print("wallclimb: interrupted before any evaluation finished", file=sys.stderr)
         return 128 + int(result.signum or 2)
     write_results(out, result, settings, where, time.perf_counter() - start)
+    write_search(out, result, settings, strategy_text)
     plot_convergence(result, out / CONVERGENCE_FILE)
     best = result.best
     s = best.summary or {}

@@ -7,6 +7,13 @@ evaluation is the start strategy itself, so ``start_objective`` is measured like
 Everything is deterministic for a seed: the same candidates, in the same order, with the same
 scores, whichever engine runs them. Ctrl-C / SIGTERM stop the batch at once; every evaluation that
 finished is kept.
+
+A search resumes (:class:`SearchState`, saved as ``search.json`` after every generation) without
+any pickled object: a new CMA-ES of the same seed is asked for each saved generation again and told
+the saved scores, which puts it in exactly the state the interrupted search had (CMA-ES's only
+randomness is its seeded generator); each asked generation is checked against the saved candidates.
+The search then goes on as if it had never stopped, so its files, ``best.toml`` included, are the
+uninterrupted search's byte for byte.
 """
 
 from __future__ import annotations
@@ -100,6 +107,8 @@ class OptimizationResult:
     signum: int | None = None
     reference_saturation: float | None = None
     """The start strategy's mean joint saturation, :math:`\\bar s_0` of every later candidate's objective."""
+    asked: dict[int, list[list[float]]] = field(default_factory=dict)
+    """The scaled candidates of every generation whose evaluations all finished (0: the start vector)."""
 
     @property
     def best(self) -> Evaluation:
@@ -129,14 +138,28 @@ def _spec(settings: OptimizeSettings, index: int, toml: str) -> RunSpec:
     )
 
 
+@dataclass(frozen=True)
+class SearchState:
+    """What a search needs to go on: its complete generations (candidates and evaluations)."""
+
+    asked: dict[int, list[list[float]]]
+    evaluations: list[Evaluation]
+    reference_saturation: float | None
+
+
 def optimize(
     settings: OptimizeSettings,
     base: Strategy,
     executor: Executor,
     on_generation: Callable[[OptimizationResult], None] | None = None,
     name: str | None = None,
+    resume: SearchState | None = None,
 ) -> OptimizationResult:
-    """Run CMA-ES from ``base`` for ``settings.budget`` evaluations (or until interrupted)."""
+    """Run CMA-ES from ``base`` for ``settings.budget`` evaluations (or until interrupted).
+
+    ``resume``: go on from a saved search of the same settings and start strategy (raises
+    :class:`~wallclimb.errors.InvalidParameterError` if its candidates are not this search's).
+    """
     cma = require("cma", "optimize")
     space = ParameterSpace(base, settings.groups, name=name or f"{base.name}-optimized")
     if len(space) == 0:
@@ -179,17 +202,22 @@ def optimize(
             )
             result.evaluations.append(done[k])
         result.evaluations.sort(key=lambda e: e.index)
+        result.asked[generation] = [[float(v) for v in x] for x in xs]
         return [done[k] for k in range(len(xs))]
 
     with StopSignals() as stop:
         try:
-            (start,) = evaluate([space.start_vector()], 0)
-            if start.summary is None and not stop.signum:
-                # e.g. a route whose start holds are out of reach: every candidate would fail the same way
-                raise WallclimbError(f"the start strategy's run failed, nothing to optimise from: {start.error}")
-            if start.summary is not None:
-                reference[0] = result.reference_saturation = mean_saturation(start.summary)
-            generation = 0
+            if resume is None:
+                (start,) = evaluate([space.start_vector()], 0)
+                if start.summary is None and not stop.signum:
+                    # e.g. a route whose start holds are out of reach: every candidate would fail the same way
+                    raise WallclimbError(f"the start strategy's run failed, nothing to optimise from: {start.error}")
+                if start.summary is not None:
+                    reference[0] = result.reference_saturation = mean_saturation(start.summary)
+                generation = 0
+            else:
+                generation = _replay(es, resume, result)
+                reference[0] = result.reference_saturation
             while len(result.evaluations) < settings.budget:
                 generation += 1
                 xs = es.ask()
@@ -204,3 +232,32 @@ def optimize(
             result.interrupted = True
             result.signum = stop.signum
     return result
+
+
+def _replay(es: Any, state: SearchState, result: OptimizationResult) -> int:
+    """Ask and tell ``es`` every saved generation again; fill ``result``; return the last generation."""
+    by_generation: dict[int, list[Evaluation]] = {}
+    for e in sorted(state.evaluations, key=lambda e: e.index):
+        by_generation.setdefault(e.generation, []).append(e)
+    if 0 not in state.asked or len(by_generation.get(0, [])) != 1:
+        raise InvalidParameterError("the saved search has no start evaluation; start a new search (--force)")
+    result.evaluations.extend(by_generation[0])
+    result.asked[0] = state.asked[0]
+    result.reference_saturation = state.reference_saturation
+    generation = 0
+    for generation in range(1, max(state.asked) + 1):
+        saved = state.asked.get(generation)
+        evals = by_generation.get(generation, [])
+        if saved is None or len(evals) != len(saved):
+            raise InvalidParameterError(f"the saved search lacks generation {generation}; start a new search (--force)")
+        xs = es.ask()
+        if any(not np.array_equal(np.asarray(a, dtype=float), x) for a, x in zip(saved, xs, strict=False)):
+            raise InvalidParameterError(
+                f"the saved search's generation {generation} is not what CMA-ES asks with these settings "
+                "(another cma version?); start a new search (--force)"
+            )
+        result.evaluations.extend(evals)
+        result.asked[generation] = saved
+        if len(evals) == len(xs):
+            es.tell(xs, [-e.objective for e in evals])
+    return generation

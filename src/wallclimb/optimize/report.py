@@ -5,6 +5,11 @@ figures the objective uses (``climb_rate_mps``, ``height_gain_m``, ``fell``, ``d
 ``mean_torque_saturated_fraction``, ``grip_excess_bw``, ``topped_out``, ``grip_breaks``),
 ``error``, then every parameter by its key path. Every file is rewritten atomically after each
 generation, so an interrupted or killed search leaves consistent files of everything evaluated so far.
+
+``search.json`` is what ``wallclimb optimize --resume DIR`` goes on from (JSON, never a pickle): the
+settings, the start strategy's text, every complete generation's scaled candidates and every
+evaluation in full (objective, summary, strategy TOML). Python's JSON floats round-trip exactly, so
+the resumed search tells CMA-ES exactly the scores the interrupted one did.
 """
 
 from __future__ import annotations
@@ -12,18 +17,22 @@ from __future__ import annotations
 import csv
 import io
 import json
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from wallclimb.optimize.cmaes import OptimizationResult, OptimizeSettings
-from wallclimb.optimize.objective import grip_breaks, grip_excess_bw, mean_saturation
+from wallclimb.errors import OutputDirectoryError
+from wallclimb.optimize.cmaes import Evaluation, OptimizationResult, OptimizeSettings, SearchState
+from wallclimb.optimize.objective import ObjectiveWeights, grip_breaks, grip_excess_bw, mean_saturation
 from wallclimb.outputs.atomic import atomic_path, write_text_atomic
 
 BEST_FILE = "best.toml"
 HISTORY_FILE = "history.csv"
 SUMMARY_FILE = "summary.json"
 CONVERGENCE_FILE = "convergence.png"
-OPTIMIZE_OUTPUTS = (BEST_FILE, HISTORY_FILE, SUMMARY_FILE, CONVERGENCE_FILE)
+SEARCH_FILE = "search.json"
+SEARCH_FORMAT = 1
+OPTIMIZE_OUTPUTS = (BEST_FILE, HISTORY_FILE, SUMMARY_FILE, CONVERGENCE_FILE, SEARCH_FILE)
 FIGURE_COLUMNS = (
     "climb_rate_mps",
     "height_gain_m",
@@ -105,6 +114,47 @@ def write_results(
     write_text_atomic(out / HISTORY_FILE, history_csv(result))
     text = json.dumps(summary_dict(result, settings, engine, wall_time_s), indent=2, sort_keys=True) + "\n"
     write_text_atomic(out / SUMMARY_FILE, text)
+
+
+def write_search(out: Path, result: OptimizationResult, settings: OptimizeSettings, strategy_text: str) -> None:
+    """``search.json``: everything ``--resume`` needs (written atomically, after ``history.csv``)."""
+    state = {
+        "format": SEARCH_FORMAT,
+        "settings": asdict(settings),
+        "strategy_text": strategy_text,
+        "reference_saturation": result.reference_saturation,
+        "asked": {str(g): xs for g, xs in sorted(result.asked.items())},
+        "evaluations": [asdict(e) for e in result.evaluations],
+    }
+    write_text_atomic(out / SEARCH_FILE, json.dumps(state, sort_keys=True) + "\n")
+
+
+def read_search(out: Path) -> tuple[OptimizeSettings, str, SearchState]:
+    """Settings, start strategy text and state of the search saved in ``out`` (``--resume``).
+
+    Raises:
+        OutputDirectoryError: no saved search, or a damaged one.
+    """
+    path = Path(out) / SEARCH_FILE
+    if not path.is_file():
+        raise OutputDirectoryError(f"--resume {out}: no saved search there ({SEARCH_FILE}); start one with --out")
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+        if raw.get("format") != SEARCH_FORMAT:
+            raise ValueError(f"unsupported format {raw.get('format')!r}")
+        s = dict(raw["settings"])
+        s["groups"] = tuple(s["groups"])
+        s["weights"] = ObjectiveWeights(**s["weights"])
+        settings = OptimizeSettings(**s)
+        state = SearchState(
+            asked={int(g): [[float(v) for v in x] for x in xs] for g, xs in raw["asked"].items()},
+            evaluations=[Evaluation(**e) for e in raw["evaluations"]],
+            reference_saturation=raw["reference_saturation"],
+        )
+        text = str(raw["strategy_text"])
+    except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
+        raise OutputDirectoryError(f"--resume {out}: {SEARCH_FILE} is damaged ({exc}); start a new search") from None
+    return settings, text, state
 
 
 def plot_convergence(result: OptimizationResult, path: Path) -> Path:
