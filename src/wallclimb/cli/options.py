@@ -9,7 +9,13 @@ from collections.abc import Callable
 from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, HEIGHT_RANGE_M, MASS_RANGE_KG
 from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M
 from wallclimb.routes.route import WALL_ANGLE_RANGE_DEG
-from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S, MAX_TIMESTEP_S, MIN_TIMESTEP_S
+from wallclimb.simulation.config import (
+    DEFAULT_TIMESTEP_S,
+    MAX_DURATION_S,
+    MAX_TIMESTEP_S,
+    MIN_CONTROL_RATE_HZ,
+    MIN_TIMESTEP_S,
+)
 
 
 def number_type(name: str, low: float, high: float, low_open: bool, unit: str) -> Callable[[str], float]:
@@ -32,7 +38,7 @@ def number_type(name: str, low: float, high: float, low_open: bool, unit: str) -
 duration_type = number_type("--duration", 0.0, MAX_DURATION_S, True, "s")
 timestep_type = number_type("--timestep", MIN_TIMESTEP_S, MAX_TIMESTEP_S, False, "s")
 height_type = number_type("--height-m", HEIGHT_RANGE_M[0], HEIGHT_RANGE_M[1], False, "m")
-control_rate_type = number_type("--control-rate-hz", 0.0, 1e5, True, "Hz")
+control_rate_type = number_type("--control-rate-hz", MIN_CONTROL_RATE_HZ, 1e5, False, "Hz")
 mass_type = number_type("--mass-kg", MASS_RANGE_KG[0], MASS_RANGE_KG[1], False, "kg")
 wall_angle_type = number_type("--wall-angle-deg", WALL_ANGLE_RANGE_DEG[0], WALL_ANGLE_RANGE_DEG[1], False, "degrees")
 wall_height_type = number_type("--wall-height-m", WALL_HEIGHT_RANGE_M[0], WALL_HEIGHT_RANGE_M[1], False, "m")

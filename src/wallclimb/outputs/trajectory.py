@@ -79,11 +79,14 @@ class _Member:
 
 def _read_header(f: IO[bytes], name: str) -> tuple[tuple[int, ...], bool, np.dtype[Any], int]:
     start = f.tell()
-    version = np.lib.format.read_magic(f)
-    if version not in ((1, 0), (2, 0), (3, 0)):
-        raise ValueError(f"{name}: unsupported .npy version {version}")
-    read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-    shape, fortran, dtype = read_header(f)
+    try:
+        version = np.lib.format.read_magic(f)
+        if version not in ((1, 0), (2, 0), (3, 0)):
+            raise ValueError(f"unsupported .npy version {version}")
+        read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        shape, fortran, dtype = read(f)
+    except Exception as exc:  # numpy parses the header with ast and tokenize: any of their errors
+        raise ValueError(f"{name}: damaged .npy header ({type(exc).__name__})") from None
     if dtype.hasobject:
         raise ValueError(f"{name}: object arrays are not allowed")
     return tuple(int(n) for n in shape), bool(fortran), dtype, f.tell() - start
@@ -267,8 +270,10 @@ def load_trajectory(path: Path | str) -> Trajectory:
         raise TrajectoryFileError(f"{path}: no such file")
     try:
         arrays = _read_arrays(path)
-    except (OSError, zipfile.BadZipFile, ValueError, EOFError) as exc:
-        raise TrajectoryFileError(f"{path}: not a readable .npz trajectory ({exc})") from None
+    except (OSError, zipfile.BadZipFile, ValueError, EOFError, zlib.error, NotImplementedError, RuntimeError) as exc:
+        reason = str(exc) or type(exc).__name__
+        reason = reason if len(reason) <= 200 else reason[:197] + "..."  # zipfile quotes whole headers
+        raise TrajectoryFileError(f"{path}: not a readable .npz trajectory ({reason})") from None
     missing = [n for n in (*_ROW_FIELDS, *_CONSTANTS) if n not in arrays]
     if missing:
         raise TrajectoryFileError(f"{path}: not a wallclimb trajectory (missing {', '.join(missing)})")

@@ -19,6 +19,9 @@ MAX_TIMESTEP_S = 0.01
 MIN_TIMESTEP_S = 1e-6
 """Smallest physics step: 100 times finer than the paper's 1e-4 s."""
 DEFAULT_CONTROL_RATE_HZ = 1000.0
+MIN_CONTROL_RATE_HZ = 1e-3
+"""Slowest control rate (one tick per 1000 s): slower rates give a control period that no run's
+duration reaches, and a rate near 0 would make the physics steps per tick infinite."""
 """State machines, strategy and feed-forward torques run at this rate (PD runs every step)."""
 MAX_DURATION_S = 24 * 3600.0
 MAX_PHYSICS_STEPS = 1_000_000_000
@@ -102,6 +105,10 @@ class SimulationConfig:
                 "(a longer step or a shorter duration)"
             )
         _positive("control_rate_hz", self.control_rate_hz, "Hz", 1e5)
+        if self.control_rate_hz < MIN_CONTROL_RATE_HZ:
+            raise InvalidParameterError(
+                f"control_rate_hz={self.control_rate_hz!r} must be at least {MIN_CONTROL_RATE_HZ:g} Hz"
+            )
         _positive("record_rate_hz", self.record_rate_hz, "Hz", 1e4)
         _positive("fall_drop_m", self.fall_drop_m, "m")
         _positive("top_margin_m", self.top_margin_m, "m")
