@@ -1,5 +1,5 @@
 """``wallclimb`` command line: ``run``, ``compare``, ``replay``, ``export``, ``model``, ``strategies``, ``routes``,
-``bench``, ``studio``, ``view``.
+``bench``, ``studio``, ``view``, ``recover``.
 
 Exit status: 0 success, 2 bad input (one line on stderr, no traceback), 3 the simulation diverged,
 130 / 143 interrupted by SIGINT / SIGTERM (outputs up to that moment are written).
@@ -49,7 +49,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 COMMANDS = ("run", "compare", "replay", "export", "model", "strategies", "routes", "bench", "optimize", "sweep",
-            "studio", "view")  # fmt: skip
+            "studio", "view", "recover")  # fmt: skip
 """The subcommands; each is the module ``wallclimb.cli.<name>`` with an ``add_parser(sub)``."""
 
 
@@ -105,6 +105,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str]) -> int:
     parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
+    from wallclimb.outputs.lock import release_output_locks
+
     try:
         return int(args.handler(args))
     except WallclimbError as exc:
@@ -116,6 +118,8 @@ def _main(argv: Sequence[str]) -> int:
         return 128 + int(signum)
     except BrokenPipeError:
         return EXIT_OK
+    finally:
+        release_output_locks()  # the output directories this command held (in-process callers run again)
 
 
 if __name__ == "__main__":

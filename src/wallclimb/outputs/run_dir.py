@@ -16,6 +16,7 @@ from pathlib import Path
 
 from wallclimb.errors import OutputDirectoryError
 from wallclimb.outputs.atomic import write_text_atomic
+from wallclimb.outputs.lock import lock_output_dir
 
 MARKER = ".wallclimb-output"
 
@@ -29,6 +30,26 @@ def is_ours(path: Path) -> bool:
     return (Path(path) / MARKER).is_file()
 
 
+def _check_recordings(path: Path, force: bool) -> None:
+    """A recorder folder left by a killed run (we hold the lock: no live run writes here).
+
+    Refused, so that a new run does not silently replace what ``wallclimb recover`` can still
+    save; ``force`` discards it (wallclimb wrote it).
+    """
+    import shutil
+
+    from wallclimb.simulation.recorder import REC_PREFIX
+
+    stale = sorted(p for p in path.glob(f"{REC_PREFIX}*") if p.is_dir())
+    if stale and not force:
+        raise OutputDirectoryError(
+            f"--out {path}: holds the recording of a run that was killed ({stale[0].name}); run `wallclimb recover "
+            f"{path}` to save its trajectory.npz and summary.json, or pass --force to discard it"
+        )
+    for folder in stale:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] = ()) -> Path:
     """Create ``path`` or check that wallclimb may write into it; return it.
 
@@ -38,9 +59,13 @@ def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] =
         outputs: Names of the files the command will write. In a directory wallclimb did not create,
             an existing file of one of these names is never replaced, even with ``force``.
 
+    The directory's lock (:mod:`wallclimb.outputs.lock`) is taken for this process before anything
+    is written into it.
+
     Raises:
         OutputDirectoryError: ``path`` is a file, a foreign non-empty directory (without ``force``),
-            holds a foreign file that would be replaced, or cannot be created or written.
+            holds a foreign file that would be replaced, is being written by another process, or
+            cannot be created or written.
     """
     path = Path(path)
     try:
@@ -59,9 +84,17 @@ def prepare_output_dir(path: Path, force: bool = False, outputs: Iterable[str] =
                     f"--out {path}: {', '.join(clash)} already exists and was not written by wallclimb; "
                     "wallclimb never replaces files it did not write: move it away or choose another directory"
                 )
+        for name in outputs:
+            if (path / name).is_dir() and not (path / name).is_symlink():
+                raise OutputDirectoryError(
+                    f"--out {path}: {name} is a directory, where wallclimb writes a file; move it away or choose "
+                    "another directory"
+                )
         path.mkdir(parents=True, exist_ok=True)
         if not os.access(path, os.W_OK | os.X_OK):
             raise OutputDirectoryError(f"--out {path}: directory is not writable")
+        lock_output_dir(path)  # one writer per directory: a second process is refused here
+        _check_recordings(path, force)
         if not is_ours(path):
             write_text_atomic(path / MARKER, json.dumps({"written_by": "wallclimb"}) + "\n")
     except OSError as exc:
