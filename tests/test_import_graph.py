@@ -14,7 +14,7 @@ cycle. The subpackages form layers, and each may import only the layers below it
     routes
     climbing    (the paper's state machines, strategy manager and strategy files)
     model
-    foundation: errors, signals, outputs.atomic, outputs.gl, outputs.run_dir (import only each other)
+    foundation: errors, signals, outputs.atomic, outputs.gl, outputs.run_dir, outputs.lock (import only each other)
 
 Subpackages on one line do not import each other. The package root (``wallclimb/__init__.py``) is
 the public facade above everything; the other modules may take only ``__version__`` from it.
@@ -50,6 +50,7 @@ FOUNDATION = frozenset(
         "wallclimb.outputs.atomic",
         "wallclimb.outputs.gl",
         "wallclimb.outputs.run_dir",
+        "wallclimb.outputs.lock",
     }
 )
 """Small leaf modules every layer may use: they import nothing from wallclimb but one another."""

@@ -26,8 +26,8 @@ def handle(args: argparse.Namespace) -> int:
     """Recover, report what was kept."""
     from wallclimb.errors import OutputDirectoryError
     from wallclimb.outputs.lock import lock_output_dir
-    from wallclimb.outputs.recovery import recover
     from wallclimb.outputs.run_dir import is_ours
+    from wallclimb.simulation.recovery import recover
 
     out: Path = args.dir
     if not out.is_dir():

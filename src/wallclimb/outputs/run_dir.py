@@ -19,6 +19,8 @@ from wallclimb.outputs.atomic import write_text_atomic
 from wallclimb.outputs.lock import lock_output_dir
 
 MARKER = ".wallclimb-output"
+REC_PREFIX = ".wallclimb-rec-"
+"""Name prefix of the recorder's working folder inside a run directory (a killed run leaves it behind)."""
 
 
 RUN_OUTPUTS: tuple[str, ...] = ("summary.json", "trajectory.npz", "climb.png", "climb.mp4")
@@ -37,8 +39,6 @@ def _check_recordings(path: Path, force: bool) -> None:
     save; ``force`` discards it (wallclimb wrote it).
     """
     import shutil
-
-    from wallclimb.simulation.recorder import REC_PREFIX
 
     stale = sorted(p for p in path.glob(f"{REC_PREFIX}*") if p.is_dir())
     if stale and not force:

@@ -45,6 +45,8 @@ MAX_ABS_VALUE = 1e6
 number beyond it (``1e300``) is no state a run reaches (a run stops at a divergence)."""
 QUATERNION_TOLERANCE = 1e-6
 """Largest ``| |q| - 1 |`` of a recorded quaternion (MuJoCo normalises them every step)."""
+MAX_TIME_S = 24 * 3600.0
+"""The longest run a trajectory file holds: a day of simulated time (the simulator's longest run)."""
 _BLOCK_ROWS = 65536
 
 _DTYPES: dict[str, str] = {
@@ -388,16 +390,14 @@ def _blocks(a: np.ndarray) -> Any:
 def _check_values(path: Path, arrays: Mapping[str, np.ndarray], route: Mapping[str, np.ndarray]) -> None:
     """Every value the viewers and exporters use is one a run writes (read block by block).
 
-    ``time_s`` finite, from 0 to a day (``MAX_DURATION_S``), increasing; positions, velocities and
+    ``time_s`` finite, from 0 to a day (``MAX_TIME_S``), increasing; positions, velocities and
     torques finite and within :data:`MAX_ABS_VALUE`; state codes of ``state_names``; grip points
     finite where holding; route hold indices within the holds (or -1).
     """
-    from wallclimb.simulation.config import MAX_DURATION_S
-
     t = np.asarray(arrays["time_s"])
-    if not np.isfinite(t).all() or t[0] < 0 or t[-1] > MAX_DURATION_S * (1 + 1e-9) or np.any(np.diff(t) <= 0):
+    if not np.isfinite(t).all() or t[0] < 0 or t[-1] > MAX_TIME_S * (1 + 1e-9) or np.any(np.diff(t) <= 0):
         raise TrajectoryFileError(
-            f"{path}: time_s must be finite and increasing, from >= 0 to at most {MAX_DURATION_S:g} s "
+            f"{path}: time_s must be finite and increasing, from >= 0 to at most {MAX_TIME_S:g} s "
             f"(got {t[0]:g} .. {t[-1]:g} s)"
         )
     for name in ("qpos", "qvel", "com_m", "effector_pos_m", "joint_torque_nm"):

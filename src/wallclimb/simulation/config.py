@@ -9,6 +9,7 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.errors import InvalidParameterError, RouteError
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.mjcf import WallSpec
+from wallclimb.outputs.trajectory import MAX_TIME_S
 from wallclimb.routes.route import WALL_ANGLE_RANGE_DEG, Route
 
 PAPER_TIMESTEP_S = 1e-4
@@ -19,11 +20,12 @@ MAX_TIMESTEP_S = 0.01
 MIN_TIMESTEP_S = 1e-6
 """Smallest physics step: 100 times finer than the paper's 1e-4 s."""
 DEFAULT_CONTROL_RATE_HZ = 1000.0
+"""State machines, strategy and feed-forward torques run at this rate (PD runs every step)."""
 MIN_CONTROL_RATE_HZ = 1e-3
 """Slowest control rate (one tick per 1000 s): slower rates give a control period that no run's
 duration reaches, and a rate near 0 would make the physics steps per tick infinite."""
-"""State machines, strategy and feed-forward torques run at this rate (PD runs every step)."""
-MAX_DURATION_S = 24 * 3600.0
+MAX_DURATION_S = MAX_TIME_S
+"""Longest run: a day of simulated time, the most a trajectory file holds."""
 MAX_PHYSICS_STEPS = 1_000_000_000
 """Most physics steps one run may ask for (``duration_s / timestep_s``): a day at the paper's 1e-4 s step
 is 8.64e8, so every run that finishes within days fits, and a typo such as ``--timestep 1e-9`` with a

@@ -10,7 +10,7 @@ The temporary folder is also what a killed run leaves behind (``kill -9``, a pow
 is written to every field's file unbuffered, one field after another, so after a flush all files
 hold the same number of rows; ``fields.json`` (each field's row shape and dtype) and, once
 :meth:`TrajectoryRecorder.write_header` was called, ``header.npz`` (the constants and the metadata of
-the run's start) let :mod:`wallclimb.outputs.recovery` rebuild a valid ``trajectory.npz`` up to the
+the run's start) let :mod:`wallclimb.simulation.recovery` rebuild a valid ``trajectory.npz`` up to the
 last block that every file holds.
 """
 
@@ -27,10 +27,10 @@ from typing import IO, Any
 import numpy as np
 
 from wallclimb.outputs.atomic import atomic_path, write_error
+from wallclimb.outputs.run_dir import REC_PREFIX
 
 FORMAT_VERSION = 1
 _CHUNK_ROWS = 1024
-REC_PREFIX = ".wallclimb-rec-"
 """Name prefix of the recorder's temporary folder beside the output."""
 FIELDS_FILE = "fields.json"
 HEADER_FILE = "header.npz"
@@ -71,7 +71,7 @@ class TrajectoryRecorder:
 
     @property
     def folder(self) -> Path:
-        """The temporary folder (what a killed run leaves: :mod:`wallclimb.outputs.recovery`)."""
+        """The temporary folder (what a killed run leaves: :mod:`wallclimb.simulation.recovery`)."""
         return self._dir
 
     def write_header(self, metadata: Mapping[str, Any], constants: Mapping[str, np.ndarray]) -> None:
