@@ -26,21 +26,30 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from pathlib import Path
 
+from wallclimb.climbing.poses import POSE_KINDS, resolve_poses
 from wallclimb.climbing.strategy import Strategy
-from wallclimb.errors import InvalidParameterError
+from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.live_drag import Drag
 from wallclimb.simulation.live_edits import StrategyCatalogue, StrategyEditor
-from wallclimb.simulation.live_physics import LivePhysics
+from wallclimb.simulation.live_physics import ENDED, LivePhysics
 from wallclimb.simulation.live_record import new_record_folder, write_record
 from wallclimb.simulation.live_snapshot import LiveSnapshot
 from wallclimb.simulation.push import PUSH_DURATION_S, Push, push_force
 
-__all__ = ["MAX_SPEED", "SPEEDS", "LiveSession", "LiveSnapshot"]
+__all__ = ["MAX_SPEED", "SPEEDS", "STEP_SIZES_S", "ClimbEndedError", "LiveSession", "LiveSnapshot"]
 
 SPEEDS: tuple[float, ...] = (1.0, 0.5, 0.25, 0.1)
 """Slow-motion factors offered by the front-ends (any value in (0, :data:`MAX_SPEED`] is accepted)."""
 MAX_SPEED = 4.0
+STEP_SIZES_S: tuple[float, ...] = (0.0, 0.01, 0.1)
+"""``Step`` sizes offered by the front-ends: one control tick (0), 10 ms and 100 ms of simulated time."""
+MAX_STEP_TICKS = 100_000
+
+
+class ClimbEndedError(WallclimbError):
+    """A command that needs a climb under way (Push, Step, Resume, a drag) after it topped out or fell."""
 
 
 class LiveSession(LivePhysics):
@@ -87,8 +96,27 @@ class LiveSession(LivePhysics):
         return self._submit(lambda: self._set_paused(True))
 
     def resume(self) -> Future[None]:
-        """Start the clock again."""
+        """Start the clock again (refused once the climb has ended: Reset, or rewind, first)."""
+        self._refuse_if_ended("resume")
         return self._submit(lambda: self._set_paused(False))
+
+    @property
+    def ended(self) -> str | None:
+        """Why the climb has ended (``topped out``, ``fell``, ``diverged``, ``error``), or ``None`` while it goes on."""
+        return self._finished if self._finished in ENDED else None
+
+    def _refuse_if_ended(self, what: str) -> None:
+        if self.ended is not None:
+            raise ClimbEndedError(f"{what}: the climb has ended ({self.ended}); press Reset to climb again")
+
+    def set_loop(self, loop: bool) -> Future[None]:
+        """Whether a climb that tops out or falls starts again by itself (after a moment to see the end)."""
+
+        def apply() -> None:
+            self.loop = bool(loop)
+            self._publish()
+
+        return self._submit(apply)
 
     def _set_paused(self, paused: bool) -> None:
         self._paused = paused
@@ -115,15 +143,58 @@ class LiveSession(LivePhysics):
 
         return self._submit(apply)
 
-    def step(self) -> Future[None]:
-        """One control tick, while paused (ignored while the clock runs or once the climb has ended)."""
+    def step(self, ticks: int = 1) -> Future[None]:
+        """``ticks`` control ticks, while paused (ignored while the clock runs; refused once the climb has ended)."""
+        if isinstance(ticks, bool) or not isinstance(ticks, int) or not 1 <= ticks <= MAX_STEP_TICKS:
+            raise InvalidParameterError(f"step of {ticks!r} ticks: allowed: a whole number from 1 to {MAX_STEP_TICKS}")
+        self._refuse_if_ended("step")
 
         def apply() -> None:
             if self._paused:
-                self._advance(1)
+                self._refuse_if_ended("step")
+                self._advance(ticks)
                 self._publish()
 
         return self._submit(apply)
+
+    def ticks_for(self, seconds: float) -> int:
+        """Control ticks in ``seconds`` of simulated time (at least one)."""
+        return max(1, round(seconds / self._config.control_dt_s))
+
+    @property
+    def control_dt_s(self) -> float:
+        return self._config.control_dt_s
+
+    def rewind(self, time_s: float) -> Future[float]:
+        """Pause and put the climb back at the checkpoint at or just before ``time_s``; return its time.
+
+        The state is exact (MuJoCo's integration state, the controller's and the meters' own state);
+        Resume or Step continue from there as a new branch, with the strategy as edited now, and the
+        old branch's later rows, checkpoints and edits are dropped.
+        """
+        if isinstance(time_s, bool) or not isinstance(time_s, (int, float)) or not time_s == time_s:
+            raise InvalidParameterError(f"rewind time {time_s!r}: must be a number of seconds")
+
+        def apply() -> float:
+            self._paused = True
+            return self._rewind_now(float(time_s))
+
+        return self._submit(apply)
+
+    def _apply_strategy(self, strategy: object) -> None:
+        assert isinstance(strategy, Strategy)
+        c = self.sim.controller
+        for index, effector in enumerate(EFFECTORS):
+            c.set_timing(index, strategy.timing(effector))
+        for index, rule in enumerate(strategy.rules):
+            c.manager.set_delay(index, float(rule.delay))
+        poses = resolve_poses(strategy.poses)
+        for effector in EFFECTORS:
+            for kind in POSE_KINDS:
+                c.set_pose(effector, kind, poses[effector].pose(kind))
+
+    def _log_edit(self, edit: str, value: object) -> None:
+        self.edits.append({"time_s": float(self.data.time), "edit": edit, "value": value})
 
     def reset(self) -> Future[None]:
         """Start the climb again from the start pose with the strategy as edited now."""
@@ -144,11 +215,45 @@ class LiveSession(LivePhysics):
         (``data.xfrc_applied`` on the torso), never part of the controller.
         """
         force = push_force(direction, force_n)
+        self._refuse_if_ended("push")
 
         def apply() -> None:
+            self._refuse_if_ended("push")
             body = self.sim.climber.torso_body
             self._push = Push(body, force, float(self.data.time) + PUSH_DURATION_S)
             self._pushes += 1
+            self._publish()
+
+        return self._submit(apply)
+
+    def drag_start(self, body: int, world_point_m: object) -> Future[None]:
+        """Grab ``body`` at ``world_point_m`` with the mouse (see :mod:`~wallclimb.simulation.live_drag`)."""
+        self._refuse_if_ended("drag")
+
+        def apply() -> None:
+            self._refuse_if_ended("drag")
+            self._drag = Drag.grab(self.model, self.data, body, world_point_m)
+            self._pushes += 1
+            self._publish()
+
+        return self._submit(apply)
+
+    def drag_to(self, world_point_m: object) -> Future[None]:
+        """The pointer of the drag under way moved to ``world_point_m`` (ignored without a drag)."""
+
+        def apply() -> None:
+            if self._drag is not None:
+                self._drag.move_to(world_point_m)
+
+        return self._submit(apply)
+
+    def drag_end(self) -> Future[None]:
+        """Release the drag: its force ends now."""
+
+        def apply() -> None:
+            drag, self._drag = self._drag, None
+            if drag is not None:
+                self.data.xfrc_applied[drag.body] = 0.0
             self._publish()
 
         return self._submit(apply)
@@ -163,13 +268,22 @@ class LiveSession(LivePhysics):
         with self._edit_lock:
             timing = self.editor.timing_edit(effector, key, value)
         index = EFFECTORS.index(effector)
-        return self._submit(lambda: self.sim.controller.set_timing(index, timing))
+
+        def apply() -> None:
+            self.sim.controller.set_timing(index, timing)
+            self._log_edit(f"limb.{effector}.{key}", value)
+
+        return self._submit(apply)
 
     def set_rule_delay(self, rule_index: int, delay_s: float) -> Future[None]:
         """Edit rule ``rule_index``'s delay (0-based); it applies at that rule's next firing."""
         with self._edit_lock:
             delay = self.editor.delay_edit(rule_index, delay_s)
-        return self._submit(lambda: self.sim.controller.manager.set_delay(rule_index, delay))
+        def apply() -> None:
+            self.sim.controller.manager.set_delay(rule_index, delay)
+            self._log_edit(f"rule[{rule_index}].delay", delay)
+
+        return self._submit(apply)
 
     def set_pose_angle(self, group: str, kind: str, dof: str, degrees: float) -> Future[None]:
         """Edit one DOF of a desired pose (``hands``/``feet``, ``swing``/``hold``), in degrees.
@@ -182,6 +296,7 @@ class LiveSession(LivePhysics):
         def apply() -> None:
             for effector, angles in poses.items():
                 self.sim.controller.set_pose(effector, kind, angles)
+            self._log_edit(f"pose.{group}.{kind}.{dof}", float(degrees))
 
         return self._submit(apply)
 
@@ -212,9 +327,15 @@ class LiveSession(LivePhysics):
         done: Future[Path] = Future()
 
         def write() -> Path:
+            if self._branch_pending:
+                self._start_branch()
             sim = self.sim
             sim.wall_time_s = time.perf_counter() - self._run_started
-            studio = {"pushes": self._pushes, "edited_live": self.editor.edited_since_reset}
+            studio = {
+                "pushes": self._pushes,
+                "edited_live": self.editor.edited_since_reset or bool(self.edits),
+                "edits": list(self.edits),
+            }
             return write_record(new_record_folder(self.out_dir, self.strategy.name), sim, self._recorder, studio)
 
         def plot(written: Future[Path]) -> None:

@@ -27,7 +27,10 @@ from typing import TypeVar
 import mujoco
 import numpy as np
 
+from wallclimb.model.climber import GRAVITY_MPS2
 from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation import live_rewind
+from wallclimb.simulation.live_drag import Drag
 from wallclimb.simulation.live_edits import StrategyEditor
 from wallclimb.simulation.live_snapshot import HISTORY_S, ComHistory, LiveSnapshot, RateWindow
 from wallclimb.simulation.push import Push
@@ -41,6 +44,12 @@ _BATCH_WALL_S = 0.01
 _MAX_LAG_S = 0.25
 _IDLE_WAIT_S = 0.05
 _RECORD_ROWS = 10**9  # the recorder is file-backed: this is only an upper bound, not memory
+CHECKPOINT_S = 0.1
+"""Simulated time between two rewind checkpoints (the ``Time`` slider's step)."""
+LOOP_HOLD_S = 2.0
+"""Wall time the end of a climb stays on screen before ``loop`` starts the next one."""
+ENDED = ("topped out", "fell", "diverged", "error")
+"""Statuses of a climb that has ended (Push, Step and Resume wait for a Reset, or a rewind)."""
 
 
 class LivePhysics:
@@ -63,6 +72,9 @@ class LivePhysics:
         self._paused = False
         self._speed = 1.0
         self._push: Push | None = None
+        self._drag: Drag | None = None
+        self.loop = False
+        """Whether a climb that topped out or fell starts again by itself after :data:`LOOP_HOLD_S`."""
         self._rate = RateWindow()
         self._busy_s = 0.0
         self._history = ComHistory()
@@ -70,6 +82,7 @@ class LivePhysics:
         self.error: str | None = None
         """The message of an unexpected error that stopped the physics thread, if any."""
         self.sim = ClimbSimulation(config, strategy_source=self.strategy_source)
+        self._weight_n = self.sim.climber.total_mass_kg * GRAVITY_MPS2
         self._new_run()
 
     # ------------------------------------------------------------------ lifecycle
@@ -77,6 +90,11 @@ class LivePhysics:
     def model(self) -> mujoco.MjModel:
         """The compiled scene (the same object for the whole session)."""
         return self.sim.model
+
+    @property
+    def route(self) -> object:
+        """The session's route (:class:`~wallclimb.routes.route.Route`), or ``None`` on the free wall."""
+        return self._config.route
 
     @property
     def data(self) -> mujoco.MjData:
@@ -142,6 +160,10 @@ class LivePhysics:
         """``(time_s, com_height_m)`` over the last ``seconds`` of simulated time."""
         return self._history.window(seconds)
 
+    def history_table(self, seconds: float = HISTORY_S) -> np.ndarray:
+        """Rows ``(time_s, com_height_m, grip force of each effector in body weights..., real-time factor)``."""
+        return self._history.table(seconds)
+
     # ------------------------------------------------------------------ physics
     def tick(self, n: int = 1) -> int:
         """Advance ``n`` control ticks on the caller's thread (only while the thread is not running).
@@ -160,13 +182,73 @@ class LivePhysics:
         self._recorder = TrajectoryRecorder(self.sim._record_fields(), _RECORD_ROWS)
         self.sim._record(self._recorder)
         self._finished: str | None = None
+        self._finished_wall = 0.0
         self._push = None
+        self._drag = None
         self._pushes = 0
+        self.edits: list[dict[str, object]] = []
+        """The live edits since the last reset: ``{"time_s", "edit", "value"}`` in the order applied."""
         self.editor.edited_since_reset = False
         self._run_started = time.perf_counter()
-        self._history.restart(self.sim.metrics.com_z)
+        self._history.restart(self.sim.metrics.com_z, len(self.sim.climber.effectors))
+        self._rate.clear()
+        self._checkpoint_every = max(1, round(CHECKPOINT_S / self._config.control_dt_s))
+        self._checkpoints: list[live_rewind.Checkpoint] = []
+        self._branch_pending = False
+        self._checkpoint()
+        self._publish()
+
+    # ------------------------------------------------------------------ rewind
+    def _checkpoint(self) -> None:
+        extra = (self._push, self._pushes, len(self.edits), self.editor.strategy)
+        self._checkpoints.append(live_rewind.capture(self.sim, extra))
+
+    @property
+    def rewind_range_s(self) -> tuple[float, float]:
+        """Earliest and latest simulated time a rewind can go back to (the checkpoints since the last reset)."""
+        cps = self._checkpoints
+        return (cps[0].time_s, cps[-1].time_s) if cps else (0.0, 0.0)
+
+    def _rewind_now(self, time_s: float) -> float:
+        """Restore the checkpoint at or just before ``time_s``; the climb continues as a new branch."""
+        cps = self._checkpoints
+        k = max(0, min(len(cps) - 1, int(np.searchsorted([c.time_s for c in cps], time_s + 1e-9, side="right")) - 1))
+        cp = cps[k]
+        live_rewind.restore(self.sim, cp)
+        push, pushes, n_edits, strategy = cp.extra
+        self._push, self._pushes, self._drag = push, pushes, None
+        del self.edits[n_edits:]
+        self._finished = None
+        self._branch_pending = True
+        self._branch_index = k
+        with self._edit_lock:
+            current = self.editor.strategy
+        if current != strategy:  # the branch climbs with the strategy as edited now
+            self._apply_strategy(current)
+            self.edits.append({"time_s": cp.time_s, "edit": "strategy", "value": current.name})
+        self._history.truncate(cp.time_s)
         self._rate.clear()
         self._publish()
+        return cp.time_s
+
+    def _apply_strategy(self, strategy: object) -> None:
+        """Give the running controller every value of ``strategy`` (as the live edits would, one by one)."""
+        raise NotImplementedError  # LiveSession knows the edits
+
+    def _start_branch(self) -> None:
+        """The first tick after a rewind: forget the future of the old branch (checkpoints, recorded rows)."""
+        self._branch_pending = False
+        del self._checkpoints[self._branch_index + 1 :]
+        t = float(self.data.time)
+        old = self._recorder
+        self._recorder = TrajectoryRecorder(self.sim._record_fields(), _RECORD_ROWS)
+        times = old.column("time_s")
+        keep = int(np.searchsorted(times, t + 1e-12, side="right"))
+        if keep:
+            columns = {name: old.column(name)[:keep] for name in self.sim._record_fields()}
+            for i in range(keep):
+                self._recorder.append(**{name: col[i] for name, col in columns.items()})
+        old.close()
 
     def _reset_now(self) -> None:
         old = self.sim
@@ -181,29 +263,55 @@ class LivePhysics:
         """Up to ``n`` ticks of the climb; stops (and remembers why) when it ends."""
         if self._finished is not None:
             return 0
+        if self._branch_pending:
+            self._start_branch()
         sim = self.sim
         d = self.data
         rec = self._recorder
         every = self._config.ticks_per_record
         push = self._push
+        checkpoint_every = self._checkpoint_every
         made = 0
         for _ in range(n):
             if push is not None:
                 d.xfrc_applied[push.body, :3] = push.force_n  # re-set each tick: a viewer may clear it
+            drag = self._drag
+            if drag is not None:
+                drag.apply(self.model, d)
             ok = sim.advance(rec)
             made += 1
             if push is not None and d.time >= push.until_s - 1e-9:
                 d.xfrc_applied[push.body, :3] = 0.0
                 self._push = push = None
+            if drag is not None and self._drag is None:  # released during this tick's batch
+                d.xfrc_applied[drag.body] = 0.0
             if sim.ticks % every == 0:
-                self._history.add(float(d.time), sim.metrics.com_z)
+                self._history.add(float(d.time), sim.metrics.com_z, self._grip_forces(), self._rate_now())
             if not ok:
                 if push is not None:
                     d.xfrc_applied[push.body, :3] = 0.0
                     self._push = None
+                if self._drag is not None:
+                    d.xfrc_applied[self._drag.body] = 0.0
+                    self._drag = None
                 self._finished = "diverged" if sim.diverged else "fell" if sim.metrics.fell else "topped out"
+                self._finished_wall = time.perf_counter()
                 break
+            if sim.ticks % checkpoint_every == 0:
+                self._checkpoint()
         return made
+
+    def _grip_forces(self) -> tuple[float, ...]:
+        """Each effector's grip force this tick, in body weights (0 while it does not hold)."""
+        forces = grip_force_vectors(self.sim)
+        return tuple(float(v) for v in np.linalg.norm(forces, axis=1) / self._weight_n)
+
+    def _rate_now(self) -> float:
+        s = self._rate.samples
+        if len(s) < 2:
+            return float("nan")
+        dw = s[-1][0] - s[0][0]
+        return (s[-1][1] - s[0][1]) / dw if dw > 0 else float("nan")
 
     def _status(self) -> str:
         if self._finished is not None:
@@ -222,6 +330,17 @@ class LivePhysics:
         )
         t = sim.time_s
         self._frame += 1
+        points, forces = contact_forces(sim)
+        drag = self._drag
+        drag_line = (
+            None
+            if drag is None
+            else (
+                tuple(float(v) for v in drag.grab_point(d)),
+                tuple(float(v) for v in drag.target_m),
+                tuple(float(v) for v in drag.force_n),
+            )
+        )
         self._snapshot = LiveSnapshot(
             time_s=t,
             xpos=d.xpos.copy(),
@@ -240,6 +359,13 @@ class LivePhysics:
             pushing=self._push is not None,
             target_points=_target_points(c),
             frame=self._frame,
+            grip_forces_n=grip_force_vectors(sim),
+            contact_points_m=points,
+            contact_forces_n=forces,
+            drag=drag_line,  # type: ignore[arg-type]
+            weight_n=self._weight_n,
+            rewind_range_s=self.rewind_range_s,
+            loop=self.loop,
         )
 
     def _loop(self) -> None:
@@ -253,6 +379,14 @@ class LivePhysics:
                     with self.lock:
                         self._drain()
                     anchor_wall, anchor_sim, anchor_speed = time.perf_counter(), float(self.data.time), self._speed
+                if (
+                    self.loop
+                    and self._finished in ("topped out", "fell")
+                    and time.perf_counter() - self._finished_wall >= LOOP_HOLD_S
+                ):
+                    with self.lock:
+                        self._reset_now()
+                    continue
                 if self._paused or self._finished is not None:
                     self._wake.wait(_IDLE_WAIT_S)
                     self._wake.clear()
@@ -288,3 +422,46 @@ def _target_points(controller: object) -> tuple[tuple[float, float, float] | Non
         None if j < 0 else tuple(float(v) for v in controller.hold_points[j])  # type: ignore[misc]
         for j in controller.target.tolist()
     )
+
+
+def grip_force_vectors(sim: ClimbSimulation) -> np.ndarray:
+    """The force of each effector's grip constraints on the effector (neff, 3), world frame, N.
+
+    Read from MuJoCo's constraint forces (``efc_force`` of the active ``connect`` rows of each grip,
+    three rows per point in the world frame); zero while an effector does not hold.
+    """
+    m, d = sim.model, sim.data
+    out = np.zeros((len(sim.climber.effectors), 3))
+    if d.nefc == 0:
+        return out
+    eq_rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+    ids = d.efc_id[eq_rows]
+    for k, e in enumerate(sim.climber.effectors):
+        for eq in e.grip_eqs:
+            rows = eq_rows[ids == eq]
+            if len(rows) == 3:
+                out[k] += d.efc_force[rows]  # the constraint force on the effector (its weight is held: +z)
+    del m
+    return out
+
+
+def contact_forces(sim: ClimbSimulation, limit: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """``(points, forces)`` of the climber's contacts (world, m and N; the force on the climber), at most ``limit``."""
+    m, d = sim.model, sim.data
+    points, forces = [], []
+    frame_force = np.zeros(6)
+    for i in range(min(d.ncon, 256)):
+        c = d.contact[i]
+        if c.efc_address < 0:
+            continue
+        mujoco.mj_contactForce(m, d, i, frame_force)
+        frame = c.frame.reshape(3, 3)
+        world = frame.T @ frame_force[:3]  # the force of geom 1 on geom 2, along the frame's rows
+        on_climber_is_geom2 = m.geom_bodyid[c.geom[1]] != 0
+        points.append(np.array(c.pos))
+        forces.append(world if on_climber_is_geom2 else -world)
+        if len(points) >= limit:
+            break
+    if not points:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    return np.array(points), np.array(forces)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import collections
+import math
 import threading
 from dataclasses import dataclass, field
 
@@ -36,13 +37,26 @@ class LiveSnapshot:
     speed: float
     paused: bool
     status: str
-    """``climbing``, ``paused``, ``fell``, ``topped out`` or ``diverged``."""
+    """``climbing``, ``paused``, ``fell``, ``topped out``, ``diverged`` or ``error``."""
     strategy: str
     pushing: bool = False
     target_points: tuple[tuple[float, float, float] | None, ...] = ()
     """Route mode: world point of the hold each effector reaches for (``None``: no target; empty off routes)."""
     frame: int = 0
     """Increases with every snapshot published."""
+    grip_forces_n: np.ndarray | None = None
+    """Force of each effector's grip on the effector (neff, 3), world, N (zero rows: not holding)."""
+    contact_points_m: np.ndarray | None = None
+    """Points of the climber's contacts (k, 3), world, m."""
+    contact_forces_n: np.ndarray | None = None
+    """Force of each contact on the climber (k, 3), world, N."""
+    drag: tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]] | None = None
+    """While dragging: grabbed point (m), pointer (m) and the spring's force (N), world frame."""
+    weight_n: float = 0.0
+    """The climber's weight, N (to draw forces in body weights)."""
+    rewind_range_s: tuple[float, float] = (0.0, 0.0)
+    """The times a rewind can go back to (since the last reset)."""
+    loop: bool = False
 
 
 @dataclass
@@ -66,30 +80,51 @@ class RateWindow:
 
 
 class ComHistory:
-    """``(time_s, com_height_m)`` of the last :data:`HISTORY_S` simulated seconds, safe across threads."""
+    """The plotted series of the last :data:`HISTORY_S` simulated seconds, safe across threads.
+
+    Each row: simulated time (s), COM height (m), each effector's grip force (body weights) and the
+    real-time factor at that moment (NaN until it is known).
+    """
 
     def __init__(self) -> None:
-        self._rows: collections.deque[tuple[float, float]] = collections.deque()
+        self._rows: collections.deque[tuple[float, ...]] = collections.deque()
         self._lock = threading.Lock()
+        self._width = 2
 
-    def restart(self, com_z_m: float) -> None:
+    def restart(self, com_z_m: float, n_effectors: int = 4) -> None:
         """Forget everything; the climb starts again at time 0 with the COM at ``com_z_m``."""
         with self._lock:
             self._rows.clear()
-            self._rows.append((0.0, com_z_m))
+            self._width = 3 + n_effectors
+            self._rows.append((0.0, com_z_m, *([0.0] * n_effectors), float("nan")))
 
-    def add(self, time_s: float, com_z_m: float) -> None:
+    def add(
+        self, time_s: float, com_z_m: float, grip_forces_bw: tuple[float, ...] = (), real_time_factor: float = math.nan
+    ) -> None:
+        row = (time_s, com_z_m, *grip_forces_bw, real_time_factor)
         with self._lock:
-            self._rows.append((time_s, com_z_m))
+            if len(row) != self._width:
+                row = (time_s, com_z_m, *([0.0] * (self._width - 3)), real_time_factor)
+            self._rows.append(row)
             while self._rows[-1][0] - self._rows[0][0] > HISTORY_S:
                 self._rows.popleft()
 
-    def window(self, seconds: float = HISTORY_S) -> tuple[np.ndarray, np.ndarray]:
-        """``(time_s, com_height_m)`` arrays over the last ``seconds``."""
+    def truncate(self, time_s: float) -> None:
+        """Drop the rows after ``time_s`` (a rewind)."""
+        with self._lock:
+            while len(self._rows) > 1 and self._rows[-1][0] > time_s + 1e-12:
+                self._rows.pop()
+
+    def table(self, seconds: float = HISTORY_S) -> np.ndarray:
+        """The rows over the last ``seconds`` (rows x (3 + effectors))."""
         with self._lock:
             rows = list(self._rows)
         if not rows:
-            return np.zeros(0), np.zeros(0)
-        arr = np.array(rows)
-        keep = arr[:, 0] >= arr[-1, 0] - seconds
-        return arr[keep, 0], arr[keep, 1]
+            return np.zeros((0, self._width))
+        arr = np.array(rows, dtype=float)
+        return arr[arr[:, 0] >= arr[-1, 0] - seconds]
+
+    def window(self, seconds: float = HISTORY_S) -> tuple[np.ndarray, np.ndarray]:
+        """``(time_s, com_height_m)`` arrays over the last ``seconds``."""
+        arr = self.table(seconds)
+        return arr[:, 0], arr[:, 1]

@@ -1,19 +1,32 @@
-"""The studio's 3-D scene: the MJCF's own geometry in viser, limbs coloured by state, grip points.
+"""The studio's 3-D scene: the MJCF's own geometry in viser, a readable wall, grips, forces and drags.
 
 Every geom of the compiled model becomes a viser mesh of its real size and shape (capsules,
-ellipsoids, boxes, the wall and the floor) through ``mjviser``, a MuJoCo scene layer for viser, and is
-posed from the bodies' ``xpos`` / ``xquat``. The bodies of the four end effectors (hands and feet) are
-drawn here instead, one mesh per geom, so that their colour can follow the effector's state (the
-video's colours, :mod:`wallclimb.outputs.palette`). A grip point is a small disc-like sphere on the
-wall while the effector holds; on a route, a ring in the limb's colour lies on the face around the
-hold each limb reaches for, as in the video.
+ellipsoids, boxes, the floor) through ``mjviser``, a MuJoCo scene layer for viser, and is posed from
+the bodies' ``xpos`` / ``xquat``. On top of that the studio draws:
 
-The camera follows the climber: the whole scene is shifted so that the pelvis stays at the origin of
-the viewer's orbit (mjviser's body tracking), which every browser tab sees the same way and which
-leaves each user free to orbit and zoom.
+- the wall's face as the scene file's 0.5 m checker (its two colours and dark edges), with a line
+  and a label at every metre of height;
+- the holds of a route in their own palette by kind (:data:`HOLD_RGB`: violet jugs, magenta
+  crimps, brown foot holds), apart from the limb-state colours, and a white ring around each start
+  hold;
+- the four end effectors (hands and feet) in the colour of their state (the video's colours,
+  :mod:`wallclimb.outputs.palette`), a white marker at each grip point while the effector holds, and
+  on a route a ring in the limb's colour around the hold each limb reaches for;
+- on the ``Forces`` toggle, the grip forces (black) and the contact forces (purple) on the climber
+  as arrows, :data:`ARROW_M_PER_BW` metres per body weight;
+- while a body is dragged with the mouse, the spring from the grabbed point to the pointer (red)
+  and its force (an arrow on the same scale).
+
+Camera: ``follow`` shifts the whole scene so that the pelvis stays at the centre of the viewer's
+orbit (every tab sees it the same way, each user may still orbit and zoom); ``free`` leaves the world
+where it is.
 """
 
 from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -26,11 +39,30 @@ from wallclimb.model.climber import ClimberModel
 from wallclimb.model.figure import state_geoms
 from wallclimb.outputs.palette import rgb255, state_rgb
 from wallclimb.routes.geometry import WallFrame
+from wallclimb.routes.route import Route
 from wallclimb.simulation.live_snapshot import LiveSnapshot
 
-_GRIP_RADIUS_M = 0.03
+HOLD_RGB: dict[str, tuple[float, float, float]] = {
+    "jug": (0.55, 0.3, 0.8),
+    "crimp": (0.85, 0.25, 0.65),
+    "foot": (0.45, 0.3, 0.2),
+}
+"""The studio's hold colours by kind: none of them is a limb-state colour (green, blue, orange, yellow, red)."""
+CHECKER_RGB = ((0.78, 0.72, 0.62), (0.68, 0.62, 0.52))
+"""The two colours of the wall's checker (those of the scene file's texture)."""
+CHECKER_M = 0.5
+ARROW_M_PER_BW = 0.5
+"""Length of a force arrow per body weight of force."""
+GRIP_ARROW_RGB = (20, 20, 20)
+CONTACT_ARROW_RGB = (150, 40, 200)
+DRAG_RGB = (220, 30, 30)
+_GRIP_RADIUS_M = 0.022
 _TARGET_RING_M = (0.09, 0.012)
 """Major and minor radius of the ring drawn around a limb's target hold."""
+_START_RING_M = (0.075, 0.008)
+
+DragCallback = Callable[[str, int, np.ndarray], None]
+"""``(phase, body, world point)``: ``start`` (the grabbed point), ``update`` (the pointer), ``end``."""
 
 
 def _quat_to_mat(quats: np.ndarray) -> np.ndarray:
@@ -43,18 +75,41 @@ def _quat_to_mat(quats: np.ndarray) -> np.ndarray:
 class StudioScene:
     """Builds the scene once for a model, then poses it from :class:`LiveSnapshot` objects."""
 
-    def __init__(self, server: viser.ViserServer, model: mujoco.MjModel, wall_angle_deg: float = 0.0) -> None:
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        model: mujoco.MjModel,
+        wall_angle_deg: float = 0.0,
+        route: Route | None = None,
+        on_drag: DragCallback | None = None,
+    ) -> None:
         self.server = server
         climber = ClimberModel(model)
         self._root = climber.root_body
+        self._frame = WallFrame(wall_angle_deg)
+        self.show_forces = False
+        """Whether the grip and contact force arrows are drawn."""
+        self._on_drag = on_drag
+        self._offset = np.zeros(3)
         effector_bodies = [int(model.geom_bodyid[e.geom]) for e in climber.effectors]
-        shown = _copy_model(model)
+        shown = copy.copy(model)  # colours may change here without touching the simulation's model
         # Each effector's visible geoms (the hand or shoe) are drawn here in its state colour; the rest
-        # of its body, if any, stays with mjviser.
+        # of its body, if any, stays with mjviser. The wall's face and its metre marks are drawn here
+        # too (a checker and labelled lines); mjviser skips geoms of alpha 0.
         self._effector_geoms = [[int(g) for g in state_geoms(model, e.name)] for e in climber.effectors]
         for geoms in self._effector_geoms:
-            shown.geom_rgba[geoms, 3] = 0.0  # mjviser skips these
+            shown.geom_rgba[geoms, 3] = 0.0
+        for g in range(model.ngeom):
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+            if name == "wall" or (name.startswith("mark_") and name.endswith("m")):
+                shown.geom_rgba[g, 3] = 0.0
+            if route is not None and name.startswith("hold_"):
+                kind = route.holds[int(name[5:])].kind
+                shown.geom_rgba[g, :3] = HOLD_RGB[kind]
         self.mj = ViserMujocoScene(server, shown, num_envs=1)
+        self._add_wall(model)
+        if route is not None:
+            self._add_start_rings(route)
         self._effector_bodies = np.array(effector_bodies)
         n = len(effector_bodies)
         # One batched mesh per distinct limb shape (the two hands share one, the two feet another), so
@@ -82,6 +137,9 @@ class StudioScene:
                 lod="off",
             )
             self._limbs.append((handle, np.array(members)))
+            self._draggable(handle, self._effector_bodies[np.array(members)])
+        for group in self.mj._mesh_groups:  # the climber's other bodies
+            self._draggable(group.handle, np.asarray(group.body_ids))
         sphere: trimesh.Trimesh = trimesh.creation.icosphere(subdivisions=2, radius=_GRIP_RADIUS_M)
         self._grips = server.scene.add_batched_meshes_simple(
             "/wallclimb/grips",
@@ -94,34 +152,154 @@ class StudioScene:
             lod="off",
         )
         ring: trimesh.Trimesh = trimesh.creation.torus(*_TARGET_RING_M, major_sections=32, minor_sections=8)
-        # The torus lies in its xy plane: turn its axis (z) onto the wall's outward normal.
-        wxyz = np.zeros(4)
-        mujoco.mju_quatZ2Vec(wxyz, WallFrame(wall_angle_deg).normal)
-        self._target_wxyz = wxyz
         self._targets = server.scene.add_batched_meshes_simple(
             "/wallclimb/targets",
             np.asarray(ring.vertices, dtype=np.float32),
             np.asarray(ring.faces, dtype=np.uint32),
-            batched_wxyzs=np.tile(wxyz, (n, 1)),
+            batched_wxyzs=np.tile(self._face_wxyz(), (n, 1)),
             batched_positions=np.zeros((n, 3)),
             batched_scales=np.zeros(n),
             batched_colors=np.full((n, 3), 255, dtype=np.uint8),
             lod="off",
+        )
+        self._arrows = server.scene.add_arrows(
+            "/wallclimb/forces",
+            np.zeros((1, 2, 3), dtype=np.float32),
+            (0, 0, 0),
+            shaft_radius=0.008,
+            head_radius=0.02,
+            head_length=0.04,
+            visible=False,
+        )
+        self._drag_line = server.scene.add_line_segments(
+            "/wallclimb/drag", np.zeros((1, 2, 3), dtype=np.float32), DRAG_RGB, thickness=0.01, visible=False
+        )
+        self._drag_arrow = server.scene.add_arrows(
+            "/wallclimb/drag_force",
+            np.zeros((1, 2, 3), dtype=np.float32),
+            DRAG_RGB,
+            shaft_radius=0.012,
+            head_radius=0.03,
+            head_length=0.06,
+            visible=False,
         )
         self._states: tuple[int, ...] = ()
         self._holding: tuple[bool, ...] = ()
         self._targeted: tuple[bool, ...] = ()
         self._grip_positions = np.zeros((n, 3))
         self._target_positions = np.zeros((n, 3))
+        self._arrows_shown = False
+        self._drag_shown = False
 
+    # ------------------------------------------------------------------ building
+    def _face_wxyz(self) -> np.ndarray:
+        """The rotation that turns a shape's z axis onto the wall's outward normal."""
+        wxyz = np.zeros(4)
+        mujoco.mju_quatZ2Vec(wxyz, self._frame.normal)
+        return wxyz
+
+    def _add_wall(self, model: mujoco.MjModel) -> None:
+        """The wall's face as a checker, and a labelled line at every metre of height."""
+        wall = model.geom("wall")
+        half_w, half_h = float(wall.size[1]), float(wall.size[2])
+        f = self._frame
+        ny, nz = max(1, round(2 * half_w / CHECKER_M)), max(1, round(2 * half_h / CHECKER_M))
+        ys = np.linspace(-half_w, half_w, ny + 1)
+        zs = np.linspace(0.0, 2 * half_h, nz + 1)
+        vertices, faces, colours = [], [], []
+        for i in range(ny):
+            for j in range(nz):
+                k = len(vertices)
+                for y, z in ((ys[i], zs[j]), (ys[i + 1], zs[j]), (ys[i + 1], zs[j + 1]), (ys[i], zs[j + 1])):
+                    vertices.append(f.world(y, z, 0.0015))
+                # Both windings: the face shows from the front and from behind the climber's side.
+                faces += [(k, k + 1, k + 2), (k, k + 2, k + 3), (k, k + 2, k + 1), (k, k + 3, k + 2)]
+                rgb = rgb255(CHECKER_RGB[(i + j) % 2])
+                colours += [(*rgb, 255)] * 4  # one per vertex: each square has its own four
+        mesh = trimesh.Trimesh(np.array(vertices), np.array(faces), process=False)
+        mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=np.array(colours, dtype=np.uint8))
+        self.server.scene.add_mesh_trimesh("/fixed_bodies/wallclimb_wall", mesh, cast_shadow=False, receive_shadow=0.3)
+        edges = [(f.world(y, 0.0, 0.002), f.world(y, 2 * half_h, 0.002)) for y in ys]
+        edges += [(f.world(-half_w, z, 0.002), f.world(half_w, z, 0.002)) for z in zs]
+        self.server.scene.add_line_segments(
+            "/fixed_bodies/wallclimb_checker_edges", np.array(edges), (90, 77, 64), thickness=0.004
+        )
+        metres = [(f.world(-half_w, z, 0.003), f.world(half_w, z, 0.003)) for z in range(1, int(2 * half_h) + 1)]
+        if metres:
+            self.server.scene.add_line_segments(
+                "/fixed_bodies/wallclimb_metres", np.array(metres), (200, 30, 30), thickness=0.012
+            )
+        for z in range(1, int(2 * half_h) + 1):
+            for side, y in (("left", 0.45 * half_w), ("right", -0.45 * half_w)):
+                self.server.scene.add_label(
+                    f"/fixed_bodies/wallclimb_metre_{z}_{side}",
+                    f"{z} m",
+                    position=f.world(y, z + 0.05, 0.01),
+                    font_screen_scale=1.2,
+                    anchor="bottom-center",
+                )
+
+    def _add_start_rings(self, route: Route) -> None:
+        start = set(route.start or ())
+        if not start:
+            return
+        ring: trimesh.Trimesh = trimesh.creation.torus(*_START_RING_M, major_sections=32, minor_sections=8)
+        points = [self._frame.world(h.y_m, h.z_m, 0.005) for h in route.holds if h.id in start]
+        self.server.scene.add_batched_meshes_simple(
+            "/fixed_bodies/wallclimb_start_holds",
+            np.asarray(ring.vertices, dtype=np.float32),
+            np.asarray(ring.faces, dtype=np.uint32),
+            batched_wxyzs=np.tile(self._face_wxyz(), (len(points), 1)),
+            batched_positions=np.array(points),
+            batched_colors=np.full((len(points), 3), 255, dtype=np.uint8),
+            lod="off",
+        )
+
+    def _draggable(self, handle: viser.BatchedMeshHandle, bodies: np.ndarray) -> None:
+        """Dragging an instance of ``handle`` (body ``bodies[i]``) with the left button pulls that body."""
+        if self._on_drag is None:
+            return
+        on_drag = self._on_drag
+
+        @handle.on_drag("left")
+        def _(event: viser.SceneNodeDragEvent[viser.BatchedMeshHandle]) -> None:
+            index = event.instance_index or 0
+            if not 0 <= index < len(bodies):
+                return
+            body = int(bodies[index])
+            # The scene is drawn shifted by the follow camera's offset: back to world coordinates.
+            if event.phase == "start":
+                on_drag("start", body, np.asarray(event.start_position) - self._offset)
+            elif event.phase == "update":
+                on_drag("update", body, np.asarray(event.end_position) - self._offset)
+            else:
+                on_drag("end", body, np.asarray(event.end_position) - self._offset)
+
+    # ------------------------------------------------------------------ camera
+    @property
+    def follow(self) -> bool:
+        """Whether the scene follows the pelvis (``follow``) or stays in world coordinates (``free``)."""
+        return bool(self.mj.camera_tracking_enabled)
+
+    @follow.setter
+    def follow(self, value: bool) -> None:
+        self.mj.camera_tracking_enabled = bool(value)
+
+    @property
+    def offset(self) -> np.ndarray:
+        """The shift of the drawn scene from world coordinates (``-pelvis`` while following, else 0)."""
+        return self._offset
+
+    # ------------------------------------------------------------------ frames
     def update(self, snap: LiveSnapshot) -> None:
-        """Pose every body from ``snap`` and colour the limbs by state."""
+        """Pose every body from ``snap``, colour the limbs by state, draw grips, forces and a drag."""
         xmat = _quat_to_mat(snap.xquat)
         # The follow camera is a shift of the whole scene by -pelvis. It is added to every instance
         # position here, as mjviser does for the bodies, and not to a parent frame: viser's clients
         # apply frame poses and instance poses at different moments, which would tear a moving
         # climber apart.
-        offset = -snap.xpos[self._root]
+        offset = -snap.xpos[self._root] if self.follow else np.zeros(3)
+        self._offset = offset
         with self.server.atomic():  # one group for mjviser's bodies and the limbs
             self.mj.update_from_arrays(snap.xpos[None], xmat[None])
             recolour = snap.states != self._states
@@ -139,8 +317,6 @@ class StudioScene:
             self._grips.batched_positions = (self._grip_positions + offset).astype(np.float32)
             if holding != self._holding:
                 self._grips.batched_scales = np.array(holding, dtype=np.float32)
-            if recolour:
-                self._grips.batched_colors = colours
             if snap.target_points:  # route mode
                 targeted = tuple(p is not None for p in snap.target_points)
                 for k, p in enumerate(snap.target_points):
@@ -152,12 +328,56 @@ class StudioScene:
                     self._targeted = targeted
                 if recolour:
                     self._targets.batched_colors = colours
+            self._draw_forces(snap, offset)
+            self._draw_drag(snap, offset)
             self._states, self._holding = snap.states, holding
         self.server.flush()
 
+    def _draw_forces(self, snap: LiveSnapshot, offset: np.ndarray) -> None:
+        if not self.show_forces or snap.weight_n <= 0:
+            if self._arrows_shown:
+                self._arrows.visible = False
+                self._arrows_shown = False
+            return
+        scale = ARROW_M_PER_BW / snap.weight_n
+        starts, vectors, colours = [], [], []
+        if snap.grip_forces_n is not None:
+            for p, force in zip(snap.grip_points, snap.grip_forces_n, strict=True):
+                if p is not None and np.linalg.norm(force) > 1e-6:
+                    starts.append(p)
+                    vectors.append(force)
+                    colours.append(GRIP_ARROW_RGB)
+        if snap.contact_points_m is not None and snap.contact_forces_n is not None:
+            for p, force in zip(snap.contact_points_m, snap.contact_forces_n, strict=True):
+                if np.linalg.norm(force) > 1e-6:
+                    starts.append(p)
+                    vectors.append(force)
+                    colours.append(CONTACT_ARROW_RGB)
+        if not starts:
+            self._arrows.visible = False
+            self._arrows_shown = False
+            return
+        a = np.array(starts) + offset
+        b = a + scale * np.array(vectors)
+        self._arrows.points = np.stack([a, b], axis=1).astype(np.float32)
+        self._arrows.colors = np.array(colours, dtype=np.uint8)
+        if not self._arrows_shown:
+            self._arrows.visible = True
+            self._arrows_shown = True
 
-def _copy_model(model: mujoco.MjModel) -> mujoco.MjModel:
-    """A copy of ``model`` whose colours the scene may change without touching the simulation's."""
-    import copy
-
-    return copy.copy(model)
+    def _draw_drag(self, snap: LiveSnapshot, offset: np.ndarray) -> None:
+        if snap.drag is None:
+            if self._drag_shown:
+                self._drag_line.visible = False
+                self._drag_arrow.visible = False
+                self._drag_shown = False
+            return
+        grab, pointer, force = (np.array(v) for v in snap.drag)
+        self._drag_line.points = np.array([[grab + offset, pointer + offset]], dtype=np.float32)
+        scale = ARROW_M_PER_BW / snap.weight_n if snap.weight_n > 0 else 0.0
+        if math.isfinite(float(np.linalg.norm(force))) and np.linalg.norm(force) > 1e-6:
+            self._drag_arrow.points = np.array([[grab + offset, grab + offset + scale * force]], dtype=np.float32)
+        if not self._drag_shown:
+            self._drag_line.visible = True
+            self._drag_arrow.visible = True
+            self._drag_shown = True

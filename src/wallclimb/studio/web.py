@@ -17,10 +17,12 @@ import threading
 import time
 from dataclasses import dataclass
 
+import numpy as np
 import viser
 
 from wallclimb.errors import InvalidParameterError
 from wallclimb.simulation.live import LiveSession
+from wallclimb.studio.fields import install_client_js
 from wallclimb.studio.panel import StudioPanel
 from wallclimb.studio.scene import StudioScene
 
@@ -28,6 +30,14 @@ SCENE_HZ = 32.0
 """Scene frames per second asked of the render thread: a little over 30 so that jitter keeps it >= 30."""
 READOUT_HZ = 5.0
 PLOT_HZ = 2.0
+CAMERA_VIEWS: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]] = {
+    "reset": ((-2.6, -1.3, 0.7), (0.0, 0.0, 0.25)),
+    "front": ((-3.2, 0.0, 0.4), (0.0, 0.0, 0.2)),
+    "side": ((-1.0, -3.3, 0.4), (0.0, 0.0, 0.2)),
+}
+"""Camera position and look-at of each preset, relative to the pelvis (m): the start view (behind the
+climber and to its right, as in the video), ``front`` (the climber seen from behind, facing the
+wall) and ``side`` (from its right)."""
 
 
 def check_port_free(host: str, port: int) -> None:
@@ -81,19 +91,66 @@ class Studio:
         self.host = host
         self.port = port
         self.server.scene.set_up_direction("+z")
-        self.scene = StudioScene(self.server, session.model, session.wall_angle_deg)
+        install_client_js(self.server)
+        self.scene = StudioScene(
+            self.server, session.model, session.wall_angle_deg, session.route, on_drag=self._on_drag
+        )
         # The scene is shifted so that the pelvis stays at the origin: this camera follows the climber,
         # from behind and a little to its right, as in the video.
-        self.server.initial_camera.position = (-2.6, -1.3, 0.7)
-        self.server.initial_camera.look_at = (0.0, 0.0, 0.25)
+        self.server.initial_camera.position = CAMERA_VIEWS["reset"][0]
+        self.server.initial_camera.look_at = CAMERA_VIEWS["reset"][1]
         self.server.scene.configure_environment_map(hdri=None, environment_intensity=0.0)
         self.server.scene.add_light_ambient("/lights/ambient", intensity=0.6)
         self.server.scene.add_light_hemisphere("/lights/sky", sky_color=(255, 255, 250), ground_color=(120, 110, 100))
         self.server.scene.add_light_directional("/lights/sun", intensity=1.5, position=(-4.0, -3.0, 5.0))
-        self.panel = StudioPanel(self.server, session)
+        self.panel = StudioPanel(self.server, session, camera=self.set_camera, forces=self._show_forces)
         self.timings = StudioTimings()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._render_loop, name="wallclimb-studio-render", daemon=True)
+
+    # ------------------------------------------------------------------ view
+    def set_camera(self, mode: str) -> None:
+        """``follow`` / ``free`` (the scene follows the pelvis or stays put), ``front`` / ``side`` (a view of
+        the climber from behind / from its right) or ``reset`` (the start view, following) for every tab."""
+        pelvis = self.session.snapshot.xpos[self.scene._root]
+        if mode in ("follow", "free", "reset"):
+            follow = mode != "free"
+            was = self.scene.follow
+            self.scene.follow = follow
+            shift = np.zeros(3) if follow == was else (-pelvis if follow else pelvis)  # keep the view
+            for client in self.server.get_clients().values():
+                cam = client.camera
+                if mode == "reset":
+                    cam.up_direction = (0.0, 0.0, 1.0)
+                    cam.position, cam.look_at = CAMERA_VIEWS["reset"]
+                else:
+                    position, look_at = np.array(cam.position), np.array(cam.look_at)
+                    cam.look_at = tuple(look_at + shift)
+                    cam.position = tuple(position + shift)
+            return
+        position, look_at = (np.array(v) for v in CAMERA_VIEWS[mode])
+        centre = np.zeros(3) if self.scene.follow else pelvis
+        for client in self.server.get_clients().values():
+            client.camera.up_direction = (0.0, 0.0, 1.0)
+            client.camera.look_at = tuple(centre + look_at)
+            client.camera.position = tuple(centre + position)
+
+    def _show_forces(self, on: bool) -> None:
+        self.scene.show_forces = on
+
+    def _on_drag(self, phase: str, body: int, point: np.ndarray) -> None:
+        s = self.session
+        try:
+            if phase == "start":
+                s.drag_start(body, point).result(timeout=10.0)
+                self.panel.say(f"dragging body {s.model.body(body).name}: release to let go")
+            elif phase == "update":
+                s.drag_to(point)
+            else:
+                s.drag_end().result(timeout=10.0)
+                self.panel.say("let go")
+        except Exception as exc:
+            self.panel.say(str(exc), error=True)
 
     @property
     def url(self) -> str:
