@@ -319,8 +319,8 @@ class LiveSession(LivePhysics):
     def record(self) -> Future[Path]:
         """Write the run since the last reset into a new folder under :attr:`out_dir`.
 
-        The folder gets ``trajectory.npz``, ``summary.json`` and ``strategy.toml`` (the strategy the
-        run started with), written by the physics thread between two ticks, and ``climb.png``, drawn
+        The folder gets ``trajectory.npz``, ``summary.json``, ``strategy.toml`` (the strategy the
+        run started with) and ``edits.json`` (the live edits since the reset, :attr:`edits`), written by the physics thread between two ticks, and ``climb.png``, drawn
         on another thread from the file by the ``plot`` given to the session; the future is done
         once all exist. ``wallclimb replay DIR/trajectory.npz`` renders it.
         """
@@ -331,12 +331,9 @@ class LiveSession(LivePhysics):
                 self._start_branch()
             sim = self.sim
             sim.wall_time_s = time.perf_counter() - self._run_started
-            studio = {
-                "pushes": self._pushes,
-                "edited_live": self.editor.edited_since_reset or bool(self.edits),
-                "edits": list(self.edits),
-            }
-            return write_record(new_record_folder(self.out_dir, self.strategy.name), sim, self._recorder, studio)
+            studio = {"pushes": self._pushes, "edited_live": self.editor.edited_since_reset or bool(self.edits)}
+            folder = new_record_folder(self.out_dir, self.strategy.name)
+            return write_record(folder, sim, self._recorder, studio, edits=list(self.edits))
 
         def plot(written: Future[Path]) -> None:
             try:

@@ -386,6 +386,9 @@ class LivePhysics:
                 ):
                     with self.lock:
                         self._reset_now()
+                        self._paused = False
+                        self._publish()
+                    anchor_wall, anchor_sim = time.perf_counter(), float(self.data.time)
                     continue
                 if self._paused or self._finished is not None:
                     self._wake.wait(_IDLE_WAIT_S)

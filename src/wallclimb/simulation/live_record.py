@@ -1,8 +1,9 @@
 """What ``Record`` writes: a new folder with the run since the last reset, as ``wallclimb run`` would.
 
 ``trajectory.npz`` (the same format and metadata as a batch run, so ``wallclimb replay`` renders it),
-``summary.json`` (the run's figures plus ``studio``: pushes made, whether the strategy was edited live)
-and ``strategy.toml`` (the strategy the run started with). ``climb.png`` is drawn afterwards, off the
+``summary.json`` (the run's figures plus ``studio``: pushes and drags made, whether the strategy was
+edited live), ``strategy.toml`` (the strategy the run started with) and ``edits.json`` (each live edit
+since the reset: its simulated time, what changed, the value). ``climb.png`` is drawn afterwards, off the
 physics thread, by the session's ``plot``.
 """
 
@@ -38,11 +39,21 @@ def new_record_folder(out_dir: Path, strategy_name: str) -> Path:
     raise InvalidParameterError(f"{out_dir}: cannot create a new record folder")
 
 
-def write_record(folder: Path, sim: ClimbSimulation, recorder: TrajectoryRecorder, studio: dict[str, Any]) -> Path:
-    """Write the run recorded so far into ``folder``; return it. Every file is written atomically."""
+def write_record(
+    folder: Path,
+    sim: ClimbSimulation,
+    recorder: TrajectoryRecorder,
+    studio: dict[str, Any],
+    edits: list[dict[str, Any]] | None = None,
+) -> Path:
+    """Write the run recorded so far into ``folder``; return it. Every file is written atomically.
+
+    ``edits`` (the live edits since the reset: simulated time, what, value) go into ``edits.json``.
+    """
     summary = sim.summary()
     summary["studio"] = studio
     recorder.save(folder / TRAJECTORY_FILE, sim.metadata(summary), sim._constants())
     write_text_atomic(folder / "summary.json", json.dumps(summary, indent=2, sort_keys=True) + "\n")
     write_text_atomic(folder / "strategy.toml", dump_strategy(sim.config.strategy))
+    write_text_atomic(folder / "edits.json", json.dumps(edits or [], indent=2) + "\n")
     return folder

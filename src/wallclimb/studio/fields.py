@@ -75,7 +75,7 @@ CLIENT_JS = r"""
 
 def install_client_js(server: viser.ViserServer) -> None:
     """Run :data:`CLIENT_JS` in every tab, now and in those that connect later."""
-    server._websock_interface.queue_message(_messages.RunJavascriptMessage(source=CLIENT_JS))
+    server.scene._websock_interface.queue_message(_messages.RunJavascriptMessage(source=CLIENT_JS))
 
 
 def _mark(client: viser.ClientHandle | None, invalid: bool) -> None:
