@@ -104,7 +104,8 @@ def test_a_user_climbs_pushes_edits_and_saves_in_the_browser(studio: dict[str, A
             delay.fill("-3")
             delay.press("Enter")
             _message(page, "out of range")
-            assert float(delay.input_value()) == pytest.approx(0.7)  # the refused value went back
+            _message(page, "in force: 0.7")  # the refused value is marked in its field, 0.7 stays in force
+            assert delay.input_value() == "-3" and delay.get_attribute("data-wallclimb-invalid") is not None
 
             name = _field(page, "File name")
             name.fill("../evil")

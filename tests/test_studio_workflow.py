@@ -193,7 +193,7 @@ def test_after_the_top_push_is_refused_and_loop_climbs_again(studio: dict[str, A
     _wait(lambda: _button(page, "Push").is_disabled(), "Push is disabled after the top")
     assert _button(page, "Step").is_disabled() and _button(page, "Resume").is_disabled()
     status = _field(page, "Status").input_value()
-    assert status.startswith("topped out at") and "wait for Reset" in status
+    assert status.startswith("topped out at") and status.endswith("press Reset")
     _blur(page)
     page.keyboard.press("2")  # the step key is refused too, with the reason
     _message(page, "step: the climb has ended (topped out); press Reset")
@@ -212,7 +212,8 @@ def test_the_time_slider_rewinds_and_the_branch_equals_a_fresh_climb(studio: dic
     _wait(lambda: session.snapshot.time_s > 2.6, "the climb passes 2.6 s")
     _button(page, "Pause").click()
     _wait(lambda: session.paused, "paused")
-    box = page.get_by_role("slider").first.locator("xpath=following::input[not(@type='hidden')][1]")  # the Time slider's own box
+    # The Time slider's own number box.
+    box = page.get_by_role("slider").first.locator("xpath=following::input[not(@type='hidden')][1]")
     box.fill("2")
     _wait(lambda: abs(session.snapshot.time_s - 2.0) < 1e-9, "the climb is back at 2.0 s")
     _message(page, "back at 2.00 s")
@@ -278,9 +279,9 @@ def test_dragging_the_torso_pulls_it_and_the_pull_ends_on_release(studio: dict[s
     x, y = _screen_point(client, point + server.scene.offset, 1280, 800)
     page.mouse.move(x, y)
     page.mouse.down()
-    for k in range(1, 11):  # to the climber's right, away from the wall's centre line
-        page.mouse.move(x + 18 * k, y, steps=2)
-        time.sleep(0.05)
+    for k in range(1, 4):  # to the climber's right
+        page.mouse.move(x + 60 * k, y)
+        time.sleep(0.1)
     drag = _wait(lambda: session._drag, "the drag reaches the session")
     assert drag.body == torso
     start = session.data.xpos[torso].copy()

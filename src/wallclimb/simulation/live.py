@@ -31,7 +31,7 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.live_drag import Drag
+from wallclimb.simulation.live_drag import Drag, check_drag
 from wallclimb.simulation.live_edits import StrategyCatalogue, StrategyEditor
 from wallclimb.simulation.live_physics import ENDED, LivePhysics
 from wallclimb.simulation.live_record import new_record_folder, write_record
@@ -228,6 +228,7 @@ class LiveSession(LivePhysics):
 
     def drag_start(self, body: int, world_point_m: object) -> Future[None]:
         """Grab ``body`` at ``world_point_m`` with the mouse (see :mod:`~wallclimb.simulation.live_drag`)."""
+        check_drag(self.model, body, world_point_m)
         self._refuse_if_ended("drag")
 
         def apply() -> None:
@@ -279,6 +280,7 @@ class LiveSession(LivePhysics):
         """Edit rule ``rule_index``'s delay (0-based); it applies at that rule's next firing."""
         with self._edit_lock:
             delay = self.editor.delay_edit(rule_index, delay_s)
+
         def apply() -> None:
             self.sim.controller.manager.set_delay(rule_index, delay)
             self._log_edit(f"rule[{rule_index}].delay", delay)
@@ -320,9 +322,11 @@ class LiveSession(LivePhysics):
         """Write the run since the last reset into a new folder under :attr:`out_dir`.
 
         The folder gets ``trajectory.npz``, ``summary.json``, ``strategy.toml`` (the strategy the
-        run started with) and ``edits.json`` (the live edits since the reset, :attr:`edits`), written by the physics thread between two ticks, and ``climb.png``, drawn
-        on another thread from the file by the ``plot`` given to the session; the future is done
-        once all exist. ``wallclimb replay DIR/trajectory.npz`` renders it.
+        run started with) and ``edits.json`` (the live edits since the reset, :attr:`edits`), written
+        by the physics thread between two ticks, and ``climb.png``, drawn on another thread from the
+        file by the ``plot`` given to the session; the future is done once all exist. After a rewind
+        it is the branch: the climb up to the rewind's moment, then what followed it.
+        ``wallclimb replay DIR/trajectory.npz`` renders it.
         """
         done: Future[Path] = Future()
 

@@ -41,9 +41,7 @@ class Drag:
     @staticmethod
     def grab(model: mujoco.MjModel, data: mujoco.MjData, body: int, world_point_m: object) -> Drag:
         """A drag of ``body`` at ``world_point_m`` (a point on it, world frame, m)."""
-        if isinstance(body, bool) or not isinstance(body, int) or not 1 <= body < model.nbody:
-            raise InvalidParameterError(f"drag body {body!r}: not a body of the climber; allowed: 1 to {model.nbody - 1}")
-        p = _point(world_point_m, "drag point")
+        p = check_drag(model, body, world_point_m)
         local = data.xmat[body].reshape(3, 3).T @ (p - data.xpos[body])
         return Drag(body, local, p.copy(), np.zeros(3))
 
@@ -68,6 +66,13 @@ class Drag:
         self.force_n = force
         data.xfrc_applied[self.body, :3] = force
         data.xfrc_applied[self.body, 3:] = np.cross(p - data.xipos[self.body], force)
+
+
+def check_drag(model: mujoco.MjModel, body: object, world_point_m: object) -> np.ndarray:
+    """The world point of a drag of ``body`` (raises :class:`InvalidParameterError` for a bad one)."""
+    if isinstance(body, bool) or not isinstance(body, int) or not 1 <= body < model.nbody:
+        raise InvalidParameterError(f"drag body {body!r}: not a body of the climber; allowed: 1 to {model.nbody - 1}")
+    return _point(world_point_m, "drag point")
 
 
 def _point(value: object, what: str) -> np.ndarray:

@@ -28,8 +28,9 @@ import mujoco
 import numpy as np
 
 from wallclimb.model.climber import GRAVITY_MPS2
-from wallclimb.simulation.config import SimulationConfig
+from wallclimb.routes.route import Route
 from wallclimb.simulation import live_rewind
+from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.live_drag import Drag
 from wallclimb.simulation.live_edits import StrategyEditor
 from wallclimb.simulation.live_snapshot import HISTORY_S, ComHistory, LiveSnapshot, RateWindow
@@ -92,7 +93,7 @@ class LivePhysics:
         return self.sim.model
 
     @property
-    def route(self) -> object:
+    def route(self) -> Route | None:
         """The session's route (:class:`~wallclimb.routes.route.Route`), or ``None`` on the free wall."""
         return self._config.route
 

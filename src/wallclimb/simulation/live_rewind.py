@@ -32,7 +32,8 @@ import mujoco
 import numpy as np
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
-"""What ``mj_getState`` copies: the full physics state plus the user inputs (controls, applied forces, equality switches)."""
+"""What ``mj_getState`` copies: the full physics state plus the user inputs (controls, applied forces,
+equality switches)."""
 MUTABLE_MODEL_FIELDS: tuple[str, ...] = ("site_pos",)
 """Model arrays the controller changes during a climb (a grip moves its world site onto the grip point)."""
 
@@ -108,7 +109,7 @@ def _state_of(obj: Any) -> tuple[Any, list[Any]]:
         return (obj.copy() if obj.flags.writeable else None), []
     if isinstance(obj, (ctypes.Structure, ctypes.Union, ctypes.Array)):
         return ctypes.string_at(ctypes.addressof(obj), ctypes.sizeof(obj)), []
-    if isinstance(obj, _OPAQUE) or isinstance(obj, ctypes._SimpleCData):
+    if isinstance(obj, (*_OPAQUE, ctypes._SimpleCData)):
         return None, []
     if isinstance(obj, list):
         return ("list", list(obj)), list(obj)

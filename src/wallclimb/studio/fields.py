@@ -33,8 +33,8 @@ CLIENT_JS = r"""
   if (window.__wallclimb) return;
   const wc = (window.__wallclimb = { last: null });
   const style = document.createElement("style");
-  style.textContent =
-    "input[data-wallclimb-invalid]{outline:2px solid #d32f2f !important;background:#fdecea !important;color:#b71c1c !important}";
+  style.textContent = "input[data-wallclimb-invalid]{outline:2px solid #d32f2f !important;" +
+    "background:#fdecea !important;color:#b71c1c !important}";
   document.head.appendChild(style);
   const committed = (t) => t && t.tagName === "INPUT" && t.form && t.type !== "checkbox";
   const commitLater = (t) => {

@@ -78,6 +78,7 @@ class StudioPanel:
         self._camera = camera
         self._step_s = STEP_SIZES_S[0]
         self._ended_seen: str | None = None
+        self._slider_time_s = -1.0
         gui = server.gui
         gui.configure_theme(control_width="large")
         speeds = tuple(speed_label(s) for s in SPEEDS)
@@ -128,25 +129,25 @@ class StudioPanel:
             self.status = gui.add_text("Status", "", disabled=True)
             self.limbs = gui.add_html("")
         with gui.add_folder("Plots", expand_by_default=False):
-            x = {"label": "t (s)"}
+            x: Any = {"label": "t (s)"}
             scales: Any = {"x": {"time": False}}
             self.plot = gui.add_uplot(
                 data=(np.zeros(2), np.zeros(2)),
-                series=(x, {"label": "COM height (m)", "stroke": "#2e7d32", "width": 2}),
+                series=_series(x, {"label": "COM height (m)", "stroke": "#2e7d32", "width": 2}),
                 scales=scales,
                 title="COM height (m), last 30 s",
                 aspect=2.0,
             )
             self.rate_plot = gui.add_uplot(
                 data=(np.zeros(2), np.zeros(2)),
-                series=(x, {"label": "climb rate (cm/s)", "stroke": "#6a1b9a", "width": 2}),
+                series=_series(x, {"label": "climb rate (cm/s)", "stroke": "#6a1b9a", "width": 2}),
                 scales=scales,
                 title="Climb rate over 1 s (cm/s)",
                 aspect=2.0,
             )
             self.grip_plot = gui.add_uplot(
                 data=(np.zeros(2), *([np.zeros(2)] * len(EFFECTORS))),
-                series=(
+                series=_series(
                     x,
                     *(
                         {"label": EFFECTOR_SHORT[e], "stroke": c, "width": 1.5}
@@ -159,7 +160,7 @@ class StudioPanel:
             )
             self.rtf_plot = gui.add_uplot(
                 data=(np.zeros(2), np.zeros(2)),
-                series=(x, {"label": "real-time factor", "stroke": "#37474f", "width": 1.5}),
+                series=_series(x, {"label": "real-time factor", "stroke": "#37474f", "width": 1.5}),
                 scales=scales,
                 title="Real-time factor",
                 aspect=2.0,
@@ -183,7 +184,7 @@ class StudioPanel:
         """A notification in ``client``'s tab, or in every tab."""
         clients = [client] if client is not None else list(self.server.get_clients().values())
         for c in clients:
-            c.add_notification(title, text, auto_close_seconds=6.0, color=color)  # type: ignore[arg-type]
+            c.add_notification(title, text, auto_close_seconds=6.0, color=color)  # type: ignore[call-overload]
 
     def _guard(self, client: viser.ClientHandle | None, action: Callable[[], object]) -> bool:
         """Run a session call; report a refused value instead of raising (the GUI never crashes)."""
@@ -274,6 +275,7 @@ class StudioPanel:
             wanted = float(self.time_slider.value)
             holder: list[float] = []
             if self._guard(e.client, lambda: holder.append(s.rewind(wanted).result(timeout=30.0))):
+                self._slider_time_s = holder[0]  # the slider stays where the user put it
                 self.say(f"back at {holder[0]:.2f} s: Resume or Step climbs on from here as a new branch")
 
         @self.push.on_click
@@ -392,7 +394,9 @@ class StudioPanel:
                 self._delay_fields.append(delay)
                 self._rule_items.append(delay)
                 self._rule_items.append(
-                    gui.add_text(f"rule {i + 1}", f"when {', '.join(rule.when)} -> {', '.join(rule.then)}", disabled=True)
+                    gui.add_text(
+                        f"rule {i + 1}", f"when {', '.join(rule.when)} -> {', '.join(rule.then)}", disabled=True
+                    )
                 )
 
     def _show_strategy(self) -> None:
@@ -424,7 +428,9 @@ class StudioPanel:
             return f"{effector} {key} = {'none' if parsed is None else f'{parsed:g}'} (from its next state change)"
 
         unit = "rad" if key == "reach_tolerance" else "s"
-        hint = "s after holding began; 'none': only a rule" if key == "move_after" else f"{unit}; see docs/strategies.md"
+        hint = (
+            "s after holding began; 'none': only a rule" if key == "move_after" else f"{unit}; see docs/strategies.md"
+        )
         return CommitField(self.server.gui, key, value, apply, self.say, hint=hint, allow_none=key == "move_after")
 
     def _delay_field(self, index: int, value: float) -> CommitField:
@@ -436,7 +442,9 @@ class StudioPanel:
             s.set_rule_delay(index, parsed).result(timeout=30.0)
             return f"rule {index + 1} delay = {parsed:g} s (from its next firing)"
 
-        return CommitField(self.server.gui, f"rule {index + 1} delay", value, apply, self.say, hint="s after the last event")
+        return CommitField(
+            self.server.gui, f"rule {index + 1} delay", value, apply, self.say, hint="s after the last event"
+        )
 
     def _pose_slider(self, group: str, kind: str, dof: str, degrees: float) -> Any:
         s = self.session
@@ -465,9 +473,7 @@ class StudioPanel:
         if self.session.error:
             status += f": {self.session.error}"
         if ended is not None:
-            status += f" at {snap.time_s:.1f} s: " + (
-                "climbing again shortly (Loop)" if snap.loop else "Push, Step and Resume wait for Reset"
-            )
+            status += f" at {snap.time_s:.1f} s: " + ("climbing again (Loop)" if snap.loop else "press Reset")
         _set(self.status, status)
         if ended != self._ended_seen:
             self._ended_seen = ended
@@ -484,7 +490,8 @@ class StudioPanel:
         top = max(hi, lo + CHECKPOINT_S)
         if abs(float(self.time_slider.max) - top) > 1e-9:
             self.time_slider.max = top
-        if not snap.paused and ended is None:
+        if snap.time_s != self._slider_time_s:  # the climb moved on (running, a step, a reset)
+            self._slider_time_s = snap.time_s
             _set(self.time_slider, min(round(snap.time_s / CHECKPOINT_S) * CHECKPOINT_S, top))
         cells = []
         for effector, code in zip(EFFECTORS, snap.states, strict=True):
@@ -512,6 +519,11 @@ class StudioPanel:
         grips = table[:, 2 : 2 + len(EFFECTORS)]
         self.grip_plot.data = (t[pick], *(grips[pick, k] for k in range(grips.shape[1])))
         self.rtf_plot.data = (t[pick], np.nan_to_num(table[pick, -1]))
+
+
+def _series(*series: Any) -> Any:
+    """uPlot series (viser types them as ``Series`` TypedDicts)."""
+    return tuple(series)
 
 
 def _set(handle: Any, value: object) -> None:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -206,7 +207,9 @@ class StudioScene:
         ny, nz = max(1, round(2 * half_w / CHECKER_M)), max(1, round(2 * half_h / CHECKER_M))
         ys = np.linspace(-half_w, half_w, ny + 1)
         zs = np.linspace(0.0, 2 * half_h, nz + 1)
-        vertices, faces, colours = [], [], []
+        vertices: list[np.ndarray] = []
+        faces: list[tuple[int, int, int]] = []
+        colours: list[tuple[int, int, int, int]] = []
         for i in range(ny):
             for j in range(nz):
                 k = len(vertices)
@@ -255,14 +258,14 @@ class StudioScene:
             lod="off",
         )
 
-    def _draggable(self, handle: viser.BatchedMeshHandle, bodies: np.ndarray) -> None:
+    def _draggable(self, handle: Any, bodies: np.ndarray) -> None:
         """Dragging an instance of ``handle`` (body ``bodies[i]``) with the left button pulls that body."""
         if self._on_drag is None:
             return
         on_drag = self._on_drag
 
         @handle.on_drag("left")
-        def _(event: viser.SceneNodeDragEvent[viser.BatchedMeshHandle]) -> None:
+        def _(event: viser.SceneNodeDragEvent[Any]) -> None:
             index = event.instance_index or 0
             if not 0 <= index < len(bodies):
                 return

@@ -93,7 +93,11 @@ class Studio:
         self.server.scene.set_up_direction("+z")
         install_client_js(self.server)
         self.scene = StudioScene(
-            self.server, session.model, session.wall_angle_deg, session.route, on_drag=self._on_drag
+            self.server,
+            session.model,
+            session.wall_angle_deg,
+            session.route,
+            on_drag=self._on_drag,
         )
         # The scene is shifted so that the pelvis stays at the origin: this camera follows the climber,
         # from behind and a little to its right, as in the video.
