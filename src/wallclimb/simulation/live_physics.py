@@ -47,6 +47,8 @@ _IDLE_WAIT_S = 0.05
 _RECORD_ROWS = 10**9  # the recorder is file-backed: this is only an upper bound, not memory
 CHECKPOINT_S = 0.1
 """Simulated time between two rewind checkpoints (the ``Time`` slider's step)."""
+MAX_CHECKPOINTS = 3000
+"""Checkpoints kept (about 150 MB): a rewind reaches back over the last 300 s of simulated time."""
 LOOP_HOLD_S = 2.0
 """Wall time the end of a climb stays on screen before ``loop`` starts the next one."""
 ENDED = ("topped out", "fell", "diverged", "error")
@@ -203,6 +205,8 @@ class LivePhysics:
     def _checkpoint(self) -> None:
         extra = (self._push, self._pushes, len(self.edits), self.editor.strategy)
         self._checkpoints.append(live_rewind.capture(self.sim, extra))
+        if len(self._checkpoints) > MAX_CHECKPOINTS:
+            del self._checkpoints[0]
 
     @property
     def rewind_range_s(self) -> tuple[float, float]:

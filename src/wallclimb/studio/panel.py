@@ -488,6 +488,8 @@ class StudioPanel:
                 )
         lo, hi = snap.rewind_range_s
         top = max(hi, lo + CHECKPOINT_S)
+        if abs(float(self.time_slider.min) - lo) > 1e-9:
+            self.time_slider.min = lo
         if abs(float(self.time_slider.max) - top) > 1e-9:
             self.time_slider.max = top
         if snap.time_s != self._slider_time_s:  # the climb moved on (running, a step, a reset)
