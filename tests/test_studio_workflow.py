@@ -33,7 +33,7 @@ from wallclimb.simulation.live import LiveSession
 pytestmark = pytest.mark.slow
 
 
-def _wait(condition: Callable[[], object], what: str, timeout_s: float = 15.0) -> Any:
+def _wait(condition: Callable[[], object], what: str, timeout_s: float = 45.0) -> Any:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         value = condition()
@@ -59,6 +59,7 @@ def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.set_default_timeout(90_000)  # a loaded machine's software WebGL stalls the page for many seconds
             page.goto(server.url)
             page.wait_for_selector("canvas", timeout=60_000)
             _field(page, "Simulated time").wait_for(timeout=60_000)
@@ -75,7 +76,7 @@ def _field(page: Any, label: str) -> Any:
     return page.get_by_text(label, exact=True).first.locator("xpath=following::input[1]")
 
 
-def _message(page: Any, contains: str, timeout_s: float = 15.0) -> str:
+def _message(page: Any, contains: str, timeout_s: float = 45.0) -> str:
     return str(
         _wait(
             lambda: (text := _field(page, "Message").input_value()) and contains in text and text,
