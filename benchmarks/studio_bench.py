@@ -79,11 +79,38 @@ def measure(timestep_s: float, seconds: float, settle_s: float = 5.0) -> dict[st
     return result
 
 
+def checkpoint_cost(route: str | None = None, repeats: int = 50) -> dict[str, float]:
+    """Mean time (ms) and size (kB) of one rewind checkpoint, 10 s into a climb (no browser)."""
+    from wallclimb.routes import load_route
+    from wallclimb.simulation import live_rewind
+
+    config = SimulationConfig(
+        strategy=load_strategy("crosswise"), duration_s=3600.0, route=None if route is None else load_route(route)
+    )
+    with LiveSession(config, out_dir=None) as session:
+        session.tick(session.ticks_for(10.0))
+        start = time.perf_counter()
+        for _ in range(repeats):
+            checkpoint = live_rewind.capture(session.sim)
+        ms = 1000.0 * (time.perf_counter() - start) / repeats
+        size = checkpoint.physics.nbytes + sum(
+            getattr(s, "nbytes", len(s) if isinstance(s, bytes) else 0) for _, s in checkpoint.objects
+        )
+    return {"route": route or "free wall", "capture_ms": ms, "kB": size / 1000.0}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0, help="measurement window per step (s)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a markdown table")
+    parser.add_argument(
+        "--checkpoints", action="store_true", help="only measure a rewind checkpoint's time and size (no browser)"
+    )
     args = parser.parse_args(argv)
+    if args.checkpoints:
+        for r in (checkpoint_cost(), checkpoint_cost("beginner")):
+            print(f"{r['route']}: {r['capture_ms']:.2f} ms, {r['kB']:.0f} kB per checkpoint")
+        return 0
     rows = [measure(dt, args.seconds) for dt in (DEFAULT_TIMESTEP_S, PAPER_TIMESTEP_S)]
     if args.json:
         json.dump(rows, sys.stdout, indent=2)

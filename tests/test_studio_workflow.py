@@ -172,10 +172,10 @@ def test_space_pauses_step_keys_step_and_slider_keys_leave_the_camera(studio: di
     slider.focus()
     t2 = session.snapshot.time_s
     for _ in range(3):
-        page.keyboard.press("ArrowLeft")  # rewinds by 0.1 s each, and must not orbit the camera
+        page.keyboard.press("ArrowLeft")  # rewinds by 0.2 s each, and must not orbit the camera
         time.sleep(0.1)
     page.keyboard.press("Space")  # on a slider: not the pause shortcut
-    _wait(lambda: session.snapshot.time_s < t2 - 0.15, "the slider's keys rewind")
+    _wait(lambda: session.snapshot.time_s < t2 - 0.35, "the slider's keys rewind")
     time.sleep(0.5)
     assert np.allclose(np.array(client.camera.position), camera, atol=1e-6), "slider keys moved the camera"
     assert session.paused

@@ -45,10 +45,10 @@ _BATCH_WALL_S = 0.01
 _MAX_LAG_S = 0.25
 _IDLE_WAIT_S = 0.05
 _RECORD_ROWS = 10**9  # the recorder is file-backed: this is only an upper bound, not memory
-CHECKPOINT_S = 0.1
+CHECKPOINT_S = 0.2
 """Simulated time between two rewind checkpoints (the ``Time`` slider's step)."""
-MAX_CHECKPOINTS = 3000
-"""Checkpoints kept (about 150 MB): a rewind reaches back over the last 300 s of simulated time."""
+MAX_CHECKPOINTS = 1500
+"""Checkpoints kept (about 75 MB): a rewind reaches back over the last 300 s of simulated time."""
 LOOP_HOLD_S = 2.0
 """Wall time the end of a climb stays on screen before ``loop`` starts the next one."""
 ENDED = ("topped out", "fell", "diverged", "error")
@@ -76,6 +76,8 @@ class LivePhysics:
         self._speed = 1.0
         self._push: Push | None = None
         self._drag: Drag | None = None
+        self.publish_forces = False
+        """Whether snapshots carry the grip and contact force vectors (a front-end that draws them sets it)."""
         self.loop = False
         """Whether a climb that topped out or fell starts again by itself after :data:`LOOP_HOLD_S`."""
         self._rate = RateWindow()
@@ -335,7 +337,11 @@ class LivePhysics:
         )
         t = sim.time_s
         self._frame += 1
-        points, forces = contact_forces(sim)
+        if self.publish_forces:
+            points, forces = contact_forces(sim)
+            grip_forces: np.ndarray | None = grip_force_vectors(sim)
+        else:
+            points = forces = grip_forces = None
         drag = self._drag
         drag_line = (
             None
@@ -364,7 +370,7 @@ class LivePhysics:
             pushing=self._push is not None,
             target_points=_target_points(c),
             frame=self._frame,
-            grip_forces_n=grip_force_vectors(sim),
+            grip_forces_n=grip_forces,
             contact_points_m=points,
             contact_forces_n=forces,
             drag=drag_line,  # type: ignore[arg-type]
@@ -438,38 +444,53 @@ def grip_force_vectors(sim: ClimbSimulation) -> np.ndarray:
     Read from MuJoCo's constraint forces (``efc_force`` of the active ``connect`` rows of each grip,
     three rows per point in the world frame); zero while an effector does not hold.
     """
-    m, d = sim.model, sim.data
-    out = np.zeros((len(sim.climber.effectors), 3))
+    d = sim.data
+    effectors = sim.climber.effectors
+    out = np.zeros((len(effectors), 3))
     if d.nefc == 0:
         return out
-    eq_rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-    ids = d.efc_id[eq_rows]
-    for k, e in enumerate(sim.climber.effectors):
-        for eq in e.grip_eqs:
-            rows = eq_rows[ids == eq]
-            if len(rows) == 3:
-                out[k] += d.efc_force[rows]  # the constraint force on the effector (its weight is held: +z)
-    del m
+    eq_effector = _grip_eq_effector(sim)
+    rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+    owner = eq_effector[d.efc_id[rows]]
+    rows = rows[owner >= 0]
+    if len(rows) % 3:  # not whole connect blocks (cannot happen for connect grips): nothing to show
+        return out
+    # Each active connect contributes three consecutive rows: its force's x, y, z in the world frame,
+    # the constraint force on the effector (its weight is held: +z).
+    np.add.at(out, owner[owner >= 0][::3], d.efc_force[rows].reshape(-1, 3))
     return out
+
+
+def _grip_eq_effector(sim: ClimbSimulation) -> np.ndarray:
+    """Effector index of each equality of the model (-1: not a grip), cached on the simulation's model."""
+    m = sim.model
+    cached = _EQ_EFFECTOR.get(id(m))
+    if cached is None or len(cached) != m.neq:
+        cached = np.full(m.neq, -1, dtype=np.int64)
+        for k, e in enumerate(sim.climber.effectors):
+            cached[list(e.grip_eqs)] = k
+        _EQ_EFFECTOR[id(m)] = cached
+    return cached
+
+
+_EQ_EFFECTOR: dict[int, np.ndarray] = {}
 
 
 def contact_forces(sim: ClimbSimulation, limit: int = 24) -> tuple[np.ndarray, np.ndarray]:
     """``(points, forces)`` of the climber's contacts (world, m and N; the force on the climber), at most ``limit``."""
     m, d = sim.model, sim.data
-    points, forces = [], []
-    frame_force = np.zeros(6)
-    for i in range(min(d.ncon, 256)):
-        c = d.contact[i]
-        if c.efc_address < 0:
-            continue
-        mujoco.mj_contactForce(m, d, i, frame_force)
-        frame = c.frame.reshape(3, 3)
-        world = frame.T @ frame_force[:3]  # the force of geom 1 on geom 2, along the frame's rows
-        on_climber_is_geom2 = m.geom_bodyid[c.geom[1]] != 0
-        points.append(np.array(c.pos))
-        forces.append(world if on_climber_is_geom2 else -world)
-        if len(points) >= limit:
-            break
-    if not points:
+    n = d.ncon
+    if n == 0:
         return np.zeros((0, 3)), np.zeros((0, 3))
-    return np.array(points), np.array(forces)
+    contacts = d.contact
+    active = np.flatnonzero(contacts.efc_address[:n] >= 0)[:limit]
+    frames = contacts.frame[:n].reshape(-1, 3, 3)
+    geom2_on_climber = m.geom_bodyid[contacts.geom[:n, 1]] != 0
+    points = np.array(contacts.pos[active])
+    forces = np.zeros((len(active), 3))
+    frame_force = np.zeros(6)
+    for k, i in enumerate(active.tolist()):
+        mujoco.mj_contactForce(m, d, i, frame_force)
+        world = frames[i].T @ frame_force[:3]  # the force of geom 1 on geom 2, along the frame's rows
+        forces[k] = world if geom2_on_climber[i] else -world
+    return points, forces

@@ -8,7 +8,8 @@ A checkpoint holds everything the next tick depends on:
 - the model fields the controller moves while it climbs (:data:`MUTABLE_MODEL_FIELDS`: the world grip
   sites, placed on each grip);
 - the state of every Python object the simulation reaches (controller, state machines, strategy
-  manager, timers, ramps, grips, meters, metrics), captured *in place*: each object's attributes, each
+  manager, timers, ramps, grips, meters, metrics; frozen dataclasses, which cannot change, are
+  skipped), captured *in place*: each object's attributes, each
   container's items, each NumPy array's values and each ctypes structure's bytes (the C hot path's
   state and the buffers it points into). Restoring writes those values back into the same objects,
   so every pointer the C hot path holds into them, and every NumPy view of MuJoCo's arrays, stays
@@ -109,7 +110,7 @@ def _state_of(obj: Any) -> tuple[Any, list[Any]]:
         return (obj.copy() if obj.flags.writeable else None), []
     if isinstance(obj, (ctypes.Structure, ctypes.Union, ctypes.Array)):
         return ctypes.string_at(ctypes.addressof(obj), ctypes.sizeof(obj)), []
-    if isinstance(obj, (*_OPAQUE, ctypes._SimpleCData)):
+    if isinstance(obj, (*_OPAQUE, ctypes._SimpleCData)) or _frozen(obj):
         return None, []
     if isinstance(obj, list):
         return ("list", list(obj)), list(obj)
@@ -131,6 +132,12 @@ def _state_of(obj: Any) -> tuple[Any, list[Any]]:
     if not attrs:
         return None, []
     return ("attrs", attrs), list(attrs.values())
+
+
+def _frozen(obj: Any) -> bool:
+    """A frozen dataclass (configuration, strategy, model indices): nothing in it changes during a climb."""
+    params = getattr(type(obj), "__dataclass_params__", None)
+    return params is not None and bool(params.frozen)
 
 
 def _put(obj: Any, state: Any) -> None:

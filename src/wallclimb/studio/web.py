@@ -141,6 +141,7 @@ class Studio:
 
     def _show_forces(self, on: bool) -> None:
         self.scene.show_forces = on
+        self.session.publish_forces = on
 
     def _on_drag(self, phase: str, body: int, point: np.ndarray) -> None:
         s = self.session
