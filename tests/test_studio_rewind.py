@@ -51,13 +51,13 @@ def test_a_rewound_climb_continues_exactly_as_the_first_time(route: str | None, 
 
 def test_a_branch_records_the_climb_to_the_rewind_then_the_branch(tmp_path) -> None:
     with LiveSession(_config(), out_dir=tmp_path / "a") as a, LiveSession(_config(), out_dir=tmp_path / "b") as b:
-        a.tick(a.ticks_for(0.5))
+        a.tick(a.ticks_for(0.6))  # a checkpoint's time (one every 0.2 s)
         a.set_timing("right_hand", "give_up", 0.5)
         a.tick(a.ticks_for(0.7))
         b.tick(b.ticks_for(1.0))
         b.set_timing("left_hand", "give_up", 0.9)  # an edit on the old branch, after the rewind's moment
         b.tick(b.ticks_for(0.5))
-        b.rewind(0.5).result()
+        assert b.rewind(0.6).result() == pytest.approx(0.6, abs=1e-12)
         b.set_timing("left_hand", "give_up", a.strategy.timing("left_hand").give_up)
         b.set_timing("right_hand", "give_up", 0.5)
         b.tick(b.ticks_for(0.7))

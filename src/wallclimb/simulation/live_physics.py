@@ -337,11 +337,12 @@ class LivePhysics:
         )
         t = sim.time_s
         self._frame += 1
+        points: np.ndarray | None = None
+        forces: np.ndarray | None = None
+        grip_forces: np.ndarray | None = None
         if self.publish_forces:
             points, forces = contact_forces(sim)
-            grip_forces: np.ndarray | None = grip_force_vectors(sim)
-        else:
-            points = forces = grip_forces = None
+            grip_forces = grip_force_vectors(sim)
         drag = self._drag
         drag_line = (
             None
