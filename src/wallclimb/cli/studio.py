@@ -27,8 +27,11 @@ def add_parser(sub: Any) -> None:
         help="edit a strategy and watch the climb live in the browser",
         description=(
             "Serve a live climbing session in the browser: the figure climbs in real time on the server; "
-            "the panel edits timings, rule delays and desired poses live, pushes the climber, saves the "
-            "strategy and records the run. Ctrl-C records the run since the last reset, then stops (exit 130)."
+            "the panel edits timings, rule delays and desired poses live (numbers apply on Enter or on "
+            "leaving the field), pushes the climber (or drag a body with the mouse), steps by a tick, 10 ms "
+            "or 100 ms, rewinds with the Time slider to any moment since the last reset and climbs on from "
+            "there as a new branch, saves the strategy and records the run. Keys: Space pause/resume, "
+            "R reset, 1/2/3 step. Ctrl-C records the run since the last reset, then stops (exit 130)."
         ),
     )
     add_live_options(p)
