@@ -50,6 +50,9 @@ def measure(timestep_s: float, seconds: float, settle_s: float = 5.0) -> dict[st
                 page.goto(studio.url)
                 page.wait_for_selector("canvas", timeout=120_000)
                 time.sleep(settle_s)
+                # A slow page load may outlast a climb (it tops out after about 37 s): measure a fresh one.
+                session.reset().result(timeout=30.0)
+                time.sleep(1.0)
                 t = studio.timings
                 frames0, draw0 = t.frames, t.draw_s
                 t.max_draw_s = 0.0
