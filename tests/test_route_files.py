@@ -122,7 +122,7 @@ def test_builtins_and_the_example_load_and_are_listed(capsys: pytest.CaptureFixt
     assert load_route(example).holds
     assert main(["routes"]) == 0
     out = capsys.readouterr().out
-    for name in ("ladder", "beginner", "random:SEED"):
+    for name in ("ladder", "beginner", "random:SEED", "random-hard:SEED"):
         assert name in out
 
 
@@ -143,8 +143,35 @@ def test_random_routes_are_reproducible_and_climbable(seed: int) -> None:
     assert a.holds[a.top_index].z_m >= a.wall_height_m - 0.6 - 0.4
 
 
+@pytest.mark.parametrize("seed", [0, 1, 1000])
+def test_hard_routes_are_sparse_columns_that_walk_sideways(seed: int) -> None:
+    hard, easy = load_route(f"random-hard:{seed}"), load_route(f"random:{seed}")
+    assert hard == load_route(f"random-hard:{seed}") and hard != load_route(f"random-hard:{seed + 1}")
+    assert len(hard.holds) < len(easy.holds)
+    for column, base_y in (("rh", -0.27), ("lh", 0.27), ("rf", -0.16), ("lf", 0.16)):
+        col = sorted((h for h in hard.holds if h.id.startswith(column)), key=lambda h: h.z_m)
+        z = np.array([h.z_m for h in col])
+        y = np.array([h.y_m for h in col])
+        # each step within any body's reach (ids are rounded to the millimetre); sideways by up to 10 cm
+        assert max(np.diff(z)) <= (0.50 if column.endswith("f") else 0.45) + 1e-3
+        assert max(abs(np.diff(y))) <= 0.10 + 1e-3
+        assert max(abs(y - base_y)) <= 0.22 + 1e-3
+        assert np.ptp(y) > 0.05
+    assert hard.holds[hard.top_index].z_m >= 5.0
+
+
+def test_hard_routes_have_more_crimps() -> None:
+    def crimp_share(name: str) -> float:
+        hands = [h for h in load_route(name).holds if h.kind in HAND_KINDS]
+        return sum(h.kind == "crimp" for h in hands) / len(hands)
+
+    hard = np.mean([crimp_share(f"random-hard:{s}") for s in range(40)])
+    easy = np.mean([crimp_share(f"random:{s}") for s in range(40)])
+    assert hard > 1.5 * easy
+
+
 def test_show_writes_route_files_that_load_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    for name in ("beginner", "random:5"):
+    for name in ("beginner", "random:5", "random-hard:5"):
         assert main(["routes", "--show", name]) == 0
         path = tmp_path / "r.toml"
         path.write_text(capsys.readouterr().out)

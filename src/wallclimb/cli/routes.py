@@ -15,7 +15,10 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "routes",
         help="list built-in routes",
-        description="List the built-in routes (random:SEED generates more). Use one with `wallclimb run --route NAME`.",
+        description=(
+            "List the built-in routes (random:SEED and random-hard:SEED generate more). "
+            "Use one with `wallclimb run --route NAME`."
+        ),
     )
     p.add_argument("--show", metavar="NAME", help="print one built-in route's TOML (a file to copy and edit)")
     p.set_defaults(handler=handle)
@@ -34,11 +37,16 @@ def handle(args: argparse.Namespace) -> int:
             return 0
         print(builtin_route_text(args.show), end="")
         return 0
-    names = [*builtin_route_names(), "random:SEED"]
+    names = [*builtin_route_names(), "random:SEED", "random-hard:SEED"]
     width = max(map(len, names))
     for name in builtin_route_names():
         r = load_route(name)
         print(f"{name:<{width}}  {len(r.holds):3d} holds  {r.description}")
     example = load_route("random:1")
     print(f"{'random:SEED':<{width}}  {len(example.holds):3d} holds  a generated irregular route, e.g. random:1")
+    hard = load_route("random-hard:1")
+    print(
+        f"{'random-hard:SEED':<{width}}  {len(hard.holds):3d} holds  a generated hard route (sparser, more crimps, "
+        "sideways moves), e.g. random-hard:1"
+    )
     return 0

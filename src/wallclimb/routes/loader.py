@@ -43,6 +43,7 @@ MAX_FILE_BYTES = 1_000_000
 ROUTE_WALL_WIDTH_M = 6.0
 """Holds must lie within half of this either side of the start line (the default wall's width)."""
 RANDOM_PREFIX = "random:"
+RANDOM_HARD_PREFIX = "random-hard:"
 
 
 def builtin_route_names() -> list[str]:
@@ -61,13 +62,14 @@ def load_route(name_or_path: str | Path) -> Route:
     text = str(name_or_path)
     if text in builtin_route_names():
         return parse_route(builtin_route_text(text), source=f"<builtin {text}>")
-    if text.startswith(RANDOM_PREFIX):
-        from wallclimb.routes.generate import random_route
+    for prefix in (RANDOM_PREFIX, RANDOM_HARD_PREFIX):
+        if text.startswith(prefix):
+            from wallclimb.routes.generate import random_hard_route, random_route
 
-        seed = text[len(RANDOM_PREFIX) :]
-        if not seed.isdigit() or len(seed) > 18:
-            raise RouteError(f"route {show(text)}: the seed must be a whole number >= 0, e.g. random:7")
-        return random_route(int(seed))
+            seed = text[len(prefix) :]
+            if not seed.isdigit() or len(seed) > 18:
+                raise RouteError(f"route {show(text)}: the seed must be a whole number >= 0, e.g. {prefix}7")
+            return (random_route if prefix == RANDOM_PREFIX else random_hard_route)(int(seed))
     path = Path(name_or_path)
     if not text.strip() or (not text.endswith(".toml") and "/" not in text and not path.exists()):
         raise RouteError(
