@@ -31,7 +31,7 @@ def handle(args: argparse.Namespace) -> int:
         from wallclimb.climbing.loader import load_strategy
         from wallclimb.routes import load_route
         from wallclimb.simulation.config import SimulationConfig
-        from wallclimb.simulation.route_setup import route_scene
+        from wallclimb.simulation.route_setup import refuse_top_in_reach, route_scene, start_refusal
 
         config = SimulationConfig(
             strategy=load_strategy("crosswise"),
@@ -39,7 +39,12 @@ def handle(args: argparse.Namespace) -> int:
             route=load_route(args.route),
             wall_angle_deg=args.wall_angle_deg,
         )
-        spec, _ = route_scene(config)
+        spec, setup = route_scene(config)
+        try:
+            probe = build_scene(spec)
+        except RuntimeError as exc:
+            raise start_refusal(setup, exc) from None
+        refuse_top_in_reach(setup, probe.model, probe.start_qpos)
     gains = reference_scaled_gains(build_scene(spec).model, *size_scaled_reference_gains(spec.body))
     scene = build_scene(spec, gains=gains)
     out = prepare_output_dir(args.out, force=args.force)

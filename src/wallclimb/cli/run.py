@@ -219,8 +219,8 @@ def handle(args: argparse.Namespace) -> int:
     simulation_class = _simulation_class()
     with SignalStop() as stop, MujocoWarnings() as warnings:
         config, source = build_config(args)
+        sim = simulation_class(config, strategy_source=source)  # refuses a route it cannot climb, before --out
         out = prepare_output_dir(args.out, force=args.force, outputs=(*RUN_OUTPUTS, *RUN_EXPORT_FILES))
-        sim = simulation_class(config, strategy_source=source)
         progress = make_progress(sys.stderr, config.duration_s)
         stop.attach(sim)
         summary = sim.run(out_dir=out, progress=progress.update)

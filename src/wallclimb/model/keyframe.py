@@ -36,6 +36,15 @@ START_PREFERENCE_DEG: dict[str, float] = {
 }
 
 
+class StartPoseError(RuntimeError):
+    """A limb cannot reach its start grip point: ``effector`` misses it by ``miss_m``."""
+
+    def __init__(self, effector: str, miss_m: float) -> None:
+        super().__init__(f"start pose: {effector} misses its grip point by {miss_m * 1000:.1f} mm")
+        self.effector = effector
+        self.miss_m = miss_m
+
+
 def preferred_start_angles() -> dict[str, float]:
     """``{dof: rad}`` the start-pose solver starts from."""
     out: dict[str, float] = {}
@@ -77,7 +86,7 @@ def solve_start_pose(
     """``qpos`` with the root at ``root_pos`` (orientation ``root_quat``) and every effector site at its target.
 
     Raises:
-        RuntimeError: if a target stays farther than 2 mm away (unreachable layout).
+        StartPoseError: if a target stays farther than 2 mm away (unreachable layout).
     """
     data = mujoco.MjData(model)
     qpos = model.qpos0.copy()
@@ -121,5 +130,5 @@ def solve_start_pose(
         mujoco.mj_kinematics(model, data)
         miss = float(np.linalg.norm(targets[effector] - data.site_xpos[site]))
         if miss > 2e-3:
-            raise RuntimeError(f"start pose: {effector} misses its grip point by {miss * 1000:.1f} mm")
+            raise StartPoseError(effector, miss)
     return qpos

@@ -17,9 +17,11 @@ limbs reach up and across. Its steps stay under the smallest body's reach (0.45 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from wallclimb.routes.route import Hold, Route
+from wallclimb.routes.route import MIN_HOLD_SEPARATION_M, Hold, Route
 
 ROUTE_HEIGHT_M = 6.0
 TOP_HOLD_MAX_M = 5.5
@@ -64,6 +66,17 @@ def _hard_column(rng: np.random.Generator, prefix: str, y_m: float, z0_m: float,
     return out
 
 
+def _apart(holds: list[Hold]) -> tuple[Hold, ...]:
+    """The holds less each foot hold that lands on a hand hold or on a foot hold before it (closer than
+    :data:`~wallclimb.routes.route.MIN_HOLD_SEPARATION_M`: one point to a shoe, which uses the other)."""
+    kept = [h for h in holds if h.kind != "foot"]
+    for h in holds:
+        if h.kind == "foot" and all(math.hypot(h.y_m - o.y_m, h.z_m - o.z_m) >= MIN_HOLD_SEPARATION_M for o in kept):
+            kept.append(h)
+    ids = {h.id for h in kept}
+    return tuple(h for h in holds if h.id in ids)
+
+
 def random_route(seed: int) -> Route:
     """A climbable irregular route on a 6 m wall, the same for the same ``seed``."""
     rng = np.random.default_rng(seed)
@@ -74,7 +87,7 @@ def random_route(seed: int) -> Route:
     return Route(
         name=f"random:{seed}",
         description=f"Generated irregular route (seed {seed}): hand and foot columns, steps of 0.25-0.40 m.",
-        holds=tuple(holds),
+        holds=_apart(holds),
         wall_height_m=ROUTE_HEIGHT_M,
     )
 
@@ -92,6 +105,6 @@ def random_hard_route(seed: int) -> Route:
             f"Generated hard route (seed {seed}): sparse hand and foot columns that walk sideways, "
             "steps of 0.30-0.50 m, two crimps in five hand holds."
         ),
-        holds=tuple(holds),
+        holds=_apart(holds),
         wall_height_m=ROUTE_HEIGHT_M,
     )

@@ -35,6 +35,10 @@ HOLD_KINDS: tuple[str, ...] = ("jug", "crimp", "foot")
 HAND_KINDS: tuple[str, ...] = ("jug", "crimp")
 """Kinds a hand can use (feet use every kind)."""
 WALL_ANGLE_RANGE_DEG = (-30.0, 30.0)
+MIN_HOLD_SEPARATION_M = 0.01
+"""Two holds whose points on the face lie closer than this cannot be told apart: a grip stays within
+1 cm of its hold, so such a grip would be on both. A route with such a pair is refused, and so is a
+route whose holds all lie within this of one height (it has no way up)."""
 KIND_COLOURS: Mapping[str, tuple[float, float, float]] = MappingProxyType(
     {"jug": (0.15, 0.65, 0.25), "crimp": (0.95, 0.6, 0.1), "foot": (0.2, 0.4, 0.9)}
 )
@@ -133,6 +137,31 @@ class Route:
                     )
             if len(set(self.start)) != 4:
                 raise RouteError("start: the four effectors need four different holds")
+        self._check_apart()
+
+    def _check_apart(self) -> None:
+        """Refuse holds that cannot be told apart: two at one point, or all at one height."""
+        yz = [(h.y_m, h.z_m) for h in self.holds]
+        order = sorted(range(len(yz)), key=lambda i: yz[i][1])
+        for a, i in enumerate(order):  # sweep up the face: only pairs within the separation in z
+            for j in order[a + 1 :]:
+                if yz[j][1] - yz[i][1] >= MIN_HOLD_SEPARATION_M:
+                    break
+                gap = math.hypot(yz[j][0] - yz[i][0], yz[j][1] - yz[i][1])
+                if gap < MIN_HOLD_SEPARATION_M:
+                    first, second = sorted((i, j))
+                    raise RouteError(
+                        f"hold[{second}]: at the same point as hold[{first}] ({self.holds[second].id!r} and "
+                        f"{self.holds[first].id!r}, {gap * 100:.1f} cm apart); holds must be at least "
+                        f"{MIN_HOLD_SEPARATION_M * 100:g} cm apart on the face"
+                    )
+        if len(yz) > 1:
+            low, high = yz[order[0]][1], yz[order[-1]][1]
+            if high - low < MIN_HOLD_SEPARATION_M:
+                raise RouteError(
+                    f"hold: all {len(yz)} holds lie at one height (z = {low:g} m); a route climbs up the face, "
+                    f"so its holds need different heights (z)"
+                )
 
     def index(self, hold_id: str) -> int:
         """Index of the hold with ``hold_id``."""

@@ -11,15 +11,17 @@ a :class:`RouteError`.
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
 from wallclimb.errors import RouteError
 from wallclimb.model import anthropometry as A
 from wallclimb.model.builder import SceneSpec
-from wallclimb.model.keyframe import grip_targets
+from wallclimb.model.keyframe import StartPoseError, grip_targets
 from wallclimb.model.mjcf import StartLayout
-from wallclimb.model.skeleton import EFFECTORS
+from wallclimb.model.skeleton import EFFECTORS, HINGES, limb_chain
 from wallclimb.routes.geometry import RouteSetup, WallFrame, hold_points, holds_xml
+from wallclimb.routes.planner import REACH_FRACTION
 from wallclimb.simulation.config import SimulationConfig
 
 STRETCHED_LEG_FRACTION = 0.18
@@ -107,3 +109,63 @@ def route_scene(config: SimulationConfig) -> tuple[SceneSpec, RouteSetup]:
         start_grips=grips,
     )
     return spec, RouteSetup(route, frame, start)
+
+
+def start_refusal(setup: RouteSetup, exc: RuntimeError) -> RouteError:
+    """The one-line refusal of a start pose that cannot be solved: it names the hold a limb cannot reach."""
+    route = setup.route
+    if isinstance(exc, StartPoseError) and exc.effector in EFFECTORS:
+        hold = route.holds[setup.start[EFFECTORS.index(exc.effector)]]
+        return RouteError(
+            f"route {route.name!r}: the start holds are out of reach: {exc.effector} cannot reach start hold "
+            f"{hold.id!r} (y = {hold.y_m:g} m, z = {hold.z_m:g} m; {exc.miss_m * 100:.0f} cm short) with the "
+            "other limbs on theirs; set the start holds closer together (route key start)"
+        )
+    return RouteError(f"route {route.name!r}: the start holds are out of reach ({exc})")
+
+
+def straight_reach_m(model: mujoco.MjModel) -> dict[str, float]:
+    """Each limb's reach: from its root joint (shoulder, hip) to its effector site with the limb straight
+    (``qpos0``), measured on the compiled model."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    return {e: float(np.linalg.norm(data.site(e).xpos - data.xanchor[_root_joint(model, e)])) for e in EFFECTORS}
+
+
+def _root_joint(model: mujoco.MjModel, effector: str) -> int:
+    """The joint of the limb's first DOF (shoulder, hip)."""
+    first = limb_chain(effector)[0]
+    return next(int(model.joint(h.joint).id) for h in HINGES if h.name == first)
+
+
+def refuse_top_in_reach(setup: RouteSetup, model: mujoco.MjModel, start_qpos: np.ndarray) -> None:
+    """Refuse a route whose top hold a hand reaches from the start (it would top out without climbing).
+
+    Within reach: a start hold, or within the planner's reach of a shoulder in the start pose
+    (:data:`~wallclimb.routes.planner.REACH_FRACTION` of the straight arm), the distance measured as the
+    planner measures it (the shoulder's point on the face and its distance out from it).
+
+    Raises:
+        RouteError: naming the top hold, its height and the distance.
+    """
+    route, frame = setup.route, setup.frame
+    top = route.top_index
+    hold = route.holds[top]
+    where = f"top hold {hold.id!r} (z = {hold.z_m:g} m)"
+    if top in setup.start:
+        raise RouteError(
+            f"route {route.name!r}: its {where} is a start hold; a route needs its top hold out of reach of the start"
+        )
+    reach = straight_reach_m(model)
+    data = mujoco.MjData(model)
+    data.qpos[:] = start_qpos
+    mujoco.mj_kinematics(model, data)
+    for e in ("right_hand", "left_hand"):
+        y, z, out = frame.face(data.xanchor[_root_joint(model, e)])
+        gap = float(np.sqrt((hold.y_m - y) ** 2 + (hold.z_m - z) ** 2 + out**2))
+        if gap <= REACH_FRACTION * reach[e]:
+            raise RouteError(
+                f"route {route.name!r}: its {where} is within reach of the start ({gap:.2f} m from the "
+                f"{e.split('_')[0]} shoulder, reach {REACH_FRACTION * reach[e]:.2f} m); a route needs its top "
+                "hold out of reach of the start"
+            )

@@ -23,7 +23,6 @@ from wallclimb.control.grip_strength import GripStrength
 from wallclimb.control.holds import RouteHolds
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
 from wallclimb.control.support import SupportGains
-from wallclimb.errors import RouteError
 from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
 from wallclimb.simulation.config import SimulationConfig
@@ -80,7 +79,7 @@ class ClimbSimulation:
         if config.route is None:
             spec = SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
         else:
-            from wallclimb.simulation.route_setup import route_scene
+            from wallclimb.simulation.route_setup import refuse_top_in_reach, route_scene, start_refusal
 
             spec, setup = route_scene(config)
         if scene is not None and scene.spec != spec:
@@ -100,7 +99,9 @@ class ClimbSimulation:
             except RuntimeError as exc:
                 if config.route is None:
                     raise
-                raise RouteError(f"route {config.route.name!r}: the start holds are out of reach ({exc})") from None
+                raise start_refusal(setup, exc) from None
+            if config.route is not None:
+                refuse_top_in_reach(setup, prepared.scene.model, prepared.scene.start_qpos)
             self.scene = prepared.scene
             self.model = prepared.model_copy()
             self.gains = prepared.gains
