@@ -54,6 +54,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.grip_windows import FOOT_BOUND_BW, GripForceWindows
 from wallclimb.control.move_ramp import linear
 from wallclimb.control.pd import PoseTarget
 from wallclimb.control.reach_pose import ReachPose
@@ -219,9 +220,11 @@ class RouteHolds(HoldPolicy):
     foot_ledge_rows = True
     support_gains = ROUTE_SUPPORT
 
-    def __init__(self, setup: RouteSetup) -> None:
+    def __init__(self, setup: RouteSetup, control_dt_s: float = 2e-3) -> None:
         self.setup = setup
         self.frame = setup.frame
+        self.control_dt_s = control_dt_s
+        """The control period (the grip-force windows count ticks)."""
 
     def touch_law(self, climber: ClimberModel, gains: TouchWallGains | None) -> TouchWallControl:
         """Eq. 3 towards each effector's target hold (:class:`TouchTargetControl`)."""
@@ -283,6 +286,10 @@ class RouteHolds(HoldPolicy):
         self._split_key: tuple[bool, ...] | None = None
         self._one_sided_on = c.support.gains.distribution == "least-norm"
         self._com_distance_m = 0.0
+        self.grip_windows = GripForceWindows([e.name for e in climber.effectors], c.weight_n, self.control_dt_s)
+        """Each grip's force over 20 ms windows against its bound (hand: its hold's pull; foot: 2 bw)."""
+        self._foot_bound_n = FOOT_BOUND_BW * c.weight_n
+        self._window_grips: tuple[np.ndarray, np.ndarray] | None = None
 
     def _straight_reach(self, m: mujoco.MjModel) -> np.ndarray:
         d = mujoco.MjData(m)  # qpos0: every joint at zero, the limbs straight
@@ -308,6 +315,18 @@ class RouteHolds(HoldPolicy):
         :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
         """
         c = self._c
+        if c.strength is not None:
+            # The last judge decoded the grip forces of the step before the one just taken; that step
+            # ran with the grips (and holds) of the previous tick's start.
+            if self._window_grips is not None:
+                self.grip_windows.update(c.strength.load.grip_n, *self._window_grips)
+            bound = np.array(
+                [
+                    (self.hold_pull_n[j] if self._is_hand[i] else self._foot_bound_n) if j >= 0 else np.inf
+                    for i, j in enumerate(self.held.tolist())
+                ]
+            )
+            self._window_grips = (c.holding.copy(), bound)
         for i in c.reaching:
             if t_s - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
                 self._aim(i, t_s)
@@ -604,6 +623,7 @@ class RouteHolds(HoldPolicy):
             "route": self.setup.route.name,
             "wall_angle_deg": self.setup.frame.angle_deg,
             "holds_used": len(self.holds_used),
+            **self.grip_windows.summary(),
             "max_capture_ratio": self.max_capture_ratio,
             "rereaches": dict(zip(names, self.rereaches, strict=True)),
             "stuck": bool(self.stuck_now()),

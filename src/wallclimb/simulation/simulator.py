@@ -111,7 +111,7 @@ class ClimbSimulation:
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
         gains = None if config.grip_distribution is None else SupportGains(distribution=config.grip_distribution)
-        self.route_holds: RouteHolds | None = None if config.route is None else RouteHolds(setup)
+        self.route_holds: RouteHolds | None = None if config.route is None else RouteHolds(setup, config.control_dt_s)
         """The route's hold policy (``config.route``), else ``None`` (the free wall)."""
         self.controller = ClimbController(
             self.climber,
