@@ -37,8 +37,8 @@ CASES = [
     ),
     (
         "top-within-reach",
-        _route("low", [*STANCE, ("top", 0.0, 2.0)]),
-        ("route 'low': its top hold 'top' (z = 2 m) is within reach of the start",),
+        _route("low", [*STANCE, ("top", 0.0, 1.85)]),
+        ("route 'low': its top hold 'top' (z = 1.85 m) is within reach of the start",),
     ),
     ("top-is-a-start-hold", _route("short", STANCE), ("route 'short': its top hold", "is a start hold")),
 ]
