@@ -6,7 +6,8 @@ peak is mostly the constraint solver's impulse when a grip forms or another lets
 strength is a force held for a while. So every control tick the mean of :math:`|F_e|` over the last
 :data:`WINDOW_S` (a sliding window) is taken while the effector has held for the whole window, and
 reported as its peak and its 99th percentile, in body weights, and as its largest ratio to the
-effector's bound: a hand's hold's pull limit (``hand_pull_bw``), a foot's :data:`FOOT_BOUND_BW`.
+effector's bound: a hand's hold's pull limit (``hand_pull_bw``; a hold of no pull strength is not
+rated), a foot's :data:`FOOT_BOUND_BW`.
 """
 
 from __future__ import annotations
@@ -52,7 +53,8 @@ class GripForceWindows:
         if full.size == 0:
             return
         mean = self._ring[:, full].mean(axis=0)
-        ratio = mean / self._bound[:, full].min(axis=0)
+        bound = self._bound[:, full].min(axis=0)
+        ratio = np.divide(mean, bound, out=np.zeros_like(mean), where=bound > 0.0)  # a hold of no strength: not rated
         for col, k in enumerate(full.tolist()):
             self._means[k].append(float(mean[col]))
         self.peak_n[full] = np.maximum(self.peak_n[full], mean)
