@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     print("# Route generalisation (generated routes no tuning used)\n")
     print(
         f"Measured with `.venv/bin/python benchmarks/route_generalisation.py --duration {args.duration:g} "
-        f"--seeds {args.seeds} --hard-seeds {args.hard_seeds} --angles {args.angles} > "
+        f"--seeds {args.seeds} --hard-seeds {args.hard_seeds} --angles={args.angles} > "
         "docs/route-generalisation.md`. Seeds are fixed in advance and never tuned on. Grip distance: the "
         "farthest signed distance (cm) between a holding effector's collision geom and its hold's geom over "
         "the 100 Hz samples (`mj_geomDistance`).\n"
