@@ -74,7 +74,7 @@ def test_the_example_heuristic_policy_climbs() -> None:
 
 
 SMALL_ROUTE = """
-name = "four-and-one"
+name = "four-and-a-top"
 start = ["rh", "lh", "rf", "lf"]
 [[hold]]
 id = "rh"
@@ -95,6 +95,10 @@ id = "lf"
 y = 0.15
 z = 0.25
 kind = "foot"
+[[hold]]
+id = "top"
+y = 0.0
+z = 3.8
 """
 
 
@@ -114,12 +118,13 @@ def test_the_nearest_holds_are_the_routes_own_in_the_wall_frame(tmp_path: Path) 
     route = tmp_path / "r.toml"
     route.write_text(SMALL_ROUTE, encoding="utf-8")
     angle = -12.0
-    env = ClimbEnv(duration_s=0.5, route=str(route), wall_angle_deg=angle, nearest_holds=3)
+    env = ClimbEnv(duration_s=0.5, route=str(route), wall_angle_deg=angle, nearest_holds=4)
     obs, _ = env.reset(seed=0)
-    holds = obs[-4 * 3 * len(FEATURES) :].reshape(4, 3, len(FEATURES))
+    holds = obs[-4 * 4 * len(FEATURES) :].reshape(4, 4, len(FEATURES))
     a = np.radians(angle)
     across, up, out = np.array([0, 1.0, 0]), np.array([-np.sin(a), 0, np.cos(a)]), np.array([-np.cos(a), 0, -np.sin(a)])
     spec = [(-0.3, 2.0, 1.0, True), (0.3, 2.0, 0.5, True), (-0.15, 0.25, 0.0, False), (0.15, 0.25, 0.0, False)]
+    spec.append((0.0, 3.8, 1.0, True))  # the top hold, out of reach of the start
     sim = env.sim
     for i, e in enumerate(sim.climber.effectors):
         p = sim.data.site_xpos[e.site]
@@ -130,7 +135,7 @@ def test_the_nearest_holds_are_the_routes_own_in_the_wall_frame(tmp_path: Path) 
             d = y * across + z * up - p  # world offset to the hold, on the face
             want.append((float(np.hypot(d @ across, d @ up)), [d @ across, d @ up, d @ out, pull, 1.0]))
         want.sort(key=lambda w: w[0])
-        rows = np.array([w[1] for w in want[:3]] + [[0.0] * 5] * (3 - len(want[:3])))
+        rows = np.array([w[1] for w in want[:4]] + [[0.0] * 5] * (4 - len(want[:4])))
         np.testing.assert_allclose(holds[i], rows, atol=1e-5)
         assert abs(holds[i, 0, 0]) < 0.02 and abs(holds[i, 0, 1]) < 0.02  # it starts on its start hold
-    assert holds[0, 2, 4] == 0.0 and holds[2, 2, 4] == 1.0  # hands: two usable holds, padded; feet: four
+    assert holds[0, 3, 4] == 0.0 and holds[2, 3, 4] == 1.0  # hands: three usable holds, padded; feet: five
