@@ -356,3 +356,20 @@ def test_hang_edits_act_at_once_like_a_strategy_file(tmp_path: Path) -> None:
     plain = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=ticks * dt))
     plain.run()
     assert not np.array_equal(plain.data.qpos, live_qpos)
+
+
+def test_studio_and_view_take_a_wall_height(tmp_path: Path) -> None:
+    from wallclimb.cli.live import session_from
+    from wallclimb.cli.main import build_parser
+
+    for command in ("studio", "view"):
+        args = build_parser(command).parse_args(
+            [command, "--wall-height-m", "40", "--out", str(tmp_path / "runs"), "--strategies-dir", str(tmp_path)]
+        )
+        session = session_from(args)
+        try:
+            assert session.sim.config.wall.height_m == 40.0
+            wall = session.model.geom("wall")
+            assert wall.size[2] * 2 == pytest.approx(40.0, rel=0.05)  # the scene's wall is that tall
+        finally:
+            session.close()

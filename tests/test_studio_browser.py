@@ -29,7 +29,15 @@ def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]
     root = tmp_path_factory.mktemp("studio")
     port = free_port()
     proc = wallclimb(
-        "studio", "--port", str(port), "--strategies-dir", str(root / "strategies"), "--out", str(root / "runs")
+        "studio",
+        "--port",
+        str(port),
+        "--wall-height-m",
+        "40",  # no top-out while a slow machine works through the test (the top ends a climb)
+        "--strategies-dir",
+        str(root / "strategies"),
+        "--out",
+        str(root / "runs"),
     )
     try:
         line = wait_for_line(proc, "wallclimb studio:")

@@ -8,9 +8,11 @@ from typing import Any
 
 from wallclimb.cli.options import (
     add_body_options,
+    add_climb_wall_height_option,
     add_grip_distribution_option,
     add_grip_limits_option,
     add_route_options,
+    climb_wall_height_m,
     timestep_type,
 )
 from wallclimb.simulation.config import DEFAULT_TIMESTEP_S, MAX_DURATION_S
@@ -29,6 +31,7 @@ def add_live_options(p: argparse.ArgumentParser) -> None:
     )
     add_body_options(p)
     add_route_options(p)
+    add_climb_wall_height_option(p)
     add_grip_limits_option(p)
     add_grip_distribution_option(p)
     p.add_argument(
@@ -70,7 +73,7 @@ def session_from(args: argparse.Namespace) -> Any:
     if args.out.exists() and not args.out.is_dir():
         raise InvalidParameterError(f"--out {args.out}: not a folder")
     route = load_route(args.route) if args.route is not None else None
-    wall = WallSpec() if route is None or route.wall_height_m is None else WallSpec(height_m=route.wall_height_m)
+    wall = WallSpec(height_m=climb_wall_height_m(args, route))
     config = SimulationConfig(
         strategy=load_strategy(args.strategy),
         duration_s=MAX_DURATION_S,  # a live session has no end of its own

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from typing import Any
 
 from wallclimb.model.anthropometry import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, HEIGHT_RANGE_M, MASS_RANGE_KG
 from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M
@@ -167,6 +168,32 @@ def add_wall_height_option(p: argparse.ArgumentParser, routes: bool = False) -> 
         metavar="H",
         help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default %(default)g m{note})",
     )
+
+
+def add_climb_wall_height_option(p: argparse.ArgumentParser) -> None:
+    """``--wall-height-m`` of one climb (``run``, ``studio``, ``view``): default the route's height, or the
+    default wall's; :func:`climb_wall_height_m` resolves it."""
+    from wallclimb.model.mjcf import WallSpec
+
+    p.add_argument(
+        "--wall-height-m",
+        type=wall_height_type,
+        default=None,
+        metavar="H",
+        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default the route's, or "
+        f"{WallSpec().height_m:g} m); the climb ends when a hand grips near the top (on a route: the highest hold)",
+    )
+
+
+def climb_wall_height_m(args: argparse.Namespace, route: Any) -> float:
+    """The wall height ``--wall-height-m`` asks for: given, else the route's, else the default wall's."""
+    from wallclimb.model.mjcf import WallSpec
+
+    if args.wall_height_m is not None:
+        return float(args.wall_height_m)
+    if route is not None and route.wall_height_m is not None:
+        return float(route.wall_height_m)
+    return WallSpec().height_m
 
 
 def add_control_rate_option(p: argparse.ArgumentParser) -> None:

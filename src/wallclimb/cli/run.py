@@ -12,18 +12,19 @@ from typing import TYPE_CHECKING, Any
 
 from wallclimb.cli.export import add_export_option
 from wallclimb.cli.options import (
+    add_climb_wall_height_option,
     add_force_option,
     add_grip_distribution_option,
     add_grip_limits_option,
     add_route_options,
     add_sim_options,
+    climb_wall_height_m,
     control_rate_type,
-    wall_height_type,
 )
 from wallclimb.cli.video_options import add_video_options, video_options_from
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.anthropometry import BodyDimensions
-from wallclimb.model.mjcf import WALL_HEIGHT_RANGE_M, WallSpec
+from wallclimb.model.mjcf import WallSpec
 from wallclimb.outputs.atomic import write_text_atomic
 from wallclimb.outputs.run_dir import prepare_output_dir
 from wallclimb.routes import load_route
@@ -53,14 +54,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--no-video", action="store_true", help="skip climb.mp4")
     add_video_options(p, speed=True)
     add_export_option(p)
-    p.add_argument(
-        "--wall-height-m",
-        type=wall_height_type,
-        default=None,
-        metavar="H",
-        help=f"wall height, {WALL_HEIGHT_RANGE_M[0]:g}-{WALL_HEIGHT_RANGE_M[1]:g} m (default the route's, or "
-        f"{WallSpec().height_m:g} m); the run stops when a hand grips near the top (on a route: the highest hold)",
-    )
+    add_climb_wall_height_option(p)
     p.add_argument(
         "--control-rate-hz",
         type=control_rate_type,
@@ -77,9 +71,7 @@ def build_config(args: argparse.Namespace) -> tuple[SimulationConfig, str]:
     """Config and strategy source text from parsed arguments (raises WallclimbError on bad input)."""
     strategy = load_strategy(args.strategy)
     route = load_route(args.route) if getattr(args, "route", None) is not None else None
-    height = args.wall_height_m
-    if height is None:
-        height = route.wall_height_m if route is not None and route.wall_height_m is not None else WallSpec().height_m
+    height = climb_wall_height_m(args, route)
     config = SimulationConfig(
         strategy=strategy,
         duration_s=args.duration,
