@@ -39,7 +39,7 @@ def _rel(page: Path) -> str:
 
 
 def _slug(heading: str) -> str:
-    text = re.sub(r"[`*_]", "", heading.strip().lower())
+    text = re.sub(r"[`*]", "", heading.strip().lower())  # GitHub keeps underscores, drops other punctuation
     text = re.sub(r"[^\w\- ]", "", text)
     return text.replace(" ", "-")
 
