@@ -89,6 +89,7 @@ def plan_jobs(args: argparse.Namespace, out: Path) -> list[RunSpec]:
                 wall_height_m=args.wall_height_m,
                 control_rate_hz=args.control_rate_hz,
                 plot=bool(getattr(args, "plots", False)),
+                controller=args.controller,
             )
         )
     return jobs

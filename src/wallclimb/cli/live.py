@@ -8,6 +8,7 @@ from typing import Any
 
 from wallclimb.cli.options import (
     add_body_options,
+    add_controller_option,
     add_grip_distribution_option,
     add_grip_limits_option,
     add_route_options,
@@ -31,6 +32,7 @@ def add_live_options(p: argparse.ArgumentParser) -> None:
     add_route_options(p)
     add_grip_limits_option(p)
     add_grip_distribution_option(p)
+    add_controller_option(p)
     p.add_argument(
         "--timestep",
         type=timestep_type,
@@ -81,6 +83,7 @@ def session_from(args: argparse.Namespace) -> Any:
         wall_angle_deg=args.wall_angle_deg,
         grip_limits=args.grip_limits,
         grip_distribution=args.grip_distribution,
+        controller=args.controller,
     )
     return LiveSession(
         config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out, plot=plot_run

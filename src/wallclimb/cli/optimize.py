@@ -148,6 +148,7 @@ def handle(args: argparse.Namespace) -> int:
         control_rate_hz=args.control_rate_hz,
         route=args.route,
         wall_angle_deg=args.wall_angle_deg,
+        controller=args.controller,
     )
     out = prepare_output_dir(Path(args.out), force=args.force, outputs=OPTIMIZE_OUTPUTS)
     start = time.perf_counter()

@@ -57,7 +57,7 @@ def add_body_options(p: argparse.ArgumentParser) -> None:
 
 
 def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) -> None:
-    """``--duration``, ``--timestep`` and the body options."""
+    """``--duration``, ``--timestep``, the body options and ``--controller``."""
     p.add_argument(
         "--duration",
         type=duration_type,
@@ -73,6 +73,7 @@ def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) 
         help=f"physics step, 0 < DT <= {MAX_TIMESTEP_S:g} s (default {DEFAULT_TIMESTEP_S:g}; the paper's is 1e-4)",
     )
     add_body_options(p)
+    add_controller_option(p)
 
 
 def add_route_options(p: argparse.ArgumentParser) -> None:
@@ -112,6 +113,20 @@ def add_grip_distribution_option(p: argparse.ArgumentParser) -> None:
         help="how the holding grips share the body's load: effort (least joint torque for the strength, with "
         "compliant Holding and the strategy's swing ramps) or least-norm (the weighted least-norm split, the "
         "paper's springs and step); default effort on the free wall, least-norm on a route (docs/effort.md)",
+    )
+
+
+def add_controller_option(p: argparse.ArgumentParser) -> None:
+    """``--controller``: a preset of the controller's tuning (``control/config.py``)."""
+    from wallclimb.control.config import PRESETS
+
+    p.add_argument(
+        "--controller",
+        choices=tuple(PRESETS),
+        default="default",
+        help="the controller's tuning: default (effort-shaped: effort-optimal grip split, compliant Holding, "
+        "ramps, release ramp, hang settings) or paper (the paper's laws: plain PD, gravity compensation, "
+        "Eq. 3 touch-wall, steps, least-norm grip support); docs/effort.md",
     )
 
 

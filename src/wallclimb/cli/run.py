@@ -91,6 +91,7 @@ def build_config(args: argparse.Namespace) -> tuple[SimulationConfig, str]:
         wall_angle_deg=getattr(args, "wall_angle_deg", None),
         grip_limits=bool(getattr(args, "grip_limits", False)),
         grip_distribution=getattr(args, "grip_distribution", None),
+        controller=getattr(args, "controller", "default"),
     )
     return config, str(args.strategy)
 

@@ -21,6 +21,7 @@ from typing import Any
 
 from wallclimb.cli.options import (
     add_control_rate_option,
+    add_controller_option,
     add_execution_options,
     add_force_option,
     add_wall_height_option,
@@ -69,6 +70,7 @@ def add_parser(sub: Any) -> None:
         help=f"climber masses in kg (default {DEFAULT_MASS_KG:g})",
     )
     p.add_argument("--duration", type=duration_type, default=30.0, metavar="S", help="simulated seconds (default 30)")
+    add_controller_option(p)
     p.add_argument(
         "--timestep",
         type=timestep_type,
@@ -158,6 +160,7 @@ def plan(args: argparse.Namespace) -> list[tuple[str, Any]]:
             control_rate_hz=args.control_rate_hz,
             route=route,
             wall_angle_deg=angle,
+            controller=args.controller,
         )
         cells.append((labels[src], spec))
     return cells

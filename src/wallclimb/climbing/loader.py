@@ -4,9 +4,7 @@ Schema (every key besides ``name`` and at least one ``[[rule]]`` is optional)::
 
     name = "crosswise"
     description = "Diagonal pairs swing together."
-    [defaults]            # give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp,
-                          # release_ramp, moving_arm_spring, hang_arm_spring, hang_trunk_spring,
-                          # hang_m, hang_effort_weight
+    [defaults]            # give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp
     [limb.<effector>]     # per-effector overrides of [defaults]
     [[rule]]              # when = [events], delay = s, then = [actions]
     [pose.<group>.<swing|hold>]   # desired-pose overrides, degrees (group: hands, feet, <effector>)
@@ -198,10 +196,7 @@ def strategy_from_table(doc: Mapping[str, Any]) -> Strategy:
     description = doc.get("description", "")
     if not isinstance(description, str):
         raise StrategyError(f"description: must be a string, got {type(description).__name__} {show(description)}")
-    timing_keys = (
-        "give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp, release_ramp, "
-        "moving_arm_spring, hang_arm_spring, hang_trunk_spring, hang_m, hang_effort_weight"
-    )
+    timing_keys = "give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp"
     defaults_table = dict(_table(doc.get("defaults", {}), "defaults", f"a [defaults] table of {timing_keys}"))
     check_timing_values("defaults", defaults_table)
     defaults = LimbTiming().merged(defaults_table)

@@ -37,12 +37,16 @@ MAX_TIMING_S = 86400.0
 """Upper bound of every timing value (one day): larger values are almost certainly a typo."""
 MAX_REACH_TOLERANCE_RAD = math.pi
 """The pose metric is an angle in [0, pi], so a larger tolerance would mean "always reached"."""
-MAX_HANG_M = 0.3
-"""Upper bound of ``hang_m``: about the whole start distance of the centre of mass from the wall."""
-MAX_HANG_EFFORT_WEIGHT = 1e6
-"""Upper bound of ``hang_effort_weight``: the effort term then outweighs every posture row."""
-MAX_HANG_EFFORT_WEIGHT = 1e6
-"""Upper bound of ``hang_effort_weight`` (the effort term then outweighs every posture row)."""
+MOVED_TO_CONTROLLER: dict[str, str] = {
+    "release_ramp": "release_ramp_s",
+    "moving_arm_spring": "moving_arm_spring",
+    "hang_arm_spring": "hang_arm_spring",
+    "hang_trunk_spring": "hang_trunk_spring",
+    "hang_m": "hang_m",
+    "hang_effort_weight": "hang_effort_weight",
+}
+"""Keys that strategy files no longer carry: controller tuning, now the field of the same meaning in
+``wallclimb.control.config.ControllerConfig`` (one value for every strategy, ``--controller``)."""
 _BARE_KEY = re.compile(r"[A-Za-z0-9_\-]+")
 
 
@@ -106,39 +110,11 @@ class LimbTiming:
     """rad > 0: pose metric under which a pose counts as reached."""
     move_ramp: float = 0.0
     """s >= 0: Moving approaches the holding pose along a minimum-jerk ramp of this length (0: a step,
-    as in the paper; not in the paper, issue 13: a step jolts the grips and the joints to their limits)."""
+    as in the paper). How fast a limb moves to its next pose is the strategy's motion, like its timers;
+    the ``paper`` controller configuration steps whatever the strategy says."""
     swing_ramp: float = 0.0
     """s >= 0: Swinging approaches the swinging pose along a minimum-jerk ramp of this length (0: a step,
-    as in the paper; not in the paper, issue 13: the step drives the limb's joints to their limits)."""
-    release_ramp: float = 0.0
-    """s >= 0: over this long before a release the strategy has announced (a rule's ``swing`` due after
-    its delay), the grip support moves its load off this limb's grip onto the grips that stay, if a
-    foot is among them (0: the load moves at the release, as in the paper; free wall only, not in
-    the paper, issue 13: the load jumping from four grips to two drives the trunk to its limit)."""
-    moving_arm_spring: float = 1.0
-    """Fraction in (0, 1] of strength: while this hand is in Moving and another effector grips (but not
-    both hands alone, see ``hang_arm_spring``), its arm's springs are bounded at this fraction (1:
-    compliant Holding's own 0.6; free wall only, not in the paper, issue 13: the arm pulling the body
-    up against the limbs that hold their captured pose loads its grip over 1.2 body weights)."""
-    hang_arm_spring: float = 1.0
-    """Fraction in (0, 1] of strength: the same while the body hangs on both hands alone (1: compliant
-    Holding's own 0.6; free wall only, not in the paper, issue 13)."""
-    hang_trunk_spring: float = 1.0
-    """Fraction in (0, 1] of strength, read from the hands (the smaller of the two): while the body hangs
-    on both hands with both feet in Swinging, the spine's and neck's flexion springs are bounded at this
-    fraction (1: the two-grip trunk's 0.4 for the spine, none for the neck; free wall only, not in the
-    paper, issue 13: the trunk moving while the legs swing up drives its flexion to its strength)."""
-    hang_m: float = 0.0
-    """m in [0, 0.3], read from the hands (the larger of the two): while both hands and no foot grip,
-    the grip support keeps the centre of mass this much closer to the wall than at the start, so the
-    body hangs nearer under its hands (0: the start distance always; free wall only, not in the
-    paper, issue 13: the lever of the hands' load about the shoulders)."""
-    hang_effort_weight: float = 0.0
-    """In [0, 1e6], read from the hands (the larger of the two): while both hands and no foot grip,
-    the effort solve's weight :math:`\\alpha` of the joints' relative feed-forward torques against
-    the posture rows (0: the support's own two-grip weight, 1; free wall only, not in the paper,
-    issue 13: with the body on two point grips the posture rows ask the shoulders and wrists for
-    more than their strength)."""
+    as in the paper; with effort shaping only)."""
 
     def __post_init__(self) -> None:
         self.validate("defaults")
@@ -155,36 +131,28 @@ class LimbTiming:
 TIMING_KEYS: tuple[str, ...] = tuple(f.name for f in fields(LimbTiming))
 
 
+def moved_key_message(path: str, key: str) -> str:
+    """The one line for a strategy file that still carries controller tuning (``key``, at ``path``)."""
+    return (
+        f"{path}: controller tuning, no longer a strategy key: it is ControllerConfig.{MOVED_TO_CONTROLLER[key]} "
+        "(wallclimb.control.config), one value for every strategy, chosen with --controller "
+        "(docs/effort.md); remove it from the strategy file"
+    )
+
+
 def check_timing_values(where: str, values: Mapping[str, Any]) -> None:
     """Validate a ``{timing key: value}`` table (``[defaults]`` or ``[limb.X]``)."""
     for key, value in values.items():
         path = f"{where}.{key_repr(key)}"
+        if key in MOVED_TO_CONTROLLER:
+            raise StrategyError(moved_key_message(path, key))
         if key not in TIMING_KEYS:
             raise StrategyError(f"{path}: unknown key{suggest(key, TIMING_KEYS)}; allowed: {', '.join(TIMING_KEYS)}")
         if key == "move_after":
             if value is not None:
                 _duration(path, value, positive=False)
-        elif key in ("move_ramp", "swing_ramp", "release_ramp"):
+        elif key in ("move_ramp", "swing_ramp"):
             _duration(path, value, positive=False)
-        elif key in ("moving_arm_spring", "hang_arm_spring", "hang_trunk_spring"):
-            v = as_number(value)
-            if v is None or not math.isfinite(v) or not 0 < v <= 1:
-                raise StrategyError(
-                    f"{path}: must be a fraction of strength, got {show(value)}; allowed: 0 < {key} <= 1"
-                )
-        elif key == "hang_m":
-            v = as_number(value)
-            if v is None or not math.isfinite(v) or not 0 <= v <= MAX_HANG_M:
-                raise StrategyError(
-                    f"{path}: must be a distance in metres, got {show(value)}; allowed: 0 <= hang_m <= {MAX_HANG_M:g}"
-                )
-        elif key == "hang_effort_weight":
-            v = as_number(value)
-            if v is None or not math.isfinite(v) or not 0 <= v <= MAX_HANG_EFFORT_WEIGHT:
-                raise StrategyError(
-                    f"{path}: must be a weight (a number), got {show(value)}; "
-                    f"allowed: 0 <= hang_effort_weight <= {MAX_HANG_EFFORT_WEIGHT:g}"
-                )
         elif key == "reach_tolerance":
             v = as_number(value)
             if v is None or not math.isfinite(v) or not 0 < v <= MAX_REACH_TOLERANCE_RAD:

@@ -54,7 +54,7 @@ from wallclimb.climbing.manager import StrategyManager
 from wallclimb.climbing.poses import LimbPoses, resolve_poses
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.climbing.strategy import LimbTiming, Strategy
-from wallclimb.control import touch_wall
+from wallclimb.control.config import PRESETS, ControllerConfig
 from wallclimb.control.effort_shaping import EffortShaping
 from wallclimb.control.grip_strength import GripStrength
 from wallclimb.control.grips import Grips
@@ -83,6 +83,7 @@ class ClimbController:
         poses: Mapping[str, LimbPoses] | None = None,
         holds: HoldPolicy | None = None,
         grip_strength: bool = False,
+        config: ControllerConfig | None = None,
         touch_gains: TouchWallGains | None = None,
         support_gains: SupportGains | None = None,
         trunk_target_rad: Mapping[str, float] | None = None,
@@ -96,7 +97,9 @@ class ClimbController:
 
         ``holds``: the hold policy (``None``: :class:`~wallclimb.control.holds.WallHolds`, the free wall);
         ``grip_strength``: grips hold only what their holds carry (:class:`GripStrength`); ``support_gains``
-        ``None``: the hold policy's own (a route: the least-norm split), else the effort solve.
+        ``None``: the configuration's split, else the hold policy's own (a route: the least-norm split),
+        else the effort solve. ``config``: the tuning (:class:`~wallclimb.control.config.ControllerConfig`,
+        ``None``: the ``default`` preset); ``spring_bounds`` and ``effort_shaping`` given here win over it.
 
         ``effort_shaping`` switches compliant Holding (``holding_spring_bounds``, default
         :data:`~wallclimb.control.pd.HOLDING_SPRING_BOUNDS`, and ``trunk_spring_bounds``, default
@@ -110,6 +113,8 @@ class ClimbController:
         self.climber = climber
         self.data = data
         self.strategy = strategy
+        self.config = PRESETS["default"] if config is None else config
+        """The tuning values (:mod:`wallclimb.control.config`)."""
         self.holds: HoldPolicy = WallHolds() if holds is None else holds
         """The hold policy (:mod:`wallclimb.control.holds`)."""
         self.weight_n = climber.total_mass_kg * GRAVITY_MPS2
@@ -119,8 +124,12 @@ class ClimbController:
         self.grips = Grips(climber)
         self.touch = self.holds.touch_law(climber, touch_gains)
         """The reaching force law (the hold policy's)."""
+        if support_gains is None and self.config.grip_distribution is not None:
+            support_gains = SupportGains(distribution=self.config.grip_distribution)
         self.support = GripSupport(climber, support_gains or self.holds.support_gains)
-        self.pd = PdTargets(climber, data, SPRING_BOUNDS if spring_bounds is None else spring_bounds)
+        if spring_bounds is None:
+            spring_bounds = SPRING_BOUNDS if self.config.hip_spring_bounds else {}
+        self.pd = PdTargets(climber, data, spring_bounds)
         m = climber.model
         base = data.qpos.copy()
         self._base_qpos = base
@@ -155,10 +164,11 @@ class ClimbController:
         self._move_ramps: dict[int, MoveRamp] = {}
         """Moving limbs on a ramp to the holding pose: start time, actuators, start and goal targets."""
         self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
-        shaping = self.support.gains.distribution == "effort" if effort_shaping is None else bool(effort_shaping)
+        distribution = self.support.gains.distribution
+        shaping = self.config.shaping_on(distribution) if effort_shaping is None else bool(effort_shaping)
         self.shaping = EffortShaping(
             climber,
-            strategy,
+            self.config,
             self.pd,
             self.support,
             self.hot,
@@ -170,7 +180,7 @@ class ClimbController:
         """Compliant Holding, the release ramp and the hang (:mod:`wallclimb.control.effort_shaping`)."""
         self.shaping.apply_hang_settings(self.holding)
         if shaping:
-            self.hot.touch_bound = touch_wall.TOUCH_STRENGTH_SHARE
+            self.hot.touch_bound = self.config.touch_strength_share
         self.strength = GripStrength(self) if grip_strength else None
         """Grip strength (:mod:`wallclimb.control.grip_strength`); ``None``: grips hold whatever they are asked."""
         self.holds.bind(self)
@@ -269,16 +279,14 @@ class ClimbController:
         """New timings of effector ``index`` (a live edit).
 
         Its state machine takes them at the limb's next state change
-        (:meth:`~wallclimb.climbing.fsm.EndEffectorStateMachine.set_timing`); a hand's ``hang_m`` and
-        ``hang_effort_weight``, which act on the whole body's support, apply at once.
+        (:meth:`~wallclimb.climbing.fsm.EndEffectorStateMachine.set_timing`).
         """
         self.fsms[index].set_timing(timing)
-        self.shaping.set_hand_timing(self.climber.effectors[index].name, timing, self.holding)
 
     @property
     def hang_m(self) -> float:
-        """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
-        ``hang_m``; 0 without effort shaping)."""
+        """How much nearer the wall the centre of mass is kept while only the hands grip (the
+        configuration's ``hang_m``; 0 without effort shaping)."""
         return self.shaping.hang_m
 
     @property
@@ -302,7 +310,7 @@ class ClimbController:
             if self._next_pose[i]:
                 self._take_pose(i, e, "hold")
             target = holds.moving_target(i, e, self._pose_targets[i]["hold"])
-            length_s, profile = holds.moving_ramp(i) or (self.fsms[i].timing.move_ramp, minimum_jerk)
+            length_s, profile = holds.moving_ramp(i) or (self._ramp_s(self.fsms[i].timing.move_ramp), minimum_jerk)
             start = self._start_pose(e) if length_s > 0.0 else None
             self.pd.apply(target)
             if start is not None:
@@ -313,7 +321,7 @@ class ClimbController:
             self._grips_changed()
             if self._next_pose[i]:
                 self._take_pose(i, e, "swing")
-            ramp_s = self.fsms[i].timing.swing_ramp if self.effort_shaping else 0.0
+            ramp_s = self._ramp_s(self.fsms[i].timing.swing_ramp) if self.effort_shaping else 0.0
             start = self._start_pose(e) if ramp_s > 0.0 else None
             self.pd.apply(self._pose_targets[i]["swing"])
             if start is not None:
@@ -321,6 +329,10 @@ class ClimbController:
         elif state.is_reaching:
             self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb
         holds.after_enter(i, e, state)
+
+    def _ramp_s(self, strategy_ramp_s: float) -> float:
+        """A strategy's ramp length, or 0 (a step) when the configuration has no ramps."""
+        return strategy_ramp_s if self.config.ramps else 0.0
 
     def _start_pose(self, e: EffectorIndex) -> tuple[np.ndarray, list[np.ndarray]]:
         """The limb's pose now: hinge angles of its chain and its ball joints' quaternions."""

@@ -6,13 +6,13 @@ calls it on every grip or state change and, while a release is announced, every 
 
 - compliant Holding (:meth:`EffortShaping.update_springs`): while two or more effectors grip, the
   springs of the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``; in Moving
-  lower, at the hand's ``moving_arm_spring`` or, on both hands alone, ``hang_arm_spring``); while
+  lower, at the configuration's ``moving_arm_spring`` or, on both hands alone, ``hang_arm_spring``); while
   exactly two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``), and its damping
   (``TWO_GRIP_TRUNK_DAMPING_BOUNDS``) while the body hangs on its hands with both legs swinging;
 - the release ramp (:meth:`EffortShaping.unload_releasing`): a grip whose release a rule has
-  announced is unloaded over the strategy's ``release_ramp`` before it lets go;
+  announced is unloaded over the controller configuration's ``release_ramp_s`` before it lets go;
 - the hang (:meth:`EffortShaping.apply_hang_settings`, :meth:`EffortShaping.hang_under_hands`): the
-  hands' ``hang_m`` and ``hang_effort_weight`` shape the body's support while only the hands grip,
+  configuration's ``hang_m`` and ``hang_effort_weight`` shape the body's support while only the hands grip,
   and ``hang_trunk_spring`` bounds the trunk's flexion springs while the legs swing up.
 
 Joint torques only: it changes spring and damping bounds, the grips' force caps and the support's
@@ -29,7 +29,7 @@ import numpy as np
 from wallclimb.climbing.fsm import EndEffectorStateMachine
 from wallclimb.climbing.manager import StrategyManager
 from wallclimb.climbing.states import EndEffectorState
-from wallclimb.climbing.strategy import LimbTiming, Strategy
+from wallclimb.control.config import ControllerConfig
 from wallclimb.control.hotpath import HotPath
 from wallclimb.control.move_ramp import minimum_jerk
 from wallclimb.control.pd import (
@@ -43,7 +43,7 @@ from wallclimb.control.support import GripSupport
 from wallclimb.model.climber import ClimberModel
 
 HANG_TRUNK_SPRINGS = ("spine_flex", "neck_flex")
-"""The trunk's springs bounded at a strategy's ``hang_trunk_spring`` while the body hangs on its hands
+"""The trunk's springs bounded at the configuration's ``hang_trunk_spring`` while the body hangs on its hands
 with both legs swinging (measured, docs/effort.md: frog's spine and neck flexion reached their strength on the
 spring, 240-330 ms after the feet let go, with the spine's two-grip bound of 0.4)."""
 
@@ -54,7 +54,7 @@ class EffortShaping:
     def __init__(
         self,
         climber: ClimberModel,
-        strategy: Strategy,
+        config: ControllerConfig,
         pd: PdTargets,
         support: GripSupport,
         hot: HotPath,
@@ -100,20 +100,21 @@ class EffortShaping:
         self.hands = np.array([e.name.endswith("hand") for e in climber.effectors])
         self._index = {e.name: i for i, e in enumerate(climber.effectors)}
         self.hang_m = 0.0
-        """How much nearer the wall the centre of mass is kept while only the hands grip (the strategy's
+        """How much nearer the wall the centre of mass is kept while only the hands grip (the configuration's
         ``hang_m``; 0 without effort shaping)."""
         self.start_wall_distance_m = support.wall_distance_m
         """:math:`d_0`, the support's wall distance at the start (set by the controller's ``start``)."""
-        self.hang_timings = {
-            e.name: strategy.timing(e.name) for e, hand in zip(climber.effectors, self.hands, strict=True) if hand
-        }
-        """The hands' timings, where the body-level ``hang_m`` and ``hang_effort_weight`` are read."""
+        self.config = config
+        """The tuning values (:class:`~wallclimb.control.config.ControllerConfig`)."""
         self.hang_trunk_spring = 1.0
         """Spring bound (fraction of strength) of :data:`HANG_TRUNK_SPRINGS` while the body hangs on its hands
         with both legs swinging (the hands' smaller ``hang_trunk_spring``; 1: none beyond the two-grip
         trunk's; :meth:`apply_hang_settings`)."""
         self.hang_trunk_actuators = np.array([m.actuator(n).id for n in HANG_TRUNK_SPRINGS])
         self._hang_trunk_bound = False  # whether update_springs bounded them last (a live edit may lift it)
+        self._pulling: dict[int, bool] = {}
+        """Per limb in Moving: whether it entered Moving while another grip held its captured pose (Fixed);
+        only such an arm pulls the body against a limb held still, and only its springs are bounded."""
         self.releasing: dict[int, tuple[float, float, float]] = {}
         """Grips being unloaded before an announced release: effector -> (start s, release s, start force N)."""
 
@@ -128,7 +129,7 @@ class EffortShaping:
         bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
         body hangs on its hands while the legs swing up; off again once a foot reaches for the wall),
         and then also the spine's and neck's flexion springs at the hands' ``hang_trunk_spring``.
-        A hand in Moving gets at most its timing's ``moving_arm_spring`` (``hang_arm_spring`` while both
+        A hand in Moving gets at most the configuration's ``moving_arm_spring`` (``hang_arm_spring`` while both
         hands alone grip): its arm pulls the body up against the limbs that hold their captured pose,
         and what the grips carry of that pull is a force pair on top of the weight (docs/effort.md).
         """
@@ -160,13 +161,23 @@ class EffortShaping:
             else:
                 self.pd.unbound_damping(acts)
         for i, f in enumerate(fsms):
+            if f.state != EndEffectorState.MOVING:
+                self._pulling.pop(i, None)
+            elif i not in self._pulling:  # first seen in Moving: does it pull against a limb held still?
+                self._pulling[i] = any(
+                    holding[k] and g.state == EndEffectorState.FIXED for k, g in enumerate(fsms) if k != i
+                )
+        for i, f in enumerate(fsms):
             bounds = self.holding_bounds[i]
             if bounds is None:
                 continue
             chain = self.climber.effectors[i].chain
             if closed and f.state.is_holding and holding[i]:
                 if f.state == EndEffectorState.MOVING:
-                    arm = f.timing.hang_arm_spring if hands_only else f.timing.moving_arm_spring
+                    if not hands_only:
+                        arm = self.config.moving_arm_spring
+                    else:  # on both hands alone only an arm that pulls against the other hand held still
+                        arm = self.config.hang_arm_spring if self._pulling.get(i, False) else 1.0
                     if arm < 1.0:
                         bounds = np.minimum(bounds, arm)  # the pulling arm gives to the limbs that hold
                 self.pd.bound_springs(chain, bounds)
@@ -174,27 +185,20 @@ class EffortShaping:
                 self.pd.unbound_springs(chain)
 
     # ------------------------------------------------------------- the hang
-    def set_hand_timing(self, name: str, timing: LimbTiming, holding: np.ndarray) -> None:
-        """A live edit of effector ``name``'s timings: a hand's hang settings apply at once."""
-        if name in self.hang_timings:
-            self.hang_timings[name] = timing
-            self.apply_hang_settings(holding)
-
     def apply_hang_settings(self, holding: np.ndarray) -> None:
-        """The hands' largest ``hang_m`` and ``hang_effort_weight`` into the support, their smaller
+        """The configuration's ``hang_m`` and ``hang_effort_weight`` into the support, its
         ``hang_trunk_spring`` into :attr:`hang_trunk_spring` (effort shaping only)."""
-        timings = self.hang_timings.values()
         previous_hang_m = self.hang_m
-        self.hang_m = max((t.hang_m for t in timings), default=0.0) if self.enabled else 0.0
-        self.hang_trunk_spring = min((t.hang_trunk_spring for t in timings), default=1.0) if self.enabled else 1.0
+        self.hang_m = self.config.hang_m if self.enabled else 0.0
+        self.hang_trunk_spring = self.config.hang_trunk_spring if self.enabled else 1.0
         if self.enabled and self.support.gains.distribution == "effort":
-            self.support.hands_only_effort_weight = max((t.hang_effort_weight for t in timings), default=0.0)
+            self.support.hands_only_effort_weight = self.config.hang_effort_weight
             self.support.invalidate()
         if self.hang_m or previous_hang_m:
             self.hang_under_hands(holding)
 
     def hang_under_hands(self, holding: np.ndarray) -> None:
-        """The strategy's ``hang_m``: the wall-distance target :math:`d^*` of the grip support.
+        """The configuration's ``hang_m``: the wall-distance target :math:`d^*` of the grip support.
 
         :math:`d^* = d_0 - h` while both hands and no foot grip, else :math:`d_0` (the start
         distance). Hanging on its hands, a climber's load :math:`m g / 2` per hand acts about each
@@ -217,16 +221,17 @@ class EffortShaping:
         """Move the support's load off every grip whose release the strategy has announced.
 
         A rule armed at its latest event fires ``delay`` later (:meth:`StrategyManager.announced`);
-        a ``swing`` then lets its grip go at once. Over the last ``release_ramp`` (the limb's
-        strategy timing) before that time :math:`t_r` the effort solve's magnitude cap of the grip
+        a ``swing`` then lets its grip go at once. Over the last ``release_ramp_s`` (the controller
+        configuration's) before that time :math:`t_r` the effort solve's magnitude cap of the grip
         falls from the force it was asked for when the ramp began, :math:`F_0`, to zero along the
         minimum-jerk profile,
 
         .. math:: \\bar F(t) = \\min\\big(\\bar F_{human},\\ F_0\\,(1 - s((t - t_0) / (t_r - t_0)))\\big)
 
-        so the other grips take the load before the release instead of at its tick; not when only
-        hands would stay (they would carry the body earlier). Free wall only: the gate of
-        ``effort_shaping``. Joint torques only: the cap changes what the grips are asked,
+        so the other grips take the load before the release instead of at its tick; only when a hand and
+        a foot stay (hands alone would carry the body earlier; feet alone, with both hands unloaded,
+        leave the trunk's flexion to carry it: frog at 1.95 m, 1.9 % -> 2.8 % of the run at its limit).
+        Free wall only: the gate of ``effort_shaping``. Joint torques only: the cap changes what the grips are asked,
         not the physics of the grip.
         """
         caps = self.hot.caps_n  # the hot path's per-effector caps, reset by ``set_grips``
@@ -236,12 +241,12 @@ class EffortShaping:
         soon = [
             (index[name], due_s)
             for name, action, due_s in manager.announced()
-            if action == "swing" and holding[index[name]] and due_s - t_s <= fsms[index[name]].timing.release_ramp
+            if action == "swing" and holding[index[name]] and due_s - t_s <= self.config.release_ramp_s
         ]
         remaining = holding.copy()
         remaining[[i for i, _ in soon]] = False
-        if not remaining[~self.hands].any():
-            soon = []  # the hands would take the load alone: leave it on the feet until they let go
+        if not remaining[~self.hands].any() or not remaining[self.hands].any():
+            soon = []  # the hands or the feet would take the load alone: leave it where it is until the release
         for i, due_s in soon:
             ramp = self.releasing.get(i)
             if ramp is None:

@@ -47,13 +47,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from wallclimb.control import grip_distribution as gd
+from wallclimb.control.config import DISTRIBUTIONS
 from wallclimb.control.grip_distribution import EffectorLimit
 from wallclimb.control.grip_layout import GripLayout
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
-
-DISTRIBUTIONS = ("effort", "least-norm")
-"""The grip-load distributions (:attr:`SupportGains.distribution`)."""
 
 
 @dataclass(frozen=True)

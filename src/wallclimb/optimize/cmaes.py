@@ -59,6 +59,8 @@ class OptimizeSettings:
     """A route (built-in name, ``random:SEED`` or file, as ``--route`` takes); ``None``: the free wall."""
     wall_angle_deg: float | None = None
     """Wall tilt (needs ``route``); ``None``: the route's own angle, or 0."""
+    controller: str = "default"
+    """The controller's tuning preset every evaluation runs with (``control/config.py``)."""
     weights: ObjectiveWeights = field(default_factory=ObjectiveWeights)
 
     def __post_init__(self) -> None:
@@ -126,6 +128,7 @@ def _spec(settings: OptimizeSettings, index: int, toml: str) -> RunSpec:
         control_rate_hz=s.control_rate_hz,
         route=s.route,
         wall_angle_deg=s.wall_angle_deg,
+        controller=s.controller,
     )
 
 

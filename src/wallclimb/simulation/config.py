@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from wallclimb.climbing.strategy import Strategy
+from wallclimb.control.config import DISTRIBUTIONS, ControllerConfig, controller_config
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.mjcf import WallSpec
@@ -66,6 +67,11 @@ class SimulationConfig:
     the paper's springs and step). ``None``: each mode's own, effort on the free wall, least-norm on
     a route (docs/routes.md)."""
 
+    controller: ControllerConfig | str = "default"
+    """The controller's tuning: a :class:`~wallclimb.control.config.ControllerConfig` or a preset name
+    (``"default"``: effort-shaped, ``"paper"``: the paper's laws; ``control/config.py``). Stored as the
+    configuration itself."""
+
     @property
     def effective_wall(self) -> WallSpec:
         """The wall the run uses: a route's height when ``wall`` was left at its default, and the angle."""
@@ -85,6 +91,7 @@ class SimulationConfig:
         return float(self.wall.angle_deg)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "controller", controller_config(self.controller))
         _positive("duration_s", self.duration_s, "s", MAX_DURATION_S)
         _positive("timestep_s", self.timestep_s, "s", MAX_TIMESTEP_S)
         _positive("control_rate_hz", self.control_rate_hz, "Hz", 1e5)
@@ -110,12 +117,16 @@ class SimulationConfig:
             )
 
     def _check_distribution(self) -> None:
-        from wallclimb.control.support import DISTRIBUTIONS  # imported here: it loads MuJoCo
 
         if self.grip_distribution not in DISTRIBUTIONS:
             raise InvalidParameterError(
                 f"grip_distribution={self.grip_distribution!r}; allowed: {', '.join(DISTRIBUTIONS)} (or None)"
             )
+
+    @property
+    def controller_config(self) -> ControllerConfig:
+        """:attr:`controller` as a :class:`~wallclimb.control.config.ControllerConfig`."""
+        return controller_config(self.controller)
 
     @property
     def substeps(self) -> int:

@@ -58,6 +58,8 @@ class RunSpec:
     """A route (built-in name, ``random:SEED`` or route file, as ``--route`` takes); ``None``: the free wall."""
     wall_angle_deg: float | None = None
     """Wall tilt (needs ``route``); ``None``: the route's angle, or 0."""
+    controller: str = "default"
+    """The controller's tuning preset (``control/config.py``)."""
 
 
 def worker_identity() -> dict[str, Any]:
@@ -93,6 +95,7 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
             control_rate_hz=spec.control_rate_hz,
             route=load_route(spec.route) if spec.route is not None else None,
             wall_angle_deg=spec.wall_angle_deg,
+            controller=spec.controller,
         )
         out = Path(spec.out) if spec.out is not None else None
         summary = ClimbSimulation(config, strategy_source=spec.source).run(out_dir=out)

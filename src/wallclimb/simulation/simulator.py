@@ -119,6 +119,7 @@ class ClimbSimulation:
             holds=self.route_holds,
             grip_strength=config.route is not None or config.grip_limits,
             support_gains=gains,
+            config=config.controller_config,
         )
         self.grip_strength: GripStrength | None = self.controller.strength
         """The controller's grip strength (a route, or ``grip_limits``), else ``None``."""

@@ -1,0 +1,139 @@
+"""The controller's configuration: one frozen, documented set of tuning values, with named presets.
+
+A strategy file says what the paper's strategy files say: its rules, each limb's timers, the desired
+poses, and how a limb moves between poses (``move_ramp``, ``swing_ramp``: the motion's style). How the
+controller turns that into torques is tuned here, once for every strategy:
+
+- ``paper``: the paper's laws as the paper describes them. PD (Eq. 1) on every DOF with no spring or
+  damping bounds, gravity compensation (Sec. V-C), the touch-wall force of Eq. 3 as is (Sec. V-D),
+  frozen grips, and steps to each new target (Moving and Swinging without ramps). The trunk, a
+  floating root the paper's limb-by-limb compensation does not carry, is held by the weighted
+  least-norm grip support (:mod:`wallclimb.control.support`), the closest law to the paper's.
+- ``default``: the effort-shaped controller (docs/effort.md): the effort-optimal grip split within
+  the human caps, compliant Holding, the hips' bounded-effort PD, the strategies' ramps, the
+  touch-wall force bounded to a share of each joint's strength, the release ramp and the hang
+  settings below.
+
+``SimulationConfig(controller=...)`` and ``--controller NAME`` choose one (:func:`controller_config`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+from wallclimb.errors import InvalidParameterError
+
+DISTRIBUTIONS = ("effort", "least-norm")
+"""The grip-load distributions (:attr:`ControllerConfig.grip_distribution`)."""
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """How the climbing controller computes its torques (the module docstring)."""
+
+    name: str = "default"
+    """The preset this configuration is (or was derived from)."""
+    grip_distribution: str | None = None
+    """How the holding grips share the body's load: ``"effort"`` (least joint torque relative to
+    strength, within the grips' limits), ``"least-norm"`` (the weighted least-norm split); ``None``: the
+    hold policy's own, effort on the free wall and least-norm on a route (docs/routes.md)."""
+    effort_shaping: bool | None = None
+    """Compliant Holding, the touch-wall bound, the release ramp and the hang settings below; ``None``:
+    on with the effort split, off with the least-norm split (a route's constants were tuned on the
+    paper's springs and step)."""
+    ramps: bool = True
+    """Whether Moving and Swinging follow the strategy's ``move_ramp`` and ``swing_ramp`` (Swinging's
+    only with effort shaping); ``False``: the paper's step to each new target."""
+    hip_spring_bounds: bool = True
+    """The hips' bounded-effort PD (``control/pd.py`` ``SPRING_BOUNDS``); ``False``: plain PD (Eq. 1)."""
+    touch_strength_share: float = 0.8
+    """With effort shaping: the touch-wall force needs at most this share of a chain joint's strength."""
+    release_ramp_s: float = 0.15
+    """s >= 0, with effort shaping: over this long before a release the strategy has announced (a rule's
+    ``swing`` due after its delay) the grip support moves its load off that grip onto the grips that
+    stay, if a foot is among them (0: the load moves at the release)."""
+    moving_arm_spring: float = 0.5
+    """Fraction in (0, 1], with effort shaping: while a hand is in Moving and another effector grips (but
+    not both hands alone), its arm's springs are bounded at this fraction of strength (1: compliant
+    Holding's own 0.6): the arm pulling the body up against the limbs that hold their captured pose
+    loads its grip less."""
+    hang_arm_spring: float = 0.05
+    """Fraction in (0, 1], with effort shaping: the same while the body hangs on both hands alone."""
+    hang_trunk_spring: float = 0.34
+    """Fraction in (0, 1], with effort shaping: while the body hangs on both hands with both feet in
+    Swinging, the spine's and neck's flexion springs are bounded at this fraction of strength (1: the
+    two-grip trunk's 0.4 for the spine, none for the neck)."""
+    hang_m: float = 0.0
+    """m in [0, 0.3], with effort shaping: while both hands and no foot grip, the grip support keeps the
+    centre of mass this much nearer the wall than at the start (shorter lever of the hands' load
+    about the shoulders)."""
+    hang_effort_weight: float = 1e4
+    """In [0, 1e6], with the effort split and effort shaping: while both hands and no foot grip, the
+    effort solve's weight of the joints' relative feed-forward torques against the posture rows (0: the
+    support's own two-grip weight, 1): on two point grips the posture rows would ask the shoulders and
+    wrists for more than their strength."""
+
+    def __post_init__(self) -> None:
+        if self.grip_distribution is not None and self.grip_distribution not in DISTRIBUTIONS:
+            raise InvalidParameterError(
+                f"controller grip_distribution={self.grip_distribution!r}; allowed: "
+                f"{', '.join(DISTRIBUTIONS)} (or None)"
+            )
+        for name, lo, hi, lo_open in RANGES:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InvalidParameterError(f"controller {name}={value!r} must be a finite number")
+            if value > hi or value < lo or (lo_open and value == lo):
+                bracket = "(" if lo_open else "["
+                raise InvalidParameterError(f"controller {name}={value!r} must lie in {bracket}{lo:g}, {hi:g}]")
+
+    def shaping_on(self, distribution: str) -> bool:
+        """Whether effort shaping is on with the grip split ``distribution``."""
+        return distribution == "effort" if self.effort_shaping is None else bool(self.effort_shaping)
+
+    def with_values(self, **values: Any) -> ControllerConfig:
+        """A copy with ``values`` (field names) changed (checked)."""
+        return replace(self, **values)
+
+
+RANGES: tuple[tuple[str, float, float, bool], ...] = (
+    ("touch_strength_share", 0.0, 1.0, True),
+    ("release_ramp_s", 0.0, 2.0, False),
+    ("moving_arm_spring", 0.0, 1.0, True),
+    ("hang_arm_spring", 0.0, 1.0, True),
+    ("hang_trunk_spring", 0.0, 1.0, True),
+    ("hang_m", 0.0, 0.3, False),
+    ("hang_effort_weight", 0.0, 1e6, False),
+)
+"""The numeric fields: (name, low, high, whether the low end is excluded). The optimiser searches them."""
+
+NUMERIC_FIELDS: tuple[str, ...] = tuple(r[0] for r in RANGES)
+
+PRESETS: dict[str, ControllerConfig] = {
+    "default": ControllerConfig(),
+    "paper": ControllerConfig(
+        name="paper",
+        grip_distribution="least-norm",
+        effort_shaping=False,
+        ramps=False,
+        hip_spring_bounds=False,
+    ),
+}
+"""The named configurations (the module docstring)."""
+
+
+def controller_config(name: str | ControllerConfig) -> ControllerConfig:
+    """The preset ``name`` (a :class:`ControllerConfig` is returned as is)."""
+    if isinstance(name, ControllerConfig):
+        return name
+    try:
+        return PRESETS[name]
+    except (KeyError, TypeError):
+        raise InvalidParameterError(f"controller {name!r}: unknown; allowed: {', '.join(PRESETS)}") from None
+
+
+def field_names() -> tuple[str, ...]:
+    """Every field of :class:`ControllerConfig`."""
+    return tuple(f.name for f in fields(ControllerConfig))
