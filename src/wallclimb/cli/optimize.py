@@ -165,6 +165,7 @@ def handle(args: argparse.Namespace) -> int:
         control_rate_hz=args.control_rate_hz,
         route=args.route,
         wall_angle_deg=args.wall_angle_deg,
+        controller=args.controller,
     )
     _refuse_existing_search(Path(args.out), args.force)
     return _search(args, Path(args.out), settings, base, strategy_text, None)
