@@ -70,8 +70,8 @@ class ControllerConfig:
     centre of mass this much nearer the wall than at the start (shorter lever of the hands' load
     about the shoulders)."""
     hang_effort_weight: float = 1e4
-    """In [0, 1e6], with the effort split and effort shaping: while both hands and no foot grip, the
-    effort solve's weight of the joints' relative feed-forward torques against the posture rows (0: the
+    """In [0, 1e6], with the effort split and effort shaping: while both hands and no foot grip and a foot
+    swings free (Swinging; not once every foot presses on the wall or grips), the effort solve's weight of the joints' relative feed-forward torques against the posture rows (0: the
     support's own two-grip weight, 1): on two point grips the posture rows would ask the shoulders and
     wrists for more than their strength."""
 

@@ -413,6 +413,8 @@ class ClimbController:
         if changed:
             if shaping.springs:
                 shaping.update_springs(self.holding, fsms)
+            if shaping.update_hang_weight(fsms):
+                self.hot.set_grips(self.holding_key)
             self.reaching = [i for i, f in enumerate(fsms) if f.state.is_reaching]
             self.hot.set_reaching(self.reaching)
             if manager.has_armed:

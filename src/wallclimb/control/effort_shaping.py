@@ -11,8 +11,9 @@ calls it on every grip or state change and, while a release is announced, every 
   (``TWO_GRIP_TRUNK_DAMPING_BOUNDS``) while the body hangs on its hands with both legs swinging;
 - the release ramp (:meth:`EffortShaping.unload_releasing`): a grip whose release a rule has
   announced is unloaded over the controller configuration's ``release_ramp_s`` before it lets go;
-- the hang (:meth:`EffortShaping.apply_hang_settings`, :meth:`EffortShaping.hang_under_hands`): the
-  configuration's ``hang_m`` and ``hang_effort_weight`` shape the body's support while only the hands grip,
+- the hang (:meth:`EffortShaping.apply_hang_settings`, :meth:`EffortShaping.hang_under_hands`,
+  :meth:`EffortShaping.update_hang_weight`): the configuration's ``hang_m`` shapes the body's support
+  while only the hands grip, its ``hang_effort_weight`` while only the hands grip and a foot swings free,
   and ``hang_trunk_spring`` bounds the trunk's flexion springs while the legs swing up.
 
 Joint torques only: it changes spring and damping bounds, the grips' force caps and the support's
@@ -185,14 +186,34 @@ class EffortShaping:
                 self.pd.unbound_springs(chain)
 
     # ------------------------------------------------------------- the hang
+    def update_hang_weight(self, fsms: Sequence[EndEffectorStateMachine]) -> bool:
+        """The configuration's ``hang_effort_weight`` while a foot swings free, the two-grip weight otherwise.
+
+        On its hands alone with a leg swinging up, the body's posture rows would ask the shoulders and
+        wrists for more than their strength, and the effort solve lets the posture go instead (the hang
+        effort weight). Once every foot is on the wall (Reached or Gave-Up: pressing with the touch-wall
+        force, whose reaction pushes the body off the wall, or gripping), the hands must hold the
+        posture against that push, or the body sags away from where the feet's holding poses expect
+        it: the feet then reach and grip lower and push it up less (leg-waiting-frog, docs/effort.md).
+        Returns whether the weight changed (the caller pushes the grip layout again)."""
+        if not (self.enabled and self.support.gains.distribution == "effort"):
+            return False
+        feet_free = any(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
+        weight = self.config.hang_effort_weight if feet_free else 0.0
+        if weight == self.support.hands_only_effort_weight:
+            return False
+        self.support.hands_only_effort_weight = weight
+        self.support.invalidate()
+        return True
+
     def apply_hang_settings(self, holding: np.ndarray) -> None:
         """The configuration's ``hang_m`` and ``hang_effort_weight`` into the support, its
         ``hang_trunk_spring`` into :attr:`hang_trunk_spring` (effort shaping only)."""
         previous_hang_m = self.hang_m
         self.hang_m = self.config.hang_m if self.enabled else 0.0
         self.hang_trunk_spring = self.config.hang_trunk_spring if self.enabled else 1.0
-        if self.enabled and self.support.gains.distribution == "effort":
-            self.support.hands_only_effort_weight = self.config.hang_effort_weight
+        if self.support.hands_only_effort_weight:
+            self.support.hands_only_effort_weight = 0.0  # :meth:`update_hang_weight` sets it while the feet swing
             self.support.invalidate()
         if self.hang_m or previous_hang_m:
             self.hang_under_hands(holding)
