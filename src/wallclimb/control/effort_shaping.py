@@ -22,6 +22,7 @@ wall-distance target, never the physics of a grip.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 
 import mujoco
@@ -47,6 +48,13 @@ HANG_TRUNK_SPRINGS = ("spine_flex", "neck_flex")
 """The trunk's springs bounded at the configuration's ``hang_trunk_spring`` while the body hangs on its hands
 with both legs swinging (measured, docs/effort.md: frog's spine and neck flexion reached their strength on the
 spring, 240-330 ms after the feet let go, with the spine's two-grip bound of 0.4)."""
+
+HANG_PULL_LIMIT_RAD = math.pi / 2
+"""A hand in Moving further than this (pose metric, rad: a right angle of some arm part) from its holding
+pose has most of its stroke still to pull the body up: neither the hang effort weight
+(:meth:`EffortShaping.update_hang_weight`) nor the moving arm's spring bound (:meth:`EffortShaping.update_springs`)
+holds it back. Measured at the hang's start (1.75 m body): frog 1.0 rad, leg-waiting-frog 2.3 rad
+(docs/effort.md)."""
 
 
 class EffortShaping:
@@ -131,8 +139,11 @@ class EffortShaping:
         body hangs on its hands while the legs swing up; off again once a foot reaches for the wall),
         and then also the spine's and neck's flexion springs at the hands' ``hang_trunk_spring``.
         A hand in Moving gets at most the configuration's ``moving_arm_spring`` (``hang_arm_spring`` while both
-        hands alone grip): its arm pulls the body up against the limbs that hold their captured pose,
-        and what the grips carry of that pull is a force pair on top of the weight (docs/effort.md).
+        hands alone grip, and then only an arm that entered Moving while another grip held its captured
+        pose): its arm pulls the body up against the limbs that hold their captured pose, and what the
+        grips carry of that pull is a force pair on top of the weight (docs/effort.md). An arm still
+        more than :data:`HANG_PULL_LIMIT_RAD` from its holding pose (:meth:`pulls_far`) is not bounded:
+        it has most of its stroke still to pull the body up.
         """
         grips = int(holding.sum())
         closed = grips >= 2
@@ -175,8 +186,8 @@ class EffortShaping:
             chain = self.climber.effectors[i].chain
             if closed and f.state.is_holding and holding[i]:
                 if f.state == EndEffectorState.MOVING:
-                    if not hands_only:
-                        arm = self.config.moving_arm_spring
+                    if not hands_only:  # an arm with most of its stroke still to pull is not held back
+                        arm = 1.0 if self.pulls_far(i) else self.config.moving_arm_spring
                     else:  # on both hands alone only an arm that pulls against the other hand held still
                         arm = self.config.hang_arm_spring if self._pulling.get(i, False) else 1.0
                     if arm < 1.0:
@@ -185,20 +196,36 @@ class EffortShaping:
             else:
                 self.pd.unbound_springs(chain)
 
+    def pulls_far(self, index: int) -> bool:
+        """Whether limb ``index`` (in Moving) is more than :data:`HANG_PULL_LIMIT_RAD` from its holding pose."""
+        return bool(self.hot.pose_metrics()[2 * index + 1] > HANG_PULL_LIMIT_RAD)
+
     # ------------------------------------------------------------- the hang
     def update_hang_weight(self, fsms: Sequence[EndEffectorStateMachine]) -> bool:
-        """The configuration's ``hang_effort_weight`` while a foot swings free, the two-grip weight otherwise.
+        """The configuration's ``hang_effort_weight`` while the hands hold the body up, else the two-grip weight.
 
         On its hands alone with a leg swinging up, the body's posture rows would ask the shoulders and
         wrists for more than their strength, and the effort solve lets the posture go instead (the hang
-        effort weight). Once every foot is on the wall (Reached or Gave-Up: pressing with the touch-wall
-        force, whose reaction pushes the body off the wall, or gripping), the hands must hold the
-        posture against that push, or the body sags away from where the feet's holding poses expect
-        it: the feet then reach and grip lower and push it up less (leg-waiting-frog, docs/effort.md).
-        Returns whether the weight changed (the caller pushes the grip layout again)."""
+        effort weight). That is right only while the arms *hold* the body where it hangs:
+
+        - a foot swings free (Swinging): once every foot is on the wall (Reached or Gave-Up, pressing
+          with the touch-wall force, whose reaction pushes the body off the wall), the hands must hold
+          the posture against that push, or the body sags away from where the feet's holding poses
+          expect it and the feet grip lower;
+        - no hand in Moving is more than :data:`HANG_PULL_LIMIT_RAD` from its holding pose (the pose
+          metric): such an arm has most of its stroke still to pull the body up (the legs let go before
+          they had pushed it up, as in leg-waiting-frog), and the posture rows are what carry the trunk
+          along with the pull.
+
+        Evaluated at every state change. Returns whether the weight changed (the caller pushes the grip
+        layout again)."""
         if not (self.enabled and self.support.gains.distribution == "effort"):
             return False
         feet_free = any(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
+        if feet_free:
+            feet_free = not any(
+                self.pulls_far(i) for i, f in enumerate(fsms) if self.hands[i] and f.state == EndEffectorState.MOVING
+            )
         weight = self.config.hang_effort_weight if feet_free else 0.0
         if weight == self.support.hands_only_effort_weight:
             return False
