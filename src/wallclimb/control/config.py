@@ -70,10 +70,12 @@ class ControllerConfig:
     centre of mass this much nearer the wall than at the start (shorter lever of the hands' load
     about the shoulders)."""
     hang_effort_weight: float = 1e4
-    """In [0, 1e6], with the effort split and effort shaping: while both hands and no foot grip and a foot
-    swings free (Swinging; not once every foot presses on the wall or grips), the effort solve's weight of the joints' relative feed-forward torques against the posture rows (0: the
-    support's own two-grip weight, 1): on two point grips the posture rows would ask the shoulders and
-    wrists for more than their strength."""
+    """In [0, 1e6], with the effort split and effort shaping: while both hands and no foot grip, a foot
+    swings free and no Moving arm is still far from its holding pose
+    (:meth:`~wallclimb.control.effort_shaping.EffortShaping.update_hang_weight`), the effort solve's
+    weight of the joints' relative feed-forward torques against the posture rows (0: the support's own
+    two-grip weight, 1): on two point grips the posture rows would ask the shoulders and wrists for
+    more than their strength."""
 
     def __post_init__(self) -> None:
         if self.grip_distribution is not None and self.grip_distribution not in DISTRIBUTIONS:
