@@ -27,7 +27,9 @@ from wallclimb.climbing.loader import load_strategy, read_strategy_file
 from wallclimb.climbing.poses import resolve_poses
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
-from wallclimb.optimize.params import ParameterSpace
+from wallclimb.climbing.strategy import MOVED_TO_CONTROLLER
+from wallclimb.control.config import PRESETS, dump_controller, load_controller, parse_controller
+from wallclimb.optimize.params import CONTROLLER_RANGES, ParameterSpace
 
 WALL_CLOCK = ("wall_time_s", "real_time_factor")
 DURATION = "1.0"
@@ -41,7 +43,7 @@ def _physics(s: dict[str, Any]) -> dict[str, Any]:
 def search(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("opt") / "o"
     ok("optimize", "--strategy", "crosswise", "--budget", 7, "--popsize", 3, "--duration", DURATION,
-       "--seed", 3, "--params", "delays,timings,poses", "--out", out, "--workers", 2)  # fmt: skip
+       "--seed", 3, "--params", "delays,timings,poses,controller", "--out", out, "--workers", 2)  # fmt: skip
     return out
 
 
@@ -72,6 +74,7 @@ def test_every_vector_maps_into_the_valid_ranges() -> None:
         for p, v in zip(space.parameters, space.values(x), strict=True):
             assert p.low <= v <= p.high
             assert abs(v / p.quantum - round(v / p.quantum)) < 1e-6
+        space.controller(x)  # validated by ControllerConfig itself
 
 
 def test_outputs_and_history(search: Path) -> None:
@@ -89,9 +92,20 @@ def test_outputs_and_history(search: Path) -> None:
 
 def test_best_toml_reproduces_best_summary_exactly(search: Path, tmp_path: Path) -> None:
     read_strategy_file(search / "best.toml")  # a valid strategy file
-    ok("run", "--strategy", search / "best.toml", "--duration", DURATION, "--out", tmp_path / "r", "--no-video")
+    controller = load_controller(search / "controller.toml")  # a valid controller file
+    ok("run", "--strategy", search / "best.toml", "--controller", search / "controller.toml",
+       "--duration", DURATION, "--out", tmp_path / "r", "--no-video")  # fmt: skip
     best = json.loads((search / "summary.json").read_text(encoding="utf-8"))["best_summary"]
     assert _physics(summary(tmp_path / "r")) == _physics(best)
+    rows = _history(search)
+    searched = {k.removeprefix("controller."): float(v) for k, v in rows[best_index(search)].items()
+                if k.startswith("controller.")}  # fmt: skip
+    assert searched and all(getattr(controller, k) == v for k, v in searched.items())
+    assert best["controller_config"] == {**best["controller_config"], **searched}
+
+
+def best_index(search: Path) -> int:
+    return int(json.loads((search / "summary.json").read_text(encoding="utf-8"))["best_evaluation"])
 
 
 def test_start_objective_is_the_builtin_strategys(search: Path, tmp_path: Path) -> None:
@@ -206,17 +220,25 @@ def test_the_parsers_defaults_are_the_optimisers() -> None:
     assert cli.DEFAULT_POPSIZE == cmaes.DEFAULT_POPSIZE == cmaes.OptimizeSettings(source="x").popsize
 
 
-def test_spring_bounds_are_searched_on_the_hands_only() -> None:
-    """The hands' spring-bound keys (read from the hands only) are parameters; the feet get none."""
+def test_the_controller_group_searches_the_controllers_effort_fields() -> None:
+    """The controller's effort-shaping fields are parameters (``controller.<field>``), the strategy keeps
+    none of them; a candidate's controller is the start controller with those fields set, validated."""
     space = ParameterSpace(load_strategy("crosswise"))
-    springs = [n for n in space.names if n.endswith("_spring")]
-    keys = ("moving_arm_spring", "hang_arm_spring", "hang_trunk_spring")
-    assert sorted(springs) == sorted(f"limb.{e}.{k}" for e in ("right_hand", "left_hand") for k in keys)
+    searched = [n.removeprefix("controller.") for n in space.names if n.startswith("controller.")]
+    assert sorted(searched) == sorted(CONTROLLER_RANGES)
+    assert not any(n.startswith("limb.") and n.rsplit(".", 1)[1] in MOVED_TO_CONTROLLER for n in space.names)
     x = space.start_vector()
-    x[space.names.index("limb.left_hand.moving_arm_spring")] = 0.0
-    strategy = space.strategy(x)
-    assert strategy.timing("left_hand").moving_arm_spring == 0.05  # the range's low end, validated
-    assert (
-        strategy.timing("right_hand").moving_arm_spring
-        == load_strategy("crosswise").timing("right_hand").moving_arm_spring
-    )
+    assert space.controller(x) == PRESETS["default"]  # the start vector is the start controller
+    x[space.names.index("controller.moving_arm_spring")] = 0.0
+    x[space.names.index("controller.release_ramp_s")] = 1.0
+    c = space.controller(x)
+    assert c.moving_arm_spring == 0.05 and c.release_ramp_s == 0.5  # the ranges' ends
+    assert c.hang_arm_spring == PRESETS["default"].hang_arm_spring
+    assert parse_controller(dump_controller(c)) == c  # what controller.toml holds
+    # With the paper's laws the fields act on nothing: not searched.
+    paper = ParameterSpace(load_strategy("crosswise"), controller=PRESETS["paper"])
+    assert not [n for n in paper.names if n.startswith("controller.")]
+    assert paper.controller(paper.start_vector()) == PRESETS["paper"]
+    # A route's least-norm split turns effort shaping off with the default preset, too.
+    route = ParameterSpace(load_strategy("crosswise"), distribution="least-norm")
+    assert not [n for n in route.names if n.startswith("controller.")]

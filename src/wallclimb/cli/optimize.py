@@ -1,6 +1,7 @@
 """``wallclimb optimize``: CMA-ES over a strategy's numbers; writes ``best.toml`` and the search's record.
 
-Outputs in ``--out``: ``best.toml`` (a strategy file), ``history.csv`` (every evaluation),
+Outputs in ``--out``: ``best.toml`` (a strategy file), ``controller.toml`` (its controller file, for
+``--controller``), ``history.csv`` (every evaluation),
 ``summary.json`` (``start_objective``, ``best_objective``, ``evaluations``, ``best_summary``) and
 ``convergence.png``. The objective is documented in :mod:`wallclimb.optimize.objective`, the
 parameters and their scaling in :mod:`wallclimb.optimize.params`. Ctrl-C keeps everything evaluated so
@@ -73,9 +74,10 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--params",
-        default="delays,timings,poses",
+        default="delays,timings,poses,controller",
         metavar="GROUPS",
-        help="what to optimise: comma-separated delays, timings, poses (default: all three)",
+        help="what to optimise: comma-separated delays, timings, poses (the strategy's), controller (the "
+        "controller's effort-shaping fields, written to controller.toml; default: all four)",
     )
     p.add_argument(
         "--popsize",
@@ -117,7 +119,8 @@ def add_parser(sub: Any) -> None:
 def reproduce_command(settings: Any, out: Path) -> str:
     """The ``wallclimb run`` command line that reproduces ``best_summary``."""
     s = settings
-    parts = ["wallclimb run", f"--strategy {out / 'best.toml'}", f"--duration {s.duration_s:g}"]
+    parts = ["wallclimb run", f"--strategy {out / 'best.toml'}", f"--controller {out / 'controller.toml'}"]
+    parts += [f"--duration {s.duration_s:g}"]
     parts += [f"--height-m {s.height_m:g}", f"--mass-kg {s.mass_kg:g}", f"--timestep {s.timestep_s:g}"]
     from wallclimb.model.mjcf import WallSpec
 

@@ -123,17 +123,29 @@ def add_grip_distribution_option(p: argparse.ArgumentParser) -> None:
     )
 
 
-def add_controller_option(p: argparse.ArgumentParser) -> None:
-    """``--controller``: a preset of the controller's tuning (``control/config.py``)."""
-    from wallclimb.control.config import PRESETS
+def controller_type(text: str) -> str:
+    """``--controller``: a preset name or a controller file, checked now (the value is passed on as given)."""
+    from wallclimb.control.config import controller_config
+    from wallclimb.errors import InvalidParameterError
 
+    try:
+        controller_config(text)
+    except InvalidParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
+
+
+def add_controller_option(p: argparse.ArgumentParser) -> None:
+    """``--controller``: a preset of the controller's tuning or a controller file (``control/config.py``)."""
     p.add_argument(
         "--controller",
-        choices=tuple(PRESETS),
+        type=controller_type,
         default="default",
+        metavar="{default,paper,FILE}",
         help="the controller's tuning: default (effort-shaped: effort-optimal grip split, compliant Holding, "
-        "ramps, release ramp, hang settings) or paper (the paper's laws: plain PD, gravity compensation, "
-        "Eq. 3 touch-wall, steps, least-norm grip support); docs/effort.md",
+        "ramps, release ramp, hang settings), paper (the paper's laws: plain PD, gravity compensation, "
+        "Eq. 3 touch-wall, steps, least-norm grip support), or a controller file (.toml: preset = NAME and "
+        "the fields it changes, e.g. an optimiser's controller.toml); docs/effort.md",
     )
 
 

@@ -19,8 +19,13 @@ controller turns that into torques is tuned here, once for every strategy:
 
 from __future__ import annotations
 
+import difflib
+import json
 import math
+import os
+import tomllib
 from dataclasses import dataclass, fields, replace
+from pathlib import Path
 from typing import Any
 
 from wallclimb.errors import InvalidParameterError
@@ -112,6 +117,12 @@ RANGES: tuple[tuple[str, float, float, bool], ...] = (
 """The numeric fields: (name, low, high, whether the low end is excluded). The optimiser searches them."""
 
 NUMERIC_FIELDS: tuple[str, ...] = tuple(r[0] for r in RANGES)
+_FIELD_KINDS: dict[str, str] = {
+    "grip_distribution": "distribution",
+    "effort_shaping": "bool",
+    "ramps": "bool",
+    "hip_spring_bounds": "bool",
+} | {name: "number" for name in NUMERIC_FIELDS}
 
 PRESETS: dict[str, ControllerConfig] = {
     "default": ControllerConfig(),
@@ -127,13 +138,99 @@ PRESETS: dict[str, ControllerConfig] = {
 
 
 def controller_config(name: str | ControllerConfig) -> ControllerConfig:
-    """The preset ``name`` (a :class:`ControllerConfig` is returned as is)."""
+    """The preset ``name``, or the controller file at path ``name`` (:func:`load_controller`); a
+    :class:`ControllerConfig` is returned as is."""
     if isinstance(name, ControllerConfig):
         return name
-    try:
+    if isinstance(name, str) and name in PRESETS:
         return PRESETS[name]
-    except (KeyError, TypeError):
-        raise InvalidParameterError(f"controller {name!r}: unknown; allowed: {', '.join(PRESETS)}") from None
+    if isinstance(name, str) and (name.endswith(".toml") or os.sep in name or Path(name).is_file()):
+        return load_controller(name)
+    raise InvalidParameterError(
+        f"controller {name!r}: unknown; allowed: {', '.join(PRESETS)} or a controller file (.toml)"
+    )
+
+
+MAX_FILE_BYTES = 100_000
+"""A controller file is a few lines; a larger one is almost certainly the wrong file."""
+
+
+def load_controller(path: str | Path) -> ControllerConfig:
+    """The controller file at ``path`` (:func:`parse_controller`); one-line errors naming the file."""
+    p = Path(path)
+    try:
+        if p.stat().st_size > MAX_FILE_BYTES:
+            raise InvalidParameterError(f"controller file {p}: larger than {MAX_FILE_BYTES} bytes")
+        text = p.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise InvalidParameterError(
+            f"controller {str(path)!r}: no such preset or file; allowed: {', '.join(PRESETS)} or a controller file"
+        ) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+        raise InvalidParameterError(f"controller file {p}: cannot be read ({reason})") from None
+    return parse_controller(text, source=str(p))
+
+
+def parse_controller(text: str, source: str = "<string>") -> ControllerConfig:
+    """A controller file: ``preset = NAME`` (the preset it changes, default ``"default"``) and any of
+    :class:`ControllerConfig`'s fields but ``name``, e.g. ``release_ramp_s = 0.12``.
+
+    Raises :class:`~wallclimb.errors.InvalidParameterError` with one line naming ``source``, the key and
+    what is allowed (an unknown key, a wrong type, a value out of range)."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameterError(f"controller file {source}: not valid TOML ({exc})") from None
+    preset = doc.pop("preset", "default")
+    if not isinstance(preset, str) or preset not in PRESETS:
+        raise InvalidParameterError(
+            f"controller file {source}: preset = {preset!r}; allowed: {', '.join(repr(k) for k in PRESETS)}"
+        )
+    allowed = [n for n in field_names() if n != "name"]
+    values: dict[str, Any] = {}
+    for key, value in doc.items():
+        if key not in allowed:
+            close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.5)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise InvalidParameterError(
+                f"controller file {source}: unknown key {key!r}{hint}; allowed: preset, {', '.join(allowed)}"
+            )
+        kind = _FIELD_KINDS[key]
+        if kind == "bool" and not isinstance(value, bool):
+            raise InvalidParameterError(f"controller file {source}: {key} = {value!r} must be true or false")
+        if kind == "number" and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise InvalidParameterError(f"controller file {source}: {key} = {value!r} must be a number")
+        if kind == "distribution" and value not in DISTRIBUTIONS:
+            raise InvalidParameterError(
+                f"controller file {source}: {key} = {value!r}; allowed: {', '.join(repr(d) for d in DISTRIBUTIONS)}"
+            )
+        values[key] = float(value) if kind == "number" else value
+    try:
+        return replace(PRESETS[preset], **values)
+    except InvalidParameterError as exc:
+        raise InvalidParameterError(f"controller file {source}: {exc}") from None
+
+
+def dump_controller(config: ControllerConfig) -> str:
+    """``config`` as a controller file (:func:`parse_controller` reads it back to an equal configuration,
+    ``name`` aside): its preset and every field that differs from the preset."""
+    preset = config.name if config.name in PRESETS else "default"
+    base = PRESETS[preset]
+    lines = [f"preset = {json.dumps(preset)}"]
+    for f in fields(ControllerConfig):
+        if f.name == "name":
+            continue
+        value = getattr(config, f.name)
+        if value == getattr(base, f.name) or value is None:
+            continue
+        if isinstance(value, bool):
+            lines.append(f"{f.name} = {'true' if value else 'false'}")
+        elif isinstance(value, str):
+            lines.append(f"{f.name} = {json.dumps(value)}")
+        else:
+            lines.append(f"{f.name} = {float(value)!r}")
+    return "\n".join(lines) + "\n"
 
 
 def field_names() -> tuple[str, ...]:

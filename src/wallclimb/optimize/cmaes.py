@@ -26,6 +26,7 @@ import numpy as np
 
 from wallclimb.climbing.strategy import Strategy
 from wallclimb.climbing.writer import dump_strategy
+from wallclimb.control.config import controller_config, dump_controller
 from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.optimize.params import PARAM_GROUPS, ParameterSpace
@@ -67,7 +68,8 @@ class OptimizeSettings:
     wall_angle_deg: float | None = None
     """Wall tilt (needs ``route``); ``None``: the route's own angle, or 0."""
     controller: str = "default"
-    """The controller's tuning preset every evaluation runs with (``control/config.py``)."""
+    """The start controller: a preset or a controller file (``control/config.py``); every evaluation runs
+    with it, its searched fields (the ``controller`` group) set to the candidate's."""
     weights: ObjectiveWeights = field(default_factory=ObjectiveWeights)
 
     def __post_init__(self) -> None:
@@ -97,6 +99,8 @@ class Evaluation:
     strategy_toml: str
     summary: dict[str, Any] | None = None
     error: str | None = None
+    controller_toml: str = ""
+    """The candidate's controller as a controller file (``controller.toml`` of the best)."""
 
 
 @dataclass
@@ -123,7 +127,7 @@ class OptimizationResult:
         return self.evaluations[0]
 
 
-def _spec(settings: OptimizeSettings, index: int, toml: str) -> RunSpec:
+def _spec(settings: OptimizeSettings, index: int, toml: str, controller_toml: str) -> RunSpec:
     s = settings
     return RunSpec(
         name=f"eval-{index}",
@@ -138,6 +142,7 @@ def _spec(settings: OptimizeSettings, index: int, toml: str) -> RunSpec:
         route=s.route,
         wall_angle_deg=s.wall_angle_deg,
         controller=s.controller,
+        controller_toml=controller_toml,
     )
 
 
@@ -164,7 +169,13 @@ def optimize(
     :class:`~wallclimb.errors.InvalidParameterError` if its candidates are not this search's).
     """
     cma = require("cma", "optimize")
-    space = ParameterSpace(base, settings.groups, name=name or f"{base.name}-optimized")
+    space = ParameterSpace(
+        base,
+        settings.groups,
+        name=name or f"{base.name}-optimized",
+        controller=controller_config(settings.controller),
+        distribution="effort" if settings.route is None else "least-norm",
+    )
     if len(space) == 0:
         raise InvalidParameterError(f"--params {','.join(settings.groups)}: the strategy has no such parameters")
     result = OptimizationResult(space, [])
@@ -190,7 +201,8 @@ def optimize(
     def evaluate(xs: list[np.ndarray], generation: int) -> list[Evaluation]:
         first = len(result.evaluations)
         tomls = [dump_strategy(space.strategy(np.asarray(x), description)) for x in xs]
-        specs = [_spec(settings, first + k, t) for k, t in enumerate(tomls)]
+        controllers = [dump_controller(space.controller(np.asarray(x))) for x in xs]
+        specs = [_spec(settings, first + k, t, controllers[k]) for k, t in enumerate(tomls)]
         done: dict[int, Evaluation] = {}
         for k, res in executor.imap_unordered(specs):
             summary = res.get("summary")
@@ -200,6 +212,7 @@ def optimize(
                 values=space.values(np.asarray(xs[k])),
                 objective=objective(summary, settings.weights, reference[0]),
                 strategy_toml=tomls[k],
+                controller_toml=controllers[k],
                 summary=summary,
                 error=res.get("error"),
             )

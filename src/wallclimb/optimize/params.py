@@ -1,15 +1,21 @@
-"""A strategy's numbers as a vector for an optimiser, and back: the one place that maps the two.
+"""A strategy's and its controller's numbers as a vector for an optimiser, and back: the one place that
+maps the two.
 
-Three groups of parameters (``--params``), each named by its key path in the strategy file:
+Four groups of parameters (``--params``), each named by its key path:
 
 - ``delays``: every rule's ``delay`` (``rule[i].delay``), 0 to 2 s;
 - ``timings``: per effector ``give_up`` (0.3 to 3 s), ``move_after`` (0 to 2 s; only where the
-  strategy sets one), ``move_limit`` (0.2 to 3 s), ``reach_tolerance`` (0.05 to 0.6 rad) and
-  ``move_ramp`` (0 to 1.5 s), ``swing_ramp`` (0 to 1 s) and ``release_ramp`` (0 to 0.5 s), and per
-  hand the spring bounds ``moving_arm_spring``, ``hang_arm_spring`` and ``hang_trunk_spring`` (0.05 to
-  1, fractions of strength; read from the hands only), written as ``[limb.<effector>]`` tables;
+  strategy sets one), ``move_limit`` (0.2 to 3 s), ``reach_tolerance`` (0.05 to 0.6 rad),
+  ``move_ramp`` (0 to 1.5 s) and ``swing_ramp`` (0 to 1 s), written as ``[limb.<effector>]`` tables;
 - ``poses``: the desired DOF angles of ``[pose.hands|feet.swing|hold]`` (both sides together), the
-  start value +-30 degrees (and within +-360).
+  start value +-30 degrees (and within +-360);
+- ``controller``: the controller's effort-shaping values (``controller.<field>``, fields of
+  :class:`~wallclimb.control.config.ControllerConfig`): ``release_ramp_s`` (0 to 0.5 s),
+  ``moving_arm_spring``, ``hang_arm_spring`` and ``hang_trunk_spring`` (0.05 to 1, fractions of
+  strength), ``hang_m`` (0 to 0.1 m) and ``touch_strength_share`` (0.5 to 1); only with a controller
+  whose effort shaping is on (the free wall's effort split: with the paper's laws they act on
+  nothing). ``hang_effort_weight`` is not searched: it weighs two terms over orders of magnitude, which
+  a linear range does not search well. They are written to ``controller.toml``, not the strategy.
 
 A range is widened to contain the start value. **Scaling**: the optimiser sees each parameter as
 
@@ -30,10 +36,11 @@ import numpy as np
 
 from wallclimb.climbing.poses import POSE_KINDS, chain_keys, resolve_poses
 from wallclimb.climbing.strategy import Strategy
+from wallclimb.control.config import PRESETS, ControllerConfig
 from wallclimb.errors import InvalidParameterError
 from wallclimb.model.skeleton import EFFECTORS
 
-PARAM_GROUPS: tuple[str, ...] = ("delays", "timings", "poses")
+PARAM_GROUPS: tuple[str, ...] = ("delays", "timings", "poses", "controller")
 DELAY_RANGE_S = (0.0, 2.0)
 TIMING_RANGES: dict[str, tuple[float, float]] = {
     "give_up": (0.3, 3.0),
@@ -42,14 +49,16 @@ TIMING_RANGES: dict[str, tuple[float, float]] = {
     "reach_tolerance": (0.05, 0.6),
     "move_ramp": (0.0, 1.5),
     "swing_ramp": (0.0, 1.0),
-    "release_ramp": (0.0, 0.5),
 }
-HAND_TIMING_RANGES: dict[str, tuple[float, float]] = {
+CONTROLLER_RANGES: dict[str, tuple[float, float]] = {
+    "release_ramp_s": (0.0, 0.5),
     "moving_arm_spring": (0.05, 1.0),
     "hang_arm_spring": (0.05, 1.0),
     "hang_trunk_spring": (0.05, 1.0),
+    "hang_m": (0.0, 0.1),
+    "touch_strength_share": (0.5, 1.0),
 }
-"""Timing keys read from the hands only (spring bounds, fractions of strength): searched per hand."""
+"""The controller fields searched (``controller`` group), with their ranges."""
 SPRING_QUANTUM = 1e-3
 POSE_SPAN_DEG = 30.0
 TIME_QUANTUM_S = 1e-3
@@ -98,10 +107,21 @@ def _param(path: str, low: float, high: float, start: float, quantum: float) -> 
 class ParameterSpace:
     """The parameters of ``base`` in ``groups``; :meth:`strategy` builds the strategy of a vector."""
 
-    def __init__(self, base: Strategy, groups: tuple[str, ...] = PARAM_GROUPS, name: str | None = None) -> None:
+    def __init__(
+        self,
+        base: Strategy,
+        groups: tuple[str, ...] = PARAM_GROUPS,
+        name: str | None = None,
+        controller: ControllerConfig | None = None,
+        distribution: str = "effort",
+    ) -> None:
+        """``controller``: the start controller (``None``: the ``default`` preset); ``distribution``: the
+        grip split the runs use (the free wall's effort, a route's least-norm), which decides whether
+        the controller's effort shaping is on and its fields are searched."""
         self.base = base
         self.groups = groups
         self.name = name or base.name
+        self.base_controller = PRESETS["default"] if controller is None else controller
         params: list[Parameter] = []
         if "delays" in groups:
             params += [
@@ -111,14 +131,11 @@ class ParameterSpace:
         if "timings" in groups:
             for e in EFFECTORS:
                 timing = base.timing(e)
-                ranges = TIMING_RANGES | (HAND_TIMING_RANGES if e.endswith("_hand") else {})
-                for key, (low, high) in ranges.items():
+                for key, (low, high) in TIMING_RANGES.items():
                     start = getattr(timing, key)
                     if start is None:
                         continue  # move_after unset: Fixed -> Moving only when a rule says so
-                    q = {"reach_tolerance": ANGLE_QUANTUM_RAD}.get(
-                        key, SPRING_QUANTUM if key in HAND_TIMING_RANGES else TIME_QUANTUM_S
-                    )
+                    q = ANGLE_QUANTUM_RAD if key == "reach_tolerance" else TIME_QUANTUM_S
                     params.append(_param(f"limb.{e}.{key}", low, high, float(start), q))
         if "poses" in groups:
             poses = resolve_poses(base.poses)
@@ -130,6 +147,13 @@ class ParameterSpace:
                         start = round(float(np.degrees(target[f"{side}_{dof}"])), 6)
                         low, high = max(-360.0, start - POSE_SPAN_DEG), min(360.0, start + POSE_SPAN_DEG)
                         params.append(_param(f"pose.{group}.{kind}.{dof}", low, high, start, POSE_QUANTUM_DEG))
+        if "controller" in groups and self.base_controller.shaping_on(
+            self.base_controller.grip_distribution or distribution
+        ):
+            for key, (low, high) in CONTROLLER_RANGES.items():
+                start = float(getattr(self.base_controller, key))
+                q = TIME_QUANTUM_S if key.endswith("_s") else SPRING_QUANTUM
+                params.append(_param(f"controller.{key}", low, high, start, q))
         self.parameters: tuple[Parameter, ...] = tuple(params)
 
     def __len__(self) -> int:
@@ -147,6 +171,15 @@ class ParameterSpace:
     def values(self, x: np.ndarray) -> list[float]:
         """Scaled vector -> parameter values."""
         return [p.value(float(xi)) for p, xi in zip(self.parameters, x, strict=True)]
+
+    def controller(self, x: np.ndarray) -> ControllerConfig:
+        """The controller of scaled vector ``x``: the start controller with the searched fields set."""
+        values = {
+            path.removeprefix("controller."): v
+            for path, v in zip(self.names, self.values(x), strict=True)
+            if path.startswith("controller.")
+        }
+        return self.base_controller.with_values(**values) if values else self.base_controller
 
     def strategy(self, x: np.ndarray, description: str | None = None) -> Strategy:
         """The strategy of scaled vector ``x`` (validated like any strategy)."""

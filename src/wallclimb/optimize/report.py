@@ -1,4 +1,10 @@
-"""The files of ``wallclimb optimize``: ``best.toml``, ``history.csv``, ``summary.json``, ``convergence.png``.
+"""The files of ``wallclimb optimize``: ``best.toml``, ``controller.toml``, ``history.csv``, ``summary.json``,
+``convergence.png``.
+
+``best.toml`` is the best candidate's strategy file; ``controller.toml`` its controller file
+(``wallclimb run --strategy best.toml --controller controller.toml`` runs the best candidate again,
+bit for bit): a strategy file carries no controller tuning, and a file ``--controller`` loads puts the
+optimised controller on every surface, where ``summary.json`` would only record it.
 
 ``history.csv`` has one row per evaluation: ``evaluation``, ``generation``, ``objective``, the summary
 figures the objective uses (``climb_rate_mps``, ``height_gain_m``, ``fell``, ``diverged``,
@@ -27,12 +33,13 @@ from wallclimb.optimize.objective import ObjectiveWeights, grip_breaks, grip_exc
 from wallclimb.outputs.atomic import atomic_path, write_text_atomic
 
 BEST_FILE = "best.toml"
+CONTROLLER_FILE = "controller.toml"
 HISTORY_FILE = "history.csv"
 SUMMARY_FILE = "summary.json"
 CONVERGENCE_FILE = "convergence.png"
 SEARCH_FILE = "search.json"
 SEARCH_FORMAT = 1
-OPTIMIZE_OUTPUTS = (BEST_FILE, HISTORY_FILE, SUMMARY_FILE, CONVERGENCE_FILE, SEARCH_FILE)
+OPTIMIZE_OUTPUTS = (BEST_FILE, CONTROLLER_FILE, HISTORY_FILE, SUMMARY_FILE, CONVERGENCE_FILE, SEARCH_FILE)
 FIGURE_COLUMNS = (
     "climb_rate_mps",
     "height_gain_m",
@@ -99,6 +106,7 @@ def summary_dict(
             "control_rate_hz": settings.control_rate_hz,
             "route": settings.route,
             "wall_angle_deg": settings.wall_angle_deg,
+            "controller": settings.controller,
             "executed_on": engine,
         },
     }
@@ -107,10 +115,11 @@ def summary_dict(
 def write_results(
     out: Path, result: OptimizationResult, settings: OptimizeSettings, engine: str, wall_time_s: float = 0.0
 ) -> None:
-    """``best.toml``, ``history.csv`` and ``summary.json`` of everything evaluated so far."""
+    """``best.toml``, ``controller.toml``, ``history.csv`` and ``summary.json`` of everything evaluated so far."""
     if not result.evaluations:
         return
     write_text_atomic(out / BEST_FILE, result.best.strategy_toml)
+    write_text_atomic(out / CONTROLLER_FILE, result.best.controller_toml)
     write_text_atomic(out / HISTORY_FILE, history_csv(result))
     text = json.dumps(summary_dict(result, settings, engine, wall_time_s), indent=2, sort_keys=True) + "\n"
     write_text_atomic(out / SUMMARY_FILE, text)

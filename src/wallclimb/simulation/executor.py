@@ -59,7 +59,9 @@ class RunSpec:
     wall_angle_deg: float | None = None
     """Wall tilt (needs ``route``); ``None``: the route's angle, or 0."""
     controller: str = "default"
-    """The controller's tuning preset (``control/config.py``)."""
+    """The controller's tuning: a preset or a controller file (``control/config.py``)."""
+    controller_toml: str | None = None
+    """The controller itself as a controller file's text (an optimiser's candidate); wins over ``controller``."""
 
 
 def worker_identity() -> dict[str, Any]:
@@ -74,6 +76,7 @@ def worker_identity() -> dict[str, Any]:
 def run_spec(spec: RunSpec) -> dict[str, Any]:
     """Worker: simulate ``spec``; ``{"summary": ..., "worker": ...}`` or ``{"error": ...}``."""
     from wallclimb.climbing.loader import load_strategy, parse_strategy
+    from wallclimb.control.config import parse_controller
     from wallclimb.model.anthropometry import BodyDimensions
     from wallclimb.model.mjcf import WallSpec
     from wallclimb.outputs.atomic import write_text_atomic
@@ -95,7 +98,11 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
             control_rate_hz=spec.control_rate_hz,
             route=load_route(spec.route) if spec.route is not None else None,
             wall_angle_deg=spec.wall_angle_deg,
-            controller=spec.controller,
+            controller=(
+                spec.controller
+                if spec.controller_toml is None
+                else parse_controller(spec.controller_toml, source=f"<{spec.name} controller>")
+            ),
         )
         out = Path(spec.out) if spec.out is not None else None
 

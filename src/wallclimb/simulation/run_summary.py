@@ -12,6 +12,7 @@ so this module does not import the simulator. Derived figures:
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Protocol
 
 import mujoco
@@ -101,6 +102,7 @@ def run_summary(run: RunState) -> dict[str, Any]:
         "joints_at_limit": int(np.sum(m.peak_torque >= 0.999 * limits)),
         "grip_distribution": c.support.gains.distribution,
         "controller": c.config.name,
+        "controller_config": dataclasses.asdict(c.config),
         "effort": run.effort.effort,
         "work_per_potential": run.effort.work_per_potential(m.height_gain_m),
         "peak_grip_force_bw": run.grip_meter.peak_bw(),
