@@ -11,12 +11,13 @@ the manager test checks that the delays act as delays.
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 
 import pytest
 
-from wallclimb.climbing.loader import builtin_names, load_strategy
+from wallclimb.climbing.loader import builtin_names, builtin_text, load_strategy
 from wallclimb.climbing.manager import StrategyManager
-from wallclimb.climbing.strategy import LimbTiming
+from wallclimb.climbing.strategy import MOVED_TO_CONTROLLER, LimbTiming
 from wallclimb.model.skeleton import EFFECTORS
 
 RH, LH, RF, LF = "right_hand", "left_hand", "right_foot", "left_foot"
@@ -35,27 +36,12 @@ PAPER_TIMING = LimbTiming(give_up=1.5, move_limit=1.5, reach_tolerance=0.2)
 """Give-up 1.5 s, Moving at most 1.5 s, pose reached within 0.2 rad: the same for every built-in."""
 
 MOVE_RAMP_S = {"crosswise": 0.8, "frog": 0.3, "three-to-one": 0.6, "async-frog": 0.6, "leg-waiting-frog": 0.5}
-"""Not in the paper (issue 13, docs/effort.md): each strategy's minimum-jerk ramp of Moving, chosen
-per strategy from a 60 s sweep; all-at-once keeps the paper's step."""
+"""Not in the paper (motion style, docs/strategies.md): each strategy's minimum-jerk ramp of Moving,
+chosen per strategy from a 60 s sweep; all-at-once keeps the paper's step."""
 SWING_RAMP_S = {"crosswise": 0.4, "frog": 0.3, "three-to-one": 0.1, "async-frog": 0.1}
-"""Not in the paper (issue 13): Swinging's minimum-jerk ramp, where the strategy matrix showed it helps
+"""Not in the paper (motion style): Swinging's minimum-jerk ramp, where the strategy matrix showed it helps
 (leg-waiting-frog gained nothing; 0.3 s made three-to-one, leg-waiting-frog and async-frog 17-62 %
 slower, docs/effort.md)."""
-HANG_M: dict[str, float] = {}
-"""Not in the paper (issue 13): the body hangs this much nearer the wall on its hands alone (docs/effort.md)."""
-HANG_EFFORT_WEIGHT = {"frog": 1e4, "async-frog": 1e3}
-"""Not in the paper (issue 13): on its hands alone the grip split weighs the joints' effort above posture."""
-RELEASE_RAMP_S = {"crosswise": 0.15}
-"""Not in the paper (issue 13): a grip's load moves to the grips that stay before it lets go (docs/effort.md)."""
-MOVING_ARM_SPRING = {
-    "crosswise": dict.fromkeys(EFFECTORS, 0.5),  # [defaults]: read from the hands only
-    "async-frog": {"right_hand": 0.45, "left_hand": 0.35},
-}
-"""Not in the paper (issue 13): the arm pulling up in Moving gives to the limbs that hold (change 10)."""
-HANG_ARM_SPRING = {"async-frog": {"right_hand": 0.05, "left_hand": 0.2}, "three-to-one": {"right_hand": 0.3}}
-"""Not in the paper (issue 13): the same while the body hangs on both hands alone (changes 10, 12)."""
-HANG_TRUNK_SPRING = {"frog": 0.34}
-"""Not in the paper (issue 13): the trunk's flexion gives while the legs swing up on the hands alone (change 10)."""
 
 SPEC: dict[str, dict] = {
     # Fig. 7 / Fig. 10: crosswise pairs, t_rh = t_lf and t_lh = t_rf (synchronised), 0.5 s.
@@ -137,14 +123,18 @@ def test_builtin_rules_delays_and_timings(name: str) -> None:
             spec["timing"][e],
             move_ramp=MOVE_RAMP_S.get(name, 0.0),
             swing_ramp=SWING_RAMP_S.get(name, 0.0),
-            hang_m=HANG_M.get(name, 0.0),
-            hang_effort_weight=HANG_EFFORT_WEIGHT.get(name, 0.0),
-            release_ramp=RELEASE_RAMP_S.get(name, 0.0),
-            moving_arm_spring=MOVING_ARM_SPRING.get(name, {}).get(e, 1.0),
-            hang_arm_spring=HANG_ARM_SPRING.get(name, {}).get(e, 1.0),
-            hang_trunk_spring=HANG_TRUNK_SPRING.get(name, 1.0),
         )
         assert s.timing(e) == want, e
+
+
+@pytest.mark.parametrize("name", list(SPEC))
+def test_builtin_files_carry_no_controller_tuning(name: str) -> None:
+    """A strategy file says what the paper's say (rules, timers, poses, motion style): no key of
+    ``MOVED_TO_CONTROLLER`` appears anywhere in a built-in's text."""
+    doc = tomllib.loads(builtin_text(name))
+    tables = [doc.get("defaults", {}), *doc.get("limb", {}).values()]
+    assert not [k for t in tables for k in t if k in MOVED_TO_CONTROLLER]
+    assert set(LimbTiming.__dataclass_fields__).isdisjoint(MOVED_TO_CONTROLLER)
 
 
 def _swing_delays(name: str) -> dict[str, set[float]]:

@@ -1,4 +1,4 @@
-"""Compliant Holding (issue 13): a holding arm's PD spring is bounded while another effector grips too.
+"""Compliant Holding: a holding arm's PD spring is bounded while another effector grips too.
 
 Truth: MuJoCo's own actuator force. After a control tick, ``mj_forward`` on the unchanged state
 evaluates every actuator as the next physics step will, ``f = clamp(kp (u - L) - kd qdot)``; where it
@@ -15,7 +15,8 @@ import mujoco
 import numpy as np
 
 from _spring_probe import springs
-from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.control.config import PRESETS
 from wallclimb.control.controller import ClimbController
 from wallclimb.control.pd import HOLDING_SPRING_BOUNDS, TWO_GRIP_TRUNK_BOUNDS
 from wallclimb.control.support import SupportGains
@@ -25,8 +26,8 @@ from wallclimb.simulation.simulator import ClimbSimulation
 
 def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
     # Without crosswise's lower bound in Moving (tests/test_moving_arm_spring.py): compliant Holding alone.
-    text = builtin_text("crosswise").replace("moving_arm_spring = 0.5", "moving_arm_spring = 1")
-    sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=4.0))
+    controller = PRESETS["default"].with_values(moving_arm_spring=1.0)
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=4.0, controller=controller))
     c = sim.controller
     assert c.effort_shaping
     bound_seen = free_seen = 0
@@ -51,8 +52,8 @@ def test_holding_arms_springs_are_bounded_only_in_a_closed_loop() -> None:
 def test_the_trunks_spring_is_bounded_while_exactly_two_effectors_grip() -> None:
     # Without crosswise's release ramp, which bounds the trunk from the start of a pair's unloading
     # (tests/test_release_ramp.py): here the rule of exactly two grips alone.
-    text = builtin_text("crosswise").replace("release_ramp = 0.15", "release_ramp = 0")
-    sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=4.0))
+    controller = PRESETS["default"].with_values(release_ramp_s=0.0)
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), duration_s=4.0, controller=controller))
     acts = {sim.model.actuator(n).id: bound for n, bound in TWO_GRIP_TRUNK_BOUNDS.items()}
     bound_seen = free_seen = 0
     for holding, _, spring, slack, clamped in springs(sim, 4.0):

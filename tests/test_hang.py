@@ -1,12 +1,12 @@
-"""A strategy's ``hang_m`` (issue 13): on its hands alone the body hangs nearer the wall.
+"""The controller's ``hang_m`` (``ControllerConfig``): on its hands alone the body hangs nearer the wall.
 
 Truth: MuJoCo's own state. While both hands and no foot grip, half the body weight hangs from each
 hand, and its moment about the shoulder's flexion axis has the lever of the shoulder's distance
 from its grip across the wall (``xanchor`` of the shoulder joint against the grip site, both from
-MuJoCo's kinematics). frog (which no longer sets it) with ``hang_m = 0.1`` must hang with the centre of mass
+MuJoCo's kinematics). frog with ``hang_m = 0.1`` must hang with the centre of mass
 (``subtree_com``) and the shoulders nearer the wall, and so with a shorter lever and a smaller
 shoulder flexion torque (``actuator_force``), than the same strategy with ``hang_m = 0`` (both
-without frog's ``hang_effort_weight``, which trades the posture rows for the joints' effort:
+without the default's ``hang_effort_weight``, which trades the posture rows for the joints' effort:
 ``tests/test_hang_effort.py``).
 """
 
@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
-from wallclimb.errors import StrategyError
+from wallclimb.control.config import PRESETS
+from wallclimb.errors import InvalidParameterError, StrategyError
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -26,9 +27,14 @@ SECONDS = 3.2
 
 def _hanging(hang_m: float, grip_distribution: str = "effort") -> tuple[ClimbSimulation, np.ndarray]:
     """Per control tick on both hands alone: COM x, shoulder-to-grip lever (m), |shoulder flexion torque| (N m)."""
-    text = builtin_text("frog").replace("hang_effort_weight = 1e4", f"hang_m = {hang_m}")  # hang_m alone
+    controller = PRESETS["default"].with_values(hang_m=hang_m, hang_effort_weight=0.0)  # hang_m alone
     sim = ClimbSimulation(
-        SimulationConfig(strategy=parse_strategy(text), duration_s=SECONDS, grip_distribution=grip_distribution)
+        SimulationConfig(
+            strategy=load_strategy("frog"),
+            duration_s=SECONDS,
+            grip_distribution=grip_distribution,
+            controller=controller,
+        )
     )
     m, d, c = sim.model, sim.data, sim.controller
     shoulder = m.joint("right_shoulder").id
@@ -64,6 +70,10 @@ def test_the_least_norm_split_ignores_hang() -> None:
 
 
 def test_hang_is_validated() -> None:
-    with pytest.raises(StrategyError, match=r"hang_m.*allowed: 0 <= hang_m <= 0.3"):
-        parse_strategy(builtin_text("frog").replace("hang_effort_weight = 1e4", "hang_m = -0.1"))
-    assert load_strategy("frog").timing("left_hand").hang_m == 0.0
+    for bad in (-0.1, 0.31, float("nan")):
+        with pytest.raises(InvalidParameterError, match=r"hang_m"):
+            PRESETS["default"].with_values(hang_m=bad)
+    assert PRESETS["default"].hang_m == 0.0 and PRESETS["paper"].hang_m == 0.0
+    # A strategy file no longer carries it: one line naming where it lives now.
+    with pytest.raises(StrategyError, match=r"limb\.left_hand\.hang_m .*ControllerConfig\.hang_m .*--controller"):
+        parse_strategy(builtin_text("frog") + "\n[limb.left_hand]\nhang_m = 0.1\n")

@@ -1,17 +1,18 @@
-"""A strategy's ``hang_effort_weight`` (issue 13): on its hands alone the grip split spares the arms.
+"""The controller's ``hang_effort_weight`` (``ControllerConfig``): on its hands alone the grip split spares the arms.
 
 Truth: MuJoCo's own actuator forces against the model's strength table (``actuator_forcerange``).
 While both hands and no foot grip, two point grips carry the body; the effort solve's posture rows
 (wall distance, start line, torso orientation) then ask the shoulders and wrists for more than
-their strength, and the actuators clamp. With ``hang_effort_weight = 1e4`` the solve weighs the
+their strength, and the actuators clamp. With ``hang_effort_weight = 1e4`` (the default) the solve weighs the
 joints' relative feed-forward torques above those rows, so on frog's first two hangs no shoulder
 flexion actuator reaches its strength (with the weight off they do, tens of ticks each hang), and
-the body still climbs: its centre of mass (``subtree_com``) ends higher than it started.
+the body still climbs: its centre of mass (``subtree_com``) ends higher than it started. The weight
+acts only while a foot swings free and no Moving arm still has most of its stroke to pull: on
+leg-waiting-frog, whose legs let go before they have pushed the body up, it leaves the climb as it is
+with the weight off.
 """
 
 from __future__ import annotations
-
-import re
 
 import numpy as np
 import pytest
@@ -19,21 +20,27 @@ import pytest
 from oracles.grip_forces import grip_forces
 from oracles.support import SupportOracle
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
-from wallclimb.errors import StrategyError
+from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.config import PRESETS
+from wallclimb.control.effort_shaping import HANG_PULL_LIMIT_RAD
+from wallclimb.errors import InvalidParameterError, StrategyError
 from wallclimb.model.climber import GRAVITY_MPS2
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
 SECONDS = 3.2
 """Two of frog's hangs on its hands (0.5 s start delay, both feet swing after the hands' catch)."""
-KEY = "hang_effort_weight = 1e4"
 
 
-def _hangs(weight: str, grip_distribution: str = "effort") -> tuple[ClimbSimulation, dict[str, int], float]:
+def _hangs(weight: float, grip_distribution: str = "effort") -> tuple[ClimbSimulation, dict[str, int], float]:
     """Ticks on both hands alone at which each arm actuator's force was at its strength; height gained (m)."""
-    text = builtin_text("frog").replace(KEY, f"hang_effort_weight = {weight}")
     sim = ClimbSimulation(
-        SimulationConfig(strategy=parse_strategy(text), duration_s=SECONDS, grip_distribution=grip_distribution)
+        SimulationConfig(
+            strategy=load_strategy("frog"),
+            duration_s=SECONDS,
+            grip_distribution=grip_distribution,
+            controller=PRESETS["default"].with_values(hang_effort_weight=weight),
+        )
     )
     m, d, c = sim.model, sim.data, sim.controller
     names = [f"{s}_{j}" for s in ("right", "left") for j in ("shoulder_flex", "wrist_flex")]
@@ -50,9 +57,9 @@ def _hangs(weight: str, grip_distribution: str = "effort") -> tuple[ClimbSimulat
 
 
 def test_frog_hangs_without_its_shoulders_at_their_strength() -> None:
-    sim, spared, gain = _hangs("1e4")
-    assert sim.controller.support.hands_only_effort_weight == pytest.approx(1e4)
-    _, before, gain_before = _hangs("0")
+    sim, spared, gain = _hangs(1e4)
+    assert sim.controller.config.hang_effort_weight == pytest.approx(1e4) == PRESETS["default"].hang_effort_weight
+    _, before, gain_before = _hangs(0.0)
     shoulders = ("right_shoulder_flex", "left_shoulder_flex")
     assert all(before[n] > 20 for n in shoulders), before
     assert all(spared[n] == 0 for n in shoulders), spared
@@ -61,16 +68,66 @@ def test_frog_hangs_without_its_shoulders_at_their_strength() -> None:
 
 
 def test_the_least_norm_split_ignores_the_weight() -> None:
-    sim, _, _ = _hangs("1e4", "least-norm")
+    sim, _, _ = _hangs(1e4, "least-norm")
     assert sim.controller.support.hands_only_effort_weight == 0.0
 
 
 def test_the_weight_is_validated() -> None:
-    for bad in ("-1", "2e6", '"big"'):
-        with pytest.raises(StrategyError, match=r"hang_effort_weight.*allowed: 0 <= hang_effort_weight <= 1e\+06"):
-            parse_strategy(builtin_text("frog").replace(KEY, f"hang_effort_weight = {bad}"))
-    assert load_strategy("frog").timing("right_hand").hang_effort_weight == pytest.approx(1e4)
-    assert load_strategy("crosswise").timing("right_hand").hang_effort_weight == 0.0
+    for bad in (-1.0, 2e6, "big", float("inf")):
+        with pytest.raises(InvalidParameterError, match=r"hang_effort_weight"):
+            PRESETS["default"].with_values(hang_effort_weight=bad)
+    with pytest.raises(StrategyError, match=r"defaults\.hang_effort_weight .*ControllerConfig\.hang_effort_weight"):
+        parse_strategy(builtin_text("frog").replace("[defaults]", "[defaults]\nhang_effort_weight = 1e4"))
+
+
+@pytest.mark.parametrize("name", ["frog", "leg-waiting-frog"])
+def test_the_weight_acts_only_while_a_foot_swings_and_no_arm_pulls_far(name: str) -> None:
+    """Every tick on both hands alone: the support's hang weight is the configuration's exactly while a
+    foot is in Swinging and no hand in Moving is more than a right angle (pose metric) from its
+    holding pose, else 0; the kernel solves with the layout's weight. Both cases occur."""
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy(name), duration_s=4.0))
+    c = sim.controller
+    seen = {True: 0, False: 0}
+    for _ in range(round(4.0 / sim.config.control_dt_s)):
+        assert sim.step_tick()
+        h = c.holding
+        if not (h[:2].all() and not h[2:].any()):
+            continue
+        states = c.states
+        metrics = c.hot.pose_metrics()
+        on = any(s == EndEffectorState.SWINGING for s in states[2:]) and all(
+            metrics[2 * i + 1] <= HANG_PULL_LIMIT_RAD for i in (0, 1) if states[i] == EndEffectorState.MOVING
+        )
+        weight = c.support.hands_only_effort_weight
+        if on != (weight > 0):
+            continue  # the rule is evaluated at state changes; the metric moves in between
+        seen[on] += 1
+        assert weight == (1e4 if on else 0.0)
+        assert c.hot._h.effort_weight == c.support.layout(c.holding_key).effort_weight
+    assert seen[True] > 20 and seen[False] > 20, seen
+
+
+def test_leg_waiting_frog_climbs_with_the_weight_as_without() -> None:
+    """leg-waiting-frog's legs let go before they have pushed the body up (they wait 0.8 s in Holding):
+    its arms then pull the body far, and the weight waits. Over 12 s it climbs at least 95 % as high
+    (MuJoCo's centre of mass) as with the weight off; frog keeps the weight on its hangs (above)."""
+
+    def gain(weight: float) -> float:
+        sim = ClimbSimulation(
+            SimulationConfig(
+                strategy=load_strategy("leg-waiting-frog"),
+                duration_s=12.0,
+                controller=PRESETS["default"].with_values(hang_effort_weight=weight),
+            )
+        )
+        z0 = float(sim.data.subtree_com[0][2])
+        while sim.advance():
+            pass
+        return float(sim.data.subtree_com[0][2]) - z0
+
+    with_weight, without = gain(1e4), gain(0.0)
+    assert without > 1.0, without
+    assert with_weight >= 0.95 * without, (with_weight, without)
 
 
 def test_the_hot_path_solves_the_hang_like_its_python_reference() -> None:
@@ -87,6 +144,8 @@ def test_the_hot_path_solves_the_hang_like_its_python_reference() -> None:
         h = c.holding
         if not (h[:2].all() and not h[2:].any()) or round(d.time / sim.config.control_dt_s) % 40:
             continue
+        if c.support.hands_only_effort_weight != 1e4:
+            continue  # a foot on the wall, or an arm pulling far: the weight waits
         c_out, py_out = _compare(sim)
         for key in ("ff", "grip"):
             np.testing.assert_allclose(c_out[key], py_out[key], rtol=1e-6, atol=1e-6, err_msg=key)
@@ -101,16 +160,16 @@ def test_the_hot_path_solves_the_hang_like_its_python_reference() -> None:
     assert compared == 5
 
 
-def _async_frog_hang(weight: str) -> tuple[float, dict[str, int]]:
-    """async-frog's first 2 s (its one long hang on both hands, from the left foot's release at 1.51 s):
-    the hands' largest grip force (MuJoCo's constraint force, body weights) and, per arm actuator, the
-    ticks on both hands alone at which its force was at its strength."""
-    text = builtin_text("async-frog").replace("hang_effort_weight = 1e3", f"hang_effort_weight = {weight}")
-    # The weight alone (control change 8), without the arms' lower bounds in Moving (change 10,
-    # tests/test_moving_arm_spring.py).
-    text = re.sub(r"(moving|hang)_arm_spring = [0-9.]+", r"\1_arm_spring = 1", text)
+def _async_frog_hang(weight: float) -> tuple[float, dict[str, int]]:
+    """async-frog's first 2 s (its one long hang on both hands, from the left foot's release at 1.51 s)
+    with the default controller's weight set to ``weight``: the hands' largest grip force (MuJoCo's
+    constraint force, body weights) and, per arm actuator, the ticks on both hands alone at which its
+    force was at its strength."""
+    controller = PRESETS["default"].with_values(hang_effort_weight=weight)
     seconds = 2.0
-    sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=seconds))
+    sim = ClimbSimulation(
+        SimulationConfig(strategy=load_strategy("async-frog"), duration_s=seconds, controller=controller)
+    )
     m, d, c = sim.model, sim.data, sim.controller
     names = [f"{s}_{j}" for s in ("right", "left") for j in ("shoulder_flex", "wrist_flex")]
     acts = np.array([m.actuator(n).id for n in names])
@@ -131,15 +190,15 @@ def _async_frog_hang(weight: str) -> tuple[float, dict[str, int]]:
     return peak, dict(zip(names, at_limit.tolist(), strict=True))
 
 
-def test_async_frogs_weight_lowers_its_hand_peak_and_spares_the_left_arm() -> None:
-    """async-frog's 1e3 (control change 8): on its first hang the right hand's grip force peaks lower
-    than with frog's 1e4 (the split asks less pull toward the wall), and the left arm, at its strength
-    tens of ticks with the weight off, stays within it."""
-    assert load_strategy("async-frog").timing("right_hand").hang_effort_weight == pytest.approx(1e3)
-    peak, spared = _async_frog_hang("1e3")
-    peak_1e4, _ = _async_frog_hang("1e4")
-    _, before = _async_frog_hang("0")
-    left = ("left_shoulder_flex", "left_wrist_flex")
-    assert all(before[n] > 20 for n in left), before
-    assert all(spared[n] == 0 for n in left), spared
-    assert peak < peak_1e4 - 0.1, (peak, peak_1e4)
+def test_async_frogs_hang_spares_both_arms_with_the_weight() -> None:
+    """The default controller on async-frog's first hang: with the weight (and the arms' bounds in
+    Moving), the right arm never reaches its strength and the left arm's ticks at its strength fall
+    to at most a tenth of those with the weight off (tens of ticks per actuator there), within the
+    hand's grip goal (1.2 body weights, docs/effort.md)."""
+    peak, spared = _async_frog_hang(PRESETS["default"].hang_effort_weight)
+    _, before = _async_frog_hang(0.0)
+    right, left = ("right_shoulder_flex", "right_wrist_flex"), ("left_shoulder_flex", "left_wrist_flex")
+    assert before["right_shoulder_flex"] > 5 and all(before[n] > 20 for n in left), before
+    assert all(spared[n] == 0 for n in right), spared
+    assert sum(spared[n] for n in left) <= 0.1 * sum(before[n] for n in left), (spared, before)
+    assert peak <= 1.2, peak

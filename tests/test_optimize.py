@@ -25,10 +25,10 @@ from PIL import Image
 from _outputs_helpers import ok, summary, wallclimb
 from wallclimb.climbing.loader import load_strategy, read_strategy_file
 from wallclimb.climbing.poses import resolve_poses
-from wallclimb.model.skeleton import EFFECTORS
-from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.climbing.strategy import MOVED_TO_CONTROLLER
 from wallclimb.control.config import PRESETS, dump_controller, load_controller, parse_controller
+from wallclimb.model.skeleton import EFFECTORS
+from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.optimize.params import CONTROLLER_RANGES, ParameterSpace
 
 WALL_CLOCK = ("wall_time_s", "real_time_factor")
