@@ -1,12 +1,12 @@
-"""A strategy's ``release_ramp`` (issue 13): the load leaves a grip before the grip lets go.
+"""The controller's ``release_ramp_s`` (``ControllerConfig``): the load leaves a grip before the grip lets go.
 
 Truth: MuJoCo's own constraint forces. The force each grip's ``connect`` equalities put on its
 effector is ``efc_force`` of their rows (:class:`~wallclimb.control.grip_load.GripLoad`, checked
 against Newton's law in ``tests/test_grip_forces.py``). crosswise lets its left hand and right foot
-go 0.5 s after the start; with ``release_ramp = 0.15`` the real force on those two grips in the
-last tick before the release must be well under what it is with ``release_ramp = 0``, and the
+go 0.5 s after the start; with ``release_ramp_s = 0.15`` (the default) the real force on those two grips in the
+last tick before the release must be well under what it is with ``release_ramp_s = 0``, and the
 grip that stays (the right hand) must not take a jump of load at the release tick. With the
-least-norm split (route mode's controller) the key must change nothing at all.
+least-norm split (route mode's controller) the value must change nothing at all.
 """
 
 from __future__ import annotations
@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
+from wallclimb.control.config import PRESETS
 from wallclimb.control.grip_load import GripLoad
 from wallclimb.control.pd import TWO_GRIP_TRUNK_BOUNDS
-from wallclimb.errors import StrategyError
+from wallclimb.errors import InvalidParameterError, StrategyError
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
@@ -27,9 +28,13 @@ SECONDS = 0.6
 
 def _run(release_ramp_s: float, grip_distribution: str = "effort") -> tuple[np.ndarray, np.ndarray]:
     """Per control tick: who holds (4 bools) and the real grip force on each effector (body weights)."""
-    text = builtin_text("crosswise").replace("release_ramp = 0.15", f"release_ramp = {release_ramp_s}")
     sim = ClimbSimulation(
-        SimulationConfig(strategy=parse_strategy(text), duration_s=SECONDS, grip_distribution=grip_distribution)
+        SimulationConfig(
+            strategy=load_strategy("crosswise"),
+            duration_s=SECONDS,
+            grip_distribution=grip_distribution,
+            controller=PRESETS["default"].with_values(release_ramp_s=release_ramp_s),
+        )
     )
     c, d = sim.controller, sim.data
     load = GripLoad(c.climber)
@@ -74,10 +79,12 @@ def test_the_least_norm_split_ignores_the_release_ramp() -> None:
 
 
 def test_release_ramp_is_a_validated_timing() -> None:
-    assert load_strategy("crosswise").timing("left_foot").release_ramp == pytest.approx(0.15)
-    assert load_strategy("frog").timing("left_foot").release_ramp == 0.0
-    with pytest.raises(StrategyError, match=r"release_ramp.*out of range"):
-        parse_strategy(builtin_text("crosswise").replace("release_ramp = 0.15", "release_ramp = -0.1"))
+    assert PRESETS["default"].release_ramp_s == pytest.approx(0.15)
+    for bad in (-0.1, 2.5, float("nan")):
+        with pytest.raises(InvalidParameterError, match=r"release_ramp_s"):
+            PRESETS["default"].with_values(release_ramp_s=bad)
+    with pytest.raises(StrategyError, match=r"defaults\.release_ramp .*ControllerConfig\.release_ramp_s"):
+        parse_strategy(builtin_text("crosswise").replace("[defaults]", "[defaults]\nrelease_ramp = 0.15"))
 
 
 def test_the_trunk_is_compliant_from_the_start_of_the_unloading() -> None:
@@ -90,8 +97,10 @@ def test_the_trunk_is_compliant_from_the_start_of_the_unloading() -> None:
     seconds = 2.0
 
     def worst_before_second_release(release_ramp_s: float) -> float:
-        text = builtin_text("crosswise").replace("release_ramp = 0.15", f"release_ramp = {release_ramp_s}")
-        sim = ClimbSimulation(SimulationConfig(strategy=parse_strategy(text), duration_s=seconds))
+        controller = PRESETS["default"].with_values(release_ramp_s=release_ramp_s)
+        sim = ClimbSimulation(
+            SimulationConfig(strategy=load_strategy("crosswise"), duration_s=seconds, controller=controller)
+        )
         acts = [sim.model.actuator(n).id for n in TWO_GRIP_TRUNK_BOUNDS]
         rows = [
             (h, np.where(clamped[acts], 0.0, np.abs(spring[acts]) - slack[acts]))
