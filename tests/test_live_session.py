@@ -20,6 +20,7 @@ import pytest
 
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.config import PRESETS
 from wallclimb.control.controller import ClimbController
 from wallclimb.errors import WallclimbError
 from wallclimb.outputs.report import plot_run
@@ -337,22 +338,25 @@ def test_the_desktop_viewer_draws_a_disc_on_the_face_at_each_target_hold(tmp_pat
             np.testing.assert_allclose(geom.mat[:, 2], -normal, atol=1e-9)  # its axis across the face
 
 
-def test_hang_edits_act_at_once_like_a_strategy_file(tmp_path: Path) -> None:
-    """A hand's ``hang_effort_weight`` and ``hang_m`` shape the whole body's support while only the hands
-    grip, not one limb's next state: edited at the start of a frog climb, the climb is bit for bit the
-    one of a strategy file with those values, and unlike the built-in's."""
+def test_the_sessions_controller_is_its_configs_like_a_batch_run(tmp_path: Path) -> None:
+    """The controller's tuning is the session's ``SimulationConfig.controller``: a frog climb with the
+    hang weight off and ``hang_m`` 0.15 is bit for bit the batch run of the same configuration, and
+    unlike the default controller's; a moved key is no timing to edit (one line naming where it lives)."""
     ticks = 1500  # 3 s: frog's first hang on its hands alone is at about 1.3-2 s
-    with _session(tmp_path, "frog") as s:
-        for hand in ("right_hand", "left_hand"):
-            s.set_timing(hand, "hang_effort_weight", 0.0)
-            s.set_timing(hand, "hang_m", 0.15)
+    controller = PRESETS["default"].with_values(hang_effort_weight=0.0, hang_m=0.15)
+    config = SimulationConfig(strategy=load_strategy("frog"), duration_s=3600.0, controller=controller)
+    with LiveSession(config, strategies_dir=tmp_path / "strategies", out_dir=tmp_path / "runs", plot=plot_run) as s:
+        for key in ("hang_m", "hang_effort_weight"):
+            with pytest.raises(WallclimbError, match=rf"{key}.*ControllerConfig\.{key}"):
+                s.set_timing("right_hand", key, 0.1)
         assert s.tick(ticks) == ticks
         live_qpos = s.data.qpos.copy()
-        edited = s.strategy
-    dt = SimulationConfig(strategy=edited).control_dt_s
-    from_file = ClimbSimulation(SimulationConfig(strategy=edited, duration_s=ticks * dt))
-    from_file.run()
-    assert from_file.data.qpos.tobytes() == live_qpos.tobytes()
+    dt = config.control_dt_s
+    batch = ClimbSimulation(
+        SimulationConfig(strategy=load_strategy("frog"), duration_s=ticks * dt, controller=controller)
+    )
+    batch.run()
+    assert batch.data.qpos.tobytes() == live_qpos.tobytes()
     plain = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=ticks * dt))
     plain.run()
     assert not np.array_equal(plain.data.qpos, live_qpos)

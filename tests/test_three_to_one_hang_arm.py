@@ -3,7 +3,8 @@
 The default controller's ``hang_arm_spring`` bounds the right arm's springs while the body hangs on
 both hands alone with the right hand in Moving, if it entered Moving while another grip held its
 captured pose (Fixed): then it pulls the body against a limb held still (the left hand has just
-caught; the right one carries the hang). The test tracks that entry from the states itself. Truth: MuJoCo's own actuator force after each tick (``mj_forward`` on
+caught; the right one carries the hang). The test tracks that entry from the states itself.
+Truth: MuJoCo's own actuator force after each tick (``mj_forward`` on
 the unchanged state, the decoding and one-step tolerance of ``tests/test_moving_arm_spring.py``) and
 its strength (``actuator_forcerange``): the springs stay within the bound and reach it, and the right
 shoulder's abduction, the joint at its limit longest in this strategy, is at its strength on fewer

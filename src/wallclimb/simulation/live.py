@@ -157,8 +157,8 @@ class LiveSession(LivePhysics):
     def set_timing(self, effector: str, key: str, value: float | None) -> Future[None]:
         """Edit one timing of one effector; it takes effect at that limb's next state change.
 
-        A hand's ``hang_m`` and ``hang_effort_weight`` (the body's support while only the hands
-        grip) take effect at once.
+        The controller's tuning (``release_ramp_s``, the spring bounds, the hang settings) is not a
+        timing: it is the session's ``SimulationConfig.controller``, one value for every limb.
         """
         with self._edit_lock:
             timing = self.editor.timing_edit(effector, key, value)

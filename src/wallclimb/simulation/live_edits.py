@@ -19,7 +19,14 @@ from typing import Any
 
 from wallclimb.climbing.loader import builtin_names, load_strategy
 from wallclimb.climbing.poses import POSE_GROUPS, POSE_KINDS, chain_keys, resolve_poses
-from wallclimb.climbing.strategy import MAX_TIMING_S, TIMING_KEYS, LimbTiming, Strategy
+from wallclimb.climbing.strategy import (
+    MAX_TIMING_S,
+    MOVED_TO_CONTROLLER,
+    TIMING_KEYS,
+    LimbTiming,
+    Strategy,
+    moved_key_message,
+)
 from wallclimb.climbing.writer import dump_strategy
 from wallclimb.errors import InvalidParameterError, StrategyError
 from wallclimb.model.skeleton import EFFECTORS, HINGES
@@ -57,6 +64,8 @@ class StrategyEditor:
         """
         if effector not in EFFECTORS:
             raise StrategyError(f"limb.{effector}: unknown effector; allowed: {', '.join(EFFECTORS)}")
+        if key in MOVED_TO_CONTROLLER:
+            raise StrategyError(moved_key_message(f"limb.{effector}.{key}", key))
         if key not in TIMING_KEYS:
             raise StrategyError(f"limb.{effector}.{key}: unknown key; allowed: {', '.join(TIMING_KEYS)}")
         if value is None and key != "move_after":
