@@ -137,16 +137,39 @@ def test_routes_are_checked_against_the_wall_and_for_printable_names(
     _refused(capsys, tmp_path, ["run", *args, "--no-video", "--duration", "0.1"], *parts)
 
 
-@pytest.mark.parametrize("key", ["moving_arm_spring", "hang_arm_spring", "hang_trunk_spring", "hang_m"])
-def test_hand_only_keys_under_a_foot_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str], key: str) -> None:
-    path = tmp_path / "s.toml"
-    path.write_text(
-        f'name = "s"\n[limb.left_foot]\n{key} = 0.1\n[[rule]]\nwhen = ["start"]\nthen = ["left_hand:swing"]\n',
-        encoding="utf-8",
-    )
-    _refused(
-        capsys, tmp_path, ["run", "--strategy", str(path)], f"limb.left_foot.{key} (line 3): applies to the hands only"
-    )
+@pytest.mark.parametrize("key", ["moving_arm_spring", "hang_arm_spring", "hang_trunk_spring", "hang_m", "release_ramp"])
+def test_controller_keys_in_a_strategy_file_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], key: str
+) -> None:
+    """Controller tuning in a strategy file (under a foot or a hand): one line saying where it lives now."""
+    for effector in ("left_foot", "right_hand"):
+        path = tmp_path / "s.toml"
+        path.write_text(
+            f'name = "s"\n[limb.{effector}]\n{key} = 0.1\n[[rule]]\nwhen = ["start"]\nthen = ["left_hand:swing"]\n',
+            encoding="utf-8",
+        )
+        _refused(
+            capsys,
+            tmp_path,
+            ["run", "--strategy", str(path)],
+            f"limb.{effector}.{key} (line 3): controller tuning, no longer a strategy key",
+            "--controller",
+        )
+
+
+def test_a_bad_controller_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--controller FILE``: an unknown key, a value out of range, a missing file: one line each."""
+    path = tmp_path / "c.toml"
+    for content, part in (
+        ("hang_arm_sprin = 0.3\n", "unknown key 'hang_arm_sprin' (did you mean 'hang_arm_spring'?)"),
+        ("hang_arm_spring = 1.5\n", "hang_arm_spring=1.5 must lie in (0, 1]"),
+        ('preset = "fast"\n', "preset = 'fast'; allowed: 'default', 'paper'"),
+        ("ramps = 1\n", "ramps = 1 must be true or false"),
+    ):
+        path.write_text(content, encoding="utf-8")
+        _refused(capsys, tmp_path, ["run", "--controller", str(path)], f"controller file {path}: {part}")
+    _refused(capsys, tmp_path, ["run", "--controller", str(tmp_path / "none.toml")], "no such preset or file")
+    _refused(capsys, tmp_path, ["run", "--controller", "fast"], "controller 'fast': unknown; allowed: default, paper")
 
 
 def test_a_signal_inside_one_long_control_period_stops_the_run(tmp_path: Path) -> None:

@@ -85,8 +85,6 @@ def test_python_api_strategy_equals_its_toml_file() -> None:
             reach_tolerance=0.2,
             move_ramp=0.8,
             swing_ramp=0.4,
-            release_ramp=0.15,
-            moving_arm_spring=0.5,
         ),
         rules=(
             Rule(when=("start",), delay=0.5, then=("left_hand:swing", "right_foot:swing")),

@@ -167,22 +167,22 @@ CASES: list[tuple[str, str, tuple[str, ...]]] = [
     (
         "release-ramp-negative",
         OK + "[limb.left_hand]\nrelease_ramp = -0.1\n",
-        ("limb.left_hand.release_ramp (line 6): -0.1 is out of range",),
+        ("limb.left_hand.release_ramp (line 6): controller tuning", "ControllerConfig.release_ramp_s", "--controller"),
     ),
     (
         "hang-too-far",
         OK + "[defaults]\nhang_m = 0.5\n",
-        ("defaults.hang_m (line 6): must be a distance in metres, got 0.5", "allowed: 0 <= hang_m <= 0.3"),
+        ("defaults.hang_m (line 6): controller tuning, no longer a strategy key", "ControllerConfig.hang_m"),
     ),
     (
         "hang-string",
         OK + '[limb.right_hand]\nhang_m = "0.1"\n',
-        ("limb.right_hand.hang_m (line 6): must be a distance in metres",),
+        ("limb.right_hand.hang_m (line 6): controller tuning", "remove it from the strategy file"),
     ),
     (
         "hang-effort-negative",
         OK + "[limb.left_hand]\nhang_effort_weight = -1\n",
-        ("limb.left_hand.hang_effort_weight (line 6): must be a weight", "allowed: 0 <= hang_effort_weight <= 1e+06"),
+        ("limb.left_hand.hang_effort_weight (line 6): controller tuning", "ControllerConfig.hang_effort_weight"),
     ),
     (
         "reach-negative",

@@ -39,14 +39,6 @@ from wallclimb.errors import StrategyError
 from wallclimb.model.skeleton import EFFECTORS
 
 TOP_LEVEL_KEYS: tuple[str, ...] = ("name", "description", "defaults", "limb", "rule", "pose")
-HAND_ONLY_KEYS: tuple[str, ...] = (
-    "moving_arm_spring",
-    "hang_arm_spring",
-    "hang_trunk_spring",
-    "hang_m",
-    "hang_effort_weight",
-)
-"""Timing keys the controller reads from the hands alone (:class:`~wallclimb.climbing.strategy.LimbTiming`)."""
 RULE_KEYS: tuple[str, ...] = ("when", "delay", "then")
 MAX_FILE_BYTES = 1_000_000
 
@@ -216,14 +208,6 @@ def strategy_from_table(doc: Mapping[str, Any]) -> Strategy:
                 f"{path}: unknown effector{suggest(effector, EFFECTORS)}; allowed: {', '.join(EFFECTORS)}"
             )
         limbs[effector] = dict(_table(overrides, path, f"a [{path}] table of {timing_keys}"))
-        if effector.endswith("foot"):
-            foot_keys = ", ".join(k for k in timing_keys.split(", ") if k not in HAND_ONLY_KEYS)
-            for key in limbs[effector]:
-                if key in HAND_ONLY_KEYS:
-                    raise StrategyError(
-                        f"{path}.{key_repr(key)}: applies to the hands only and would be ignored on a foot; "
-                        f"allowed under a foot: {foot_keys}"
-                    )
     rules_raw = doc.get("rule")
     if rules_raw is None:
         raise StrategyError(f"rule: missing; a strategy needs at least one [[rule]]{_misplaced(doc, 'rule')}")

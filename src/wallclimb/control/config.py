@@ -209,7 +209,7 @@ def parse_controller(text: str, source: str = "<string>") -> ControllerConfig:
     try:
         return replace(PRESETS[preset], **values)
     except InvalidParameterError as exc:
-        raise InvalidParameterError(f"controller file {source}: {exc}") from None
+        raise InvalidParameterError(f"controller file {source}: {str(exc).removeprefix('controller ')}") from None
 
 
 def dump_controller(config: ControllerConfig) -> str:
