@@ -1,6 +1,7 @@
 """Markdown: an optimised strategy against its built-in start over 60 s (``docs/results.md``'s second part).
 
-Runs the built-in and ``DIR/best.toml`` for ``--duration`` seconds (the same code as
+Runs the built-in (with the search's start controller) and ``DIR/best.toml`` with ``DIR/controller.toml``
+(where the search wrote one) for ``--duration`` seconds (the same code as
 ``wallclimb run --no-video``) on the default 10 m wall and on a 40 m wall (where nothing tops out),
 and prints climb rate, height, falls, torque saturation and grip forces side by side::
 
@@ -22,8 +23,10 @@ from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
 
-def run(source: str, duration: float, wall_m: float) -> dict[str, Any]:
-    config = SimulationConfig(strategy=load_strategy(source), duration_s=duration, wall=WallSpec(height_m=wall_m))
+def run(source: str, duration: float, wall_m: float, controller: str = "default") -> dict[str, Any]:
+    config = SimulationConfig(
+        strategy=load_strategy(source), duration_s=duration, wall=WallSpec(height_m=wall_m), controller=controller
+    )
     return ClimbSimulation(config, strategy_source=source).run()
 
 
@@ -51,9 +54,14 @@ def main() -> None:
           "| peak hand grip (body weights) |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     rates: dict[tuple[str, float], float] = {}
-    for label, source in ((f"{base} (built-in)", base), ("best.toml", str(args.opt / "best.toml"))):
+    start_controller = st.get("controller", "default")
+    best_controller = (
+        str(args.opt / "controller.toml") if (args.opt / "controller.toml").is_file() else start_controller
+    )
+    runs = ((f"{base} (built-in)", base, start_controller), ("best.toml", str(args.opt / "best.toml"), best_controller))
+    for label, source, controller in runs:
         for wall in (10.0, 40.0):
-            s = run(source, args.duration, wall)
+            s = run(source, args.duration, wall, controller)
             rates[(label, wall)] = s["climb_rate_mps"]
             sat = s["torque_saturated_fraction"]
             worst = max(sat, key=sat.get)
