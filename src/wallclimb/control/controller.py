@@ -35,7 +35,7 @@ One control tick (at the simulation's control period):
    the holding arms are bounded (``control/pd.py`` ``HOLDING_SPRING_BOUNDS``), and while exactly
    two grip, the trunk's (``TWO_GRIP_TRUNK_BOUNDS``; :mod:`wallclimb.control.effort_shaping`);
 4. sum the feed-forward torques: gravity compensation of every DOF, the grips' support of the
-   body (with the strategy's ``release_ramp`` > 0, a grip whose release a rule has announced is
+   body (with the configuration's ``release_ramp_s`` > 0, a grip whose release a rule has announced is
    unloaded first, also in ``effort_shaping``), and the touch-wall Jacobian-transpose torques of
    Reached / Gave-Up effectors;
 5. write the actuators' controls. PD itself then runs inside every physics step.
@@ -107,8 +107,8 @@ class ClimbController:
         :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_DAMPING_BOUNDS`; ``{}``: none) and the strategy's
         ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
         split (route mode, whose constants were tuned on the paper's springs and step).
-        Effort shaping also turns on the strategy's ``hang_m`` and ``release_ramp``
-        (:class:`~wallclimb.control.effort_shaping.EffortShaping`).
+        Effort shaping also turns on the configuration's release ramp, arm and trunk bounds and hang
+        settings (:class:`~wallclimb.control.effort_shaping.EffortShaping`).
         """
         self.climber = climber
         self.data = data

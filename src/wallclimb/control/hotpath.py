@@ -224,7 +224,7 @@ class HotPath:
         """Per-effector magnitude caps (N) of this tick's effort solve, read by the C code every tick.
 
         :meth:`set_grips` resets them to the grip layout's human caps; a controller may lower one in
-        place for a tick (``release_ramp``: unloading a grip before it lets go).
+        place for a tick (the release ramp: unloading a grip before it lets go).
         """
         return self._caps
 

@@ -138,7 +138,8 @@ class GripSupport:
         """:math:`y^*`: the vertical line the centre of mass is kept over."""
         self.hands_only_effort_weight = 0.0
         """The effort weight :math:`\\alpha` while both hands and no foot grip (0: ``two_grip_effort_weight``;
-        a strategy's ``hang_effort_weight``, set by the controller; call :meth:`invalidate` after a change)."""
+        the controller configuration's ``hang_effort_weight`` while its effort shaping says so; call
+        :meth:`invalidate` after a change)."""
         self._hands_only = tuple(e.name.endswith("hand") for e in climber.effectors)
         leg = np.array([e.name.endswith("foot") for e in climber.effectors])
         # Gripping points per effector: (world grip site, body, weight); a foot's weight is split over
