@@ -19,6 +19,9 @@ Running a climb
   bit-identical runs).
 * :class:`ClimbSimulation`: one run of a config, stepped tick by tick or run to the end.
 * :class:`BodyDimensions`: the climber's height and mass; every length, mass and gain follows.
+* :class:`ControllerConfig`: how the controller computes its torques, one configuration for every
+  strategy; presets ``"default"`` (effort-shaped) and ``"paper"`` (the paper's laws), or a
+  controller file, as ``SimulationConfig(controller=...)`` takes (docs/effort.md).
 
 Strategies (docs/strategies.md)
 
@@ -64,6 +67,7 @@ if TYPE_CHECKING:
     from wallclimb.climbing.loader import load_strategy
     from wallclimb.climbing.strategy import LimbTiming, Rule, Strategy
     from wallclimb.climbing.writer import dump_strategy
+    from wallclimb.control.config import ControllerConfig
     from wallclimb.errors import WallclimbError
     from wallclimb.model.anthropometry import BodyDimensions
     from wallclimb.outputs.export import ExportOptions, export_trajectory
@@ -75,6 +79,7 @@ if TYPE_CHECKING:
 _LAZY: dict[str, str] = {
     "BodyDimensions": "wallclimb.model.anthropometry",
     "ClimbSimulation": "wallclimb.simulation.simulator",
+    "ControllerConfig": "wallclimb.control.config",
     "ExportOptions": "wallclimb.outputs.export",
     "LimbTiming": "wallclimb.climbing.strategy",
     "Route": "wallclimb.routes.route",
@@ -92,6 +97,7 @@ _LAZY: dict[str, str] = {
 __all__ = [
     "BodyDimensions",
     "ClimbSimulation",
+    "ControllerConfig",
     "ExportOptions",
     "LimbTiming",
     "Route",
