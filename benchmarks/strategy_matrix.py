@@ -94,7 +94,7 @@ def _rate(s: dict[str, Any], base: dict[str, Any] | None) -> str:
 
 
 FLOORS = {
-    "three-to-one": "hangs on its right hand alone by its definition (the other three limbs swing "
+    "three-to-one": "it hangs on its right hand alone by its definition (the other three limbs swing "
     "together): one body weight on the paper's point grip, 0.27-0.34 m in front of the shoulder, asks "
     "about twice the shoulder's flexion strength by statics (within strength only for a shoulder at "
     "most 0.13-0.16 m from the wall), so the right shoulder is at its limit for a sixth of the run and "
@@ -124,7 +124,7 @@ def _print_floors(out: Any, jobs: list[tuple[str, float, float, float, str]], re
             f"0.5 s {_grip(s, 'peak_grip_force_0p5s_bw', 'hand'):.2f} bw"
             for h, s in rows
         )
-        print(f"* **{name}** {why}. Measured: {figures}.", file=out)
+        print(f"* **{name}**: {why}. Measured: {figures}.", file=out)
 
 
 def _wpp(s: dict[str, Any]) -> str:
