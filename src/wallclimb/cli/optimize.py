@@ -74,10 +74,10 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--params",
-        default="delays,timings,poses,controller",
+        default="delays,timings,poses",
         metavar="GROUPS",
         help="what to optimise: comma-separated delays, timings, poses (the strategy's), controller (the "
-        "controller's effort-shaping fields, written to controller.toml; default: all four)",
+        "controller's effort-shaping fields, written to controller.toml; default: delays,timings,poses)",
     )
     p.add_argument(
         "--popsize",

@@ -29,7 +29,7 @@ from wallclimb.climbing.writer import dump_strategy
 from wallclimb.control.config import controller_config, dump_controller
 from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
-from wallclimb.optimize.params import PARAM_GROUPS, ParameterSpace
+from wallclimb.optimize.params import DEFAULT_GROUPS, ParameterSpace
 from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, require
 
 DEFAULT_POPSIZE = 8
@@ -53,7 +53,7 @@ class OptimizeSettings:
     budget: int = 200
     """Evaluations in all, the start strategy's included."""
     duration_s: float = 30.0
-    groups: tuple[str, ...] = PARAM_GROUPS
+    groups: tuple[str, ...] = DEFAULT_GROUPS
     seed: int = 1
     sigma0: float = DEFAULT_SIGMA0
     popsize: int | None = DEFAULT_POPSIZE
