@@ -115,6 +115,7 @@ def test_run_takes_a_controller_file_like_the_api(tmp_path: Path) -> None:
     ok("run", "--strategy", "frog", "--controller", path, "--duration", 2, "--out", tmp_path / "r", "--no-video")
     s = summary(tmp_path / "r")
     assert s["controller_config"] == json.loads(json.dumps(c.__dict__))
+    assert s["controller"] == "default"  # the preset the file changes
     api = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=2.0, controller=c)).run()
     assert s["height_gain_m"] == api["height_gain_m"]
     plain = ClimbSimulation(SimulationConfig(strategy=load_strategy("frog"), duration_s=2.0)).run()

@@ -11,6 +11,7 @@ when ``summary.json`` gains a figure without one.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -32,6 +33,7 @@ from _independent import (
 )
 from conftest import LOW_WALL_M, LOW_WALL_MARGIN_M
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.config import PRESETS
 from wallclimb.model.skeleton import EFFECTORS, HINGES
 
 PINNED = {
@@ -72,6 +74,9 @@ PINNED = {
     "peak_grip_force_0p5s_bw": "test_grip_forces_bound_what_the_recorded_holds_must_carry",
     "route": "test_free_wall_mode_figures (and tests/test_route_mode.py on routes)",
     "wall_angle_deg": "test_free_wall_mode_figures (and tests/test_route_mode.py on tilted walls)",
+    "controller": "test_configuration_echoes",
+    "controller_config": "test_configuration_echoes (and tests/test_controller_config.py: a controller "
+    "file's run, field by field, against the file it was given)",
     "grip_distribution": "test_free_wall_mode_figures (and tests/test_grip_distribution_option.py: the other split "
     "changes the climb)",
 }
@@ -97,6 +102,7 @@ def test_configuration_echoes(climb_run: RecordedRun) -> None:
     """The configuration figures, checked against the scene MuJoCo compiled from the file."""
     s, m, cfg = climb_run.summary, climb_run.model, climb_run.config
     assert s["strategy"] == "crosswise" == climb_run.traj.strategy
+    assert s["controller"] == "default" and s["controller_config"] == dataclasses.asdict(PRESETS["default"])
     assert s["requested_duration_s"] == 4.0
     assert s["timestep_s"] == m.opt.timestep == 2e-3
     # 1 kHz asked, one tick per 2 ms step at most: 500 Hz, and the 100 Hz rows are 2 ticks apart.
