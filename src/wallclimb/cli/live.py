@@ -9,6 +9,7 @@ from typing import Any
 from wallclimb.cli.options import (
     add_body_options,
     add_climb_wall_height_option,
+    add_controller_option,
     add_grip_distribution_option,
     add_grip_limits_option,
     add_route_options,
@@ -34,6 +35,7 @@ def add_live_options(p: argparse.ArgumentParser) -> None:
     add_climb_wall_height_option(p)
     add_grip_limits_option(p)
     add_grip_distribution_option(p)
+    add_controller_option(p)
     p.add_argument(
         "--timestep",
         type=timestep_type,
@@ -84,6 +86,7 @@ def session_from(args: argparse.Namespace) -> Any:
         wall_angle_deg=args.wall_angle_deg,
         grip_limits=args.grip_limits,
         grip_distribution=args.grip_distribution,
+        controller=args.controller,
     )
     return LiveSession(
         config, strategy_source=str(args.strategy), strategies_dir=args.strategies_dir, out_dir=args.out, plot=plot_run

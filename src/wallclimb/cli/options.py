@@ -64,7 +64,7 @@ def add_body_options(p: argparse.ArgumentParser) -> None:
 
 
 def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) -> None:
-    """``--duration``, ``--timestep`` and the body options."""
+    """``--duration``, ``--timestep``, the body options and ``--controller``."""
     p.add_argument(
         "--duration",
         type=duration_type,
@@ -81,6 +81,7 @@ def add_sim_options(p: argparse.ArgumentParser, default_duration: float = 60.0) 
         "the paper's is 1e-4); at most 1e9 steps in --duration",
     )
     add_body_options(p)
+    add_controller_option(p)
 
 
 def add_route_options(p: argparse.ArgumentParser) -> None:
@@ -120,6 +121,32 @@ def add_grip_distribution_option(p: argparse.ArgumentParser) -> None:
         help="how the holding grips share the body's load: effort (least joint torque for the strength, with "
         "compliant Holding and the strategy's swing ramps) or least-norm (the weighted least-norm split, the "
         "paper's springs and step); default effort on the free wall, least-norm on a route (docs/effort.md)",
+    )
+
+
+def controller_type(text: str) -> str:
+    """``--controller``: a preset name or a controller file, checked now (the value is passed on as given)."""
+    from wallclimb.control.config import controller_config
+    from wallclimb.errors import InvalidParameterError
+
+    try:
+        controller_config(text)
+    except InvalidParameterError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
+
+
+def add_controller_option(p: argparse.ArgumentParser) -> None:
+    """``--controller``: a preset of the controller's tuning or a controller file (``control/config.py``)."""
+    p.add_argument(
+        "--controller",
+        type=controller_type,
+        default="default",
+        metavar="{default,paper,FILE}",
+        help="the controller's tuning: default (effort-shaped: effort-optimal grip split, compliant Holding, "
+        "ramps, release ramp, hang settings), paper (the paper's laws: plain PD, gravity compensation, "
+        "Eq. 3 touch-wall, steps, least-norm grip support), or a controller file (.toml: preset = NAME and "
+        "the fields it changes, e.g. an optimiser's controller.toml); docs/effort.md",
     )
 
 

@@ -4,9 +4,7 @@ Schema (every key besides ``name`` and at least one ``[[rule]]`` is optional)::
 
     name = "crosswise"
     description = "Diagonal pairs swing together."
-    [defaults]            # give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp,
-                          # release_ramp, moving_arm_spring, hang_arm_spring, hang_trunk_spring,
-                          # hang_m, hang_effort_weight
+    [defaults]            # give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp
     [limb.<effector>]     # per-effector overrides of [defaults]
     [[rule]]              # when = [events], delay = s, then = [actions]
     [pose.<group>.<swing|hold>]   # desired-pose overrides, degrees (group: hands, feet, <effector>)
@@ -41,14 +39,6 @@ from wallclimb.errors import StrategyError
 from wallclimb.model.skeleton import EFFECTORS
 
 TOP_LEVEL_KEYS: tuple[str, ...] = ("name", "description", "defaults", "limb", "rule", "pose")
-HAND_ONLY_KEYS: tuple[str, ...] = (
-    "moving_arm_spring",
-    "hang_arm_spring",
-    "hang_trunk_spring",
-    "hang_m",
-    "hang_effort_weight",
-)
-"""Timing keys the controller reads from the hands alone (:class:`~wallclimb.climbing.strategy.LimbTiming`)."""
 RULE_KEYS: tuple[str, ...] = ("when", "delay", "then")
 MAX_FILE_BYTES = 1_000_000
 
@@ -206,10 +196,7 @@ def strategy_from_table(doc: Mapping[str, Any]) -> Strategy:
     description = doc.get("description", "")
     if not isinstance(description, str):
         raise StrategyError(f"description: must be a string, got {type(description).__name__} {show(description)}")
-    timing_keys = (
-        "give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp, release_ramp, "
-        "moving_arm_spring, hang_arm_spring, hang_trunk_spring, hang_m, hang_effort_weight"
-    )
+    timing_keys = "give_up, move_after, move_limit, reach_tolerance, move_ramp, swing_ramp"
     defaults_table = dict(_table(doc.get("defaults", {}), "defaults", f"a [defaults] table of {timing_keys}"))
     check_timing_values("defaults", defaults_table)
     defaults = LimbTiming().merged(defaults_table)
@@ -221,14 +208,6 @@ def strategy_from_table(doc: Mapping[str, Any]) -> Strategy:
                 f"{path}: unknown effector{suggest(effector, EFFECTORS)}; allowed: {', '.join(EFFECTORS)}"
             )
         limbs[effector] = dict(_table(overrides, path, f"a [{path}] table of {timing_keys}"))
-        if effector.endswith("foot"):
-            foot_keys = ", ".join(k for k in timing_keys.split(", ") if k not in HAND_ONLY_KEYS)
-            for key in limbs[effector]:
-                if key in HAND_ONLY_KEYS:
-                    raise StrategyError(
-                        f"{path}.{key_repr(key)}: applies to the hands only and would be ignored on a foot; "
-                        f"allowed under a foot: {foot_keys}"
-                    )
     rules_raw = doc.get("rule")
     if rules_raw is None:
         raise StrategyError(f"rule: missing; a strategy needs at least one [[rule]]{_misplaced(doc, 'rule')}")

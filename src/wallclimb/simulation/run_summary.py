@@ -12,6 +12,7 @@ so this module does not import the simulator. Derived figures:
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Protocol
 
 import mujoco
@@ -100,6 +101,8 @@ def run_summary(run: RunState) -> dict[str, Any]:
         "torque_saturated_fraction": dict(zip(names, map(float, m.saturated_fraction), strict=True)),
         "joints_at_limit": int(np.sum(m.peak_torque >= 0.999 * limits)),
         "grip_distribution": c.support.gains.distribution,
+        "controller": c.config.name,
+        "controller_config": dataclasses.asdict(c.config),
         "effort": run.effort.effort,
         "work_per_potential": run.effort.work_per_potential(m.height_gain_m),
         "peak_grip_force_bw": run.grip_meter.peak_bw(),
@@ -133,6 +136,7 @@ def run_metadata(run: RunState, summary: dict[str, Any]) -> dict[str, Any]:
         "wall_height_m": cfg.effective_wall.height_m,
         "wall_angle_deg": cfg.effective_wall_angle_deg,
         "route": None if cfg.route is None else cfg.route.name,
+        "controller": cfg.controller_config.name,
         "wall_width_m": cfg.wall.width_m,
         "wall_thickness_m": cfg.wall.thickness_m,
         "wall_friction": cfg.wall.friction,
