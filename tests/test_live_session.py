@@ -202,6 +202,26 @@ def test_strategy_switch_restarts_from_the_start_pose(tmp_path: Path) -> None:
         assert s.sim.controller.strategy == load_strategy("frog")
 
 
+def test_controller_switch_restarts_with_the_papers_laws(tmp_path: Path) -> None:
+    with _session(tmp_path) as s:
+        start_qpos = s.data.qpos.copy()
+        assert s.controller_name == "default"
+        s.tick(300)
+        s.select_controller("paper").result(timeout=30)
+        assert s.controller_name == "paper" and s.sim.config.controller.name == "paper"
+        assert s.snapshot.time_s == 0.0
+        np.testing.assert_array_equal(s.data.qpos, start_qpos)
+        # the same as a fresh session of the paper's laws, tick for tick
+        s.tick(200)
+        paper = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=3600.0, controller="paper")
+        with LiveSession(paper, strategies_dir=tmp_path / "p", out_dir=tmp_path / "pruns") as fresh:
+            fresh.tick(200)
+            np.testing.assert_array_equal(s.data.qpos, fresh.data.qpos)
+        with pytest.raises(WallclimbError, match="unknown; allowed: default, paper"):
+            s.select_controller("papr")
+        assert s.controller_name == "paper"
+
+
 def test_catalogue_offers_the_folders_files(tmp_path: Path) -> None:
     with _session(tmp_path) as s:
         s.save_strategy("mine.toml")

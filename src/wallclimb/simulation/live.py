@@ -208,6 +208,24 @@ class LiveSession(LivePhysics):
             self.strategy_source = name
         return self._submit(self._reset_now)
 
+    def select_controller(self, name: str) -> Future[None]:
+        """Climb with another controller configuration (a preset or a controller file), from the start pose."""
+        from dataclasses import replace
+
+        from wallclimb.control.config import controller_config
+
+        controller = controller_config(name)
+        with self._edit_lock:
+            self._config = replace(self._config, controller=controller)
+        return self._submit(self._reset_now)
+
+    @property
+    def controller_name(self) -> str:
+        """Name of the controller configuration the climb runs with."""
+        from wallclimb.control.config import controller_config
+
+        return controller_config(self._config.controller).name
+
     def push(self, direction: str, force_n: float) -> Future[None]:
         """Push the torso with ``force_n`` N towards ``direction`` for :data:`PUSH_DURATION_S`.
 

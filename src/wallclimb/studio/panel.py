@@ -2,10 +2,9 @@
 
 Labels are stable so that a person and a test find them: ``Strategy``, ``Pause``, ``Resume``,
 ``Step size``, ``Step``, ``Reset``, ``Loop``, ``Slow motion``, ``Time``, ``Push direction``,
-``Push force (N)``, ``Push``, ``File name``, ``Save strategy``, ``Record``, ``Message``; in ``View``:
-``Camera``, ``Reset view``, ``Forces``; per effector every timing key (``give_up``, ``move_after``,
-``move_limit``, ``reach_tolerance``, ``move_ramp``, ``swing_ramp``, ``release_ramp``,
-``moving_arm_spring``, ``hang_arm_spring``, ``hang_trunk_spring``, ``hang_m``, ``hang_effort_weight``:
+``Push force (N)``, ``Push``, ``File name``, ``Save strategy``, ``Record``, ``Message``, ``Controller``;
+in ``View``: ``Camera``, ``Reset view``, ``Forces``; per effector every timing key (``give_up``,
+``move_after``, ``move_limit``, ``reach_tolerance``, ``move_ramp``, ``swing_ramp``:
 :data:`~wallclimb.climbing.strategy.TIMING_KEYS`); per rule ``rule N delay`` and ``rule N``; per pose
 DOF a slider named after the DOF in the folders ``hands.swing``, ``hands.hold``, ``feet.swing``, ``feet.hold``.
 
@@ -27,6 +26,7 @@ import viser
 
 from wallclimb.climbing.poses import POSE_KINDS, chain_keys
 from wallclimb.climbing.strategy import TIMING_KEYS
+from wallclimb.control.config import PRESETS
 from wallclimb.errors import WallclimbError
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.outputs.palette import EFFECTOR_SHORT, rgb255, state_label, state_rgb
@@ -89,6 +89,12 @@ class StudioPanel:
             if session.strategy.name not in session.catalogue.names():
                 self.strategy.options = (*session.catalogue.names(), session.strategy.name)
                 _set(self.strategy, session.strategy.name)
+            self.controller = gui.add_dropdown(
+                "Controller",
+                tuple(dict.fromkeys((*PRESETS, session.controller_name))),
+                initial_value=session.controller_name,
+                hint="the controller's laws: default (effort-shaped) or paper (the paper's laws); restarts the climb",
+            )
             self.pause = gui.add_button("Pause", hint="stop the clock (Space)")
             self.resume = gui.add_button("Resume", hint="start the clock again (Space)")
             self.step_size = gui.add_button_group("Step size", marked(STEP_LABELS, STEP_LABELS[0]))
@@ -293,6 +299,14 @@ class StudioPanel:
                 self._show_strategy()
                 _set(self.file_name, s.strategy.name)
                 self.say(f"climbing with {name}")
+
+        @self.controller.on_update
+        def _(e: viser.GuiEvent) -> None:
+            if e.client is None:
+                return
+            name = str(self.controller.value)
+            if self._guard(e.client, lambda: s.select_controller(name)):
+                self.say(f"climbing with the {name} controller")
 
         @self.save.on_click
         def _(e: viser.GuiEvent) -> None:
