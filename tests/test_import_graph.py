@@ -55,13 +55,7 @@ FOUNDATION = frozenset(
 )
 """Small leaf modules every layer may use: they import nothing from wallclimb but one another."""
 
-KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {
-    ("wallclimb.outputs.sweep", "wallclimb.optimize.objective"): (
-        "sweep.md / sweep.csv score each run with the optimiser's objective so that a sweep ranks runs as "
-        "`wallclimb optimize` does; the scoring functions (objective, mean_saturation, grip_excess_bw) read "
-        "only a summary dict and belong below outputs (or the sweep runner passes the scores in)"
-    ),
-}
+KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {}
 """Edges that go up a layer today, each with why; the test fails when one disappears, so the list shrinks."""
 
 

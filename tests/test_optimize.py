@@ -28,8 +28,8 @@ from wallclimb.climbing.poses import resolve_poses
 from wallclimb.climbing.strategy import MOVED_TO_CONTROLLER
 from wallclimb.control.config import PRESETS, dump_controller, load_controller, parse_controller
 from wallclimb.model.skeleton import EFFECTORS
-from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.optimize.params import CONTROLLER_RANGES, ParameterSpace
+from wallclimb.outputs.objective import ObjectiveWeights, mean_saturation, objective
 
 WALL_CLOCK = ("wall_time_s", "real_time_factor")
 DURATION = "1.0"
@@ -175,7 +175,7 @@ def test_on_a_route_best_toml_reproduces_with_run_route(tmp_path: Path) -> None:
 
 def test_route_terms_of_the_objective() -> None:
     """A grip break costs ``grip_break_mps``, topping out without a fall earns ``topped_out_mps``."""
-    from wallclimb.optimize.objective import ObjectiveWeights
+    from wallclimb.outputs.objective import ObjectiveWeights
 
     w = ObjectiveWeights()
     base = {"climb_rate_mps": 0.1, "fell": False, "diverged": False, "topped_out": False,

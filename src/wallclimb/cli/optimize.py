@@ -3,7 +3,7 @@
 Outputs in ``--out``: ``best.toml`` (a strategy file), ``controller.toml`` (its controller file, for
 ``--controller``), ``history.csv`` (every evaluation),
 ``summary.json`` (``start_objective``, ``best_objective``, ``evaluations``, ``best_summary``) and
-``convergence.png``. The objective is documented in :mod:`wallclimb.optimize.objective`, the
+``convergence.png``. The objective is documented in :mod:`wallclimb.outputs.objective`, the
 parameters and their scaling in :mod:`wallclimb.optimize.params`. Ctrl-C keeps everything evaluated so
 far (exit 130).
 """

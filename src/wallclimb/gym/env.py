@@ -24,7 +24,7 @@ zeros where the route has fewer holds (:mod:`wallclimb.gym.holds`). In route mod
 hold the route planner picks, and grips have a strength (they break when overloaded).
 
 **Reward** per step, so that an episode's return is ``duration_s`` times the optimiser's objective
-(:mod:`wallclimb.optimize.objective`) up to sampling:
+(:mod:`wallclimb.outputs.objective`) up to sampling:
 
 .. math::
 
@@ -56,7 +56,7 @@ from wallclimb.climbing.strategy import MAX_TIMING_S, Rule, Strategy
 from wallclimb.gym.holds import DEFAULT_NEAREST_HOLDS, NearestHolds
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.skeleton import EFFECTORS
-from wallclimb.optimize.objective import ObjectiveWeights
+from wallclimb.outputs.objective import ObjectiveWeights
 from wallclimb.routes import load_route
 from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.config import SimulationConfig

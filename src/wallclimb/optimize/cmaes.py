@@ -2,7 +2,7 @@
 
 Each generation, CMA-ES proposes ``popsize`` scaled vectors (:mod:`wallclimb.optimize.params`); each
 becomes a strategy, is simulated by the executor (local processes or Ray) and scored by
-:func:`wallclimb.optimize.objective.objective`; CMA-ES is told :math:`-J` (it minimises). The first
+:func:`wallclimb.outputs.objective.objective`; CMA-ES is told :math:`-J` (it minimises). The first
 evaluation is the start strategy itself, so ``start_objective`` is measured like every candidate.
 Everything is deterministic for a seed: the same candidates, in the same order, with the same
 scores, whichever engine runs them. Ctrl-C / SIGTERM stop the batch at once; every evaluation that
@@ -28,8 +28,8 @@ from wallclimb.climbing.strategy import Strategy
 from wallclimb.climbing.writer import dump_strategy
 from wallclimb.control.config import controller_config, dump_controller
 from wallclimb.errors import InvalidParameterError, WallclimbError
-from wallclimb.optimize.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.optimize.params import DEFAULT_GROUPS, ParameterSpace
+from wallclimb.outputs.objective import ObjectiveWeights, mean_saturation, objective
 from wallclimb.simulation.executor import Executor, RunSpec, StopSignals, require
 
 DEFAULT_POPSIZE = 8

@@ -29,8 +29,8 @@ from typing import Any
 
 from wallclimb.errors import OutputDirectoryError
 from wallclimb.optimize.cmaes import Evaluation, OptimizationResult, OptimizeSettings, SearchState
-from wallclimb.optimize.objective import ObjectiveWeights, grip_breaks, grip_excess_bw, mean_saturation
 from wallclimb.outputs.atomic import atomic_path, write_text_atomic
+from wallclimb.outputs.objective import ObjectiveWeights, grip_breaks, grip_excess_bw, mean_saturation
 
 BEST_FILE = "best.toml"
 CONTROLLER_FILE = "controller.toml"

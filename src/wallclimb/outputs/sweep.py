@@ -105,7 +105,7 @@ class SweepCell:
 
     def row(self) -> dict[str, str]:
         """The CSV row (SI units; booleans ``true`` / ``false``; empty where unknown)."""
-        from wallclimb.optimize.objective import grip_excess_bw, mean_saturation, objective
+        from wallclimb.outputs.objective import grip_excess_bw, mean_saturation, objective
 
         s = self.summary
         row = {c: "" for c in CSV_COLUMNS}

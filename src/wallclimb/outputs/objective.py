@@ -1,4 +1,5 @@
-"""The optimiser's objective, in ``summary.json`` terms (larger is better, in m/s).
+"""The score of a climb, in ``summary.json`` terms (larger is better, in m/s): the optimiser's objective,
+and the ranking of ``wallclimb sweep``'s tables.
 
 .. math::
 
