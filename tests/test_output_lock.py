@@ -86,7 +86,9 @@ def test_two_real_runs_into_one_directory(tmp_path: Path) -> None:
     """The second ``wallclimb run`` is refused while the first runs; the directory holds the first's files."""
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "wallclimb.cli.main", "run", "--no-video", "--out", str(out)]
-    first = subprocess.Popen([*cmd, "--duration", "30", "--strategy", "crosswise"], stderr=subprocess.PIPE, text=True)
+    # a tall wall and a long run, stopped by SIGINT below: still running when the second run starts
+    long_run = ["--duration", "600", "--wall-height-m", "100", "--strategy", "crosswise"]
+    first = subprocess.Popen([*cmd, *long_run], stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not any(out.glob(".wallclimb-rec-*")) and time.monotonic() < deadline:
         time.sleep(0.05)

@@ -28,8 +28,10 @@ BLOCK_ROWS = 1024
 
 def _killed_run(out: Path, rng: random.Random, min_blocks: int = 1) -> None:
     """Start ``wallclimb run``, SIGKILL it at a random moment after its ``min_blocks``-th block is on disk."""
+    # A tall wall and a long run: neither a top-out nor the end comes before the kill, however fast the machine.
+    run = ["run", "--duration", "600", "--wall-height-m", "100", "--no-video", "--out", str(out)]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "wallclimb.cli.main", "run", "--duration", "120", "--no-video", "--out", str(out)],
+        [sys.executable, "-m", "wallclimb.cli.main", *run],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
