@@ -29,13 +29,10 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from route_matrix import route_config
 
-from wallclimb.climbing.loader import load_strategy
-from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.climber import ClimberModel
 from wallclimb.outputs.trajectory import load_trajectory, rebuild_model
-from wallclimb.routes import load_route
-from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.simulator import ClimbSimulation
 
 STRATEGIES = ("crosswise", "frog")
@@ -76,14 +73,7 @@ def grip_distances_m(traj_path: Path) -> dict[str, float]:
 
 def run_one(job: tuple[str, float, str, float, float, float]) -> dict[str, Any]:
     """One climb; its summary plus the farthest grip-to-hold distances."""
-    route, angle, strategy, height_m, mass_kg, duration_s = job
-    config = SimulationConfig(
-        strategy=load_strategy(strategy),
-        duration_s=duration_s,
-        body=BodyDimensions(height_m, mass_kg),
-        route=load_route(route),
-        wall_angle_deg=angle,
-    )
+    config = route_config(job)
     with tempfile.TemporaryDirectory() as tmp:
         try:
             summary = ClimbSimulation(config).run(out_dir=Path(tmp))

@@ -50,17 +50,21 @@ def parse_runs(text: str) -> tuple[tuple[str, float, float], ...]:
     return tuple(runs)
 
 
-def run_one(job: tuple[str, float, str, float, float, float]) -> dict[str, Any]:
-    """One run; returns its summary."""
+def route_config(job: tuple[str, float, str, float, float, float]) -> SimulationConfig:
+    """The climb of one job ``(route, wall angle, strategy, height_m, mass_kg, duration_s)``."""
     route, angle, strategy, height_m, mass_kg, duration_s = job
-    config = SimulationConfig(
+    return SimulationConfig(
         strategy=load_strategy(strategy),
         duration_s=duration_s,
         body=BodyDimensions(height_m, mass_kg),
         route=load_route(route),
         wall_angle_deg=angle,
     )
-    return ClimbSimulation(config).run()
+
+
+def run_one(job: tuple[str, float, str, float, float, float]) -> dict[str, Any]:
+    """One run; returns its summary."""
+    return ClimbSimulation(route_config(job)).run()
 
 
 def passes(s: dict[str, Any], control_dt_s: float = 2e-3) -> bool:
