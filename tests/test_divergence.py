@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -30,10 +31,15 @@ class PoisonedSimulation(ClimbSimulation):
     poison = float("nan")
     field = "qvel"
 
-    def step_tick(self) -> bool:
+    def advance(self, recorder: Any = None, max_ticks: int = 1) -> bool:
+        start = self.ticks
+        if start < BAD_TICK < start + max_ticks:  # climb to the tick, then poison and go on
+            if not super().advance(recorder, BAD_TICK - start):
+                return False
+            max_ticks -= BAD_TICK - start
         if self.ticks == BAD_TICK:
             getattr(self.data, self.field)[3] = self.poison
-        return super().step_tick()
+        return super().advance(recorder, max_ticks)
 
 
 def _config(duration_s: float = 1.0) -> SimulationConfig:

@@ -21,7 +21,7 @@ from oracles.support import SupportOracle
 from oracles.touch_wall import TouchWallOracle, strength_scale
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.climbing.states import EndEffectorState
-from wallclimb.control.move_ramp import MoveRamp, linear, minimum_jerk
+from wallclimb.control.move_ramp import LINEAR, MINIMUM_JERK, MoveRamp
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.support import SupportGains
 from wallclimb.control.touch_wall import TOUCH_STRENGTH_SHARE
@@ -273,8 +273,8 @@ def test_move_ramps_in_c_equal_python_reference_while_climbing() -> None:
 
 
 @pytest.mark.parametrize("turn_rad", [0.0, 1e-3, 0.5, 2.5])
-@pytest.mark.parametrize("profile", [minimum_jerk, linear])
-def test_move_ramp_in_c_equals_python_reference_on_built_ramps(turn_rad: float, profile: object) -> None:
+@pytest.mark.parametrize("profile", [MINIMUM_JERK, LINEAR])
+def test_move_ramp_in_c_equals_python_reference_on_built_ramps(turn_rad: float, profile: int) -> None:
     """Built ramps of every ball joint of the body by ``turn_rad`` about a random axis (0 and 1e-3: the
     normalised blend for nearly the same orientation; 2.5: a goal on the other hemisphere, the short way)
     and every hinge: the C ramp equals the reference over the whole ramp, and arrives at the goal."""
@@ -288,7 +288,7 @@ def test_move_ramp_in_c_equals_python_reference_on_built_ramps(turn_rad: float, 
     qb = [-quat_mul(q, axis_angle_quat(rng.normal(size=3), turn_rad)) for q in qa]  # -q: the same rotation
     hinges = np.arange(0, nu, 3)
     start, goal = rng.uniform(-1, 1, len(hinges)), rng.uniform(-1, 1, len(hinges))
-    ramp = MoveRamp(1.0, 0.4, hinges, start, goal, list(range(nb)), qa, qb, profile)  # type: ignore[arg-type]
+    ramp = MoveRamp(1.0, 0.4, hinges, start, goal, list(range(nb)), qa, qb, profile)
     for t_s in np.linspace(0.9, 1.5, 31):
         a_c, q_c, a_py, q_py = _ramp_outputs(ramp, pd, float(t_s))
         np.testing.assert_allclose(a_c, a_py, rtol=0, atol=1e-14)

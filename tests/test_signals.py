@@ -112,10 +112,15 @@ class _SelfSignalling(ClimbSimulation):
     signum = signal.SIGINT
     at_tick = 200
 
-    def step_tick(self) -> bool:
+    def advance(self, recorder: Any = None, max_ticks: int = 1) -> bool:
+        start = self.ticks
+        if start < self.at_tick < start + max_ticks:  # climb to the tick, then signal and go on
+            if not super().advance(recorder, self.at_tick - start):
+                return False
+            max_ticks -= self.at_tick - start
         if self.ticks == self.at_tick:
             os.kill(os.getpid(), self.signum)
-        return super().step_tick()
+        return super().advance(recorder, max_ticks)
 
 
 def test_signal_in_process_stops_within_a_tick(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -124,8 +129,8 @@ def test_signal_in_process_stops_within_a_tick(tmp_path: Path, monkeypatch: pyte
     assert main(["run", "--duration", "5", "--no-video", "--out", str(out)]) == EXIT_SIGINT
     summary = check_outputs(out, 5)
     dt = SimulationConfig(strategy=load_strategy("crosswise")).control_dt_s
-    # The tick during which the signal came is completed, then the loop stops: no further tick.
-    assert summary["duration_s"] == pytest.approx((_SelfSignalling.at_tick + 1) * dt, abs=1e-9)
+    # The signal came after tick at_tick: the loop stops there, no further tick.
+    assert summary["duration_s"] == pytest.approx(_SelfSignalling.at_tick * dt, abs=1e-9)
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
 
 
@@ -191,3 +196,32 @@ def test_signal_stop_after_detach_gives_a_grace_time() -> None:
         os.kill(os.getpid(), signal.SIGTERM)
         time.sleep(10)
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+@pytest.mark.parametrize("rate_hz", ["0.001", "0.002"])
+def test_signal_stops_inside_a_control_period_of_a_billion_steps(tmp_path: Path, rate_hz: str) -> None:
+    """A 1e-6 s step at a control rate of 0.001 Hz (one tick, from Python) or 0.002 Hz (two ticks, in the stepping
+    loop) puts 1e9 or 5e8 physics steps into one control period, hours of physics: SIGINT still ends the run at
+    once, part-way through the period, with valid outputs."""
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wallclimb.cli.main", "run", "--duration", "1000", "--timestep", "1e-6"]
+        + ["--control-rate-hz", rate_hz, "--no-video", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        wait_until_running(proc, out)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == EXIT_SIGINT, stderr
+    assert took < 15.0, f"took {took:.2f} s to stop"  # the period itself would take hours
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True and 0 < summary["duration_s"] < 1.0

@@ -16,6 +16,7 @@ the controller turns its states into grips, targets and torques.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Protocol
 
@@ -146,6 +147,28 @@ class EndEffectorStateMachine:
             move_after = self.timing.move_after  # after _enter: a live timing edit applies from here
             self._auto_move_s = None if move_after is None else t_s + move_after
         return events
+
+    @property
+    def actionable(self) -> bool:
+        """Whether a pending action can start at the next :meth:`update` (a swing from Holding, a move from Fixed)."""
+        p = self.pending
+        return ("swing" in p and self.state.is_holding) or ("move" in p and self.state is S.FIXED)
+
+    def next_timer_s(self) -> float:
+        """When the current state's timer ends (``inf``: it has none): Fixed's ``move_after``, Moving's
+        ``move_limit``, Swinging's ``give_up``. Until then, and with no action pending, only the limb's
+        sensor can change its state."""
+        state, timing = self.state, self.timing
+        if state is S.FIXED:
+            if self._moved or timing.move_after is None:
+                return math.inf
+            auto = math.inf if self._auto_move_s is None else self._auto_move_s
+            return min(auto, self.holding_since_s + timing.move_after)
+        if state is S.MOVING:
+            return self.entered_s + timing.move_limit
+        if state is S.SWINGING:
+            return self.entered_s + timing.give_up
+        return math.inf
 
     def let_go(self, t_s: float) -> list[str]:
         """The grip broke (route mode): Holding -> Gave-Up, which reaches again; return the events."""

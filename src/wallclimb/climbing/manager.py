@@ -6,6 +6,7 @@ latest of its ``when`` events, once all of them have happened since the rule las
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from wallclimb.climbing.strategy import Strategy, parse_action
@@ -60,6 +61,10 @@ class StrategyManager:
     def has_armed(self) -> bool:
         """Whether some rule has seen all its events and waits for its delay."""
         return bool(self._armed)
+
+    def next_due_s(self) -> float:
+        """When the earliest armed rule fires (``inf``: none is armed)."""
+        return min((max(rule.seen_s.values()) + rule.delay_s for rule in self._armed), default=math.inf)
 
     def announced(self) -> list[tuple[str, str, float]]:
         """Actions ``(effector, action, due time s)`` of every armed rule, not yet fired.

@@ -17,6 +17,9 @@
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+#include <time.h>
+
+#include <mujoco/mujoco.h> /* MuJoCo's types; its functions are called through pointers (wc_loop) */
 
 #define WC_MAX_EFFECTORS 4
 #define WC_MAX_NU 64
@@ -98,7 +101,7 @@ typedef struct {
   const int* row_effector;     /* nrows */
   const double* row_dir;       /* nrows x 3 */
   const double* row_bound;     /* nrows */
-  const double* caps;          /* neff: magnitude cap, N (inf: none) */
+  double* caps;          /* neff: magnitude cap, N (inf: none) */
   double* point_force;         /* out: npoints x 3 */
   int sweeps;                  /* out: rows the active set took in during the last solve */
   /* touch-wall strength bound (oracle: tests/oracles/touch_wall.py, strength_scale) */
@@ -642,7 +645,15 @@ typedef struct {
   const double* sin_th;/* nball */
   double* angle;       /* PdTargets.angle (nu) */
   double* quat;        /* PdTargets.quat (nball of the body x 4) */
+  double t0;           /* s: when the ramp began */
+  double length;       /* s */
+  int profile;         /* WC_MINIMUM_JERK or WC_LINEAR */
 } wc_ramp;
+
+#define WC_MINIMUM_JERK 0 /* s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 */
+#define WC_LINEAR 1       /* s(tau) = tau */
+
+static double minimum_jerk(double tau) { return tau * tau * tau * (10.0 + tau * (6.0 * tau - 15.0)); }
 
 void wc_ramp_advance(const wc_ramp* r, double s) {
   for (int j = 0; j < r->nhinge; j++) r->angle[r->hinges[j]] = r->start[j] + s * r->span[j];
@@ -660,6 +671,15 @@ void wc_ramp_advance(const wc_ramp* r, double s) {
       for (int k = 0; k < 4; k++) out[k] = (wa * qa[k] + wb * qb[k]) / r->sin_th[b];
     }
   }
+}
+
+/* The ramp at time t: tau = clip((t - t0) / length, 0, 1), targets at s(tau); returns whether it has arrived. */
+int wc_ramp_at(const wc_ramp* r, double t) {
+  double tau = (t - r->t0) / r->length;
+  tau = tau < 0.0 ? 0.0 : tau;
+  tau = tau > 1.0 ? 1.0 : tau;
+  wc_ramp_advance(r, r->profile == WC_LINEAR ? tau : minimum_jerk(tau));
+  return tau >= 1.0;
 }
 
 /* Grip-force meter of one control tick (simulation/grip_forces.py; oracle tests/oracles/grip_forces.py,
@@ -696,6 +716,210 @@ void wc_grip_meter_update(wc_grip_meter* g, const double* efc_force) {
     g->sum[i] += v - old[i];
     old[i] = v;
     if (full && g->sum[i] > g->peak_average[i] * g->window) g->peak_average[i] = g->sum[i] / g->window;
+  }
+}
+
+/* The part of a control tick that runs at every tick (control/hotpath.py HotPath.control_tick): each
+ * limb's ramp of PD targets, the release ramp's caps (control/effort_shaping.py), then wc_tick. A ramp that
+ * arrives is dropped (its slot set to NULL). The release ramp of a grip about to let go caps the effort
+ * solve's force on it at  min(cap, F0 (1 - s((t - t0) / max(t1 - t0, 1e-9))))  with s the minimum-jerk
+ * profile of tau clipped to 1. */
+typedef void (*wc_mj_fn)(const mjModel* m, mjData* d);
+
+typedef struct {
+  const mjModel* model;
+  mjData* data;
+  wc_mj_fn subtree_vel;      /* mj_subtreeVel */
+  wc_hot* hot;
+  wc_ramp** ramp;            /* WC_MAX_EFFECTORS: each limb's ramp, or NULL */
+  int nrelease;
+  const int* release_effector;
+  const double* release_t0;  /* s */
+  const double* release_t1;  /* s: when the grip lets go */
+  const double* release_f0;  /* N: the force asked of it when the ramp began */
+  const double* release_cap; /* N: its human cap */
+} wc_control;
+
+void wc_control_tick(wc_control* c, int com_velocity_fresh) {
+  double t = c->data->time;
+  for (int i = 0; i < WC_MAX_EFFECTORS; i++)
+    if (c->ramp[i] && wc_ramp_at(c->ramp[i], t)) c->ramp[i] = NULL;
+  for (int k = 0; k < c->nrelease; k++) {
+    double span = c->release_t1[k] - c->release_t0[k];
+    double tau = (t - c->release_t0[k]) / (span > 1e-9 ? span : 1e-9);
+    tau = tau < 1.0 ? tau : 1.0;
+    double f = c->release_f0[k] * (1.0 - minimum_jerk(tau));
+    double cap = c->release_cap[k];
+    c->hot->caps[c->release_effector[k]] = f < cap ? f : cap;
+  }
+  if (c->hot->npoints && !com_velocity_fresh) c->subtree_vel(c->model, c->data); /* the posture term's COM velocity */
+  wc_tick(c->hot);
+}
+
+/* Per-tick measurements of a run (simulation/metrics.py ClimbMetrics.update): the centre of mass height,
+ * its highest so far, a fall (the COM more than fall_drop below its highest), and each actuator's peak |force|. */
+typedef struct {
+  int nu;
+  const double* com;            /* the root's subtree_com (live): z at [2] */
+  const double* actuator_force; /* live */
+  double* peak_torque;          /* nu */
+  double fall_drop_m;
+  double com_z;
+  double max_com_z;
+  int fell;
+  double fall_time_s;
+  /* the samples at the recording rate (wc_metrics_sample) */
+  const double* saturation;     /* nu: |force| at or above it counts as saturated */
+  long* saturated_samples;      /* nu */
+  long samples;
+  int wall_geom;
+  int torso_body;
+  double max_wall_penetration_m;
+  double max_torso_yaw_deg;
+  double max_torso_roll_deg;
+} wc_metrics;
+
+/* One sample at the recording rate (ClimbMetrics.sample): torque saturation, the deepest penetration of the
+ * wall, the torso's yaw (forward axis turned away from +x, the wall) and roll (lateral axis out of the horizontal). */
+void wc_metrics_sample(wc_metrics* s, const mjData* d) {
+  s->samples++;
+  for (int i = 0; i < s->nu; i++)
+    if (fabs(s->actuator_force[i]) >= s->saturation[i]) s->saturated_samples[i]++;
+  int any = 0;
+  double dist = 0.0;
+  for (int c = 0; c < d->ncon; c++) {
+    const mjContact* con = d->contact + c;
+    if (con->geom[0] != s->wall_geom && con->geom[1] != s->wall_geom) continue;
+    if (!any || con->dist < dist) dist = con->dist;
+    any = 1;
+  }
+  if (any && -dist > s->max_wall_penetration_m) s->max_wall_penetration_m = -dist;
+  const double* R = d->xmat + 9 * s->torso_body; /* row-major: R[0], R[3], R[6] is the torso's x axis */
+  double yaw = atan2(fabs(R[3]), R[0]) * (180.0 / M_PI);
+  double r7 = fabs(R[7]);
+  double roll = asin(r7 < 1.0 ? r7 : 1.0) * (180.0 / M_PI);
+  if (yaw > s->max_torso_yaw_deg) s->max_torso_yaw_deg = yaw;
+  if (roll > s->max_torso_roll_deg) s->max_torso_roll_deg = roll;
+}
+
+void wc_metrics_update(wc_metrics* s, double t) {
+  double z = s->com[2];
+  s->com_z = z;
+  if (z > s->max_com_z) s->max_com_z = z;
+  if (!s->fell && z < s->max_com_z - s->fall_drop_m) {
+    s->fell = 1;
+    s->fall_time_s = t;
+  }
+  for (int i = 0; i < s->nu; i++) {
+    double f = fabs(s->actuator_force[i]);
+    if (f > s->peak_torque[i]) s->peak_torque[i] = f;
+  }
+}
+
+/* The stepping loop (simulation/stepping.py): physics and control ticks in C, until Python is needed.
+ * Each tick: `substeps` mj_step calls, the divergence check, then -- unless a wake condition holds, when
+ * it returns WC_WAKE with the tick's physics done and its control left to Python -- the grip-force meter,
+ * wc_control_tick, the metrics and the effort meter, exactly as the Python tick does them. Wake conditions,
+ * set by Python after each tick it runs: `every_tick`; the time `wake_s` (the next timer of a state machine,
+ * rule or release ramp); a pose metric below its threshold; a reaching effector touching the wall; the grip
+ * rows changed. It also returns after `max_ticks` ticks (WC_DONE), on a fall (WC_FELL, after the tick), on a
+ * MuJoCo instability warning or a non-finite acceleration (WC_DIVERGED) and once `budget_s` of wall time
+ * has passed (WC_BUDGET, between two physics steps, even inside a tick's period, so that Python's signal
+ * handlers and edits run promptly whatever the step). */
+#define WC_DONE 0
+#define WC_WAKE 1
+#define WC_DIVERGED 2
+#define WC_BUDGET 3
+#define WC_FELL 4
+#define WC_RECORD 5
+#define WC_CLOCK_EVERY 8 /* ticks between two looks at the clock (within a period: every step) */
+
+typedef struct {
+  const mjModel* model;
+  mjData* data;
+  wc_mj_fn step;            /* mj_step */
+  wc_control* control;
+  wc_grip_meter* grip;
+  wc_metrics* metrics;
+  wc_effort* effort;
+  int substeps;
+  int steps_left;           /* physics steps still to do in this tick's period */
+  long ticks;               /* control ticks completed by this loop */
+  double budget_s;
+  int nwarning;
+  const int* warning;       /* the instability warnings (mjtWarning) */
+  int every_tick;
+  double wake_s;
+  int nwatch;
+  const int* watch_metric;  /* index into hot->pose_out */
+  const double* watch_below;
+  int ntouch;
+  const int* touch_geom;    /* reaching effectors' geoms: wake on their contact with wall_geom */
+  int wall_geom;
+  int record_every;         /* ticks between two samples (wc_metrics_sample after every such tick) */
+  int return_at_record;     /* return WC_RECORD after each sample (a trajectory row to write, a top check due) */
+  int stop_on_fall;
+} wc_loop;
+
+static double seconds_since(const struct timespec* t0) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)(t.tv_sec - t0->tv_sec) + 1e-9 * (double)(t.tv_nsec - t0->tv_nsec);
+}
+
+static int must_wake(wc_loop* L) {
+  const mjData* d = L->data;
+  if (L->every_tick || d->time >= L->wake_s) return 1;
+  if (d->ne != 3 * L->grip->nblocks) return 1;
+  if (L->nwatch) {
+    wc_hot* h = L->control->hot;
+    wc_pose_metrics(h);
+    for (int k = 0; k < L->nwatch; k++)
+      if (h->pose_out[L->watch_metric[k]] < L->watch_below[k]) return 1;
+  }
+  for (int k = 0; k < L->ntouch; k++) {
+    int g = L->touch_geom[k], w = L->wall_geom;
+    for (int c = 0; c < d->ncon; c++) {
+      const int* pair = d->contact[c].geom;
+      if ((pair[0] == w && pair[1] == g) || (pair[1] == w && pair[0] == g)) return 1;
+    }
+  }
+  return 0;
+}
+
+int wc_run(wc_loop* L, long max_ticks) {
+  struct timespec t0;
+  clock_gettime(CLOCK_MONOTONIC, &t0);
+  const mjModel* m = L->model;
+  mjData* d = L->data;
+  long done = 0;
+  for (;;) {
+    while (L->steps_left > 0) {
+      L->step(m, d);
+      L->steps_left--;
+      if (L->steps_left > 0 && seconds_since(&t0) > L->budget_s) return WC_BUDGET;
+    }
+    double qacc = 0.0;
+    for (int i = 0; i < m->nv; i++) qacc += d->qacc[i];
+    int unstable = !isfinite(qacc);
+    for (int k = 0; k < L->nwarning; k++) unstable |= d->warning[L->warning[k]].number > 0;
+    if (unstable) return WC_DIVERGED;
+    if (must_wake(L)) return WC_WAKE;
+    wc_grip_meter_update(L->grip, d->efc_force);
+    wc_control_tick(L->control, 0);
+    int fell = L->metrics->fell;
+    wc_metrics_update(L->metrics, d->time);
+    wc_effort_update(L->effort);
+    L->ticks++;
+    done++;
+    L->steps_left = L->substeps;
+    if (L->stop_on_fall && L->metrics->fell && !fell) return WC_FELL;
+    if (L->ticks % L->record_every == 0) {
+      wc_metrics_sample(L->metrics, d);
+      if (L->return_at_record) return WC_RECORD;
+    }
+    if (done >= max_ticks) return WC_DONE;
+    if ((L->substeps > 1 || done % WC_CLOCK_EVERY == 0) && seconds_since(&t0) > L->budget_s) return WC_BUDGET;
   }
 }
 
@@ -830,6 +1054,9 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_ramp, sin_th),
   WC_FIELD(wc_ramp, angle),
   WC_FIELD(wc_ramp, quat),
+  WC_FIELD(wc_ramp, t0),
+  WC_FIELD(wc_ramp, length),
+  WC_FIELD(wc_ramp, profile),
   WC_STRUCT(wc_grip_meter),
   WC_FIELD(wc_grip_meter, neff),
   WC_FIELD(wc_grip_meter, window),
@@ -841,7 +1068,65 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_grip_meter, peak_average),
   WC_FIELD(wc_grip_meter, slot),
   WC_FIELD(wc_grip_meter, ticks),
+  WC_STRUCT(wc_control),
+  WC_FIELD(wc_control, model),
+  WC_FIELD(wc_control, data),
+  WC_FIELD(wc_control, subtree_vel),
+  WC_FIELD(wc_control, hot),
+  WC_FIELD(wc_control, ramp),
+  WC_FIELD(wc_control, nrelease),
+  WC_FIELD(wc_control, release_effector),
+  WC_FIELD(wc_control, release_t0),
+  WC_FIELD(wc_control, release_t1),
+  WC_FIELD(wc_control, release_f0),
+  WC_FIELD(wc_control, release_cap),
+  WC_STRUCT(wc_metrics),
+  WC_FIELD(wc_metrics, nu),
+  WC_FIELD(wc_metrics, com),
+  WC_FIELD(wc_metrics, actuator_force),
+  WC_FIELD(wc_metrics, peak_torque),
+  WC_FIELD(wc_metrics, fall_drop_m),
+  WC_FIELD(wc_metrics, com_z),
+  WC_FIELD(wc_metrics, max_com_z),
+  WC_FIELD(wc_metrics, fell),
+  WC_FIELD(wc_metrics, fall_time_s),
+  WC_FIELD(wc_metrics, saturation),
+  WC_FIELD(wc_metrics, saturated_samples),
+  WC_FIELD(wc_metrics, samples),
+  WC_FIELD(wc_metrics, wall_geom),
+  WC_FIELD(wc_metrics, torso_body),
+  WC_FIELD(wc_metrics, max_wall_penetration_m),
+  WC_FIELD(wc_metrics, max_torso_yaw_deg),
+  WC_FIELD(wc_metrics, max_torso_roll_deg),
+  WC_STRUCT(wc_loop),
+  WC_FIELD(wc_loop, model),
+  WC_FIELD(wc_loop, data),
+  WC_FIELD(wc_loop, step),
+  WC_FIELD(wc_loop, control),
+  WC_FIELD(wc_loop, grip),
+  WC_FIELD(wc_loop, metrics),
+  WC_FIELD(wc_loop, effort),
+  WC_FIELD(wc_loop, substeps),
+  WC_FIELD(wc_loop, steps_left),
+  WC_FIELD(wc_loop, ticks),
+  WC_FIELD(wc_loop, budget_s),
+  WC_FIELD(wc_loop, nwarning),
+  WC_FIELD(wc_loop, warning),
+  WC_FIELD(wc_loop, every_tick),
+  WC_FIELD(wc_loop, wake_s),
+  WC_FIELD(wc_loop, nwatch),
+  WC_FIELD(wc_loop, watch_metric),
+  WC_FIELD(wc_loop, watch_below),
+  WC_FIELD(wc_loop, ntouch),
+  WC_FIELD(wc_loop, touch_geom),
+  WC_FIELD(wc_loop, wall_geom),
+  WC_FIELD(wc_loop, record_every),
+  WC_FIELD(wc_loop, return_at_record),
+  WC_FIELD(wc_loop, stop_on_fall),
 };
+
+/* The MuJoCo version whose headers this file was built with (mjModel / mjData layouts differ between versions). */
+int wc_mujoco_version(void) { return mjVERSION_HEADER; }
 
 const wc_field* wc_layout(int* n) {
   *n = (int)(sizeof(WC_LAYOUT) / sizeof(WC_LAYOUT[0]));

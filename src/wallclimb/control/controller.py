@@ -43,7 +43,7 @@ One control tick (at the simulation's control period):
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from functools import partial
 
 import mujoco
@@ -61,7 +61,7 @@ from wallclimb.control.grips import Grips
 from wallclimb.control.holds import HoldPolicy, WallHolds
 from wallclimb.control.hotpath import HotPath
 from wallclimb.control.limb_sensor import LimbObserver
-from wallclimb.control.move_ramp import MoveRamp, minimum_jerk
+from wallclimb.control.move_ramp import MINIMUM_JERK, MoveRamp
 from wallclimb.control.pd import SPRING_BOUNDS, PdTargets, PoseTarget
 from wallclimb.control.pose_metric import PoseMetric, relative_orientations
 from wallclimb.control.support import GripSupport, SupportGains
@@ -70,6 +70,9 @@ from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel, EffectorIndex
 
 S = EndEffectorState
 POSE_KINDS = ("swing", "hold")
+WAKE_EARLY_S = 1e-9
+"""How long before a timer's time the stepping loop hands the tick to Python (a timer compares sums of
+times that may round either way; waking early only costs one Python tick)."""
 
 
 class ClimbController:
@@ -300,6 +303,7 @@ class ClimbController:
         holds = self.holds
         holds.before_enter(i, e, state)
         self._move_ramps.pop(i, None)
+        self.hot.set_ramp(i, None)
         if state == S.FIXED:
             if not self.holding[i]:
                 self.grips.hold(d, e)
@@ -310,7 +314,7 @@ class ClimbController:
             if self._next_pose[i]:
                 self._take_pose(i, e, "hold")
             target = holds.moving_target(i, e, self._pose_targets[i]["hold"])
-            length_s, profile = holds.moving_ramp(i) or (self._ramp_s(self.fsms[i].timing.move_ramp), minimum_jerk)
+            length_s, profile = holds.moving_ramp(i) or (self._ramp_s(self.fsms[i].timing.move_ramp), MINIMUM_JERK)
             start = self._start_pose(e) if length_s > 0.0 else None
             self.pd.apply(target)
             if start is not None:
@@ -325,7 +329,7 @@ class ClimbController:
             start = self._start_pose(e) if ramp_s > 0.0 else None
             self.pd.apply(self._pose_targets[i]["swing"])
             if start is not None:
-                self._start_move_ramp(i, start, ramp_s, minimum_jerk, self._pose_targets[i]["swing"])
+                self._start_move_ramp(i, start, ramp_s, MINIMUM_JERK, self._pose_targets[i]["swing"])
         elif state.is_reaching:
             self.pd.follow(e.chain, True)  # damping only: the touch-wall force drives the limb
         holds.after_enter(i, e, state)
@@ -346,7 +350,7 @@ class ClimbController:
         i: int,
         start: tuple[np.ndarray, list[np.ndarray]],
         length_s: float,
-        profile: Callable[[float], float],
+        profile: int,
         goal: PoseTarget,
     ) -> None:
         """From ``start`` (the pose on entering) to ``goal`` over ``length_s``."""
@@ -365,13 +369,9 @@ class ClimbController:
             profile,
         )
         self._move_ramps[i] = ramp
-        ramp.advance(self.pd, float(self.data.time))
-
-    def _advance_move_ramps(self, t_s: float) -> None:
-        """Move every ramp's targets to time ``t_s``; drop the ramps that arrived."""
-        for i, ramp in list(self._move_ramps.items()):
-            if ramp.advance(self.pd, t_s):
-                del self._move_ramps[i]
+        hot_ramp = ramp.bind(self.pd)
+        hot_ramp.advance(float(self.data.time))
+        self.hot.set_ramp(i, hot_ramp)  # every control tick advances it from now on, in the kernel
 
     def tick(self) -> None:
         """One control tick (see the module docstring)."""
@@ -421,13 +421,41 @@ class ClimbController:
                 for effector_name, action in manager.due_actions(t):
                     fsms[_EFFECTOR_INDEX[effector_name]].request(action)
 
-        if self._move_ramps:
-            self._advance_move_ramps(t)
         if shaping.enabled and (shaping.releasing or manager.has_armed):
             shaping.unload_releasing(t, self.holding, fsms, manager)
-        # Feed-forward torques (gravity compensation, grip support, touch-wall) and the PD controls,
-        # in one call into the C kernel (control/hotpath.py).
-        self.hot.tick(self.holds.before_support())
+        # The ramps, the release caps, the feed-forward torques (gravity compensation, grip support,
+        # touch-wall) and the PD controls, in one call into the C kernel (control/hotpath.py).
+        self.hot.control_tick(self.holds.before_support())
+        if self._move_ramps:
+            for i in [i for i in self._move_ramps if self.hot.ramp_arrived(i)]:
+                del self._move_ramps[i]
+
+    def next_event(self) -> tuple[float, list[tuple[int, float]], list[int]] | None:
+        """What can make the next tick differ from a plain one, for the stepping loop; ``None``: any tick can.
+
+        A plain tick is one in which no state machine, rule, release ramp or hold policy has anything to do
+        but the part of the tick that runs at every tick (:meth:`~wallclimb.control.hotpath.HotPath.control_tick`).
+        Until one of these holds, every tick is plain: the time returned (s; a little before the earliest
+        timer of a state machine, rule or release ramp, so that float rounding can only wake it early), a
+        pose metric ``(index into the kernel's metrics, threshold)`` below its threshold, and a geom of a
+        reaching effector touching the wall. Call it after :meth:`tick`.
+        """
+        if self.holds.runs_every_tick or self.strength is not None or self.hot.touch_in_python:
+            return None
+        t = float(self.data.time)
+        wake = min(self.manager.next_due_s(), self.shaping.next_release_s(t, self.manager, self.holding))
+        watches: list[tuple[int, float]] = []
+        touch: list[int] = []
+        for i, fsm in enumerate(self.fsms):
+            if fsm.pending and (fsm.actionable or fsm.swing_gate is not None):
+                return None
+            wake = min(wake, fsm.next_timer_s())
+            state = fsm.state
+            if state is S.SWINGING or state is S.MOVING:
+                watches.append((2 * i + (0 if state is S.SWINGING else 1), fsm.timing.reach_tolerance))
+            elif state.is_reaching and self.holds.arrives_on_wall_contact:
+                touch.append(self.climber.effectors[i].geom)
+        return wake - WAKE_EARLY_S, watches, touch
 
 
 _EFFECTOR_INDEX = {"right_hand": 0, "left_hand": 1, "right_foot": 2, "left_foot": 3}

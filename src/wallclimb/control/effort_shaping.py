@@ -33,7 +33,6 @@ from wallclimb.climbing.manager import StrategyManager
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.config import ControllerConfig
 from wallclimb.control.hotpath import HotPath
-from wallclimb.control.move_ramp import minimum_jerk
 from wallclimb.control.pd import (
     HOLDING_SPRING_BOUNDS,
     TWO_GRIP_TRUNK_BOUNDS,
@@ -259,6 +258,28 @@ class EffortShaping:
         self.hot.set_wall_distance(self.start_wall_distance_m - (self.hang_m if hands_only else 0.0))
 
     # ------------------------------------------------------------- the release ramp
+    def next_release_s(self, t_s: float, manager: StrategyManager, holding: np.ndarray) -> float:
+        """The earliest time after ``t_s`` at which :meth:`unload_releasing` can change its ramps without another
+        event (``inf``: never): the next announced swing to come within ``release_ramp_s``. Call it after this
+        tick's :meth:`unload_releasing`.
+
+        Once the hands or the feet would be left alone, they stay so as more releases are announced, until
+        the grips change (an event): no later start matters then.
+        """
+        if not self.enabled:
+            return math.inf
+        index, ramp_s = self._index, self.config.release_ramp_s
+        due = [
+            (index[name], due_s)
+            for name, action, due_s in manager.announced()
+            if action == "swing" and holding[index[name]]
+        ]
+        remaining = holding.copy()
+        remaining[[i for i, due_s in due if due_s - t_s <= ramp_s]] = False
+        if not remaining[~self.hands].any() or not remaining[self.hands].any():
+            return math.inf
+        return min((due_s - ramp_s for _, due_s in due if due_s - t_s > ramp_s), default=math.inf)
+
     def unload_releasing(
         self,
         t_s: float,
@@ -300,12 +321,11 @@ class EffortShaping:
             if ramp is None:
                 ramp = (t_s, due_s, float(np.linalg.norm(self.hot.grip_force[i])))
             active[i] = ramp
-            t0, t1, f0 = ramp
-            tau = min(1.0, (t_s - t0) / max(t1 - t0, 1e-9))
-            caps[i] = min(limits[i].cap_n, f0 * (1.0 - minimum_jerk(tau)))
         for i in self.releasing.keys() - active.keys():
             if holding[i]:
                 caps[i] = limits[i].cap_n
+        # The caps themselves follow the ramp at every tick, in the kernel (HotPath.set_releases).
+        self.hot.set_releases([(i, t0, t1, f0, limits[i].cap_n) for i, (t0, t1, f0) in active.items()])
         changed = active.keys() != self.releasing.keys()
         self.releasing = active
         if changed and self.springs:

@@ -46,7 +46,6 @@ before motion:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from functools import partial
 from typing import TYPE_CHECKING, Any
 
@@ -55,7 +54,7 @@ import numpy as np
 
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.grip_windows import FOOT_BOUND_BW, GripForceWindows
-from wallclimb.control.move_ramp import linear
+from wallclimb.control.move_ramp import LINEAR
 from wallclimb.control.pd import PoseTarget
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.control.route_posture import MOVING_RAMP_S, FittedHolding
@@ -137,6 +136,12 @@ class HoldPolicy:
     ten times as often (docs/effort.md); on a route it halved the grip breaks."""
     support_gains: SupportGains | None = None
     """The grip support this policy climbs with when none is asked for (``None``: the effort solve)."""
+    runs_every_tick = False
+    """Whether the per-tick hooks (:meth:`before_tick`, :meth:`observe_reaching`, :meth:`before_support`) work
+    at every tick, so that the stepping loop hands every tick to Python; otherwise they act only at events."""
+    arrives_on_wall_contact = False
+    """Whether :meth:`observe_reaching` says a reaching effector has arrived exactly when its geom touches the
+    wall's (the stepping loop then watches that contact in C)."""
 
     def touch_law(self, climber: ClimberModel, gains: TouchWallGains | None) -> TouchWallControl:
         """The reaching force law: Eq. 3 towards the nearest point of the face (computed in the kernel)."""
@@ -164,7 +169,7 @@ class HoldPolicy:
         """The PD targets limb ``i``'s Moving goes to (the strategy's holding pose here)."""
         return strategy_pose
 
-    def moving_ramp(self, i: int) -> tuple[float, Callable[[float], float]] | None:
+    def moving_ramp(self, i: int) -> tuple[float, int] | None:
         """Length and profile of limb ``i``'s ramp to its Moving target (``None``: the strategy's ``move_ramp``)."""
         return None
 
@@ -189,6 +194,8 @@ class HoldPolicy:
 
 class WallHolds(HoldPolicy):
     """The paper's free wall: any point of the face is a hold (see the module docstring)."""
+
+    arrives_on_wall_contact = True
 
     def bind(self, controller: ClimbController) -> None:
         self._c = controller
@@ -219,6 +226,7 @@ class RouteHolds(HoldPolicy):
 
     foot_ledge_rows = True
     support_gains = ROUTE_SUPPORT
+    runs_every_tick = True
 
     def __init__(self, setup: RouteSetup, control_dt_s: float = 2e-3) -> None:
         self.setup = setup
@@ -516,11 +524,11 @@ class RouteHolds(HoldPolicy):
         c = self._c
         return self.fitted.targets(c.data, i, c.holding, self._com_distance_m, strategy_pose)
 
-    def moving_ramp(self, i: int) -> tuple[float, Callable[[float], float]]:
+    def moving_ramp(self, i: int) -> tuple[float, int]:
         """A linear ramp of :data:`~wallclimb.control.route_posture.MOVING_RAMP_S` to the holding pose, whatever
         the strategy's ``move_ramp`` (the free wall's step accelerates the body at three to four body
         weights at once, more than the holds can take)."""
-        return MOVING_RAMP_S, linear
+        return MOVING_RAMP_S, LINEAR
 
     def _aim(self, i: int, t_s: float) -> None:
         """Set reaching limb ``i``'s PD targets to the chain pose that puts its effector at its hold.

@@ -18,13 +18,24 @@ from typing import TYPE_CHECKING, cast
 import mujoco
 import numpy as np
 
-from wallclimb.control.kernel import MAX_NU, MAX_POINTS, MAX_ROWS, Hot, library, ptr
+from wallclimb.control.kernel import (
+    MAX_EFFECTORS,
+    MAX_NU,
+    MAX_POINTS,
+    MAX_ROWS,
+    ControlState,
+    Hot,
+    library,
+    mujoco_function,
+    ptr,
+)
 from wallclimb.control.pd import PdTargets
 from wallclimb.control.pose_metric import PoseMetric
 from wallclimb.control.support import GripSupport
 from wallclimb.control.touch_wall import TouchWallControl
 
 if TYPE_CHECKING:
+    from wallclimb.control.move_ramp import HotRamp
     from wallclimb.control.touch_target import TouchTargetControl
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
@@ -180,6 +191,20 @@ class HotPath:
         h.touch_given = ptr(self._touch_given)
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
+        c = ControlState()
+        c.model, c.data = m._address, data._address
+        c.subtree_vel = mujoco_function("mj_subtreeVel")
+        c.hot = ctypes.addressof(h)
+        self._ramp_slots = np.zeros(MAX_EFFECTORS, dtype=np.uintp)
+        """Each limb's ramp (``wc_ramp*``; 0: none, or arrived: the C tick clears the slot of a ramp that arrives)."""
+        self._ramps: list[HotRamp | None] = [None] * MAX_EFFECTORS
+        c.ramp = ptr(self._ramp_slots)
+        self._release_effector = np.zeros(MAX_EFFECTORS, dtype=np.int32)
+        self._release = np.zeros((4, MAX_EFFECTORS))  # rows: t0, t1, f0, cap
+        c.release_effector = ptr(self._release_effector)
+        c.release_t0, c.release_t1, c.release_f0, c.release_cap = (ptr(row) for row in self._release)
+        self._control = c
+        self._control_ref = ctypes.byref(c)
 
     def set_pose_metric(self, index: int, metric: PoseMetric) -> None:
         """Replace pose metric ``index`` (same effector) by ``metric``, for a desired pose edited live."""
@@ -270,13 +295,55 @@ class HotPath:
         self._lib.wc_pose_metrics(self._ref)
         return self.pose_out.tolist()
 
+    @property
+    def control_address(self) -> int:
+        """The address of the ``wc_control`` struct (the stepping loop runs :meth:`control_tick` in C)."""
+        return ctypes.addressof(self._control)
+
+    def set_ramp(self, i: int, ramp: HotRamp | None) -> None:
+        """Limb ``i``'s ramp of PD targets, advanced by every :meth:`control_tick` until it arrives (``None``: none)."""
+        self._ramps[i] = ramp
+        self._ramp_slots[i] = 0 if ramp is None else ramp.address
+
+    def ramp_arrived(self, i: int) -> bool:
+        """Whether limb ``i`` has no ramp running (none was set, or the C tick dropped it on arrival)."""
+        return not self._ramp_slots[i]
+
+    def set_releases(self, releases: list[tuple[int, float, float, float, float]]) -> None:
+        """The release ramps: ``(effector, t0 s, t1 s, F0 N, cap N)`` of each grip about to let go.
+
+        Every :meth:`control_tick` caps the effort solve's force on each at
+        :math:`\\min(\\bar F, F_0 (1 - s(\\min(1, (t - t_0) / \\max(t_1 - t_0, 10^{-9})))))`, :math:`s` the
+        minimum-jerk profile (:mod:`wallclimb.control.effort_shaping`).
+        """
+        for k, (i, t0, t1, f0, cap) in enumerate(releases):
+            self._release_effector[k] = i
+            self._release[:, k] = (t0, t1, f0, cap)
+        self._control.nrelease = len(releases)
+
+    def control_tick(self, com_velocity_fresh: bool = False) -> None:
+        """The part of the control tick that runs at every tick: the ramps, the release caps, then :meth:`tick`'s
+        feed-forward and controls (``wc_control_tick``; the stepping loop runs the same C without Python)."""
+        self._touch_from_python()
+        self._lib.wc_control_tick(self._control_ref, 1 if com_velocity_fresh else 0)
+
     def tick(self, com_velocity_fresh: bool = False) -> None:
         """Feed-forward and controls for this tick, written into ``data.ctrl``.
 
         ``com_velocity_fresh``: ``mj_subtreeVel`` already ran this tick (a route's one-sided feet), so it is
         not computed again.
         """
-        fresh = com_velocity_fresh
+        self._touch_from_python()
+        if self._h.npoints and not com_velocity_fresh:
+            mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
+        self._lib.wc_tick(self._ref)
+
+    @property
+    def touch_in_python(self) -> bool:
+        """Whether the reaching force comes from Python each tick (a route's target law), not from Eq. 3 in C."""
+        return self._touch_in_python
+
+    def _touch_from_python(self) -> None:
         if self._touch_in_python and self._reaching:
             d, touch = self._data, cast("TouchTargetControl", self._touch_law)
             given = self._touch_given
@@ -287,6 +354,3 @@ class HotPath:
                 if force is not None:
                     self.touch_points[k] = d.site_xpos[e.site]
                     self.touch_forces[k] = force
-        if self._h.npoints and not fresh:
-            mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
-        self._lib.wc_tick(self._ref)

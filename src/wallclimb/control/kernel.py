@@ -7,7 +7,8 @@ exports a layout table (``wc_layout``: each struct's size, every field's offset 
 ``offsetof`` and ``sizeof``); :func:`library` checks every mirror against it, field by field, when it
 loads the library, and refuses a mirror that differs (:class:`KernelLayoutError` names the fields).
 A field added to, removed from or moved in a C struct without its mirror therefore stops the
-import instead of corrupting data silently.
+import instead of corrupting data silently. The C reads ``mjModel`` / ``mjData`` through MuJoCo's headers,
+so the library also refuses to load under another MuJoCo version than the one it was built with.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import ctypes
 import importlib.machinery
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from wallclimb.errors import WallclimbError
@@ -160,6 +162,9 @@ class RampState(ctypes.Structure):
         ("sin_th", _P),
         ("angle", _P),
         ("quat", _P),
+        ("t0", ctypes.c_double),
+        ("length", ctypes.c_double),
+        ("profile", ctypes.c_int),
     ]
 
 
@@ -181,11 +186,88 @@ class GripMeterState(ctypes.Structure):
     ]
 
 
+class ControlState(ctypes.Structure):
+    """The ``wc_control`` struct: the part of a control tick that runs at every tick (ramps, release caps,
+    ``wc_tick``; :meth:`wallclimb.control.hotpath.HotPath.control_tick`)."""
+
+    _fields_ = [
+        ("model", _P),
+        ("data", _P),
+        ("subtree_vel", _P),
+        ("hot", _P),
+        ("ramp", _P),
+        ("nrelease", ctypes.c_int),
+        ("release_effector", _P),
+        ("release_t0", _P),
+        ("release_t1", _P),
+        ("release_f0", _P),
+        ("release_cap", _P),
+    ]
+
+
+class MetricsState(ctypes.Structure):
+    """The ``wc_metrics`` struct: a run's per-tick measurements (:class:`wallclimb.simulation.metrics.ClimbMetrics`)."""
+
+    _fields_ = [
+        ("nu", ctypes.c_int),
+        ("com", _P),
+        ("actuator_force", _P),
+        ("peak_torque", _P),
+        ("fall_drop_m", ctypes.c_double),
+        ("com_z", ctypes.c_double),
+        ("max_com_z", ctypes.c_double),
+        ("fell", ctypes.c_int),
+        ("fall_time_s", ctypes.c_double),
+        ("saturation", _P),
+        ("saturated_samples", _P),
+        ("samples", ctypes.c_long),
+        ("wall_geom", ctypes.c_int),
+        ("torso_body", ctypes.c_int),
+        ("max_wall_penetration_m", ctypes.c_double),
+        ("max_torso_yaw_deg", ctypes.c_double),
+        ("max_torso_roll_deg", ctypes.c_double),
+    ]
+
+
+class LoopState(ctypes.Structure):
+    """The ``wc_loop`` struct: the stepping loop and its wake conditions (:mod:`wallclimb.simulation.stepping`)."""
+
+    _fields_ = [
+        ("model", _P),
+        ("data", _P),
+        ("step", _P),
+        ("control", _P),
+        ("grip", _P),
+        ("metrics", _P),
+        ("effort", _P),
+        ("substeps", ctypes.c_int),
+        ("steps_left", ctypes.c_int),
+        ("ticks", ctypes.c_long),
+        ("budget_s", ctypes.c_double),
+        ("nwarning", ctypes.c_int),
+        ("warning", _P),
+        ("every_tick", ctypes.c_int),
+        ("wake_s", ctypes.c_double),
+        ("nwatch", ctypes.c_int),
+        ("watch_metric", _P),
+        ("watch_below", _P),
+        ("ntouch", ctypes.c_int),
+        ("touch_geom", _P),
+        ("wall_geom", ctypes.c_int),
+        ("record_every", ctypes.c_int),
+        ("return_at_record", ctypes.c_int),
+        ("stop_on_fall", ctypes.c_int),
+    ]
+
+
 MIRRORS: dict[str, type[ctypes.Structure]] = {
     "wc_hot": Hot,
     "wc_effort": EffortState,
     "wc_ramp": RampState,
     "wc_grip_meter": GripMeterState,
+    "wc_control": ControlState,
+    "wc_metrics": MetricsState,
+    "wc_loop": LoopState,
 }
 """Each C struct's name and its mirror."""
 
@@ -261,11 +343,48 @@ def _library() -> ctypes.CDLL:
             lib.wc_ramp_advance.restype = None
             lib.wc_grip_meter_update.argtypes = [ctypes.POINTER(GripMeterState), ctypes.POINTER(ctypes.c_double)]
             lib.wc_grip_meter_update.restype = None
+            lib.wc_ramp_at.argtypes = [ctypes.POINTER(RampState), ctypes.c_double]
+            lib.wc_ramp_at.restype = ctypes.c_int
+            lib.wc_control_tick.argtypes = [ctypes.POINTER(ControlState), ctypes.c_int]
+            lib.wc_control_tick.restype = None
+            lib.wc_metrics_update.argtypes = [ctypes.POINTER(MetricsState), ctypes.c_double]
+            lib.wc_metrics_update.restype = None
+            lib.wc_metrics_sample.argtypes = [ctypes.POINTER(MetricsState), ctypes.c_void_p]
+            lib.wc_metrics_sample.restype = None
+            lib.wc_run.argtypes = [ctypes.POINTER(LoopState), ctypes.c_long]
+            lib.wc_run.restype = ctypes.c_int
+            lib.wc_mujoco_version.restype = ctypes.c_int
+            built, running = int(lib.wc_mujoco_version()), int(mujoco.mj_version())
+            if built != running:
+                raise KernelLayoutError(
+                    f"wallclimb's C kernel was built with MuJoCo {_version(built)}'s headers but MuJoCo "
+                    f"{_version(running)} is installed; rebuild the package (make .venv/.installed-test)"
+                )
             return lib
     raise WallclimbError(f"wallclimb's compiled hot path is missing in {here}; reinstall with `pip install -e .`")
 
 
+def _version(number: int) -> str:
+    """``4002000`` as ``4.2.0``."""
+    return f"{number // 1000000}.{number // 1000 % 1000}.{number % 1000}"
+
+
 _LIB: ctypes.CDLL | None = None
+_MUJOCO: ctypes.CDLL | None = None
+
+
+def mujoco_function(name: str) -> int:
+    """The address of MuJoCo's C function ``name`` (e.g. ``mj_step``) in the library the bindings loaded."""
+    global _MUJOCO
+    if _MUJOCO is None:
+        here = Path(mujoco.__file__).parent
+        found = (
+            sorted(here.glob("libmujoco.so*")) + sorted(here.glob("libmujoco*.dylib")) + sorted(here.glob("mujoco.dll"))
+        )
+        if not found:
+            raise WallclimbError(f"MuJoCo's shared library is missing in {here}; reinstall with `make demo`")
+        _MUJOCO = ctypes.CDLL(str(found[0]))
+    return int(ctypes.cast(getattr(_MUJOCO, name), ctypes.c_void_p).value or 0)
 
 
 def library() -> ctypes.CDLL:

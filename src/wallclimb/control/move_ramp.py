@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,12 +24,13 @@ from wallclimb.control.pd import PdTargets
 
 
 class HotRamp:
-    """One limb's ramp of PD targets, written by the C hot path (``wc_ramp_advance`` in ``control/_hotpath.c``).
+    """One limb's ramp of PD targets, written by the C hot path (``wc_ramp_at`` in ``control/_hotpath.c``).
 
     :class:`MoveRamp` holds the ramp; this binds its constants and
     the targets of one :class:`PdTargets` (``angle``, ``quat``) once, so that a tick is one C call:
-    hinge targets :math:`q_0 + s (q_1 - q_0)` and ball targets :math:`\\mathrm{slerp}(q_a, q_b, s)`
-    (``tests/oracles/move_ramp.py`` is the same in numpy).
+    :math:`\\tau` and :math:`s(\\tau)`, hinge targets :math:`q_0 + s (q_1 - q_0)` and ball targets
+    :math:`\\mathrm{slerp}(q_a, q_b, s)` (``tests/oracles/move_ramp.py`` is the same in numpy). The control
+    tick advances it in C (:meth:`~wallclimb.control.hotpath.HotPath.set_ramp`).
     """
 
     def __init__(
@@ -41,8 +41,11 @@ class HotRamp:
         span_rad: np.ndarray,
         balls: list[int],
         arcs: list[tuple[np.ndarray, np.ndarray, float, float]],
+        t0_s: float,
+        length_s: float,
+        profile: int,
     ) -> None:
-        self._fn = library().wc_ramp_advance
+        self._fn = library().wc_ramp_at
         nb = len(balls)
         self._keep: list[np.ndarray] = [
             np.ascontiguousarray(hinges, dtype=np.int32),
@@ -61,24 +64,27 @@ class HotRamp:
             setattr(r, name, arr.ctypes.data)
         r.angle = pd.angle.ctypes.data
         r.quat = pd.quat.ctypes.data
+        r.t0, r.length, r.profile = t0_s, length_s, profile
         self.pd = pd
         """The targets written (the hot path's own ``PdTargets``: its arrays are never reallocated)."""
         self._r = r
         self._ref = ctypes.byref(r)
 
-    def advance(self, s: float) -> None:
-        """Write the targets at profile value ``s`` into :attr:`pd`."""
-        self._fn(self._ref, s)
+    @property
+    def address(self) -> int:
+        """The address of the C struct (``wc_ramp*``)."""
+        return ctypes.addressof(self._r)
+
+    def advance(self, t_s: float) -> bool:
+        """Write the targets of time ``t_s`` into :attr:`pd`; ``True`` once the ramp has arrived."""
+        return bool(self._fn(self._ref, t_s))
 
 
-def minimum_jerk(tau: float) -> float:
-    """:math:`s(\\tau)` of the module docstring, for :math:`\\tau` in [0, 1]."""
-    return tau * tau * tau * (10.0 + tau * (6.0 * tau - 15.0))
-
-
-def linear(tau: float) -> float:
-    """:math:`s(\\tau) = \\tau`: route mode's ramp (:mod:`wallclimb.control.holds`)."""
-    return tau
+MINIMUM_JERK = 0
+""":math:`s(\\tau) = 10\\tau^3 - 15\\tau^4 + 6\\tau^5` (the strategies' ``move_ramp`` and ``swing_ramp``;
+``WC_MINIMUM_JERK`` in the kernel)."""
+LINEAR = 1
+""":math:`s(\\tau) = \\tau`: route mode's ramp (:mod:`wallclimb.control.holds`; ``WC_LINEAR``)."""
 
 
 @dataclass
@@ -94,8 +100,8 @@ class MoveRamp:
     balls: list[int]
     start_quat: list[np.ndarray]
     goal_quat: list[np.ndarray]
-    profile: Callable[[float], float] = minimum_jerk
-    """:math:`s(\\tau)`: :func:`minimum_jerk` (the strategies' ``move_ramp``) or :func:`linear` (route mode)."""
+    profile: int = MINIMUM_JERK
+    """:math:`s(\\tau)`: :data:`MINIMUM_JERK` (the strategies' ``move_ramp``) or :data:`LINEAR` (route mode)."""
 
     def __post_init__(self) -> None:
         self._span_rad = self.goal_rad - self.start_rad
@@ -115,9 +121,21 @@ class MoveRamp:
         One call into the C hot path (:class:`HotRamp`, bound to ``pd`` on
         the first call); ``tests/oracles/move_ramp.py`` is the same in numpy.
         """
-        tau = min(1.0, max(0.0, (t_s - self.t0_s) / self.length_s))
+        return self.bind(pd).advance(t_s)
+
+    def bind(self, pd: PdTargets) -> HotRamp:
+        """The ramp's C struct, writing into ``pd`` (made on the first call)."""
         hot = self._hot
         if hot is None or hot.pd is not pd:
-            hot = self._hot = HotRamp(pd, self.hinges, self.start_rad, self._span_rad, self.balls, self._arcs)
-        hot.advance(self.profile(tau))
-        return tau >= 1.0
+            hot = self._hot = HotRamp(
+                pd,
+                self.hinges,
+                self.start_rad,
+                self._span_rad,
+                self.balls,
+                self._arcs,
+                self.t0_s,
+                self.length_s,
+                self.profile,
+            )
+        return hot

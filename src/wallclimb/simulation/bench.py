@@ -1,7 +1,8 @@
 """Benchmark: bare MuJoCo stepping vs the full climbing simulation, on the same model and state.
 
-(b) *full*: the climbing simulation itself (strategy, state machines, controllers, physics,
-metrics) for ``seconds`` of simulated time after a warm-up, saving a snapshot of the state (qpos,
+(b) *full*: the climbing simulation itself, as ``wallclimb run`` climbs (the stepping loop with the
+strategy, state machines, controller, physics and metrics; the samples and the top check at the recording
+rate; no trajectory written), for ``seconds`` of simulated time after a warm-up, saving a snapshot of the state (qpos,
 qvel, controls, active grips) every :data:`SNAPSHOT_S`;
 (a) *bare*: from each snapshot, plain ``mj_step`` with the controls held and no controller, for
 the same :data:`SNAPSHOT_S` of simulated time. Bare physics therefore steps through the same
@@ -87,8 +88,9 @@ def run_bench(
     for _ in range(n_snapshots):
         snapshots.append((d.qpos.copy(), d.qvel.copy(), d.ctrl.copy(), d.eq_active.copy(), m.site_pos.copy(), d.time))
         t0 = time.perf_counter()
-        for _ in range(ticks_per_snapshot):
-            sim.step_tick()
+        target = sim.ticks + ticks_per_snapshot
+        while sim.ticks < target and sim.advance(None, target - sim.ticks):
+            pass
         full_s += time.perf_counter() - t0
     bare = mujoco.MjData(m)
     bare_s = 0.0

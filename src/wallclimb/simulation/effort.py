@@ -49,6 +49,11 @@ class EffortMeter:
         self._ref = ctypes.byref(s)
         self._fn = library().wc_effort_update
 
+    @property
+    def address(self) -> int:
+        """The address of the C struct, for the stepping loop (:mod:`wallclimb.simulation.stepping`)."""
+        return ctypes.addressof(self._state)
+
     def update(self) -> None:
         """Read this tick's torques and joint velocities (of the ``data`` given at construction)."""
         self._fn(self._ref)

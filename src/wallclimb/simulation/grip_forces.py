@@ -87,6 +87,16 @@ class GripForceMeter:
         self._maps[key] = (ne, blocks)
         return ne, blocks
 
+    @property
+    def address(self) -> int:
+        """The address of the C struct, for the stepping loop (:mod:`wallclimb.simulation.stepping`)."""
+        return ctypes.addressof(self._g)
+
+    @property
+    def rows_current(self) -> bool:
+        """Whether the cached map of grip rows is that of the grips active now (else :meth:`update` remaps)."""
+        return self._active.tobytes() == self._key and self._data.ne == 3 * self._g.nblocks
+
     def update(self) -> None:
         """Read this tick's grip forces (call once per control tick, after the step)."""
         key = self._active.tobytes()

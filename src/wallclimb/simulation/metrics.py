@@ -7,11 +7,12 @@ as a multiple of the body weight :math:`m g`.
 
 from __future__ import annotations
 
-import math
+import ctypes
 
 import mujoco
 import numpy as np
 
+from wallclimb.control.kernel import MetricsState, library, ptr
 from wallclimb.model.climber import ClimberModel
 
 _EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
@@ -24,55 +25,76 @@ class ClimbMetrics:
         self._c = climber
         self._fall_drop_m = fall_drop_m
         self.start_com_z = float(data.subtree_com[climber.root_body][2])
-        self.max_com_z = self.start_com_z
-        self.com_z = self.start_com_z
-        self.fell = False
-        self.fall_time_s: float | None = None
-        self.max_wall_penetration_m = 0.0
-        self.max_torso_yaw_deg = 0.0
-        self.max_torso_roll_deg = 0.0
         self.peak_torque = np.zeros(climber.nu)
-        self._wall = climber.wall_geom
         self._com = data.subtree_com[climber.root_body]  # live view
-        self._abs_force = np.zeros(climber.nu)
-        self._saturation_nm = 0.999 * climber.model.actuator_forcerange[:, 1]
-        self.samples = 0
-        self.saturated_samples = np.zeros(climber.nu, dtype=np.int64)
+        self._saturation_nm = np.ascontiguousarray(0.999 * climber.model.actuator_forcerange[:, 1])
+        self.saturated_samples = np.zeros(climber.nu, dtype=np.dtype("l"))
+        """Per joint, the samples at which its torque was at the strength limit."""
         self.body_weight_n = float(np.sum(climber.model.body_mass) * -climber.model.opt.gravity[2])
+        s = MetricsState()
+        s.nu = climber.nu
+        s.com, s.actuator_force, s.peak_torque = ptr(self._com), ptr(data.actuator_force), ptr(self.peak_torque)
+        s.fall_drop_m = fall_drop_m
+        s.com_z = s.max_com_z = self.start_com_z
+        s.saturation, s.saturated_samples = ptr(self._saturation_nm), ptr(self.saturated_samples)
+        s.wall_geom, s.torso_body = climber.wall_geom, climber.torso_body
+        self._s = s
+        self._ref = ctypes.byref(s)
+        self._fn = library().wc_metrics_update
+        self._sample = library().wc_metrics_sample
+
+    @property
+    def address(self) -> int:
+        """The address of the C struct (``wc_metrics*``), for the stepping loop."""
+        return ctypes.addressof(self._s)
 
     def update(self, data: mujoco.MjData) -> None:
-        """Read one tick's state: height, fall, peak torques (every control tick)."""
-        z = float(self._com[2])
-        self.com_z = z
-        if z > self.max_com_z:
-            self.max_com_z = z
-        if not self.fell and z < self.max_com_z - self._fall_drop_m:
-            self.fell = True
-            self.fall_time_s = float(data.time)
-        np.abs(data.actuator_force, out=self._abs_force)
-        np.maximum(self.peak_torque, self._abs_force, out=self.peak_torque)
+        """Read one tick's state: height, fall, peak torques (every control tick; ``wc_metrics_update`` in C)."""
+        self._fn(self._ref, data.time)
+
+    @property
+    def com_z(self) -> float:
+        """The centre of mass height at the last tick (m)."""
+        return float(self._s.com_z)
+
+    @property
+    def max_com_z(self) -> float:
+        """The highest centre of mass so far (m)."""
+        return float(self._s.max_com_z)
+
+    @property
+    def fell(self) -> bool:
+        """Whether the centre of mass has dropped more than the fall distance below its highest."""
+        return bool(self._s.fell)
+
+    @property
+    def fall_time_s(self) -> float | None:
+        """When the fall was seen (``None``: no fall)."""
+        return float(self._s.fall_time_s) if self._s.fell else None
 
     def sample(self, data: mujoco.MjData) -> None:
-        """Wall penetration, torso attitude, torque saturation (at the recording rate)."""
-        c = self._c
-        self.samples += 1
-        self.saturated_samples += np.abs(data.actuator_force) >= self._saturation_nm
-        if data.ncon:
-            con = data.contact
-            g = con.geom
-            wall = (g[:, 0] == self._wall) | (g[:, 1] == self._wall)
-            if wall.any():
-                pen = -float(con.dist[wall].min())
-                if pen > self.max_wall_penetration_m:
-                    self.max_wall_penetration_m = pen
-        R = data.xmat[c.torso_body]  # row-major 3x3: R[0], R[3], R[6] is the torso's x axis
-        fx, fy = R[0], R[3]
-        yaw = math.degrees(math.atan2(abs(fy), fx))  # forward axis turned away from +x (the wall)
-        roll = math.degrees(math.asin(min(1.0, abs(R[7]))))  # lateral (y) axis tilted out of the horizontal
-        if yaw > self.max_torso_yaw_deg:
-            self.max_torso_yaw_deg = yaw
-        if roll > self.max_torso_roll_deg:
-            self.max_torso_roll_deg = roll
+        """Wall penetration, torso attitude, torque saturation (at the recording rate; ``wc_metrics_sample`` in C)."""
+        self._sample(self._ref, data._address)
+
+    @property
+    def samples(self) -> int:
+        """Samples taken so far."""
+        return int(self._s.samples)
+
+    @property
+    def max_wall_penetration_m(self) -> float:
+        """Deepest contact of any geom with the wall so far (m; 0: none below the face)."""
+        return float(self._s.max_wall_penetration_m)
+
+    @property
+    def max_torso_yaw_deg(self) -> float:
+        """Largest angle of the torso's forward axis away from the wall's normal so far (deg)."""
+        return float(self._s.max_torso_yaw_deg)
+
+    @property
+    def max_torso_roll_deg(self) -> float:
+        """Largest tilt of the torso's lateral axis out of the horizontal so far (deg)."""
+        return float(self._s.max_torso_roll_deg)
 
     @property
     def saturated_fraction(self) -> np.ndarray:

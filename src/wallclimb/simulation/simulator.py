@@ -1,8 +1,10 @@
 """A climbing simulation: scene, controller, physics loop, metrics and recording.
 
-The loop advances ``substeps`` physics steps in C (``mj_step(..., nstep=n)``, at most
-:data:`MAX_STEPS_PER_CALL` per call, so that a signal handler runs within milliseconds), then runs
-one control tick; PD runs inside every physics step. It stops at ``duration_s``, on a fall (if asked), when a
+A run climbs in the stepping loop (:mod:`wallclimb.simulation.stepping`): physics and plain control
+ticks in C, the state machines and the strategy in Python at events; a tick run from Python
+(:meth:`ClimbSimulation.step_tick`: ``substeps`` physics steps, at most :data:`MAX_STEPS_PER_CALL` per
+``mj_step`` call so that a signal handler runs within milliseconds, then one control tick) gives the same
+climb bit for bit. PD runs inside every physics step. It stops at ``duration_s``, on a fall (if asked), when a
 hand grips near the top of the wall, on divergence (non-finite state or a MuJoCo instability
 warning), or when :meth:`ClimbSimulation.request_stop` is called (signals).
 """
@@ -34,24 +36,17 @@ from wallclimb.simulation.metrics import ClimbMetrics
 from wallclimb.simulation.recorder import TrajectoryRecorder
 from wallclimb.simulation.run_summary import run_metadata, run_summary
 from wallclimb.simulation.scene_cache import prepared_scene
+from wallclimb.simulation.stepping import DIVERGED, FELL, INSTABILITY_WARNINGS, RECORD, WAKE, SteppingLoop
 from wallclimb.simulation.trajectory_layout import record_fields, trajectory_constants
-
-_INSTABILITY_WARNINGS = np.array(
-    [
-        int(w)
-        for w in (
-            mujoco.mjtWarning.mjWARN_BADQACC,
-            mujoco.mjtWarning.mjWARN_BADQPOS,
-            mujoco.mjtWarning.mjWARN_BADQVEL,
-            mujoco.mjtWarning.mjWARN_BADCTRL,
-        )
-    ]
-)
 
 MAX_STEPS_PER_CALL = 256
 """Most physics steps one ``mj_step`` call takes. Python runs signal handlers only between calls, so
 this bounds how long SIGINT / SIGTERM wait: the climber's step costs about 15-50 us, 256 of them at
 most about 13 ms (well inside 50 ms). Stepping in pieces gives the same state bit for bit."""
+
+
+PROGRESS_RECORDS = 10
+"""With a progress display, :meth:`ClimbSimulation.run` looks at the clock every this many recording periods."""
 
 
 @dataclass
@@ -144,6 +139,7 @@ class ClimbSimulation:
         self.wall_time_s = 0.0
         self._top_z = config.effective_wall.height_m - config.top_margin_m
         self._rec_every = config.ticks_per_record
+        self._loop = SteppingLoop(self)
 
     # ------------------------------------------------------------------ control
     def request_stop(self, reason: str = "interrupted") -> None:
@@ -161,7 +157,14 @@ class ClimbSimulation:
         return self._stop_reason == "interrupted"
 
     def step_tick(self) -> bool:
-        """Physics for one control period, then one control tick; ``False`` when the run must end."""
+        """Physics for one control period, then one control tick, both from Python; ``False`` when the run must end."""
+        if not self._physics():
+            return False
+        self._control()
+        return True
+
+    def _physics(self) -> bool:
+        """The physics steps of one control period; ``False`` on divergence or a stop inside a long period."""
         d = self.data
         remaining = self.config.substeps
         while remaining > MAX_STEPS_PER_CALL and self._stop_reason is None:
@@ -172,41 +175,76 @@ class ClimbSimulation:
         if not cut_short:
             mujoco.mj_step(self.model, d, nstep=remaining)
         # Cheap first: any warning at all, or a non-finite acceleration (NaN propagates into the sum).
-        if (self._warning_number.any() and self._warning_number[_INSTABILITY_WARNINGS].any()) or not math.isfinite(
+        if (self._warning_number.any() and self._warning_number[INSTABILITY_WARNINGS].any()) or not math.isfinite(
             self._qacc.sum()
         ):
-            self.diverged = True
-            self.diverged_at_s = self.ticks * self.config.control_dt_s
+            self._diverge()
             return False
-        if cut_short:
-            return False
+        return not cut_short
+
+    def _diverge(self) -> None:
+        self.diverged = True
+        self.diverged_at_s = self.ticks * self.config.control_dt_s
+
+    def _control(self) -> None:
+        """The control tick after its physics: meters, controller, metrics, in Python's order."""
         self.grip_meter.update()  # before the tick: the grips the step's constraint solve had
         self.controller.tick()
-        self.metrics.update(d)
+        self.metrics.update(self.data)
         self.effort.update()
         self.ticks += 1
-        return True
+        self._loop.stale = True
 
-    def advance(self, recorder: TrajectoryRecorder | None = None) -> bool:
-        """One tick of the run loop; ``False`` when the run must end.
-
-        Physics and control (:meth:`step_tick`), the fall check, and every recording period the
-        slower samples, a trajectory row into ``recorder`` and the top-of-wall check. :meth:`run` and
-        the live session (:mod:`wallclimb.simulation.live`) both climb through this method, so a live
-        climb replays exactly in a batch run.
-        """
-        if self._stop_reason is not None or not self.step_tick():
-            return False
-        if self.config.stop_on_fall and self.metrics.fell:
-            return False
-        if self.ticks % self._rec_every:
-            return True
-        self.metrics.sample(self.data)
+    def _recording_tick(self, recorder: TrajectoryRecorder | None, sampled: bool = False) -> bool:
+        """The slower samples (unless ``sampled``), a trajectory row and the top check; ``False`` once topped out."""
+        if not sampled:
+            self.metrics.sample(self.data)
         if recorder is not None:
             self._record(recorder)
         if self._check_top():
             self.topped_out = True
             return False
+        return True
+
+    def advance(self, recorder: TrajectoryRecorder | None = None, max_ticks: int = 1) -> bool:
+        """Up to ``max_ticks`` ticks of the run loop; ``False`` when the run must end.
+
+        Physics and control, the fall check, and every recording period the slower samples, a trajectory
+        row into ``recorder`` and the top-of-wall check. One tick runs from Python (:meth:`step_tick`); more
+        run in the stepping loop (:mod:`wallclimb.simulation.stepping`), Python only at events, and give the
+        same climb bit for bit. :meth:`run` and the live session (:mod:`wallclimb.simulation.live`) both
+        climb through this method, so a live climb replays exactly in a batch run.
+        """
+        if self._stop_reason is not None:
+            return False
+        if max_ticks == 1:
+            if not self.step_tick():
+                return False
+            if self.config.stop_on_fall and self.metrics.fell:
+                return False
+            return bool(self.ticks % self._rec_every) or self._recording_tick(recorder)
+        loop = self._loop
+        target = self.ticks + max_ticks
+        while self.ticks < target:
+            if self._stop_reason is not None:
+                return False
+            if loop.stale:
+                loop.arm(recorder is not None or self._check_top())
+            code, self.ticks = loop.run(self.ticks, target - self.ticks)
+            if code == DIVERGED:
+                self._diverge()
+                return False
+            if code == FELL:
+                return False
+            if code == RECORD and not self._recording_tick(recorder, sampled=True):
+                return False
+            if code == WAKE:
+                self._control()
+                loop.physics_done()
+                if self.config.stop_on_fall and self.metrics.fell:
+                    return False
+                if self.ticks % self._rec_every == 0 and not self._recording_tick(recorder):
+                    return False
         return True
 
     def at_top(self) -> bool:
@@ -265,10 +303,13 @@ class ClimbSimulation:
             advance = self.advance
             write_failed: OutputWriteError | None = None
             try:
-                for tick in range(1, n_ticks + 1):
-                    if not advance(recorder):
+                # With a progress display, climb in pieces of PROGRESS_RECORDS recording periods so that
+                # it is shown on time; the pieces end on recording ticks, so the climb is the same.
+                piece = n_ticks if progress is None else PROGRESS_RECORDS * rec_every
+                while self.ticks < n_ticks:
+                    if not advance(recorder, min(piece, n_ticks - self.ticks)):
                         break
-                    if progress is not None and tick % rec_every == 0 and time.perf_counter() >= next_progress:
+                    if progress is not None and self.ticks % rec_every == 0 and time.perf_counter() >= next_progress:
                         next_progress += progress_every_s
                         progress(self._progress(start))
                 last = recorder.last("time_s") if recorder else None

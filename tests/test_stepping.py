@@ -1,0 +1,96 @@
+"""The stepping loop (physics and plain ticks in C, Python at events) climbs exactly as ticks run one by one
+in Python: the same states, controls, events, summary and trajectory, bit for bit, and it hands only a few
+ticks to Python."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from wallclimb.climbing.loader import load_strategy
+from wallclimb.routes import load_route
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.simulator import ClimbSimulation
+
+
+class OneByOne(ClimbSimulation):
+    """Every tick from Python (:meth:`ClimbSimulation.step_tick`), as the live session climbs."""
+
+    def advance(self, recorder: Any = None, max_ticks: int = 1) -> bool:
+        for _ in range(max_ticks):
+            if not super().advance(recorder, 1):
+                return False
+        return True
+
+
+class Counting(ClimbSimulation):
+    """Counts the ticks whose control Python ran."""
+
+    python_ticks = 0
+
+    def _control(self) -> None:
+        self.python_ticks += 1
+        super()._control()
+
+
+def _both(config: SimulationConfig, tmp_path: Path) -> tuple[Counting, OneByOne, dict[str, Any], dict[str, Any]]:
+    loop, ref = Counting(config), OneByOne(config)
+    a = loop.run(out_dir=tmp_path / "loop")
+    b = ref.run(out_dir=tmp_path / "ref")
+    return loop, ref, a, b
+
+
+def _assert_same(loop: ClimbSimulation, ref: ClimbSimulation, a: dict[str, Any], b: dict[str, Any], tmp: Path) -> None:
+    a, b = dict(a), dict(b)
+    for s in (a, b):
+        s.pop("wall_time_s", None)
+        s.pop("real_time_factor", None)
+    assert a == b
+    for name in ("qpos", "qvel", "act", "ctrl", "qacc_warmstart", "eq_active", "xfrc_applied"):
+        assert np.array_equal(getattr(loop.data, name), getattr(ref.data, name)), name
+    assert loop.controller.events == ref.controller.events
+    with np.load(tmp / "loop" / "trajectory.npz") as za, np.load(tmp / "ref" / "trajectory.npz") as zb:
+        assert sorted(za.files) == sorted(zb.files)
+        for name in za.files:
+            if name != "metadata":
+                x, y = za[name], zb[name]
+                assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
+
+
+@pytest.mark.parametrize("strategy", ["crosswise", "frog", "three-to-one", "async-frog", "leg-waiting-frog"])
+def test_loop_climbs_bit_for_bit_as_ticks_one_by_one(strategy: str, tmp_path: Path) -> None:
+    config = SimulationConfig(strategy=load_strategy(strategy), duration_s=12.0)
+    loop, ref, a, b = _both(config, tmp_path)
+    _assert_same(loop, ref, a, b, tmp_path)
+    assert len(loop.controller.events) > 50  # a real climb, with many state changes
+    # Python runs the events only: a few percent of the ticks (each event, its timers' early wakes).
+    assert loop.python_ticks < 0.1 * loop.ticks, (loop.python_ticks, loop.ticks)
+
+
+@pytest.mark.parametrize(
+    ("label", "changes"),
+    [
+        ("paper controller", {"controller": "paper"}),
+        ("paper step, 10 steps a tick", {"timestep_s": 1e-4, "duration_s": 3.0}),
+        ("control every 4th step", {"control_rate_hz": 125.0}),
+        ("grip limits (every tick in Python)", {"grip_limits": True}),
+        ("a route (every tick in Python)", {"route": load_route("ladder")}),
+    ],
+)
+def test_loop_climbs_bit_for_bit_in_other_configurations(label: str, changes: dict[str, Any], tmp_path: Path) -> None:
+    fields: dict[str, Any] = {"strategy": load_strategy("crosswise"), "duration_s": 8.0, **changes}
+    loop, ref, a, b = _both(SimulationConfig(**fields), tmp_path)
+    _assert_same(loop, ref, a, b, tmp_path)
+
+
+@pytest.mark.parametrize("stop_on_fall", [True, False])
+def test_a_fall_ends_or_continues_the_loop_as_ticks_one_by_one(stop_on_fall: bool, tmp_path: Path) -> None:
+    """all-at-once lets go of everything and falls within a second."""
+    config = SimulationConfig(strategy=load_strategy("all-at-once"), duration_s=3.0, stop_on_fall=stop_on_fall)
+    loop, ref, a, b = _both(config, tmp_path)
+    assert a["fell"] is True
+    assert (a["duration_s"] < 2.0) is stop_on_fall
+    _assert_same(loop, ref, a, b, tmp_path)
