@@ -204,9 +204,9 @@ def test_signal_stops_inside_a_control_period_of_a_billion_steps(tmp_path: Path,
     loop) puts 1e9 or 5e8 physics steps into one control period, hours of physics: SIGINT still ends the run at
     once, part-way through the period, with valid outputs."""
     out = tmp_path / "out"
+    args = ["run", "--duration", "1000", "--timestep", "1e-6", "--control-rate-hz", rate_hz, "--no-video"]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "wallclimb.cli.main", "run", "--duration", "1000", "--timestep", "1e-6"]
-        + ["--control-rate-hz", rate_hz, "--no-video", "--out", str(out)],
+        [sys.executable, "-m", "wallclimb.cli.main", *args, "--out", str(out)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -20,10 +20,7 @@ class OneByOne(ClimbSimulation):
     """Every tick from Python (:meth:`ClimbSimulation.step_tick`), as the live session climbs."""
 
     def advance(self, recorder: Any = None, max_ticks: int = 1) -> bool:
-        for _ in range(max_ticks):
-            if not super().advance(recorder, 1):
-                return False
-        return True
+        return all(super(OneByOne, self).advance(recorder, 1) for _ in range(max_ticks))
 
 
 class Counting(ClimbSimulation):
