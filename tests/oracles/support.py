@@ -9,11 +9,14 @@ the kernel against it.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import mujoco
 import numpy as np
 
 from oracles import grip_distribution as gd
 from oracles.gravity import GravityCompensation
+from wallclimb.control.grip_layout import REGULARISATION as GRIP_LAYOUT_REGULARISATION
 from wallclimb.control.grip_layout import GripLayout
 from wallclimb.control.support import GripSupport
 
@@ -96,7 +99,7 @@ class SupportOracle:
         if self.s.gains.distribution == "effort":
             forces = self.effort_forces(data, layout)
         else:
-            forces = layout.forces(self.views(data)[0].tolist(), self.desired_wrench(data))
+            forces = least_norm_forces(layout, self.views(data)[0], self.desired_wrench(data)).tolist()
         points = layout.points
         reaction, couple, point = self._reaction, self._couple, self._point
         grip_force = self._grip_force_rows
@@ -151,3 +154,26 @@ class SupportOracle:
             self.s._weight_n,
         )
         return [(float(x), float(y), float(z)) for x, y, z in f.tolist()]
+
+
+def least_norm_forces(layout: GripLayout, com: np.ndarray, b: Sequence[float]) -> np.ndarray:
+    """The weighted least-norm split in matrix form: the forces :math:`f` (one row per point) minimising
+    :math:`\\sum_k |f_k|^2 / w_k` with :math:`A f = b`, moments about the weighted centroid
+    :math:`\\bar p` (the wrench's moment moved there from the COM :math:`c`), :math:`f = W A^T y`,
+    :math:`(A W A^T + \\epsilon I_m) y = b'` with the layout's regularisation :math:`\\epsilon` on the
+    moment block. The kernel's ``wc_least_norm`` is the closed form of the same (decoupled at the centroid)."""
+    points = np.asarray(layout.points, dtype=float)
+    w = np.asarray(layout.weights, dtype=float)
+    n = len(points)
+    pb = (w[:, None] * points).sum(axis=0) / w.sum()
+    b = np.asarray(b, dtype=float)
+    bf, bm = b[:3], b[3:] - np.cross(pb - np.asarray(com, dtype=float), b[:3])
+    A = np.zeros((6, 3 * n))
+    for k, r in enumerate(points - pb):
+        A[:3, 3 * k : 3 * k + 3] = np.eye(3)
+        A[3:, 3 * k : 3 * k + 3] = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]]
+    W = np.repeat(w, 3)
+    M = (A * W) @ A.T
+    M[3:, 3:] += GRIP_LAYOUT_REGULARISATION * np.eye(3)
+    y = np.linalg.solve(M, np.concatenate([bf, bm]))
+    return (W * (A.T @ y)).reshape(n, 3)

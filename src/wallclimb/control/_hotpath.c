@@ -178,34 +178,45 @@ void wc_wrench(wc_hot* h) {
   b[5] = -0.5 * h->kr * (R[3] - R[1]) - h->dr * w[2];
 }
 
-void wc_support(wc_hot* h) {
-  memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
-  if (h->npoints <= 0) return;
-  const double* com = h->subtree_com + 3 * h->root_body;
-  const double* b = h->wrench;
-  const double* pb = h->centroid;
+/* The weighted least-norm split of the desired wrench b over n gripping points p_k with weights w_k
+ * (control/grip_layout.py): about the weighted centroid pb, with d = pb - c (c the whole-body COM) and the
+ * layout's inverse 3x3 I (six entries, row-major upper triangle),
+ *   y_f = b_f / sum w,  y_m = I (b_m - d x b_f),  f_k = w_k (y_f + y_m x (p_k - pb)).
+ * f: n x 3, the wall's force on each point. */
+void wc_least_norm(int n, const double* points, const double* weights, const double* pb, const double* I,
+                   double sum_weights, const double* com, const double* b, double* f) {
   double dx = pb[0] - com[0], dy = pb[1] - com[1], dz = pb[2] - com[2];
   double m0 = b[3] - (dy * b[2] - dz * b[1]);
   double m1 = b[4] - (dz * b[0] - dx * b[2]);
   double m2 = b[5] - (dx * b[1] - dy * b[0]);
-  const double* I = h->inverse;
   double yx = I[0] * m0 + I[1] * m1 + I[2] * m2;
   double yy = I[1] * m0 + I[3] * m1 + I[4] * m2;
   double yz = I[2] * m0 + I[4] * m1 + I[5] * m2;
-  double gx = b[0] / h->sum_weights, gy = b[1] / h->sum_weights, gz = b[2] / h->sum_weights;
-  for (int k = 0; k < h->npoints; k++) {
-    const double* p = h->points + 3 * k;
-    double x = p[0] - pb[0], y = p[1] - pb[1], z = p[2] - pb[2], w = h->weights[k];
-    double f[3] = {w * (yy * z - yz * y + gx), w * (yz * x - yx * z + gy), w * (yx * y - yy * x + gz)};
-    int e = h->point_effector[k];
-    h->grip_force[3 * e] += f[0];
-    h->grip_force[3 * e + 1] += f[1];
-    h->grip_force[3 * e + 2] += f[2];
-    point_force(h, p, f, -1.0, h->path_mask + h->nu * e); /* the reaction, through the support path */
+  double gx = b[0] / sum_weights, gy = b[1] / sum_weights, gz = b[2] / sum_weights;
+  for (int k = 0; k < n; k++) {
+    const double* p = points + 3 * k;
+    double x = p[0] - pb[0], y = p[1] - pb[1], z = p[2] - pb[2], w = weights[k];
+    f[3 * k] = w * (yy * z - yz * y + gx);
+    f[3 * k + 1] = w * (yz * x - yx * z + gy);
+    f[3 * k + 2] = w * (yx * y - yy * x + gz);
   }
 }
 
-/* x = (L L^T)^-1 b for the lower Cholesky factor L (n x n, row-major). */
+void wc_support(wc_hot* h) {
+  memset(h->grip_force, 0, sizeof(double) * 3 * WC_MAX_EFFECTORS);
+  if (h->npoints <= 0) return;
+  double f[WC_MAX_VARS];
+  wc_least_norm(h->npoints, h->points, h->weights, h->centroid, h->inverse, h->sum_weights,
+                h->subtree_com + 3 * h->root_body, h->wrench, f);
+  for (int k = 0; k < h->npoints; k++) {
+    int e = h->point_effector[k];
+    h->grip_force[3 * e] += f[3 * k];
+    h->grip_force[3 * e + 1] += f[3 * k + 1];
+    h->grip_force[3 * e + 2] += f[3 * k + 2];
+    point_force(h, h->points + 3 * k, f + 3 * k, -1.0, h->path_mask + h->nu * e); /* the reaction, through the support path */
+  }
+}
+
 static void chol_solve(const double* L, int n, const double* b, double* x) {
   for (int i = 0; i < n; i++) {
     double s = b[i];
@@ -683,13 +694,13 @@ int wc_ramp_at(const wc_ramp* r, double t) {
 }
 
 /* Grip-force meter of one control tick (simulation/grip_forces.py; oracle tests/oracles/grip_forces.py,
- * decoding): F_e = sum of the effector's equality rows' efc_force (three per connect), |F_e|, its peak,
- * and the peak of its moving sum over the last `window` ticks (a ring buffer). */
+ * decoding): F_e = sum of the effector's equality rows' efc_force (three per connect; MuJoCo puts the equality
+ * rows first, and efc_id names each row's equality), |F_e|, its peak, and the peak of its moving sum over the
+ * last `window` ticks (a ring buffer). */
 typedef struct {
   int neff;
   int window;
-  int nblocks;             /* ne / 3 of the current grips */
-  const int* block_effector; /* nblocks: effector of each 3-row block, or -1 */
+  const int* eq_effector;  /* neq: the effector each grip equality belongs to, or -1 */
   double* ring;            /* window x neff */
   double* sum;             /* neff: sum of the ring's rows */
   double* peak;            /* neff: peak |F_e|, N */
@@ -698,12 +709,12 @@ typedef struct {
   long ticks;
 } wc_grip_meter;
 
-void wc_grip_meter_update(wc_grip_meter* g, const double* efc_force) {
+void wc_grip_meter_update(wc_grip_meter* g, const mjData* d) {
   double f[3 * WC_MAX_EFFECTORS] = {0.0};
-  for (int r = 0; r < g->nblocks; r++) {
-    int e = g->block_effector[r];
+  for (int r = 0; r + 2 < d->ne; r += 3) {
+    int e = g->eq_effector[d->efc_id[r]];
     if (e < 0) continue;
-    for (int j = 0; j < 3; j++) f[3 * e + j] += efc_force[3 * r + j];
+    for (int j = 0; j < 3; j++) f[3 * e + j] += d->efc_force[r + j];
   }
   double* old = g->ring + g->neff * g->slot;
   g->slot = (g->slot + 1) % g->window;
@@ -821,8 +832,7 @@ void wc_metrics_update(wc_metrics* s, double t) {
  * it returns WC_WAKE with the tick's physics done and its control left to Python -- the grip-force meter,
  * wc_control_tick, the metrics and the effort meter, exactly as the Python tick does them. Wake conditions,
  * set by Python after each tick it runs: `every_tick`; the time `wake_s` (the next timer of a state machine,
- * rule or release ramp); a pose metric below its threshold; a reaching effector touching the wall; the grip
- * rows changed. It also returns after `max_ticks` ticks (WC_DONE), on a fall (WC_FELL, after the tick), on a
+ * rule or release ramp); a pose metric below its threshold; a reaching effector touching the wall. It also returns after `max_ticks` ticks (WC_DONE), on a fall (WC_FELL, after the tick), on a
  * MuJoCo instability warning or a non-finite acceleration (WC_DIVERGED) and once `budget_s` of wall time
  * has passed (WC_BUDGET, between two physics steps, even inside a tick's period, so that Python's signal
  * handlers and edits run promptly whatever the step). */
@@ -870,7 +880,6 @@ static double seconds_since(const struct timespec* t0) {
 static int must_wake(wc_loop* L) {
   const mjData* d = L->data;
   if (L->every_tick || d->time >= L->wake_s) return 1;
-  if (d->ne != 3 * L->grip->nblocks) return 1;
   if (L->nwatch) {
     wc_hot* h = L->control->hot;
     wc_pose_metrics(h);
@@ -905,7 +914,7 @@ int wc_run(wc_loop* L, long max_ticks) {
     for (int k = 0; k < L->nwarning; k++) unstable |= d->warning[L->warning[k]].number > 0;
     if (unstable) return WC_DIVERGED;
     if (must_wake(L)) return WC_WAKE;
-    wc_grip_meter_update(L->grip, d->efc_force);
+    wc_grip_meter_update(L->grip, d);
     wc_control_tick(L->control, 0);
     int fell = L->metrics->fell;
     wc_metrics_update(L->metrics, d->time);
@@ -1060,8 +1069,7 @@ static const wc_field WC_LAYOUT[] = {
   WC_STRUCT(wc_grip_meter),
   WC_FIELD(wc_grip_meter, neff),
   WC_FIELD(wc_grip_meter, window),
-  WC_FIELD(wc_grip_meter, nblocks),
-  WC_FIELD(wc_grip_meter, block_effector),
+  WC_FIELD(wc_grip_meter, eq_effector),
   WC_FIELD(wc_grip_meter, ring),
   WC_FIELD(wc_grip_meter, sum),
   WC_FIELD(wc_grip_meter, peak),

@@ -166,7 +166,8 @@ class ClimbController:
         """Desired poses edited live, per effector and kind, taken at the next entry into their state."""
         self._move_ramps: dict[int, MoveRamp] = {}
         """Moving limbs on a ramp to the holding pose: start time, actuators, start and goal targets."""
-        self._ball_actuators = np.concatenate([b.actuators for b in climber.ball_joints])
+        self._is_ball_actuator = np.zeros(climber.nu, dtype=bool)
+        self._is_ball_actuator[np.concatenate([b.actuators for b in climber.ball_joints])] = True
         distribution = self.support.gains.distribution
         shaping = self.config.shaping_on(distribution) if effort_shaping is None else bool(effort_shaping)
         self.shaping = EffortShaping(
@@ -355,7 +356,7 @@ class ClimbController:
     ) -> None:
         """From ``start`` (the pose on entering) to ``goal`` over ``length_s``."""
         acts, angles, balls, quats = goal
-        hinge = ~np.isin(acts, self._ball_actuators)
+        hinge = ~self._is_ball_actuator[acts]
         a0, q0 = start
         ramp = MoveRamp(
             float(self.data.time),

@@ -11,8 +11,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-_REGULARISATION = 1e-6
+from wallclimb.control.kernel import library, ptr
+
+REGULARISATION = 1e-6
+"""The least-norm split's regularisation of its moment system (N m per rad, on the 3x3 diagonal)."""
 
 
 class GripLayout:
@@ -26,8 +30,8 @@ class GripLayout:
               \\Big(\\sum_e w_e (|r_e|^2 I - r_e r_e^T) + \\epsilon I\\Big)\\, y_m = b_m - \\delta \\times b_f,
               \\quad f_e = w_e (y_f + y_m \\times r_e)
 
-    The 3x3 matrix and its inverse are computed once per set of grips; a tick costs a few dozen
-    float operations (at most six points: plain floats beat numpy's per-call overhead).
+    The 3x3 matrix and its inverse are computed once per set of grips; the split itself is a kernel law
+    (``wc_least_norm``), a few dozen float operations a tick.
     """
 
     def __init__(self, points: list[list[float]], weights: list[float], groups: list[tuple[int, int, int, int]]):
@@ -41,7 +45,7 @@ class GripLayout:
         pz = sum(w * p[2] for w, p in zip(weights, points, strict=True)) / sw
         self.centroid = (px, py, pz)
         self.rel = [(p[0] - px, p[1] - py, p[2] - pz) for p in points]
-        qxx = qyy = qzz = _REGULARISATION
+        qxx = qyy = qzz = REGULARISATION
         qxy = qxz = qyz = 0.0
         for w, (x, y, z) in zip(weights, self.rel, strict=True):
             qxx += w * (y * y + z * z)
@@ -67,22 +71,23 @@ class GripLayout:
         """:math:`\\alpha` of the effort solve for this layout."""
         self.caps = np.full(4, math.inf)
         """The effort solve's magnitude cap of each effector (N; inf: none or not holding)."""
+        self._c: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
-    def forces(self, com: list[float], b: list[float]) -> list[tuple[float, float, float]]:
-        """:math:`f_e` for the whole-body COM ``com`` and desired wrench ``b``."""
-        px, py, pz = self.centroid
-        dx, dy, dz = px - com[0], py - com[1], pz - com[2]
-        fx, fy, fz = b[0], b[1], b[2]
-        m0 = b[3] - (dy * fz - dz * fy)
-        m1 = b[4] - (dz * fx - dx * fz)
-        m2 = b[5] - (dx * fy - dy * fx)
-        i00, i01, i02, i11, i12, i22 = self.inverse
-        yx = i00 * m0 + i01 * m1 + i02 * m2
-        yy = i01 * m0 + i11 * m1 + i12 * m2
-        yz = i02 * m0 + i12 * m1 + i22 * m2
-        sw = self.sw
-        gx, gy, gz = fx / sw, fy / sw, fz / sw
-        return [
-            (w * (yy * z - yz * y + gx), w * (yz * x - yx * z + gy), w * (yx * y - yy * x + gz))
-            for w, (x, y, z) in zip(self.weights, self.rel, strict=True)
-        ]
+    def forces(self, com: ArrayLike, b: ArrayLike) -> np.ndarray:
+        """:math:`f_e` (one row per point, N) for the whole-body COM ``com`` and desired wrench ``b``
+        (``wc_least_norm`` in the C kernel, the split the kernel's tick applies)."""
+        if self._c is None:
+            self._c = (
+                np.ascontiguousarray(self.points, dtype=np.float64),
+                np.ascontiguousarray(self.weights, dtype=np.float64),
+                np.ascontiguousarray(self.centroid, dtype=np.float64),
+                np.ascontiguousarray(self.inverse, dtype=np.float64),
+            )
+        points, weights, centroid, inverse = self._c
+        com = np.ascontiguousarray(com, dtype=np.float64)
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        out = np.empty((len(points), 3))
+        library().wc_least_norm(
+            len(points), ptr(points), ptr(weights), ptr(centroid), ptr(inverse), self.sw, ptr(com), ptr(b), ptr(out)
+        )
+        return out

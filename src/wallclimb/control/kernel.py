@@ -175,8 +175,7 @@ class GripMeterState(ctypes.Structure):
     _fields_ = [
         ("neff", ctypes.c_int),
         ("window", ctypes.c_int),
-        ("nblocks", ctypes.c_int),
-        ("block_effector", _P),
+        ("eq_effector", _P),
         ("ring", _P),
         ("sum", _P),
         ("peak", _P),
@@ -341,7 +340,7 @@ def _library() -> ctypes.CDLL:
             lib.wc_effort_update.restype = None
             lib.wc_ramp_advance.argtypes = [ctypes.POINTER(RampState), ctypes.c_double]
             lib.wc_ramp_advance.restype = None
-            lib.wc_grip_meter_update.argtypes = [ctypes.POINTER(GripMeterState), ctypes.POINTER(ctypes.c_double)]
+            lib.wc_grip_meter_update.argtypes = [ctypes.POINTER(GripMeterState), ctypes.c_void_p]
             lib.wc_grip_meter_update.restype = None
             lib.wc_ramp_at.argtypes = [ctypes.POINTER(RampState), ctypes.c_double]
             lib.wc_ramp_at.restype = ctypes.c_int
@@ -349,6 +348,8 @@ def _library() -> ctypes.CDLL:
             lib.wc_control_tick.restype = None
             lib.wc_metrics_update.argtypes = [ctypes.POINTER(MetricsState), ctypes.c_double]
             lib.wc_metrics_update.restype = None
+            lib.wc_least_norm.argtypes = [ctypes.c_int, *[ctypes.c_void_p] * 4, ctypes.c_double, *[ctypes.c_void_p] * 3]
+            lib.wc_least_norm.restype = None
             lib.wc_metrics_sample.argtypes = [ctypes.POINTER(MetricsState), ctypes.c_void_p]
             lib.wc_metrics_sample.restype = None
             lib.wc_run.argtypes = [ctypes.POINTER(LoopState), ctypes.c_long]

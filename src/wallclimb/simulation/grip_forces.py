@@ -40,23 +40,24 @@ class GripForceMeter:
     """Peak grip force per effector, and peak of its moving average, in body weights.
 
     Per tick one call into the C hot path (``wc_grip_meter_update``) sums the equality rows per
-    effector (the effector of each three-row block is cached per set of active grips, checked against
-    ``efc_id``) and keeps the peaks and the moving sum's ring buffer.
+    effector (the equality of each three-row block from MuJoCo's ``efc_id``) and keeps the peaks and the
+    moving sum's ring buffer.
     """
 
     def __init__(self, climber: ClimberModel, data: mujoco.MjData, control_dt_s: float) -> None:
         m = climber.model
         self._data = data
-        self._active = data.eq_active  # live view
         self.names = [e.name for e in climber.effectors]
         k = len(self.names)
         if k > MAX_EFFECTORS:
             raise ValueError(f"{k} effectors exceed the grip-force meter's buffer of {MAX_EFFECTORS}")
-        self._eq_effector = np.full(m.neq, -1, dtype=np.int64)
+        self._eq_effector = np.full(m.neq, -1, dtype=np.int32)
         for i, e in enumerate(climber.effectors):
             self._eq_effector[list(e.grip_eqs)] = i
             if m.eq_type[e.grip_eq] != mujoco.mjtEq.mjEQ_CONNECT:
                 raise ValueError(f"grip equality of {e.name} is not a connect constraint")
+        if (m.eq_type != mujoco.mjtEq.mjEQ_CONNECT).any():
+            raise ValueError("every equality of the model must be a grip's connect constraint (three rows each)")
         self._weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self._window = max(1, round(AVERAGE_WINDOW_S / control_dt_s))
         self._ring = np.zeros((self._window, k))
@@ -67,49 +68,21 @@ class GripForceMeter:
         """Peak of the 0.5 s moving average of :math:`|F_e|` so far (N)."""
         g = GripMeterState()
         g.neff, g.window = k, self._window
+        g.eq_effector = self._eq_effector.ctypes.data
         g.ring, g.sum = self._ring.ctypes.data, self._sum.ctypes.data
         g.peak, g.peak_average = self.peak_n.ctypes.data, self.peak_average_n.ctypes.data
         self._g = g
         self._ref = ctypes.byref(g)
         self._fn = library().wc_grip_meter_update
-        self._maps: dict[bytes, tuple[int, np.ndarray]] = {}
-        self._key = b""
-
-    def _map(self, key: bytes) -> tuple[int, np.ndarray]:
-        """``ne`` and the effector of each three-row block of the equality rows (-1: not a grip)."""
-        d, ne = self._data, int(self._data.ne)
-        if (
-            ne != 3 * int(self._active.sum())
-            or d.efc_type[:ne].tolist() != [int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)] * ne
-        ):
-            raise ValueError("grip equality rows are not the first rows of the constraint arrays")
-        blocks = np.ascontiguousarray(self._eq_effector[d.efc_id[:ne:3]], dtype=np.int32)
-        self._maps[key] = (ne, blocks)
-        return ne, blocks
 
     @property
     def address(self) -> int:
         """The address of the C struct, for the stepping loop (:mod:`wallclimb.simulation.stepping`)."""
         return ctypes.addressof(self._g)
 
-    @property
-    def rows_current(self) -> bool:
-        """Whether the cached map of grip rows is that of the grips active now (else :meth:`update` remaps)."""
-        return self._active.tobytes() == self._key and self._data.ne == 3 * self._g.nblocks
-
     def update(self) -> None:
-        """Read this tick's grip forces (call once per control tick, after the step)."""
-        key = self._active.tobytes()
-        g = self._g
-        if key != self._key or self._data.ne != 3 * g.nblocks:
-            ne, blocks = self._maps.get(key) or self._map(key)
-            if ne != self._data.ne:  # the cached map of these grips no longer fits MuJoCo's rows
-                ne, blocks = self._map(key)
-            g.nblocks = ne // 3
-            g.block_effector = blocks.ctypes.data
-            self._key = key
-        # efc_force lives in MuJoCo's arena: its address changes from step to step.
-        self._fn(self._ref, ctypes.c_double.from_buffer(self._data.efc_force) if g.nblocks else None)
+        """Read this tick's grip forces (call once per control tick, after the step; ``wc_grip_meter_update``)."""
+        self._fn(self._ref, self._data._address)
 
     def peak_bw(self) -> dict[str, float]:
         """``{effector: peak |F_e| / (M g)}``."""

@@ -8,7 +8,7 @@ support, touch-wall, PD controls), the metrics and the effort meter -- the same 
 order, as a tick run from Python. It hands a tick back to Python, with its physics done and its control
 not, as soon as that tick may be more than plain (:meth:`~wallclimb.control.controller.ClimbController.next_event`):
 a timer of a state machine, rule or release ramp is due, a pose metric falls below its threshold, a reaching
-effector touches the wall, the grips changed. The state machines and the strategy manager therefore stay
+effector touches the wall. The state machines and the strategy manager therefore stay
 Python, at event rate, and a climb is bit for bit the climb that ticks one by one in Python
 (``tests/test_stepping.py``).
 
@@ -101,7 +101,7 @@ class SteppingLoop:
         self.stale = False
         L.return_at_record = int(return_at_record)
         event = sim.controller.next_event()
-        if event is None or not sim.grip_meter.rows_current:
+        if event is None:
             L.every_tick = 1
             return
         wake_s, watches, touch = event
