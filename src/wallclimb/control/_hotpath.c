@@ -403,20 +403,27 @@ void wc_distribute(wc_hot* h) {
     r[u] = s;
   }
   for (int i = 0; i < nu; i++) {
-    int nz[WC_MAX_VARS], m = 0;
+    int pk[WC_MAX_VARS / 3], mp = 0; /* the points whose support path holds DOF i */
     for (int k = 0; k < np; k++)
-      if (h->path_mask[nu * h->point_effector[k] + i]) {
-        nz[m++] = 3 * k;
-        nz[m++] = 3 * k + 1;
-        nz[m++] = 3 * k + 2;
-      }
-    if (!m) continue;
+      if (h->path_mask[nu * h->point_effector[k] + i]) pk[mp++] = k;
+    if (!mp) continue;
     double wi = alpha * w[i], gt = wi * h->feedforward[i]; /* feedforward = tau_g here */
-    for (int a = 0; a < m; a++) {
-      int u = nz[a];
-      double gu = wi * G[i][u];
-      r[u] += gt * G[i][u];
-      for (int c = 0; c <= a; c++) H[u * n + nz[c]] += gu * G[i][nz[c]];
+    const double* Gi = G[i];
+    for (int a = 0; a < mp; a++) {
+      int ua = 3 * pk[a];
+      for (int da = 0; da < 3; da++) {
+        int u = ua + da;
+        double gu = wi * Gi[u];
+        r[u] += gt * Gi[u];
+        double* Hu = H + u * n; /* the lower triangle of row u: the earlier points' columns, then this point's */
+        for (int c = 0; c < a; c++) {
+          int v = 3 * pk[c];
+          Hu[v] += gu * Gi[v];
+          Hu[v + 1] += gu * Gi[v + 1];
+          Hu[v + 2] += gu * Gi[v + 2];
+        }
+        for (int dc = 0; dc <= da; dc++) Hu[ua + dc] += gu * Gi[ua + dc];
+      }
     }
   }
   for (int u = 0; u < n; u++)
