@@ -11,7 +11,9 @@ TEST_STAMP := $(VENV)/.installed-test
 MUT_STAMP := $(VENV)/.installed-mutation
 INSTALL_DEPS := pyproject.toml uv.lock setup.py src/wallclimb/control/_hotpath.c
 export MUJOCO_GL ?= egl
-# uv uses this machine's Python and never downloads one; the project's environment is .venv.
+# uv uses this machine's Python and never downloads one; the project's environment is .venv. Installs
+# compile every module's bytecode (as pip does; uv does not by default), so that a run does not compile
+# its imports again each time where Python may not write bytecode (PYTHONDONTWRITEBYTECODE).
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(VENV)
 # `uv sync --locked` on a lock that no longer matches pyproject.toml says this, once, and stops.
@@ -27,12 +29,14 @@ $(UV): requirements/uv.txt
 
 $(STAMP): $(INSTALL_DEPS) | $(UV)
 	@$(LOCK_CHECK)
-	$(UV) sync --locked --inexact --quiet --python $(PYTHON)
+	$(UV) sync --locked --inexact --quiet --compile-bytecode --python $(PYTHON)
+	$(PY) -m compileall -q -j 0 src
 	touch $@
 
 $(TEST_STAMP): $(INSTALL_DEPS) | $(UV)
 	@$(LOCK_CHECK)
-	$(UV) sync --locked --extra test --quiet --python $(PYTHON)
+	$(UV) sync --locked --extra test --quiet --compile-bytecode --python $(PYTHON)
+	$(PY) -m compileall -q -j 0 src
 	touch $@ $(STAMP)
 
 # `make lock-check`: fails with one line when pyproject.toml changed and uv.lock was not refreshed.
