@@ -13,10 +13,11 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from wallclimb.control.kernel import library, ptr
+from wallclimb.control.kernel import library
 
 REGULARISATION = 1e-6
 """The least-norm split's regularisation of its moment system (N m per rad, on the 3x3 diagonal)."""
+_LEAST_NORM = library().wc_least_norm
 
 
 class GripLayout:
@@ -71,23 +72,25 @@ class GripLayout:
         """:math:`\\alpha` of the effort solve for this layout."""
         self.caps = np.full(4, math.inf)
         """The effort solve's magnitude cap of each effector (N; inf: none or not holding)."""
-        self._c: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._c: tuple[list[np.ndarray], np.ndarray, list[int], int] | None = None
+        """The C split's arrays, its output and their addresses (made on first use)."""
 
     def forces(self, com: ArrayLike, b: ArrayLike) -> np.ndarray:
         """:math:`f_e` (one row per point, N) for the whole-body COM ``com`` and desired wrench ``b``
         (``wc_least_norm`` in the C kernel, the split the kernel's tick applies)."""
-        if self._c is None:
-            self._c = (
-                np.ascontiguousarray(self.points, dtype=np.float64),
-                np.ascontiguousarray(self.weights, dtype=np.float64),
-                np.ascontiguousarray(self.centroid, dtype=np.float64),
-                np.ascontiguousarray(self.inverse, dtype=np.float64),
-            )
-        points, weights, centroid, inverse = self._c
         com = np.ascontiguousarray(com, dtype=np.float64)
         b = np.ascontiguousarray(b, dtype=np.float64)
-        out = np.empty((len(points), 3))
-        library().wc_least_norm(
-            len(points), ptr(points), ptr(weights), ptr(centroid), ptr(inverse), self.sw, ptr(com), ptr(b), ptr(out)
-        )
+        return self.forces_at(com.ctypes.data, b.ctypes.data)
+
+    def forces_at(self, com_address: int, b_address: int) -> np.ndarray:
+        """:meth:`forces` from the addresses of ``com`` (3 doubles) and ``b`` (6), e.g. MuJoCo's live arrays."""
+        if self._c is None:
+            arrays = [
+                np.ascontiguousarray(a, dtype=np.float64)
+                for a in (self.points, self.weights, self.centroid, self.inverse)
+            ]
+            out = np.empty((len(self.points), 3))
+            self._c = (arrays, out, [a.ctypes.data for a in arrays], out.ctypes.data)
+        _, out, (points, weights, centroid, inverse), out_address = self._c
+        _LEAST_NORM(len(out), points, weights, centroid, inverse, self.sw, com_address, b_address, out_address)
         return out

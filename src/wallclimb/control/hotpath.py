@@ -284,6 +284,13 @@ class HotPath:
         self._h.touch_bounded = 0 if fraction is None else 1
         self._h.touch_fraction = 0.0 if fraction is None else float(fraction)
 
+    def update_wrench(self) -> int:
+        """Compute the desired wrench :math:`b` into :attr:`wrench` (``wc_wrench``, after ``mj_subtreeVel``);
+        return its address."""
+        mujoco.mj_subtreeVel(self._c.model, self._data)
+        self._lib.wc_wrench(self._ref)
+        return int(self.wrench.ctypes.data)
+
     def desired_wrench(self) -> list[float]:
         """The grip support's desired wrench :math:`b` now (``wc_wrench``; brings the COM velocity up to date)."""
         mujoco.mj_subtreeVel(self._c.model, self._data)

@@ -62,8 +62,8 @@ class OneSidedFeet:
         key = holding
         s = self._support
         self.com_velocity_fresh = False
-        b: list[float] | None = None
-        com: list[float] = []
+        b: int | None = None
+        com = 0
         for _ in range(2):
             if sum(key) <= 1:
                 return key
@@ -71,10 +71,10 @@ class OneSidedFeet:
             if layout is None:
                 return key
             if b is None:
-                b = self._hot.desired_wrench()  # calls mj_subtreeVel
+                b = self._hot.update_wrench()  # calls mj_subtreeVel
                 self.com_velocity_fresh = True
-                com = data.subtree_com[self._root_body].tolist()
-            forces = layout.forces(com, b)
+                com = data.subtree_com[self._root_body].ctypes.data
+            forces = layout.forces_at(com, b).tolist()
             pulling = []
             for i, _, first, count in layout.groups:
                 if not self._is_foot[i]:
