@@ -45,7 +45,8 @@ def test_targets_follow_a_minimum_jerk_ramp_from_the_pose_it_had(key: str, state
         prev = [f.state for f in c.fsms]
     i, t0 = entered
     acts, goal, balls, goal_quats = c._pose_targets[i][kind]
-    hinge = np.array([a not in c._ball_actuators for a in acts])
+    ball_actuators = {int(a) for b in sim.climber.ball_joints for a in b.actuators}
+    hinge = np.array([int(a) not in ball_actuators for a in acts])
     start = sim.data.actuator_length[acts][hinge].copy()
     # At entry the target is where the limb is (no step; the entering tick's physics already ran).
     np.testing.assert_allclose(c.pd.angle[acts][hinge], start, atol=1e-12)

@@ -91,3 +91,23 @@ def test_a_fall_ends_or_continues_the_loop_as_ticks_one_by_one(stop_on_fall: boo
     assert a["fell"] is True
     assert (a["duration_s"] < 2.0) is stop_on_fall
     _assert_same(loop, ref, a, b, tmp_path)
+
+
+def test_a_rule_delay_edited_between_calls_moves_the_loops_wake_as_it_moves_the_rule(tmp_path: Path) -> None:
+    """An edit between two calls of ``advance`` (what a program driving the simulation may do): every rule's
+    delay set to 0.35 s at 3 s. The loop climbs on exactly as ticks one by one with the same edit."""
+    config = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=8.0)
+    sims: list[ClimbSimulation] = [Counting(config), OneByOne(config)]
+    edit_tick = round(3.0 / config.control_dt_s)
+    end_tick = round(8.0 / config.control_dt_s)
+    for sim in sims:
+        assert sim.advance(None, edit_tick)
+        for k in range(len(config.strategy.rules)):
+            sim.controller.manager.set_delay(k, 0.35)
+        assert sim.advance(None, end_tick - edit_tick)
+    loop, ref = sims
+    assert loop.controller.events == ref.controller.events
+    for name in ("qpos", "qvel", "act", "ctrl"):
+        assert np.array_equal(getattr(loop.data, name), getattr(ref.data, name)), name
+    fired = [t for t, _ in loop.controller.manager.fired if t > 3.0]
+    assert fired  # rules fired after the edit

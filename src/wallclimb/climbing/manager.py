@@ -41,6 +41,8 @@ class StrategyManager:
         self._armed: list[_RuleState] = []
         self.fired: list[tuple[float, int]] = []
         """(time, rule index) of every firing, for inspection and tests."""
+        self.revision = 0
+        """Counts the edits of the rules' delays (:meth:`set_delay`), which move an armed rule's firing."""
 
     def set_delay(self, rule_index: int, delay_s: float) -> None:
         """Change rule ``rule_index``'s delay (a live edit): it applies at that rule's next firing.
@@ -49,6 +51,7 @@ class StrategyManager:
         coming firing uses.
         """
         self._rules[rule_index].delay_s = float(delay_s)
+        self.revision += 1
 
     def notify(self, event: str, t_s: float) -> None:
         """Record that ``event`` (``start`` or ``<effector>:<state>``) happened at ``t_s``."""

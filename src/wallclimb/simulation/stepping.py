@@ -87,8 +87,19 @@ class SteppingLoop:
         L.wake_s = -math.inf
         self._L = L
         self._ref = ctypes.byref(L)
-        self.stale = True
-        """Whether the wake conditions must be taken again (:meth:`arm`): a tick ran in Python since."""
+        self._stale = True
+        self._revision = -1
+
+    @property
+    def stale(self) -> bool:
+        """Whether the wake conditions must be taken again (:meth:`arm`): a tick ran in Python since, or a
+        rule's delay was edited (the only edit that moves a timer already running: the state machines take
+        new timings and poses at their next state change)."""
+        return self._stale or self._revision != self._sim.controller.manager.revision
+
+    @stale.setter
+    def stale(self, value: bool) -> None:
+        self._stale = value
 
     def arm(self, return_at_record: bool) -> None:
         """Take the wake conditions of the state now (after a tick Python ran, or an edit).
@@ -98,7 +109,8 @@ class SteppingLoop:
         that fails now fails at every recording tick until the next event.
         """
         L, sim = self._L, self._sim
-        self.stale = False
+        self._stale = False
+        self._revision = sim.controller.manager.revision
         L.return_at_record = int(return_at_record)
         event = sim.controller.next_event()
         if event is None:
@@ -117,7 +129,7 @@ class SteppingLoop:
     def physics_done(self) -> None:
         """Python ran this tick's control (after :data:`WAKE`): the next call starts a new period."""
         self._L.steps_left = self._L.substeps
-        self.stale = True
+        self._stale = True
 
     def run(self, ticks: int, max_ticks: int) -> tuple[int, int]:
         """From tick count ``ticks``, run up to ``max_ticks`` ticks in C; return what ended the call
