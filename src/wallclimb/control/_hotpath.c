@@ -589,8 +589,8 @@ void wc_compose(wc_hot* h) {
 }
 
 /* d = max over parts of 2 acos |<q_p^-1 q_b, desired_b>| = 2 acos |<q_b, q_p desired_b>|. */
-void wc_pose_metrics(wc_hot* h) {
-  for (int m = 0; m < h->npose; m++) {
+static void pose_metric(wc_hot* h, int m) {
+  {
     const double* qp = h->xquat + 4 * h->pose_parent[m];
     double smallest = 1.0;
     for (int b = 0; b < 3; b++) {
@@ -606,6 +606,10 @@ void wc_pose_metrics(wc_hot* h) {
     }
     h->pose_out[m] = 2.0 * acos(smallest);
   }
+}
+
+void wc_pose_metrics(wc_hot* h) {
+  for (int m = 0; m < h->npose; m++) pose_metric(h, m);
 }
 
 /* The whole tick: frames, gravity, wrench, support, touch, controls. */
@@ -887,11 +891,10 @@ static double seconds_since(const struct timespec* t0) {
 static int must_wake(wc_loop* L) {
   const mjData* d = L->data;
   if (L->every_tick || d->time >= L->wake_s) return 1;
-  if (L->nwatch) {
-    wc_hot* h = L->control->hot;
-    wc_pose_metrics(h);
-    for (int k = 0; k < L->nwatch; k++)
-      if (h->pose_out[L->watch_metric[k]] < L->watch_below[k]) return 1;
+  wc_hot* h = L->control->hot;
+  for (int k = 0; k < L->nwatch; k++) {
+    pose_metric(h, L->watch_metric[k]);
+    if (h->pose_out[L->watch_metric[k]] < L->watch_below[k]) return 1;
   }
   for (int k = 0; k < L->ntouch; k++) {
     int g = L->touch_geom[k], w = L->wall_geom;
