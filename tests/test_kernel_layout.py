@@ -49,3 +49,17 @@ def test_a_changed_type_a_missing_field_or_an_extra_field_fails_the_check(change
     table = kernel.c_layout(kernel.library())["wc_effort"]
     with pytest.raises(kernel.KernelLayoutError, match=message):
         kernel.check_layout(_mirror_with(change(list(kernel.EffortState._fields_))), table, "wc_effort")
+
+
+def test_the_kernel_refuses_a_mujoco_other_than_the_one_its_headers_came_from(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The C reads mjModel / mjData through MuJoCo's headers: built with 4.2.0's, it must not run on another
+    version's structs. The library reports the headers' version; loading under another MuJoCo is refused."""
+    import mujoco
+
+    built = int(kernel.library().wc_mujoco_version())
+    assert built == mujoco.mj_version()  # the installed build: the headers of the MuJoCo that runs
+    monkeypatch.setattr(mujoco, "mj_version", lambda: built + 1000)  # the next minor version
+    major, minor = built // 1000000, built // 1000 % 1000
+    expected = rf"built with MuJoCo {major}\.{minor}\.\d+'s headers but MuJoCo {major}\.{minor + 1}\.\d+ is installed"
+    with pytest.raises(kernel.KernelLayoutError, match=expected):
+        kernel._library()
