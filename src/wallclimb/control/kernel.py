@@ -359,7 +359,8 @@ def _library() -> ctypes.CDLL:
             if built != running:
                 raise KernelLayoutError(
                     f"wallclimb's C kernel was built with MuJoCo {_version(built)}'s headers but MuJoCo "
-                    f"{_version(running)} is installed; rebuild the package (make .venv/.installed-test)"
+                    f"{_version(running)} is installed; reinstall wallclimb against it (`make demo`, or "
+                    "`pip install --no-build-isolation -e .` in an environment with that MuJoCo)"
                 )
             return lib
     raise WallclimbError(f"wallclimb's compiled hot path is missing in {here}; reinstall with `pip install -e .`")
