@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from oracles.grip_forces import grip_forces
+from oracles.pose_metric import pose_metric
 from oracles.support import SupportOracle
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.climbing.states import EndEffectorState
@@ -81,28 +82,32 @@ def test_the_weight_is_validated() -> None:
 
 
 @pytest.mark.parametrize("name", ["frog", "leg-waiting-frog"])
-def test_the_weight_acts_only_while_a_foot_swings_and_no_arm_pulls_far(name: str) -> None:
+def test_the_weight_acts_only_while_a_foot_swings_and_no_arm_is_on_a_long_stroke(name: str) -> None:
     """Every tick on both hands alone: the support's hang weight is the configuration's exactly while a
-    foot is in Swinging and no hand in Moving is more than a right angle (pose metric) from its
-    holding pose, else 0; the kernel solves with the layout's weight. Both cases occur."""
+    foot is in Swinging and no hand in Moving entered Moving more than a right angle (the numpy oracle's
+    pose metric at that tick) from its holding pose, else 0; the kernel solves with the layout's weight.
+    Both cases occur."""
     sim = ClimbSimulation(SimulationConfig(strategy=load_strategy(name), duration_s=4.0))
     c = sim.controller
     seen = {True: 0, False: 0}
+    entry: dict[int, float] = {}
+    before = list(c.states)
     for _ in range(round(4.0 / sim.config.control_dt_s)):
         assert sim.step_tick()
+        states = c.states
+        for i in (0, 1):
+            if states[i] == EndEffectorState.MOVING and before[i] != EndEffectorState.MOVING:
+                entry[i] = pose_metric(c.metrics[i]["hold"], sim.data.xquat)
+        before = list(states)
         h = c.holding
         if not (h[:2].all() and not h[2:].any()):
             continue
-        states = c.states
-        metrics = c.hot.pose_metrics()
         on = any(s == EndEffectorState.SWINGING for s in states[2:]) and all(
-            metrics[2 * i + 1] <= HANG_PULL_LIMIT_RAD for i in (0, 1) if states[i] == EndEffectorState.MOVING
+            entry[i] <= HANG_PULL_LIMIT_RAD for i in (0, 1) if states[i] == EndEffectorState.MOVING
         )
         weight = c.support.hands_only_effort_weight
-        if on != (weight > 0):
-            continue  # the rule is evaluated at state changes; the metric moves in between
         seen[on] += 1
-        assert weight == (1e4 if on else 0.0)
+        assert weight == (1e4 if on else 0.0), (sim.data.time, states, entry)
         assert c.hot._h.effort_weight == c.support.layout(c.holding_key).effort_weight
     assert seen[True] > 20 and seen[False] > 20, seen
 

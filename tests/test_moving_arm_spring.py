@@ -17,9 +17,11 @@ import pytest
 
 from _spring_probe import springs
 from oracles.grip_forces import grip_forces
+from oracles.pose_metric import pose_metric
 from wallclimb.climbing.loader import builtin_text, load_strategy, parse_strategy
 from wallclimb.climbing.states import EndEffectorState
 from wallclimb.control.config import PRESETS, ControllerConfig
+from wallclimb.control.effort_shaping import HANG_PULL_LIMIT_RAD
 from wallclimb.errors import InvalidParameterError, StrategyError
 from wallclimb.model.anthropometry import BodyDimensions
 from wallclimb.model.climber import GRAVITY_MPS2
@@ -152,6 +154,54 @@ def test_frogs_hanging_trunk_spring_is_bounded() -> None:
     _, over = run(DEFAULT.with_values(hang_trunk_spring=1.0), False)
     assert seen > 0, "the bound never acted: the test proved nothing"
     assert over > 0, "without the key the trunk never exceeded 0.34 on the hands: the test proved nothing"
+
+
+def test_leg_waiting_frogs_long_strokes_are_not_held_back() -> None:
+    """leg-waiting-frog at 1.95 m / 100 kg, first 5 s: its first stroke begins about 1.3 rad from the
+    holding pose (the feet pushed before the hands caught), the later ones 1.7-2.5 rad. Judged where each
+    stroke begins (the numpy oracle's pose metric on entering Moving, against pi/2), MuJoCo's actuator
+    force shows: on a short stroke the hanging trunk's flexion springs stay within ``hang_trunk_spring``
+    and reach it, and the arm's stay within ``moving_arm_spring`` once a foot grips; on a long stroke
+    neither is held back, the arm not even after it has come within pi/2 of its holding pose."""
+    sim = _sim("leg-waiting-frog", 5.0, BodyDimensions(1.95, 100.0))
+    c, m, d = sim.controller, sim.model, sim.data
+    trunk = np.array([m.actuator("spine_flex").id, m.actuator("neck_flex").id])
+    hands = np.array([e.name.endswith("hand") for e in sim.climber.effectors])
+    entry: dict[int, float] = {}
+    before = list(c.states)
+    trunk_short = trunk_long = arm_long_near = 0.0
+    strokes: set[tuple[int, bool]] = set()
+    for holding, states, spring, slack, clamped in springs(sim, 5.0):
+        for i in (0, 1):
+            if states[i] == EndEffectorState.MOVING and before[i] != EndEffectorState.MOVING:
+                entry[i] = pose_metric(c.metrics[i]["hold"], d.xquat)
+                strokes.add((i, entry[i] > HANG_PULL_LIMIT_RAD))
+        before = list(states)
+        moving = [i for i in (0, 1) if states[i] == EndEffectorState.MOVING and holding[i]]
+        if not moving:
+            continue
+        long_stroke = any(entry[i] > HANG_PULL_LIMIT_RAD for i in moving)
+        if np.all(holding == hands) and all(states[k] == EndEffectorState.SWINGING for k in (2, 3)):
+            free = ~clamped[trunk]
+            s, sl = np.abs(spring[trunk])[free], slack[trunk][free]
+            if long_stroke:
+                trunk_long = max(trunk_long, float(np.max(s - sl, initial=0.0)))
+            else:
+                assert np.all(s <= 0.34 + sl), spring[trunk]
+                trunk_short = max(trunk_short, float(np.max(s + sl, initial=0.0)))
+        elif holding[~hands].any():
+            for i in moving:
+                chain = sim.climber.effectors[i].chain
+                free = ~clamped[chain]
+                s, sl = np.abs(spring[chain])[free], slack[chain][free]
+                if entry[i] <= HANG_PULL_LIMIT_RAD:
+                    assert np.all(s <= 0.5 + sl), (i, s.max())
+                elif pose_metric(c.metrics[i]["hold"], d.xquat) <= HANG_PULL_LIMIT_RAD:
+                    arm_long_near = max(arm_long_near, float(np.max(s - sl, initial=0.0)))
+    assert {long for _, long in strokes} == {False, True}, strokes
+    assert trunk_short > 0.34, "the trunk's bound never acted on a short stroke: the test proved nothing"
+    assert trunk_long > 0.34 + 0.02, trunk_long
+    assert arm_long_near > 0.5 + 0.02, arm_long_near
 
 
 def test_the_least_norm_split_ignores_the_keys() -> None:

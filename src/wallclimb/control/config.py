@@ -63,20 +63,21 @@ class ControllerConfig:
     """Fraction in (0, 1], with effort shaping: while a hand is in Moving and another effector grips (but
     not both hands alone), its arm's springs are bounded at this fraction of strength (1: compliant
     Holding's own 0.6): the arm pulling the body up against the limbs that hold their captured pose
-    loads its grip less."""
+    loads its grip less. Not for an arm on a long stroke (``control/effort_shaping.py``
+    ``HANG_PULL_LIMIT_RAD``)."""
     hang_arm_spring: float = 0.05
     """Fraction in (0, 1], with effort shaping: the same while the body hangs on both hands alone."""
     hang_trunk_spring: float = 0.34
     """Fraction in (0, 1], with effort shaping: while the body hangs on both hands with both feet in
     Swinging, the spine's and neck's flexion springs are bounded at this fraction of strength (1: the
-    two-grip trunk's 0.4 for the spine, none for the neck)."""
+    two-grip trunk's 0.4 for the spine, none for the neck); not while a hand is on a long stroke."""
     hang_m: float = 0.0
     """m in [0, 0.3], with effort shaping: while both hands and no foot grip, the grip support keeps the
     centre of mass this much nearer the wall than at the start (shorter lever of the hands' load
     about the shoulders)."""
     hang_effort_weight: float = 1e4
     """In [0, 1e6], with the effort split and effort shaping: while both hands and no foot grip, a foot
-    swings free and no Moving arm is still far from its holding pose
+    swings free and no hand is on a long stroke
     (:meth:`~wallclimb.control.effort_shaping.EffortShaping.update_hang_weight`), the effort solve's
     weight of the joints' relative feed-forward torques against the posture rows (0: the support's own
     two-grip weight, 1): on two point grips the posture rows would ask the shoulders and wrists for

@@ -14,7 +14,10 @@ calls it on every grip or state change and, while a release is announced, every 
 - the hang (:meth:`EffortShaping.apply_hang_settings`, :meth:`EffortShaping.hang_under_hands`,
   :meth:`EffortShaping.update_hang_weight`): the configuration's ``hang_m`` shapes the body's support
   while only the hands grip, its ``hang_effort_weight`` while only the hands grip and a foot swings free,
-  and ``hang_trunk_spring`` bounds the trunk's flexion springs while the legs swing up.
+  and ``hang_trunk_spring`` bounds the trunk's flexion springs while the legs swing up;
+- none of the hang effort weight, the moving arm's bound and the hanging trunk's bound while a hand is on
+  a long stroke (:meth:`EffortShaping.long_stroke`: it entered Moving more than
+  :data:`HANG_PULL_LIMIT_RAD` from its holding pose): that arm pulls the body up, and nothing holds it back.
 
 Joint torques only: it changes spring and damping bounds, the grips' force caps and the support's
 wall-distance target, never the physics of a grip.
@@ -50,11 +53,11 @@ with both legs swinging (measured, docs/effort.md: frog's spine and neck flexion
 spring, 240-330 ms after the feet let go, with the spine's two-grip bound of 0.4)."""
 
 HANG_PULL_LIMIT_RAD = math.pi / 2
-"""A hand in Moving further than this (pose metric, rad: a right angle of some arm part) from its holding
-pose has most of its stroke still to pull the body up: neither the hang effort weight
-(:meth:`EffortShaping.update_hang_weight`) nor the moving arm's spring bound (:meth:`EffortShaping.update_springs`)
-holds it back. Measured at the hang's start (1.75 m body): frog 1.0 rad, leg-waiting-frog 2.3 rad
-(docs/effort.md)."""
+"""A hand that enters Moving further than this (pose metric, rad: a right angle of some arm part) from its
+holding pose pulls the body up a long stroke (:meth:`EffortShaping.long_stroke`): through that whole
+Moving, neither the hang effort weight (:meth:`EffortShaping.update_hang_weight`) nor the moving arm's or
+the hanging trunk's spring bound (:meth:`EffortShaping.update_springs`) holds the pull back. Measured at the
+hang's start (1.75 m body): frog 1.0 rad, leg-waiting-frog 2.3 rad (docs/effort.md)."""
 
 
 class EffortShaping:
@@ -124,6 +127,9 @@ class EffortShaping:
         self._pulling: dict[int, bool] = {}
         """Per limb in Moving: whether it entered Moving while another grip held its captured pose (Fixed);
         only such an arm pulls the body against a limb held still, and only its springs are bounded."""
+        self._long_stroke: dict[int, bool] = {}
+        """Per hand in Moving: whether it entered Moving more than :data:`HANG_PULL_LIMIT_RAD` from its holding
+        pose (:meth:`long_stroke`), noted where the stroke begins."""
         self.releasing: dict[int, tuple[float, float, float]] = {}
         """Grips being unloaded before an announced release: effector -> (start s, release s, start force N)."""
 
@@ -137,13 +143,14 @@ class EffortShaping:
         unloaded before its release, :meth:`unload_releasing`, no longer counts), and its damping
         bounds ``trunk_damping_bounds`` while those two are the hands and every foot is in Swinging (the
         body hangs on its hands while the legs swing up; off again once a foot reaches for the wall),
-        and then also the spine's and neck's flexion springs at the hands' ``hang_trunk_spring``.
+        and then also the spine's and neck's flexion springs at the configuration's ``hang_trunk_spring``
+        unless a hand is on a long stroke (:meth:`long_stroke`: the trunk carries the legs along with the
+        arms' pull).
         A hand in Moving gets at most the configuration's ``moving_arm_spring`` (``hang_arm_spring`` while both
         hands alone grip, and then only an arm that entered Moving while another grip held its captured
         pose): its arm pulls the body up against the limbs that hold their captured pose, and what the
-        grips carry of that pull is a force pair on top of the weight (docs/effort.md). An arm still
-        more than :data:`HANG_PULL_LIMIT_RAD` from its holding pose (:meth:`pulls_far`) is not bounded:
-        it has most of its stroke still to pull the body up.
+        grips carry of that pull is a force pair on top of the weight (docs/effort.md). An arm on a long
+        stroke (:meth:`long_stroke`) is not bounded: the whole stroke pulls the body up.
         """
         grips = int(holding.sum())
         closed = grips >= 2
@@ -153,7 +160,9 @@ class EffortShaping:
         carrying[list(self.releasing)] = False
         swinging = all(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
         hanging = grips == 2 and swinging and bool(np.all(carrying == self.hands))  # the legs swing up
-        hang_spring = hanging and self.hang_trunk_spring < 1.0
+        self._track_strokes(fsms)
+        long_stroke = any(self.long_stroke(i) for i in np.flatnonzero(self.hands))
+        hang_spring = hanging and self.hang_trunk_spring < 1.0 and not long_stroke
         if self._hang_trunk_bound and not hang_spring:
             self.pd.unbound_springs(self.hang_trunk_actuators)  # the spine's two-grip bound comes next
         self._hang_trunk_bound = hang_spring
@@ -186,8 +195,8 @@ class EffortShaping:
             chain = self.climber.effectors[i].chain
             if closed and f.state.is_holding and holding[i]:
                 if f.state == EndEffectorState.MOVING:
-                    if not hands_only:  # an arm with most of its stroke still to pull is not held back
-                        arm = 1.0 if self.pulls_far(i) else self.config.moving_arm_spring
+                    if not hands_only:  # an arm on a long stroke is not held back
+                        arm = 1.0 if self.long_stroke(i) else self.config.moving_arm_spring
                     else:  # on both hands alone only an arm that pulls against the other hand held still
                         arm = self.config.hang_arm_spring if self._pulling.get(i, False) else 1.0
                     if arm < 1.0:
@@ -199,6 +208,25 @@ class EffortShaping:
     def pulls_far(self, index: int) -> bool:
         """Whether limb ``index`` (in Moving) is more than :data:`HANG_PULL_LIMIT_RAD` from its holding pose."""
         return bool(self.hot.pose_metrics()[2 * index + 1] > HANG_PULL_LIMIT_RAD)
+
+    def long_stroke(self, index: int) -> bool:
+        """Whether hand ``index`` is in Moving and entered it more than :data:`HANG_PULL_LIMIT_RAD` from its
+        holding pose: the whole stroke pulls the body up, however far the arm has come since.
+
+        Judged once, where the stroke begins, as the limit was measured: the rules that read it run at
+        state changes, and judged there the arm's distance would depend on when another limb happens to
+        change state (leg-waiting-frog's feet grip with its hands 1.50-1.55 rad from their holding pose on
+        the 1.95 m body, 1.59-1.75 rad on the 1.75 m one, though each stroke began 2.3-2.5 rad away)."""
+        return self._long_stroke.get(index, False)
+
+    def _track_strokes(self, fsms: Sequence[EndEffectorStateMachine]) -> None:
+        """Note, for each hand first seen in Moving, whether its stroke is long (:meth:`long_stroke`); called at
+        every state change, before the rules that read it."""
+        for i, f in enumerate(fsms):
+            if f.state != EndEffectorState.MOVING:
+                self._long_stroke.pop(i, None)
+            elif self.hands[i] and i not in self._long_stroke:
+                self._long_stroke[i] = self.pulls_far(i)
 
     # ------------------------------------------------------------- the hang
     def update_hang_weight(self, fsms: Sequence[EndEffectorStateMachine]) -> bool:
@@ -212,8 +240,8 @@ class EffortShaping:
           with the touch-wall force, whose reaction pushes the body off the wall), the hands must hold
           the posture against that push, or the body sags away from where the feet's holding poses
           expect it and the feet grip lower;
-        - no hand in Moving is more than :data:`HANG_PULL_LIMIT_RAD` from its holding pose (the pose
-          metric): such an arm has most of its stroke still to pull the body up (the legs let go before
+        - no hand is on a long stroke (:meth:`long_stroke`: it entered Moving more than
+          :data:`HANG_PULL_LIMIT_RAD` from its holding pose): such an arm pulls the body up (the legs let go before
           they had pushed it up, as in leg-waiting-frog), and the posture rows are what carry the trunk
           along with the pull.
 
@@ -222,10 +250,9 @@ class EffortShaping:
         if not (self.enabled and self.support.gains.distribution == "effort"):
             return False
         feet_free = any(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
+        self._track_strokes(fsms)
         if feet_free:
-            feet_free = not any(
-                self.pulls_far(i) for i, f in enumerate(fsms) if self.hands[i] and f.state == EndEffectorState.MOVING
-            )
+            feet_free = not any(self.long_stroke(i) for i in np.flatnonzero(self.hands))
         weight = self.config.hang_effort_weight if feet_free else 0.0
         if weight == self.support.hands_only_effort_weight:
             return False
