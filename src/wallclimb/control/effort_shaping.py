@@ -161,7 +161,7 @@ class EffortShaping:
         swinging = all(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
         hanging = grips == 2 and swinging and bool(np.all(carrying == self.hands))  # the legs swing up
         self._track_strokes(fsms)
-        long_stroke = any(self.long_stroke(i) for i in np.flatnonzero(self.hands))
+        long_stroke = any(self._long_stroke.values())
         hang_spring = hanging and self.hang_trunk_spring < 1.0 and not long_stroke
         if self._hang_trunk_bound and not hang_spring:
             self.pd.unbound_springs(self.hang_trunk_actuators)  # the spine's two-grip bound comes next
@@ -252,7 +252,7 @@ class EffortShaping:
         feet_free = any(f.state == EndEffectorState.SWINGING for f, h in zip(fsms, self.hands, strict=True) if not h)
         self._track_strokes(fsms)
         if feet_free:
-            feet_free = not any(self.long_stroke(i) for i in np.flatnonzero(self.hands))
+            feet_free = not any(self._long_stroke.values())
         weight = self.config.hang_effort_weight if feet_free else 0.0
         if weight == self.support.hands_only_effort_weight:
             return False
