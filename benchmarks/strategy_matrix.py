@@ -100,8 +100,8 @@ FLOORS = {
     "most 0.13-0.16 m from the wall), so the right shoulder is at its limit for a sixth of the run and "
     "the hand carries up to two body weights",
     "leg-waiting-frog": "its legs wait 0.8 s in Holding and let go before they have pushed the body up: "
-    "on both hands alone the arms pull it up a long stroke (a hand in Moving more than a right angle from "
-    "its holding pose, where the hang effort weight waits), and the load lies across the hand, whose point "
+    "on both hands alone the arms pull it up a long stroke (a hand that enters Moving more than a right angle "
+    "from its holding pose, which no hang setting holds back), and the load lies across the hand, whose point "
     "grip's 0.16 m lever from the wrist's axis asks 2.6-2.8x the wrist's strength: the wrists are at "
     "their limit for a sixth of the run",
 }
