@@ -44,8 +44,8 @@ PARAM_GROUPS: tuple[str, ...] = ("delays", "timings", "poses", "controller")
 DEFAULT_GROUPS: tuple[str, ...] = ("delays", "timings", "poses")
 """What ``wallclimb optimize`` searches unless ``--params`` says otherwise: the strategy's numbers. The
 controller's are opt-in: measured on crosswise (budget 200, 30 s, seed 1), the strategy's 47
-parameters found a strategy 1.39x as fast as the built-in over 60 s, those and the controller's 6
-together (53) one 1.10x as fast (docs/results.md)."""
+parameters found a strategy 1.14x as fast as the built-in over 60 s (seeds 1-4: 1.14-1.65x), those
+and the controller's 6 together (53) one 1.10x as fast (docs/results.md)."""
 DELAY_RANGE_S = (0.0, 2.0)
 TIMING_RANGES: dict[str, tuple[float, float]] = {
     "give_up": (0.3, 3.0),
