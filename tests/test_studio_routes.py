@@ -9,12 +9,24 @@
 
 from __future__ import annotations
 
+import math
+import time
+from collections.abc import Iterator
 from dataclasses import replace
+from typing import Any
 
+import numpy as np
 import pytest
 
+from _live_helpers import CHROMIUM, CHROMIUM_ARGS, free_port, need_chromium
+from test_studio_workflow import _button, _field, _message, _screen_point, _wait, readme_image_of
+from wallclimb.climbing.loader import load_strategy
 from wallclimb.routes import Hold, HoldKind, Route, builtin_route_names, load_route, parse_route, route_toml
+from wallclimb.routes.geometry import WallFrame
 from wallclimb.routes.route import DEFAULT_KINDS
+from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.live import LiveSession
+from wallclimb.simulation.simulator import ClimbSimulation
 
 
 @pytest.mark.parametrize("name", [*builtin_route_names(), "random:3", "random-hard:5"])
@@ -46,3 +58,105 @@ def test_every_optional_key_survives_the_round_trip() -> None:
     assert parse_route(route_toml(replace(route, start=None, wall_height_m=None))) == replace(
         route, start=None, wall_height_m=None
     )
+
+
+# ---------------------------------------------------------------------------------------------- browser
+RIGHT_HAND_HOLD_YZ_M = (-0.37, 2.05)
+"""Where the test clicks a crimp onto ``ladder``: 8.6 cm from the right hand's start hold (-0.30, 2.00)."""
+
+
+@pytest.fixture(scope="module")
+def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
+    need_chromium()
+    from playwright.sync_api import sync_playwright
+
+    from wallclimb.studio.web import Studio
+
+    root = tmp_path_factory.mktemp("studio-routes")
+    config = SimulationConfig(strategy=load_strategy("crosswise"), route=load_route("ladder"), duration_s=3600.0)
+    session = LiveSession(config, strategies_dir=root / "strategies", out_dir=root / "runs", routes_dir=root / "routes")
+    server = Studio(session, port=free_port())
+    server.start()
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.set_default_timeout(90_000)
+            page.goto(server.url)
+            page.wait_for_selector("canvas", timeout=60_000)
+            _field(page, "Simulated time").wait_for(timeout=60_000)
+            _wait(lambda: server.server.get_clients(), "the page connects")
+            time.sleep(2.0)
+            yield {"session": session, "studio": server, "page": page, "root": root, "browser": browser}
+            browser.close()
+    finally:
+        server.stop()
+        session.close()
+
+
+def _choose(page: Any, label: str, option: str) -> None:
+    """Pick ``option`` in the dropdown ``label`` (a Mantine select: its input, then the option)."""
+    _field(page, label).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def _right_hand_xpos(sim: Any) -> np.ndarray:
+    """World position of the right hand's grip site (MuJoCo's ``site_xpos``)."""
+    effector = sim.climber.effectors[0]
+    assert effector.name == "right_hand"
+    return np.array(sim.data.site_xpos[effector.grip_site])
+
+
+@pytest.mark.slow
+def test_a_hold_clicked_onto_the_wall_is_saved_and_climbed(studio: dict[str, Any]) -> None:
+    page, session, server, root = studio["page"], studio["session"], studio["studio"], studio["root"]
+    _button(page, "Pause").click()
+    _wait(lambda: session.paused, "the climb pauses")
+    old_start = session.start_hold_ids
+    assert old_start is not None and old_start[0] == "r7cR"
+    _field(page, "Edit holds").check()
+    _message(page, "Edit holds: click on the wall")
+    _choose(page, "Hold kind", "crimp")
+    time.sleep(0.5)
+    client = next(iter(server.server.get_clients().values()))
+    frame = WallFrame(session.wall_angle_deg)
+    target = frame.world(*RIGHT_HAND_HOLD_YZ_M)
+    x, y = _screen_point(client, target + server.scene.offset, 1280, 800)
+    page.mouse.click(x, y)
+    added = _message(page, "added crimp")
+    hold_id = added.split()[2]
+    _choose(page, "Start hold for", "right_hand")
+    _message(page, f"{hold_id} is the start hold of right_hand")
+    name = _field(page, "Route file name")
+    name.fill("../evil")
+    _button(page, "Save route").click()
+    _message(page, "not a plain file name")
+    name.fill("my-route")
+    _button(page, "Save route").click()
+    _message(page, "saved the route")
+    readme_image_of(page, "studio-route.png")
+    _button(page, "Reset").click()
+    _message(page, "climbing again from the start")
+    _wait(lambda: session.start_hold_ids and session.start_hold_ids[0] == hold_id, "the reset climbs the edited route")
+
+    files = sorted(p.name for p in (root / "routes").iterdir())
+    assert files == ["my-route.toml"]  # the refused name wrote nothing, not even a temporary file
+    route = load_route(root / "routes" / "my-route.toml")
+    new = route.holds[route.index(hold_id)]
+    assert new.kind == "crimp"
+    # Where the click's ray met the face: the pixel was rounded by the browser (< 1 mm here).
+    assert math.hypot(new.y_m - RIGHT_HAND_HOLD_YZ_M[0], new.z_m - RIGHT_HAND_HOLD_YZ_M[1]) < 0.01, new
+    assert route.start == (hold_id, *old_start[1:])
+    assert {h.id for h in route.holds} == {h.id for h in load_route("ladder").holds} | {hold_id}
+
+    # A climb of the file (the Python API, as `wallclimb run --route FILE` builds it) starts with the
+    # right hand on the new hold, and holds it (MuJoCo's site position, half a second later).
+    sim = ClimbSimulation(SimulationConfig(strategy=load_strategy("crosswise"), route=route, duration_s=1.0))
+    point = frame.world(new.y_m, new.z_m)
+    assert np.linalg.norm(_right_hand_xpos(sim) - point) < 0.03
+    for _ in range(round(0.5 / sim.config.control_dt_s)):
+        assert sim.advance()
+    assert np.linalg.norm(_right_hand_xpos(sim) - point) < 0.03
+    assert sim.route_holds is not None and sim.route_holds.held[0] == route.index(hold_id)
+    with session.lock:  # the studio's own climb after Reset: the same start
+        assert np.linalg.norm(_right_hand_xpos(session.sim) - point) < 0.03

@@ -24,19 +24,25 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Future
+from dataclasses import replace
 from pathlib import Path
 
 from wallclimb.climbing.poses import POSE_KINDS, resolve_poses
 from wallclimb.climbing.strategy import Strategy
 from wallclimb.errors import InvalidParameterError, WallclimbError
 from wallclimb.model.skeleton import EFFECTORS
+from wallclimb.outputs.atomic import write_text_atomic
+from wallclimb.routes.loader import parse_route
+from wallclimb.routes.route import Route
+from wallclimb.routes.writer import route_toml
 from wallclimb.simulation.config import SimulationConfig
 from wallclimb.simulation.live_drag import Drag, check_drag
-from wallclimb.simulation.live_edits import StrategyCatalogue, StrategyEditor
+from wallclimb.simulation.live_edits import StrategyCatalogue, StrategyEditor, plain_file_path
 from wallclimb.simulation.live_physics import ENDED, LivePhysics
 from wallclimb.simulation.live_record import new_record_folder, write_record
 from wallclimb.simulation.live_snapshot import LiveSnapshot
 from wallclimb.simulation.push import PUSH_DURATION_S, Push, push_force
+from wallclimb.simulation.simulator import ClimbSimulation
 
 __all__ = ["MAX_SPEED", "SPEEDS", "STEP_SIZES_S", "ClimbEndedError", "LiveSession", "LiveSnapshot"]
 
@@ -46,6 +52,7 @@ MAX_SPEED = 4.0
 STEP_SIZES_S: tuple[float, ...] = (0.0, 0.01, 0.1)
 """``Step`` sizes offered by the front-ends: one control tick (0), 10 ms and 100 ms of simulated time."""
 MAX_STEP_TICKS = 100_000
+ROUTE_SUFFIX = ".toml"
 
 
 class ClimbEndedError(WallclimbError):
@@ -62,6 +69,7 @@ class LiveSession(LivePhysics):
         strategies_dir: Path | None = None,
         out_dir: Path | None = None,
         plot: Callable[[Path], object] | None = None,
+        routes_dir: Path | None = None,
     ) -> None:
         """A session of ``config``, started (paused in the start pose) but not yet running.
 
@@ -72,9 +80,11 @@ class LiveSession(LivePhysics):
             out_dir: Where :meth:`record` makes its folders (``./studio-runs``).
             plot: Draws ``climb.png`` from a recorded ``trajectory.npz`` (the front-ends pass
                 ``wallclimb.outputs.report.plot_run``); ``None``: records have no plot.
+            routes_dir: Where :meth:`save_route` writes route files (``./routes``).
         """
         self.catalogue = StrategyCatalogue(Path("strategies") if strategies_dir is None else Path(strategies_dir))
         self.out_dir = Path("studio-runs") if out_dir is None else Path(out_dir)
+        self.routes_dir = Path("routes") if routes_dir is None else Path(routes_dir)
         self._plot = plot
         super().__init__(config, strategy_source)
 
@@ -210,8 +220,6 @@ class LiveSession(LivePhysics):
 
     def select_controller(self, name: str) -> Future[None]:
         """Climb with another controller configuration (a preset or a controller file), from the start pose."""
-        from dataclasses import replace
-
         from wallclimb.control.config import controller_config
 
         controller = controller_config(name)
@@ -319,6 +327,53 @@ class LiveSession(LivePhysics):
             self._log_edit(f"pose.{group}.{kind}.{dof}", float(degrees))
 
         return self._submit(apply)
+
+    # ------------------------------------------------------------------ routes
+    def check_route(self, route: Route | None) -> None:
+        """Refuse a route this session's climber cannot climb, with the checks of ``wallclimb run --route``.
+
+        The route (``None``: the free wall) is placed on the session's wall and the climb is built as a
+        run builds it: the start pose solved onto the start holds, the top hold out of reach of the
+        start (:class:`~wallclimb.errors.RouteError` or
+        :class:`~wallclimb.errors.InvalidParameterError`, one line).
+        """
+        if route is not None and not isinstance(route, Route):
+            raise InvalidParameterError(f"route: must be a wallclimb.Route or None, got {type(route).__name__}")
+        with self._edit_lock:
+            config = replace(self._config, route=route, strategy=self.editor.strategy)
+        ClimbSimulation(config)
+
+    def set_route(self, route: Route | None) -> None:
+        """Climb ``route`` (``None``: the free wall) from the next :meth:`reset` on; checked at once
+        (:meth:`check_route`)."""
+        self.check_route(route)
+        with self._edit_lock:
+            self._next_route = route
+
+    @property
+    def next_route(self) -> Route | None:
+        """The route the next reset climbs (the route under way until :meth:`set_route`)."""
+        return self._next_route
+
+    def save_route(self, file_name: str, route: Route | None = None) -> Path:
+        """Write ``route`` (default: :attr:`next_route`) as a route file into :attr:`routes_dir`; return the file.
+
+        The name is a plain file name (as for :meth:`save_strategy`); the route takes the file's stem
+        as its name. The file's text is checked as ``wallclimb run --route FILE`` checks it (the route
+        file loader, then :meth:`check_route`) before it is written, atomically: a refused route
+        writes nothing.
+        """
+        path = plain_file_path(self.routes_dir, file_name, ROUTE_SUFFIX)
+        route = self._next_route if route is None else route
+        if route is None:
+            raise InvalidParameterError("save route: the climb has no route (the free wall); add holds first")
+        text = route_toml(replace(route, name=path.stem))
+        loaded = parse_route(text, source=str(path))
+        self.check_route(loaded)
+        if path.is_dir():
+            raise InvalidParameterError(f"{path} is a folder; choose another file name")
+        write_text_atomic(path, text)
+        return path
 
     # ------------------------------------------------------------------ files
     def save_strategy(self, file_name: str) -> Path:

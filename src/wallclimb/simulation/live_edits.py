@@ -37,6 +37,27 @@ _FILE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}")
 STRATEGY_SUFFIX = ".toml"
 
 
+def plain_file_path(folder: Path, file_name: str, suffix: str) -> Path:
+    """The path in ``folder`` for a user's file name, which must be a plain name, not a path.
+
+    ``my-frog`` and ``my-frog.toml`` give ``<folder>/my-frog.toml`` (for ``suffix`` ``.toml``); empty
+    names, names with a path separator, ``..``, a leading dot or other characters than letters,
+    digits, ``-``, ``_`` and ``.`` are refused with :class:`InvalidParameterError`.
+    """
+    name = file_name.strip() if isinstance(file_name, str) else ""
+    allowed = "allowed: letters, digits, '-', '_' and '.', at most 100, starting with a letter or digit"
+    if not name:
+        raise InvalidParameterError(f"file name is empty; {allowed}")
+    if "/" in name or "\\" in name or ".." in name or not _FILE_NAME.fullmatch(name):
+        raise InvalidParameterError(f"file name {name!r} is not a plain file name; {allowed}")
+    if not name.endswith(suffix):
+        name += suffix
+    path = Path(folder) / name
+    if path.resolve().parent != Path(folder).resolve():
+        raise InvalidParameterError(f"file name {name!r} leaves {folder}; {allowed}")
+    return path
+
+
 def dof_range_deg(group: str, dof: str) -> tuple[float, float]:
     """Range (degrees) of a side-free DOF name of a pose group, e.g. ``("hands", "elbow_flex")``."""
     effector = POSE_GROUPS[group][0]
@@ -167,27 +188,12 @@ class StrategyCatalogue:
         raise StrategyError(f"strategy {name!r} is not known; allowed: {', '.join(self.names())}")
 
     def path_for(self, file_name: str) -> Path:
-        """The path in the folder for a user's file name, which must be a plain name, not a path.
-
-        ``my-frog`` and ``my-frog.toml`` give ``<folder>/my-frog.toml``; empty names, names with a
-        path separator, ``..``, a leading dot or other characters than letters, digits, ``-``,
-        ``_`` and ``.`` are refused.
+        """The path in the folder for a user's file name (:func:`plain_file_path`).
 
         Raises:
             InvalidParameterError: the name is not allowed.
         """
-        name = file_name.strip() if isinstance(file_name, str) else ""
-        allowed = "allowed: letters, digits, '-', '_' and '.', at most 100, starting with a letter or digit"
-        if not name:
-            raise InvalidParameterError(f"file name is empty; {allowed}")
-        if "/" in name or "\\" in name or ".." in name or not _FILE_NAME.fullmatch(name):
-            raise InvalidParameterError(f"file name {name!r} is not a plain file name; {allowed}")
-        if not name.endswith(STRATEGY_SUFFIX):
-            name += STRATEGY_SUFFIX
-        path = self.folder / name
-        if path.resolve().parent != self.folder.resolve():
-            raise InvalidParameterError(f"file name {name!r} leaves {self.folder}; {allowed}")
-        return path
+        return plain_file_path(self.folder, file_name, STRATEGY_SUFFIX)
 
     def save(self, path: Path, strategy: Strategy) -> None:
         """Write ``strategy`` to ``path`` atomically (the folder is created if needed)."""

@@ -87,13 +87,19 @@ class LivePhysics:
         self.error: str | None = None
         """The message of an unexpected error that stopped the physics thread, if any."""
         self.sim = ClimbSimulation(config, strategy_source=self.strategy_source)
+        self._next_route: Route | None = config.route
+        """The route the next reset climbs (:meth:`LiveSession.set_route`); ``None``: the free wall."""
         self._weight_n = self.sim.climber.total_mass_kg * GRAVITY_MPS2
         self._new_run()
 
     # ------------------------------------------------------------------ lifecycle
     @property
     def model(self) -> mujoco.MjModel:
-        """The compiled scene (the same object for the whole session)."""
+        """The compiled scene: the same object until a reset onto another route, which compiles its holds.
+
+        Only the holds' geoms differ between the models of two routes: the bodies, their ids and the
+        wall are the same, so a front-end that poses bodies from the snapshot keeps working.
+        """
         return self.sim.model
 
     @property
@@ -102,8 +108,23 @@ class LivePhysics:
         return self._config.route
 
     @property
+    def wall_height_m(self) -> float:
+        """Height of the session's wall (m); it stays through resets and route changes."""
+        return float(self._config.effective_wall.height_m)
+
+    @property
+    def start_hold_ids(self) -> tuple[str, str, str, str] | None:
+        """Id of each effector's start hold in the climb under way (effector order), ``None`` on the free wall."""
+        holds = self.sim.route_holds
+        if holds is None:
+            return None
+        route = holds.setup.route
+        a, b, c, d = (route.holds[i].id for i in holds.setup.start)
+        return a, b, c, d
+
+    @property
     def data(self) -> mujoco.MjData:
-        """The live MuJoCo data (the same object for the whole session; read it under :attr:`lock`)."""
+        """The live MuJoCo data (read it under :attr:`lock`): the same object until a reset onto another route."""
         return self.sim.data
 
     @property
@@ -259,11 +280,19 @@ class LivePhysics:
 
     def _reset_now(self) -> None:
         old = self.sim
-        self._recorder.close()
         with self._edit_lock:
             strategy = self.editor.strategy
-        cfg = replace(self._config, strategy=strategy)
-        self.sim = ClimbSimulation(cfg, strategy_source=self.strategy_source, scene=old.scene, data=old.data)
+            route = self._next_route
+        if route != self._config.route:  # another route: its own scene (holds) and start pose
+            config = replace(self._config, route=route)
+            sim = ClimbSimulation(replace(config, strategy=strategy), strategy_source=self.strategy_source)
+            with self._edit_lock:
+                self._config = config
+        else:
+            cfg = replace(self._config, strategy=strategy)
+            sim = ClimbSimulation(cfg, strategy_source=self.strategy_source, scene=old.scene, data=old.data)
+        self._recorder.close()
+        self.sim = sim
         self._new_run()
 
     def _advance(self, n: int) -> int:

@@ -7,8 +7,9 @@ the bodies' ``xpos`` / ``xquat``. On top of that the studio draws:
 - the wall's face as the scene file's 0.5 m checker (its two colours and dark edges), with a line
   and a label at every metre of height;
 - the holds of a route in their own palette by kind (:data:`HOLD_RGB`: violet jugs, magenta
-  crimps, brown foot holds), apart from the limb-state colours, and a white ring around each start
-  hold;
+  crimps, brown foot holds), apart from the limb-state colours, a white ring and the limb's short
+  name around each start hold, and a gold ring around the hold selected for editing
+  (:meth:`StudioScene.show_holds`: the holds of a route edited in the browser);
 - the four end effectors (hands and feet) in the colour of their state (the video's colours,
   :mod:`wallclimb.outputs.palette`), a white marker at each grip point while the effector holds, and
   on a route a ring in the limb's colour around the hold each limb reaches for;
@@ -26,7 +27,7 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import mujoco
@@ -38,9 +39,10 @@ from mjviser.conversions import merge_geoms
 
 from wallclimb.model.climber import ClimberModel
 from wallclimb.model.figure import state_geoms
-from wallclimb.outputs.palette import rgb255, state_rgb
-from wallclimb.routes.geometry import WallFrame
-from wallclimb.routes.route import Route
+from wallclimb.model.skeleton import EFFECTORS
+from wallclimb.outputs.palette import EFFECTOR_SHORT, rgb255, state_rgb
+from wallclimb.routes.geometry import HOLD_HALF_SIZE_M, WallFrame
+from wallclimb.routes.route import HOLD_KINDS, Hold, Route
 from wallclimb.simulation.live_snapshot import LiveSnapshot
 
 HOLD_RGB: dict[str, tuple[float, float, float]] = {
@@ -64,6 +66,11 @@ _START_RING_M = (0.075, 0.008)
 
 DragCallback = Callable[[str, int, np.ndarray], None]
 """``(phase, body, world point)``: ``start`` (the grabbed point), ``update`` (the pointer), ``end``."""
+HoldDragCallback = Callable[[str, str, np.ndarray, np.ndarray], None]
+"""``(phase, hold id, ray origin, ray direction)`` in world coordinates: the ray from the camera through
+the pointer (``start``, ``update``, ``end``)."""
+SELECTED_RGB = (255, 215, 0)
+_SELECTED_RING_M = (0.1, 0.014)
 
 
 def _quat_to_mat(quats: np.ndarray) -> np.ndarray:
@@ -83,6 +90,7 @@ class StudioScene:
         wall_angle_deg: float = 0.0,
         route: Route | None = None,
         on_drag: DragCallback | None = None,
+        on_hold_drag: HoldDragCallback | None = None,
     ) -> None:
         self.server = server
         climber = ClimberModel(model)
@@ -104,13 +112,16 @@ class StudioScene:
             name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
             if name == "wall" or (name.startswith("mark_") and name.endswith("m")):
                 shown.geom_rgba[g, 3] = 0.0
-            if route is not None and name.startswith("hold_"):
-                kind = route.holds[int(name[5:])].kind
-                shown.geom_rgba[g, :3] = HOLD_RGB[kind]
+            if name.startswith("hold_"):  # drawn here (show_holds): a route edited in the studio changes them
+                shown.geom_rgba[g, 3] = 0.0
         self.mj = ViserMujocoScene(server, shown, num_envs=1)
         self._add_wall(model)
+        self._on_hold_drag = on_hold_drag
+        self._hold_nodes: list[Any] = []
+        self._hold_ids_by_kind: dict[str, list[str]] = {}
+        self._shown_holds: tuple[object, ...] | None = None
         if route is not None:
-            self._add_start_rings(route)
+            self.show_holds(route.holds, dict(zip(EFFECTORS, route.start or (), strict=False)), None)
         self._effector_bodies = np.array(effector_bodies)
         n = len(effector_bodies)
         # One batched mesh per distinct limb shape (the two hands share one, the two feet another), so
@@ -242,21 +253,99 @@ class StudioScene:
                     anchor="bottom-center",
                 )
 
-    def _add_start_rings(self, route: Route) -> None:
-        start = set(route.start or ())
-        if not start:
+    def show_holds(self, holds: Sequence[Hold], start: Mapping[str, str], selected: str | None) -> None:
+        """Draw ``holds`` (an ellipsoid of each kind's size and colour, on the face), a white ring and the
+        limb's short name around each start hold (``start``: effector -> hold id) and a gold ring
+        around the ``selected`` one. A hold is dragged with the left button while holds are edited."""
+        key = (tuple(holds), tuple(sorted(start.items())), selected)
+        if key == self._shown_holds:
             return
-        ring: trimesh.Trimesh = trimesh.creation.torus(*_START_RING_M, major_sections=32, minor_sections=8)
-        points = [self._frame.world(h.y_m, h.z_m, 0.005) for h in route.holds if h.id in start]
-        self.server.scene.add_batched_meshes_simple(
-            "/fixed_bodies/wallclimb_start_holds",
-            np.asarray(ring.vertices, dtype=np.float32),
-            np.asarray(ring.faces, dtype=np.uint32),
-            batched_wxyzs=np.tile(self._face_wxyz(), (len(points), 1)),
-            batched_positions=np.array(points),
-            batched_colors=np.full((len(points), 3), 255, dtype=np.uint8),
-            lod="off",
-        )
+        self._shown_holds = key
+        with self.server.atomic():
+            for node in self._hold_nodes:
+                node.remove()
+            self._hold_nodes = []
+            self._hold_ids_by_kind = {}
+            f = self._frame
+            for kind in HOLD_KINDS:
+                members = [h for h in holds if h.kind == kind]
+                if not members:
+                    continue
+                sx, sy, sz = HOLD_HALF_SIZE_M[kind]
+                ball: trimesh.Trimesh = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+                v = np.asarray(ball.vertices)
+                # The ellipsoid's axes: out of the face, across it, up it (as the scene file's hold geoms).
+                vertices = np.outer(sx * v[:, 0], f.normal) + np.outer(sy * v[:, 1], [0.0, 1.0, 0.0])
+                vertices += np.outer(sz * v[:, 2], f.up)
+                handle = self.server.scene.add_batched_meshes_simple(
+                    f"/fixed_bodies/wallclimb_holds_{kind}",
+                    vertices.astype(np.float32),
+                    np.asarray(ball.faces, dtype=np.uint32),
+                    batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (len(members), 1)),
+                    batched_positions=np.array([f.world(h.y_m, h.z_m, 0.4 * sx) for h in members]),
+                    batched_colors=np.full((len(members), 3), rgb255(HOLD_RGB[kind]), dtype=np.uint8),
+                    lod="off",
+                )
+                self._hold_nodes.append(handle)
+                self._hold_ids_by_kind[kind] = [h.id for h in members]
+                self._hold_draggable(handle, [h.id for h in members])
+            by_id = {h.id: h for h in holds}
+            rings = [(e, by_id[i]) for e, i in start.items() if i in by_id]
+            if rings:
+                ring: trimesh.Trimesh = trimesh.creation.torus(*_START_RING_M, major_sections=32, minor_sections=8)
+                self._hold_nodes.append(
+                    self.server.scene.add_batched_meshes_simple(
+                        "/fixed_bodies/wallclimb_start_holds",
+                        np.asarray(ring.vertices, dtype=np.float32),
+                        np.asarray(ring.faces, dtype=np.uint32),
+                        batched_wxyzs=np.tile(self._face_wxyz(), (len(rings), 1)),
+                        batched_positions=np.array([f.world(h.y_m, h.z_m, 0.005) for _, h in rings]),
+                        batched_colors=np.full((len(rings), 3), 255, dtype=np.uint8),
+                        lod="off",
+                    )
+                )
+                for e, h in rings:
+                    self._hold_nodes.append(
+                        self.server.scene.add_label(
+                            f"/fixed_bodies/wallclimb_start_{e}",
+                            EFFECTOR_SHORT[e],
+                            position=f.world(h.y_m + 0.09, h.z_m, 0.02),
+                            font_screen_scale=0.9,
+                            anchor="center-left",
+                        )
+                    )
+            if selected in by_id:
+                h = by_id[selected]
+                ring = trimesh.creation.torus(*_SELECTED_RING_M, major_sections=32, minor_sections=8)
+                self._hold_nodes.append(
+                    self.server.scene.add_batched_meshes_simple(
+                        "/fixed_bodies/wallclimb_selected_hold",
+                        np.asarray(ring.vertices, dtype=np.float32),
+                        np.asarray(ring.faces, dtype=np.uint32),
+                        batched_wxyzs=self._face_wxyz()[None],
+                        batched_positions=f.world(h.y_m, h.z_m, 0.008)[None],
+                        batched_colors=np.array([SELECTED_RGB], dtype=np.uint8),
+                        lod="off",
+                    )
+                )
+        self.server.flush()
+
+    def _hold_draggable(self, handle: Any, ids: list[str]) -> None:
+        """Dragging an instance of ``handle`` (hold ``ids[i]``) with the left button moves that hold."""
+        if self._on_hold_drag is None:
+            return
+        on_hold_drag = self._on_hold_drag
+
+        @handle.on_drag("left")
+        def _(event: viser.SceneNodeDragEvent[Any]) -> None:
+            index = event.instance_index or 0
+            if not 0 <= index < len(ids):
+                return
+            # The pointer lies on a plane facing the camera: the ray from the camera through it meets
+            # the wall's face where the hold goes. Both back from the drawn (shifted) scene to the world.
+            origin = np.asarray(event.client.camera.position, dtype=float) - self._offset
+            pointer = np.asarray(event.end_position, dtype=float) - self._offset
+            on_hold_drag(event.phase, ids[index], origin, pointer - origin)
 
     def _draggable(self, handle: Any, bodies: np.ndarray) -> None:
         """Dragging an instance of ``handle`` (body ``bodies[i]``) with the left button pulls that body."""
@@ -287,6 +376,11 @@ class StudioScene:
     @follow.setter
     def follow(self, value: bool) -> None:
         self.mj.camera_tracking_enabled = bool(value)
+
+    @property
+    def frame(self) -> WallFrame:
+        """The wall's face axes."""
+        return self._frame
 
     @property
     def offset(self) -> np.ndarray:

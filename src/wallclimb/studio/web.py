@@ -24,6 +24,7 @@ from wallclimb.errors import InvalidParameterError
 from wallclimb.simulation.live import LiveSession
 from wallclimb.studio.fields import install_client_js
 from wallclimb.studio.panel import StudioPanel
+from wallclimb.studio.route_edit import RouteEditPanel
 from wallclimb.studio.scene import StudioScene
 
 SCENE_HZ = 32.0
@@ -98,6 +99,7 @@ class Studio:
             session.wall_angle_deg,
             session.route,
             on_drag=self._on_drag,
+            on_hold_drag=self._on_hold_drag,
         )
         # The scene is shifted so that the pelvis stays at the origin: this camera follows the climber,
         # from behind and a little to its right, as in the video.
@@ -108,6 +110,7 @@ class Studio:
         self.server.scene.add_light_hemisphere("/lights/sky", sky_color=(255, 255, 250), ground_color=(120, 110, 100))
         self.server.scene.add_light_directional("/lights/sun", intensity=1.5, position=(-4.0, -3.0, 5.0))
         self.panel = StudioPanel(self.server, session, camera=self.set_camera, forces=self._show_forces)
+        self.routes = RouteEditPanel(self.server, session, self.scene, self.panel.say, session.wall_height_m)
         self.timings = StudioTimings()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._render_loop, name="wallclimb-studio-render", daemon=True)
@@ -156,6 +159,12 @@ class Studio:
                 self.panel.say("let go")
         except Exception as exc:
             self.panel.say(str(exc), error=True)
+
+    def _on_hold_drag(self, phase: str, hold_id: str, origin: np.ndarray, direction: np.ndarray) -> None:
+        try:
+            self.routes.dragged(phase, hold_id, origin, direction)
+        except Exception as exc:
+            self.panel.say(f"{type(exc).__name__}: {exc}", error=True)
 
     @property
     def url(self) -> str:
