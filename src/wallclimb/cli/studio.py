@@ -31,9 +31,9 @@ def add_parser(sub: Any) -> None:
             "the panel edits timings, rule delays and desired poses live (numbers apply on Enter or on "
             "leaving the field), pushes the climber (or drag a body with the mouse), steps by a tick, 10 ms "
             "or 100 ms, rewinds with the Time slider to any moment since the last reset and climbs on from "
-            "there as a new branch, saves the strategy and records the run, and sets a route: with Edit holds on, "
-            "a click on the wall adds a hold, a drag moves it, Save route writes it into --routes-dir. Keys: Space pause/resume, "
-            "R reset, 1/2/3 step. Ctrl-C records the run since the last reset, then stops (exit 130)."
+            "there as a new branch, saves the strategy and records the run, and sets a route: with Edit "
+            "holds on, a click on the wall adds a hold (or selects one), a drag moves it, Save route writes "
+            "the route file into --routes-dir, Reset climbs it. Keys: Space pause/resume, R reset, 1/2/3 step. Ctrl-C records the run since the last reset, then stops (exit 130)."
         ),
     )
     add_live_options(p)
@@ -43,8 +43,9 @@ def add_parser(sub: Any) -> None:
         "--routes-dir",
         type=Path,
         default=Path("routes"),
+        metavar="DIR",
         help="folder where Save route writes the routes set in the browser (default ./routes, created when "
-        "needed); climb a saved one again with --route ROUTES_DIR/NAME.toml",
+        "needed); climb a saved one again with --route DIR/NAME.toml",
     )
     p.set_defaults(handler=handle)
 
