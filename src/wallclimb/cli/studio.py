@@ -33,7 +33,8 @@ def add_parser(sub: Any) -> None:
             "or 100 ms, rewinds with the Time slider to any moment since the last reset and climbs on from "
             "there as a new branch, saves the strategy and records the run, and sets a route: with Edit "
             "holds on, a click on the wall adds a hold (or selects one), a drag moves it, Save route writes "
-            "the route file into --routes-dir, Reset climbs it. Keys: Space pause/resume, R reset, 1/2/3 step. Ctrl-C records the run since the last reset, then stops (exit 130)."
+            "the route file into --routes-dir, Reset climbs it. Keys: Space pause/resume, R reset, 1/2/3 step. "
+            "Ctrl-C records the run since the last reset, then stops (exit 130)."
         ),
     )
     add_live_options(p)
