@@ -120,11 +120,26 @@ def test_a_hold_clicked_onto_the_wall_is_saved_and_climbed(studio: dict[str, Any
     time.sleep(0.5)
     client = next(iter(server.server.get_clients().values()))
     frame = WallFrame(session.wall_angle_deg)
-    target = frame.world(*RIGHT_HAND_HOLD_YZ_M)
-    x, y = _screen_point(client, target + server.scene.offset, 1280, 800)
-    page.mouse.click(x, y)
+
+    def pixel(y_m: float, z_m: float) -> tuple[float, float]:
+        return _screen_point(client, frame.world(y_m, z_m) + server.scene.offset, 1280, 800)
+
+    page.mouse.click(*pixel(0.8, 1.4))  # a hold added, selected, then deleted
+    stray = _message(page, "added crimp").split()[2]
+    _button(page, "Delete hold").click()
+    _message(page, f"deleted hold {stray}")
+    page.mouse.click(*pixel(RIGHT_HAND_HOLD_YZ_M[0], RIGHT_HAND_HOLD_YZ_M[1] + 0.12))
     added = _message(page, "added crimp")
     hold_id = added.split()[2]
+    x, y = pixel(RIGHT_HAND_HOLD_YZ_M[0], RIGHT_HAND_HOLD_YZ_M[1] + 0.12)  # dragged down the face by 12 cm
+    x2, y2 = pixel(*RIGHT_HAND_HOLD_YZ_M)
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for k in range(1, 6):
+        page.mouse.move(x + (x2 - x) * k / 5, y + (y2 - y) * k / 5)
+        time.sleep(0.1)
+    page.mouse.up()
+    _message(page, f"moved {hold_id}")
     _choose(page, "Start hold for", "right_hand")
     _message(page, f"{hold_id} is the start hold of right_hand")
     name = _field(page, "Route file name")
@@ -134,20 +149,21 @@ def test_a_hold_clicked_onto_the_wall_is_saved_and_climbed(studio: dict[str, Any
     name.fill("my-route")
     _button(page, "Save route").click()
     _message(page, "saved the route")
-    readme_image_of(page, "studio-route.png")
     _button(page, "Reset").click()
     _message(page, "climbing again from the start")
     _wait(lambda: session.start_hold_ids and session.start_hold_ids[0] == hold_id, "the reset climbs the edited route")
+    time.sleep(1.0)
+    readme_image_of(page, "studio-route.png")  # the right hand starts on the new crimp (the gold ring)
 
     files = sorted(p.name for p in (root / "routes").iterdir())
     assert files == ["my-route.toml"]  # the refused name wrote nothing, not even a temporary file
     route = load_route(root / "routes" / "my-route.toml")
     new = route.holds[route.index(hold_id)]
     assert new.kind == "crimp"
-    # Where the click's ray met the face: the pixel was rounded by the browser (< 1 mm here).
+    # Where the ray through the pointer met the face, at the drag's release (pixels are whole: < 1 cm).
     assert math.hypot(new.y_m - RIGHT_HAND_HOLD_YZ_M[0], new.z_m - RIGHT_HAND_HOLD_YZ_M[1]) < 0.01, new
     assert route.start == (hold_id, *old_start[1:])
-    assert {h.id for h in route.holds} == {h.id for h in load_route("ladder").holds} | {hold_id}
+    assert {h.id for h in route.holds} == {h.id for h in load_route("ladder").holds} | {hold_id}  # stray: deleted
 
     # A climb of the file (the Python API, as `wallclimb run --route FILE` builds it) starts with the
     # right hand on the new hold, and holds it (MuJoCo's site position, half a second later).

@@ -274,8 +274,9 @@ class StudioScene:
                 sx, sy, sz = HOLD_HALF_SIZE_M[kind]
                 ball: trimesh.Trimesh = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
                 v = np.asarray(ball.vertices)
-                # The ellipsoid's axes: out of the face, across it, up it (as the scene file's hold geoms).
-                vertices = np.outer(sx * v[:, 0], f.normal) + np.outer(sy * v[:, 1], [0.0, 1.0, 0.0])
+                # The ellipsoid's axes: into the face, across it, up it (a right-handed frame, so that the
+                # faces keep their winding), its sizes those of the scene file's hold geoms.
+                vertices = np.outer(sx * v[:, 0], -f.normal) + np.outer(sy * v[:, 1], [0.0, 1.0, 0.0])
                 vertices += np.outer(sz * v[:, 2], f.up)
                 handle = self.server.scene.add_batched_meshes_simple(
                     f"/fixed_bodies/wallclimb_holds_{kind}",
