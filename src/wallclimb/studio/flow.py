@@ -13,9 +13,11 @@ to that tab.
 - after each scene frame the render thread queues a frame marker (:meth:`FrameGate.mark`): a small
   script with the frame's number, one message whatever the backlog (a newer marker replaces an
   unsent older one);
-- the tab's script (:data:`ACK_JS`) answers a marker on the page's next animation frame, that is
-  once the page has applied everything before it and drawn, by writing the number into a hidden
-  per-tab field (``wallclimb frame ack``), which viser sends back;
+- the tab's script (:data:`ACK_JS`) answers a marker as the page applies it (after everything
+  before it, just before drawing), by writing the number into a hidden per-tab field (``wallclimb
+  frame ack``), which viser sends back; the page sends the panel's messages through one sender that
+  keeps only the latest of each 50 ms, so an answer waits 150 ms after any input of the user's (a
+  keystroke, a click), which it could otherwise replace;
 - the stream of each tab is paused while more than :data:`MAX_FRAMES_IN_FLIGHT` frames are sent and
   not answered, and at most :data:`ACK_TIMEOUT_S` (a tab that never answers still gets a frame a
   second). Meanwhile the newest state of every node piles up in viser's buffer in place of the old,
@@ -46,7 +48,7 @@ _POLL_S = 0.004
 ACK_JS = r"""
 (() => {
   const wc = window.__wallclimb;
-  if (!wc || wc.frame) return;
+  if (!wc || wc.frame) return;  // CLIENT_JS (studio/fields.py) runs first; this runs once
   const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, "value").set;
   const one = (path, node) =>
     document.evaluate(path, node, null, XPathResult.FIRST_ORDERED_NODE_TYPE, null).singleNodeValue;
@@ -59,14 +61,33 @@ ACK_JS = r"""
     row.style.display = "none";
     return input;
   };
-  wc.frame = (n) => {  // run as the page applies the frame's messages, just before it draws them
+  // The panel's messages share one sender that keeps only the latest message of each 50 ms: an
+  // answer must never follow a user's input within that time, or the input could be lost. So after
+  // any input on the page (outside the 3-D view) answers wait QUIET_MS, and then only the newest goes.
+  wc.quietUntil = 0;
+  const quiet = (e) => {
+    const t = e.target;
+    if (t === wc.ack || (t && t.tagName === "CANVAS")) return;
+    if (e.type === "pointermove" && !e.buttons) return;
+    wc.quietUntil = performance.now() + QUIET_MS;
+  };
+  for (const kind of ["keydown", "keyup", "input", "change", "submit", "click", "pointerdown", "pointerup",
+    "pointermove", "focusout"]) document.addEventListener(kind, quiet, true);
+  const answer = () => {
+    wc.timer = null;
+    const wait = wc.quietUntil - performance.now();
+    if (wait > 0) { wc.timer = setTimeout(answer, wait); return; }
     if (!wc.ack || !wc.ack.isConnected) wc.ack = find();
     if (!wc.ack) return;
-    setter.call(wc.ack, String(n));
+    setter.call(wc.ack, String(wc.latest));
     wc.ack.dispatchEvent(new Event("input", { bubbles: true }));
   };
+  wc.frame = (n) => {  // run as the page applies the frame's messages, just before it draws them
+    wc.latest = n;
+    if (!wc.timer) answer();
+  };
 })();
-""".replace("LABEL", ACK_LABEL)
+""".replace("LABEL", ACK_LABEL).replace("QUIET_MS", "150")
 
 
 class _FrameMarker(_messages.RunJavascriptMessage):
