@@ -13,14 +13,16 @@ import math
 import time
 from collections.abc import Iterator
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-from _live_helpers import CHROMIUM, CHROMIUM_ARGS, free_port, need_chromium
+from _live_helpers import CHROMIUM, CHROMIUM_ARGS, free_port, need_chromium, wallclimb
 from test_studio_workflow import _button, _field, _message, _screen_point, _wait, readme_image_of
 from wallclimb.climbing.loader import load_strategy
+from wallclimb.errors import InvalidParameterError, RouteError
 from wallclimb.routes import Hold, HoldKind, Route, builtin_route_names, load_route, parse_route, route_toml
 from wallclimb.routes.geometry import WallFrame
 from wallclimb.routes.route import DEFAULT_KINDS
@@ -58,6 +60,61 @@ def test_every_optional_key_survives_the_round_trip() -> None:
     assert parse_route(route_toml(replace(route, start=None, wall_height_m=None))) == replace(
         route, start=None, wall_height_m=None
     )
+
+
+def _session(tmp_path: Path) -> LiveSession:
+    config = SimulationConfig(strategy=load_strategy("crosswise"), route=load_route("ladder"), duration_s=3600.0)
+    return LiveSession(config, routes_dir=tmp_path / "routes", out_dir=tmp_path / "runs")
+
+
+def test_a_session_climbs_an_edited_route_after_reset_and_saves_it(tmp_path: Path) -> None:
+    with _session(tmp_path) as session:
+        start, ladder = session.start_hold_ids, session.route
+        assert start is not None and ladder is not None
+        right = ladder.holds[ladder.index(start[0])]
+        new = Hold("new", right.y_m - 0.06, right.z_m + 0.05, "crimp")
+        edited = replace(ladder, holds=(*ladder.holds, new), start=("new", start[1], start[2], start[3]))
+        session.set_route(edited)
+        assert session.route != edited and session.next_route == edited  # the climb under way is unchanged
+        session.reset()
+        assert session.route == edited and session.start_hold_ids == ("new", *start[1:])
+        point = WallFrame(session.wall_angle_deg).world(new.y_m, new.z_m)
+        assert np.linalg.norm(_right_hand_xpos(session.sim) - point) < 0.03  # MuJoCo's start pose
+        hold_geom = session.model.geom(f"hold_{len(edited.holds) - 1}")  # the new scene has its geom
+        assert np.linalg.norm(session.data.geom_xpos[hold_geom.id] - point) < 0.05
+        assert session.tick(200) == 200
+        path = session.save_route("edited")
+        assert path == tmp_path / "routes" / "edited.toml"
+        assert load_route(path) == replace(edited, name="edited")
+
+
+def test_bad_names_and_routes_that_cannot_be_climbed_are_refused_and_write_nothing(tmp_path: Path) -> None:
+    with _session(tmp_path) as session:
+        for name in ("", "../evil", ".hidden", "a/b"):
+            with pytest.raises(InvalidParameterError, match="file name"):
+                session.save_route(name)
+        # A control character in an id (the route file loader's check); start holds out of reach (the run's).
+        ladder = session.route
+        assert ladder is not None
+        escape = replace(ladder, holds=(*ladder.holds, Hold("x\x1b[31m", 0.5, 1.0)))
+        far = replace(ladder, start=("r0cR", "r21cL", "r0cr", "r0cl"))
+        for route, says in ((escape, "control characters"), (far, "out of reach")):
+            with pytest.raises(RouteError, match=says) as caught:
+                session.save_route("bad", route)
+            assert "\n" not in str(caught.value)
+            with pytest.raises(RouteError):
+                session.set_route(route)
+        assert session.next_route == session.route  # a refused route is not the next
+        assert not (tmp_path / "routes").exists() or not any((tmp_path / "routes").iterdir())
+
+
+def test_a_routes_dir_that_is_a_file_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    not_a_folder = tmp_path / "routes"
+    not_a_folder.write_text("x")
+    proc = wallclimb("studio", "--routes-dir", str(not_a_folder), "--port", str(free_port()))
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2
+    assert err.count("\n") == 1 and "--routes-dir" in err and "not a folder" in err, err
 
 
 # ---------------------------------------------------------------------------------------------- browser

@@ -332,13 +332,16 @@ class LiveSession(LivePhysics):
     def check_route(self, route: Route | None) -> None:
         """Refuse a route this session's climber cannot climb, with the checks of ``wallclimb run --route``.
 
-        The route (``None``: the free wall) is placed on the session's wall and the climb is built as a
-        run builds it: the start pose solved onto the start holds, the top hold out of reach of the
-        start (:class:`~wallclimb.errors.RouteError` or
-        :class:`~wallclimb.errors.InvalidParameterError`, one line).
+        The route (``None``: the free wall) is read back from its route file text by the route file
+        loader, then placed on the session's wall and the climb built as a run builds it: the start
+        pose solved onto the start holds, the top hold out of reach of the start
+        (:class:`~wallclimb.errors.RouteError` or :class:`~wallclimb.errors.InvalidParameterError`,
+        one line).
         """
         if route is not None and not isinstance(route, Route):
             raise InvalidParameterError(f"route: must be a wallclimb.Route or None, got {type(route).__name__}")
+        if route is not None:
+            parse_route(route_toml(route), source=f"route {route.name!r}")
         with self._edit_lock:
             config = replace(self._config, route=route, strategy=self.editor.strategy)
         ClimbSimulation(config)
@@ -368,8 +371,7 @@ class LiveSession(LivePhysics):
         if route is None:
             raise InvalidParameterError("save route: the climb has no route (the free wall); add holds first")
         text = route_toml(replace(route, name=path.stem))
-        loaded = parse_route(text, source=str(path))
-        self.check_route(loaded)
+        self.check_route(parse_route(text, source=str(path)))
         if path.is_dir():
             raise InvalidParameterError(f"{path} is a folder; choose another file name")
         write_text_atomic(path, text)
