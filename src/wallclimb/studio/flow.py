@@ -13,11 +13,11 @@ to that tab.
 - after each scene frame the render thread queues a frame marker (:meth:`FrameGate.mark`): a small
   script with the frame's number, one message whatever the backlog (a newer marker replaces an
   unsent older one);
-- the tab's script (:data:`ACK_JS`) answers a marker as the page applies it (after everything
-  before it, just before drawing), by writing the number into a hidden per-tab field (``wallclimb
-  frame ack``), which viser sends back; the page sends the panel's messages through one sender that
-  keeps only the latest of each 50 ms, so an answer waits 150 ms after any input of the user's (a
-  keystroke, a click), which it could otherwise replace;
+- the tab's script (:data:`ACK_JS`) answers each marker as the page applies it (after everything
+  before it, just before drawing) with the hotkey of a per-tab viser command (``wallclimb frame
+  ack``), which the page sends at once on its own; the panel's messages would not do: the page
+  sends them through one sender that keeps only the latest of each 50 ms, so an answer could
+  replace a keystroke or a click;
 - the stream of each tab is paused while more than :data:`MAX_FRAMES_IN_FLIGHT` frames are sent and
   not answered, and at most :data:`ACK_TIMEOUT_S` (a tab that never answers still gets a frame a
   second). Meanwhile the newest state of every node piles up in viser's buffer in place of the old,
@@ -43,51 +43,23 @@ ACK_TIMEOUT_S = 1.0
 """Longest wait for a tab's answer: a tab that never answers (its script not yet run, a hidden tab
 that draws no animation frames) still gets the newest state once a second."""
 ACK_LABEL = "wallclimb frame ack"
+"""The per-tab command the page triggers (its hotkey Insert, dispatched by the page's script) to answer a
+frame; a user's Insert only answers one frame early."""
 _POLL_S = 0.004
 
 ACK_JS = r"""
 (() => {
   const wc = window.__wallclimb;
   if (!wc || wc.frame) return;  // CLIENT_JS (studio/fields.py) runs first; this runs once
-  const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, "value").set;
-  const one = (path, node) =>
-    document.evaluate(path, node, null, XPathResult.FIRST_ORDERED_NODE_TYPE, null).singleNodeValue;
-  const find = () => {
-    const label = one('//*[text()="LABEL"]', document);
-    const input = label && one("following::input[1]", label);
-    if (!input) return null;
-    let row = label;  // the field's row (label and input) is hidden: it is plumbing, not a control
-    while (row.parentElement && !row.contains(input)) row = row.parentElement;
-    row.style.display = "none";
-    return input;
-  };
-  // The panel's messages share one sender that keeps only the latest message of each 50 ms: an
-  // answer must never follow a user's input within that time, or the input could be lost. So after
-  // any input on the page (outside the 3-D view) answers wait QUIET_MS, and then only the newest goes.
-  wc.quietUntil = 0;
-  const quiet = (e) => {
-    const t = e.target;
-    if (t === wc.ack || (t && t.tagName === "CANVAS")) return;
-    if (e.type === "pointermove" && !e.buttons) return;
-    wc.quietUntil = performance.now() + QUIET_MS;
-  };
-  for (const kind of ["keydown", "keyup", "input", "change", "submit", "click", "pointerdown", "pointerup",
-    "pointermove", "focusout"]) document.addEventListener(kind, quiet, true);
-  const answer = () => {
-    wc.timer = null;
-    const wait = wc.quietUntil - performance.now();
-    if (wait > 0) { wc.timer = setTimeout(answer, wait); return; }
-    if (!wc.ack || !wc.ack.isConnected) wc.ack = find();
-    if (!wc.ack) return;
-    setter.call(wc.ack, String(wc.latest));
-    wc.ack.dispatchEvent(new Event("input", { bubbles: true }));
-  };
-  wc.frame = (n) => {  // run as the page applies the frame's messages, just before it draws them
-    wc.latest = n;
-    if (!wc.timer) answer();
+  // The answer is the per-tab command's hotkey: the page sends a command at once, on its own (the
+  // panel's messages share one sender that keeps only the latest of each 50 ms, and would lose some).
+  // Insert, with no modifier: a modifier would end a drag under way (viser splits drags by modifier).
+  const keys = { key: "Insert", code: "Insert", bubbles: true };
+  wc.frame = () => {  // run as the page applies the frame's messages, just before it draws them
+    for (const kind of ["keydown", "keyup"]) document.documentElement.dispatchEvent(new KeyboardEvent(kind, keys));
   };
 })();
-""".replace("LABEL", ACK_LABEL).replace("QUIET_MS", "150")
+"""
 
 
 class _FrameMarker(_messages.RunJavascriptMessage):
@@ -109,10 +81,10 @@ class FrameGate:
         self.server = server
         self._lock = threading.Lock()
         self._frame = 0
-        self._sent: dict[int, tuple[int, float]] = {}
-        """Per tab: the newest frame sent to it, and when."""
-        self._drawn: dict[int, int] = {}
-        """Per tab: the newest frame it has drawn (answered)."""
+        self._in_flight: dict[int, int] = {}
+        """Per tab: frame markers sent to it and not yet answered."""
+        self._sent_at: dict[int, float] = {}
+        """Per tab: when the last frame marker went to it."""
         self.held_s: dict[int, float] = {}
         """Per tab: wall time its stream has waited for it so far (a measure of shed frames)."""
         self._acks: dict[int, Any] = {}
@@ -141,33 +113,33 @@ class FrameGate:
     def _connected(self, client: viser.ClientHandle) -> None:
         cid = client.client_id
         with self._lock:
-            self._drawn.setdefault(cid, 0)
+            self._in_flight[cid] = 0
             self.held_s.setdefault(cid, 0.0)
-        ack = client.gui.add_text(ACK_LABEL, "0", order=1e9)
+        ack = client.gui.add_command(
+            ACK_LABEL,
+            description="sent by the page itself as it draws a frame",
+            hotkey="J",
+            modifier="cmd/ctrl+alt+shift",
+        )
 
-        @ack.on_update
-        def _(_: viser.GuiEvent) -> None:
-            try:
-                n = int(str(ack.value))
-            except ValueError:
-                return
+        @ack.on_trigger
+        def _(_: Any) -> None:
             with self._lock:
-                self._drawn[cid] = max(self._drawn.get(cid, 0), n)
+                self._in_flight[cid] = max(0, self._in_flight.get(cid, 0) - 1)
 
         self._acks[cid] = ack
 
     def _disconnected(self, client: viser.ClientHandle) -> None:
         cid = client.client_id
         with self._lock:
-            self._sent.pop(cid, None)
-            self._drawn.pop(cid, None)
+            self._in_flight.pop(cid, None)
+            self._sent_at.pop(cid, None)
         self._acks.pop(cid, None)
 
     def frames_behind(self, client_id: int) -> int:
         """Frames sent to the tab that it has not drawn yet."""
         with self._lock:
-            sent = self._sent.get(client_id, (0, 0.0))[0]
-            return max(0, sent - self._drawn.get(client_id, 0))
+            return self._in_flight.get(client_id, 0)
 
     async def _windows(
         self, client_id: int, inner: AsyncGenerator[Sequence[Message]]
@@ -177,9 +149,11 @@ class FrameGate:
                 waited = 0.0
                 while True:
                     with self._lock:
-                        sent, at = self._sent.get(client_id, (0, 0.0))
-                        behind = sent - self._drawn.get(client_id, 0)
-                    if behind <= MAX_FRAMES_IN_FLIGHT or time.perf_counter() - at >= ACK_TIMEOUT_S:
+                        behind = self._in_flight.get(client_id, 0)
+                        late = time.perf_counter() - self._sent_at.get(client_id, 0.0) >= ACK_TIMEOUT_S
+                        if late:  # no answer in time: one more window (and forget an answer lost at connect)
+                            self._in_flight[client_id] = min(behind, MAX_FRAMES_IN_FLIGHT)
+                    if behind <= MAX_FRAMES_IN_FLIGHT or late:
                         break
                     await asyncio.sleep(_POLL_S)
                     waited += _POLL_S
@@ -190,17 +164,10 @@ class FrameGate:
                     window = await inner.__anext__()
                 except StopAsyncIteration:
                     return
-                newest = _newest_marker(window)
-                if newest is not None:
+                if any(isinstance(m, _FrameMarker) for m in window):
                     with self._lock:
-                        self._sent[client_id] = (newest, time.perf_counter())
+                        self._in_flight[client_id] = self._in_flight.get(client_id, 0) + 1
+                        self._sent_at[client_id] = time.perf_counter()
                 yield window
         finally:
             await inner.aclose()
-
-
-def _newest_marker(window: Sequence[Message]) -> int | None:
-    for message in reversed(window):
-        if isinstance(message, _FrameMarker):
-            return int(message.source.rsplit("(", 1)[1].split(")")[0])
-    return None
