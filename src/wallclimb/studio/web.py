@@ -3,8 +3,9 @@
 The physics runs in the :class:`~wallclimb.simulation.live.LiveSession`'s own thread; this module
 only draws. Its render thread reads the session's latest snapshot :data:`SCENE_HZ` times a second
 and poses the scene, refreshes the readouts at :data:`READOUT_HZ` and the plot at :data:`PLOT_HZ`.
-viser sends every change to each open tab; a tab that closes or stalls only delays its own
-messages, never the physics thread, which does not wait for any front-end.
+viser sends the changes to each open tab; a tab that cannot keep up gets the newest state instead
+of a queue of old frames (:mod:`~wallclimb.studio.flow`), and a tab that closes or stalls never
+delays the physics thread, which does not wait for any front-end.
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ import viser
 from wallclimb.errors import InvalidParameterError
 from wallclimb.simulation.live import LiveSession
 from wallclimb.studio.fields import install_client_js
+from wallclimb.studio.flow import FrameGate
 from wallclimb.studio.panel import StudioPanel
+from wallclimb.studio.route_edit import RouteEditPanel
 from wallclimb.studio.scene import StudioScene
 
 SCENE_HZ = 32.0
@@ -92,12 +95,14 @@ class Studio:
         self.port = port
         self.server.scene.set_up_direction("+z")
         install_client_js(self.server)
+        self.gate = FrameGate(self.server)
         self.scene = StudioScene(
             self.server,
             session.model,
             session.wall_angle_deg,
             session.route,
             on_drag=self._on_drag,
+            on_hold_drag=self._on_hold_drag,
         )
         # The scene is shifted so that the pelvis stays at the origin: this camera follows the climber,
         # from behind and a little to its right, as in the video.
@@ -108,6 +113,7 @@ class Studio:
         self.server.scene.add_light_hemisphere("/lights/sky", sky_color=(255, 255, 250), ground_color=(120, 110, 100))
         self.server.scene.add_light_directional("/lights/sun", intensity=1.5, position=(-4.0, -3.0, 5.0))
         self.panel = StudioPanel(self.server, session, camera=self.set_camera, forces=self._show_forces)
+        self.routes = RouteEditPanel(self.server, session, self.scene, self.panel.say, session.wall_height_m)
         self.timings = StudioTimings()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._render_loop, name="wallclimb-studio-render", daemon=True)
@@ -157,6 +163,12 @@ class Studio:
         except Exception as exc:
             self.panel.say(str(exc), error=True)
 
+    def _on_hold_drag(self, phase: str, hold_id: str, origin: np.ndarray, direction: np.ndarray) -> None:
+        try:
+            self.routes.dragged(phase, hold_id, origin, direction)
+        except Exception as exc:
+            self.panel.say(f"{type(exc).__name__}: {exc}", error=True)
+
     @property
     def url(self) -> str:
         host = f"[{self.host}]" if ":" in self.host else self.host
@@ -195,6 +207,8 @@ class Studio:
                     last_frame = snap.frame
                     start = time.perf_counter()
                     self.scene.update(snap)
+                    self.gate.mark()
+                    self.server.flush()
                     cost = time.perf_counter() - start
                     t = self.timings
                     t.frames += 1
