@@ -11,9 +11,7 @@ browser page serve the whole module. Each test checks, from the page, one thing 
 - the ``Time`` slider goes back to 2.0 s, and the branch recorded from there equals a fresh climb
   of the same strategy with the same edits (the whole ``qpos`` trajectory, bit for bit);
 - dragging the torso with the mouse pulls it (MuJoCo's ``xfrc_applied``) towards the pointer, and
-  the pull ends on release;
-- a tab whose page is blocked for 4 s gets a handful of the newest frames, not every frame the
-  server drew meanwhile, and shows the present again within a second or two.
+  the pull ends on release.
 """
 
 from __future__ import annotations
@@ -321,49 +319,3 @@ def readme_image_of(page: Any, name: str) -> None:
         path = Path(tmp) / name
         page.screenshot(path=str(path))
         readme_image(path, name)
-
-
-STALL_S = 4.0
-
-
-def _display_lag_s(page: Any, session: LiveSession) -> float:
-    """How far the page's ``Simulated time`` is behind the server's (read after the page: an upper bound)."""
-    shown = float(_field(page, "Simulated time").input_value().split()[0])
-    return session.snapshot.time_s - shown
-
-
-def test_a_stalled_tab_gets_the_newest_state_not_a_queue_of_old_frames(studio: dict[str, Any]) -> None:
-    """The page's main thread is blocked for 4 s (a page busy loading, a slow machine). The frames the
-    server drew meanwhile are not queued to it: once free, the page applies a handful of frame markers
-    (each a frame the server sent it), not every frame, and is soon as far behind as before the stall."""
-    from wallclimb.studio.flow import ACK_TIMEOUT_S, MAX_FRAMES_IN_FLIGHT
-
-    page, session, server = studio["page"], studio["session"], studio["studio"]
-    _start_over(page, session)
-    time.sleep(1.0)
-    before_s = min(_display_lag_s(page, session) for _ in range(10))  # this machine's page, unstalled
-    drawn_before = server.timings.frames
-    stall_end_ms = page.evaluate(
-        """(stallMs) => {
-          const wc = window.__wallclimb, frame = wc.frame;
-          wc.got = [];  // every frame marker the page applies from now on: [its frame number, when]
-          wc.frame = (n) => { wc.got.push([n, performance.now()]); frame(n); };
-          const t0 = performance.now();
-          while (performance.now() - t0 < stallMs) {}  // the page's thread is busy
-          return performance.now();
-        }""",
-        1000 * STALL_S,
-    )
-    drawn_during = server.timings.frames - drawn_before
-    deadline = time.monotonic() + 6.0
-    lag_s = math.inf
-    while time.monotonic() < deadline and lag_s > before_s + 0.5:
-        lag_s = _display_lag_s(page, session)
-    got = page.evaluate("window.__wallclimb.got")
-    applied = [n for n, t in got if stall_end_ms <= t < stall_end_ms + 1500]
-    assert drawn_during > 3 * STALL_S * 5, f"the server drew only {drawn_during} frames during the stall"
-    # Sent during the stall: the frames in flight when it began, then one a second (the page never answers).
-    bound = MAX_FRAMES_IN_FLIGHT + STALL_S / ACK_TIMEOUT_S + 2
-    assert 0 < len(applied) <= bound, f"the page applied {len(applied)} old frames after the stall: {applied}"
-    assert applied[-1] - applied[0] >= 0.5 * drawn_during  # it jumped to the newest, skipping the rest
-    assert lag_s <= before_s + 0.5, f"6 s after the stall the page is {lag_s:.2f} s behind (before: {before_s:.2f} s)"

@@ -3,9 +3,8 @@
 The physics runs in the :class:`~wallclimb.simulation.live.LiveSession`'s own thread; this module
 only draws. Its render thread reads the session's latest snapshot :data:`SCENE_HZ` times a second
 and poses the scene, refreshes the readouts at :data:`READOUT_HZ` and the plot at :data:`PLOT_HZ`.
-viser sends the changes to each open tab; a tab that cannot keep up gets the newest state instead
-of a queue of old frames (:mod:`~wallclimb.studio.flow`), and a tab that closes or stalls never
-delays the physics thread, which does not wait for any front-end.
+viser sends every change to each open tab; a tab that closes or stalls only delays its own
+messages, never the physics thread, which does not wait for any front-end.
 """
 
 from __future__ import annotations
@@ -24,7 +23,6 @@ import viser
 from wallclimb.errors import InvalidParameterError
 from wallclimb.simulation.live import LiveSession
 from wallclimb.studio.fields import install_client_js
-from wallclimb.studio.flow import FrameGate
 from wallclimb.studio.panel import StudioPanel
 from wallclimb.studio.route_edit import RouteEditPanel
 from wallclimb.studio.scene import StudioScene
@@ -95,7 +93,6 @@ class Studio:
         self.port = port
         self.server.scene.set_up_direction("+z")
         install_client_js(self.server)
-        self.gate = FrameGate(self.server)
         self.scene = StudioScene(
             self.server,
             session.model,
@@ -207,8 +204,6 @@ class Studio:
                     last_frame = snap.frame
                     start = time.perf_counter()
                     self.scene.update(snap)
-                    self.gate.mark()
-                    self.server.flush()
                     cost = time.perf_counter() - start
                     t = self.timings
                     t.frames += 1
