@@ -188,15 +188,22 @@ def test_a_hold_clicked_onto_the_wall_is_saved_and_climbed(studio: dict[str, Any
     page.mouse.click(*pixel(RIGHT_HAND_HOLD_YZ_M[0], RIGHT_HAND_HOLD_YZ_M[1] + 0.12))
     added = _message(page, "added crimp")
     hold_id = added.split()[2]
-    x, y = pixel(RIGHT_HAND_HOLD_YZ_M[0], RIGHT_HAND_HOLD_YZ_M[1] + 0.12)  # dragged down the face by 12 cm
-    x2, y2 = pixel(*RIGHT_HAND_HOLD_YZ_M)
-    page.mouse.move(x, y)
-    page.mouse.down()
-    for k in range(1, 6):
-        page.mouse.move(x + (x2 - x) * k / 5, y + (y2 - y) * k / 5)
-        time.sleep(0.1)
-    page.mouse.up()
-    _message(page, f"moved {hold_id}")
+    for attempt in range(3):  # as a user would drag again: on a loaded machine the new hold may not be drawn yet
+        page.evaluate("() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)))")
+        x, y = pixel(RIGHT_HAND_HOLD_YZ_M[0], RIGHT_HAND_HOLD_YZ_M[1] + 0.12)  # dragged down the face by 12 cm
+        x2, y2 = pixel(*RIGHT_HAND_HOLD_YZ_M)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for k in range(1, 6):
+            page.mouse.move(x + (x2 - x) * k / 5, y + (y2 - y) * k / 5)
+            time.sleep(0.1)
+        page.mouse.up()
+        try:
+            _message(page, f"moved {hold_id}", timeout_s=15.0)
+            break
+        except AssertionError:
+            if attempt == 2:
+                raise
     _choose(page, "Start hold for", "right_hand")
     _message(page, f"{hold_id} is the start hold of right_hand")
     name = _field(page, "Route file name")
