@@ -539,12 +539,10 @@ class RouteHolds(HoldPolicy):
         travels clear of the face), by :data:`AIM_STANDOFF_M` once over it (the target force brings
         it onto the hold). Solved by :class:`~wallclimb.control.reach_pose.ReachPose`.
         """
-        self._aimed_s[i] = t_s
-        c = self._c
-        e = c.climber.effectors[i]
-        target = self.target_touch.targets.get(e.name)
+        target = self._aim_target(i, t_s)
         if target is None:
             return
+        c, e = self._c, self._c.climber.effectors[i]
         n = self.setup.frame.normal
         gap = target - c.data.site_xpos[e.site]
         along = gap - float(gap @ n) * n
@@ -561,12 +559,10 @@ class RouteHolds(HoldPolicy):
         three grips. Solved by :class:`~wallclimb.control.reach_pose.ReachPose`, as :meth:`_aim`. While the
         hand is less than :data:`SWING_CLEAR_M` out from the face it aims straight out first.
         """
-        self._aimed_s[i] = t_s
-        c = self._c
-        e = c.climber.effectors[i]
-        target = self.target_touch.targets.get(e.name)
+        target = self._aim_target(i, t_s)
         if target is None:
             return
+        c, e = self._c, self._c.climber.effectors[i]
         n = self.setup.frame.normal
         point = target + SWING_AIM_OUT_M * n
         here = c.data.site_xpos[e.site]
@@ -575,6 +571,11 @@ class RouteHolds(HoldPolicy):
         if float((here - target) @ n) < SWING_CLEAR_M:  # still at the face: first straight out from it
             point = here + SWING_AIM_OUT_M * n
         self._pose_onto(i, point)
+
+    def _aim_target(self, i: int, t_s: float) -> np.ndarray | None:
+        """Note that limb ``i`` is aimed at ``t_s``; its target point (``None``: it has none)."""
+        self._aimed_s[i] = t_s
+        return self.target_touch.targets.get(self._c.climber.effectors[i].name)
 
     def _pose_onto(self, i: int, world_p_aim: np.ndarray) -> None:
         """Set limb ``i``'s PD targets to its chain pose that puts its effector site at ``world_p_aim``."""
