@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import os
 import re
 import signal
@@ -75,6 +76,46 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+"""Environment variables OpenBLAS reads, once, when NumPy loads it."""
+
+
+def _prepare_process(argv: Sequence[str]) -> None:
+    """Before NumPy is imported by the command itself: one BLAS thread; for ``run``, no garbage collection yet.
+
+    NumPy's OpenBLAS starts a thread per core when it loads (about 50 ms of this 2-core machine's
+    start-up) for matrices that, in wallclimb, have at most a few dozen rows, where BLAS threads only
+    cost: the command runs BLAS on one thread unless the user chose a number (the choice is inherited
+    by the command's child processes, whose BLAS is just as small). For ``wallclimb run`` the
+    cyclic garbage collector is paused while the modules load and the scene is built (thousands of
+    long-lived objects, no garbage); :func:`resume_gc` freezes what is there and starts it again
+    before the climb.
+    """
+    global _gc_paused
+    if not any(os.environ.get(name) for name in BLAS_THREAD_VARIABLES):
+        os.environ["OPENBLAS_NUM_THREADS"] = "1"
+    if argv[:1] == ["run"] and gc.isenabled():
+        gc.disable()
+        _gc_paused = True
+
+
+_gc_paused = False
+"""Whether :func:`_prepare_process` paused the garbage collector of this process."""
+
+
+def resume_gc() -> None:
+    """Start the garbage collector again if the command paused it, with what exists so far frozen.
+
+    Called once the set-up is done (before a simulation's loop): the objects made while loading stay
+    out of every later collection (``gc.freeze``), so that collections during a climb are short.
+    """
+    global _gc_paused
+    if _gc_paused:
+        gc.freeze()
+        gc.enable()
+        _gc_paused = False
+
+
 def _prepare_run(argv: Sequence[str], whole_process: bool) -> None:
     """Before anything heavy is imported: ``wallclimb run --no-video`` loads MuJoCo without OpenGL.
 
@@ -90,8 +131,13 @@ def _prepare_run(argv: Sequence[str], whole_process: bool) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     words = list(sys.argv[1:] if argv is None else argv)
+    if argv is None:
+        _prepare_process(words)
     _prepare_run(words, whole_process=argv is None)
-    code = _main(words)
+    try:
+        code = _main(words)
+    finally:
+        resume_gc()  # a command that did not resume it (an error, or no simulation loop)
     if argv is None and words[:1] == ["run"]:
         # `wallclimb run` is done and every file is written and closed: skip the interpreter's
         # teardown of NumPy and MuJoCo (several hundredths of a second of a short run).

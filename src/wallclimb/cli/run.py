@@ -209,7 +209,7 @@ def handle(args: argparse.Namespace) -> int:
     then the derived files; every file is written atomically. A write error (a full disk) is one
     line and exit status 2; the files written before it are complete, the one that failed is absent.
     """
-    from wallclimb.cli.main import EXIT_DIVERGED
+    from wallclimb.cli.main import EXIT_DIVERGED, resume_gc
     from wallclimb.outputs.export import RUN_EXPORT_FILES, write_run_exports
     from wallclimb.outputs.progress import make_progress
     from wallclimb.outputs.report import print_report, write_run_artifacts
@@ -221,6 +221,7 @@ def handle(args: argparse.Namespace) -> int:
         sim = simulation_class(config, strategy_source=source)  # refuses a route it cannot climb, before --out
         out = prepare_output_dir(args.out, force=args.force, outputs=(*RUN_OUTPUTS, *RUN_EXPORT_FILES))
         progress = make_progress(sys.stderr, config.duration_s)
+        resume_gc()  # the set-up is done: what it made is frozen, the climb collects as usual
         stop.attach(sim)
         summary = sim.run(out_dir=out, progress=progress.update, on_summary=lambda s: write_summary(out, s))
         progress.close()
