@@ -1,7 +1,8 @@
 """``wallclimb/Climb-v0`` passes Gymnasium's own env checker, is deterministic, and climbs by its actions.
 
 Truths: ``gymnasium.utils.env_checker.check_env`` (the library's checker), MuJoCo's state after
-identical action sequences, and the physics: swinging the limbs moves the body, doing nothing does not.
+identical action sequences, the same episode stepped tick by tick from Python, and the physics: swinging
+the limbs moves the body, doing nothing does not.
 """
 
 from __future__ import annotations
@@ -10,9 +11,11 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+import pytest
 from gymnasium.utils.env_checker import check_env
 
 import wallclimb.gym
+from wallclimb.climbing.states import EndEffectorState
 from wallclimb.gym.env import ClimbEnv
 from wallclimb.gym.holds import FEATURES
 
@@ -139,3 +142,67 @@ def test_the_nearest_holds_are_the_routes_own_in_the_wall_frame(tmp_path: Path) 
         np.testing.assert_allclose(holds[i], rows, atol=1e-5)
         assert abs(holds[i, 0, 0]) < 0.02 and abs(holds[i, 0, 1]) < 0.02  # it starts on its start hold
     assert holds[0, 3, 4] == 0.0 and holds[2, 3, 4] == 1.0  # hands: three usable holds, padded; feet: five
+
+
+class _TickByTick(ClimbEnv):
+    """The environment stepping each control tick from Python (``step_tick``): the truth for the stepping loop."""
+
+    def _advance(self) -> bool:
+        sim = self.sim
+        ok = True
+        for _ in range(self.ticks_per_step):
+            ok = sim.step_tick()
+            if not ok or sim.metrics.fell or sim.data.time >= self.duration_s - 1e-9:
+                break
+        return ok
+
+
+def _heuristic_actions(obs: np.ndarray, nqv: int, turn: int, offsets: np.ndarray) -> tuple[np.ndarray, int]:
+    """examples/gym_heuristic.py's diagonal pairs, with the pose offsets given."""
+    per = len(EndEffectorState) + 5
+    limbs = obs[nqv + 3 : nqv + 3 + 4 * per].reshape(4, per)
+    action = np.concatenate([np.zeros(4), offsets]).astype(np.float32)
+    if (limbs[:, len(EndEffectorState)] > 0.5).all() and limbs[:, len(EndEffectorState) + 1].min() >= 0.15:
+        action[list(((1, 2), (0, 3))[turn % 2])] = 1.0
+        turn += 1
+    return action, turn
+
+
+def _episode(env: ClimbEnv, drop_at: int | None) -> tuple[list[bytes], int, dict[str, object]]:
+    """Every step's observation, reward, ends and info as bytes; the ticks the controller ran in Python; the
+    last info."""
+    obs, _ = env.reset(seed=3)
+    python_ticks = 0
+    tick = env.sim.controller.tick
+
+    def counted() -> None:
+        nonlocal python_ticks
+        python_ticks += 1
+        tick()
+
+    env.sim.controller.tick = counted  # type: ignore[method-assign]
+    nqv = env.sim.model.nq + env.sim.model.nv
+    offsets = np.random.default_rng(5).uniform(-0.4, 0.4, 20)
+    out, turn, step = [], 0, 0
+    while True:
+        action, turn = _heuristic_actions(obs, nqv, turn, offsets if step > 40 else np.zeros(20))
+        if drop_at is not None and step >= drop_at:
+            action[:4] = 1.0  # let go of everything: a fall
+        obs, r, term, trunc, info = env.step(action)
+        out.append(obs.tobytes() + np.float64(r).tobytes() + repr((term, trunc, sorted(info.items()))).encode())
+        step += 1
+        if term or trunc:
+            return out, python_ticks, info
+
+
+def test_steps_through_the_stepping_loop_with_the_observations_of_tick_by_tick_stepping() -> None:
+    # Truth: the same episodes stepped one control tick at a time from Python (ClimbSimulation.step_tick).
+    # 2.013 s is no whole number of steps nor of ticks; the second episode lets go at step 60 and falls.
+    ends = []
+    for drop_at in (None, 60):
+        fast, python_ticks, info = _episode(ClimbEnv(duration_s=2.013), drop_at)
+        slow, every_tick, _ = _episode(_TickByTick(duration_s=2.013), drop_at)
+        assert len(fast) == len(slow) and fast == slow
+        assert python_ticks < every_tick / 3  # most ticks ran in C
+        ends.append((info["fell"], info["time_s"]))
+    assert ends[0] == (False, pytest.approx(2.014)) and ends[1][0]  # to the end (1007 ticks); a fall

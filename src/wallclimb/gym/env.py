@@ -3,6 +3,8 @@
 **Step.** One step is ``ticks_per_step`` control ticks (default 10: 20 ms at the default 2 ms step and
 500 Hz controller). The limb state machines, grips, PD and feed-forward control run as in every
 wallclimb run; the strategy's rules do not (the policy decides), its timings and poses do.
+The ticks of a step run in the stepping loop (:meth:`~wallclimb.simulation.simulator.ClimbSimulation.advance`:
+C, Python only at events), the same ticks bit for bit as stepping each from Python.
 
 **Action** (``Box(-1, 1, (24,), float32)``):
 
@@ -193,17 +195,39 @@ class ClimbEnv(gymnasium.Env[np.ndarray, np.ndarray]):
                 fsm.request("swing")
             elif fsm.state.is_holding and a[i] < -0.5:
                 fsm.request("move")
+        sim.controller_edited()  # the stepping loop takes the requests into its wake conditions
+
+    def _advance(self) -> bool:
+        """``ticks_per_step`` ticks, fewer after a fall, a divergence or the episode's end; ``False`` on divergence.
+
+        The ticks run in the stepping loop (Python only at events), in pieces that end where stepping
+        tick by tick would stop: after the tick that reaches ``duration_s`` (within 1e-9 s), falls or
+        diverges. The top is judged by :meth:`step` after the step, as tick by tick.
+        """
+        sim = self.sim
+        end_s = self.duration_s - 1e-9
+        dt = sim.config.control_dt_s
+        left = self.ticks_per_step
+        while left > 0:
+            # Every tick of a piece but its last ends at least 1e-9 s before end_s (float time drifts far less).
+            piece = min(left, 1 + max(0, math.floor((end_s - float(sim.data.time) - 1e-9) / dt)))
+            if sim.metrics.fell:
+                piece = 1  # stepping on after a fall: one tick a step, as tick by tick
+            before = sim.ticks
+            sim.advance(None, piece, stop_at_top=False)
+            left -= sim.ticks - before
+            if sim.diverged:
+                return False
+            if sim.metrics.fell or sim.data.time >= end_s or sim.ticks - before < piece:
+                break
+        return True
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply ``action``, advance ``ticks_per_step`` control ticks."""
         sim = self.sim
         self._apply(action)
-        ok = True
         t0 = float(sim.data.time)
-        for _ in range(self.ticks_per_step):
-            ok = sim.step_tick()
-            if not ok or sim.metrics.fell or sim.data.time >= self.duration_s - 1e-9:
-                break
+        ok = self._advance()
         m = sim.metrics
         m.sample(sim.data)
         dt = float(sim.data.time) - t0

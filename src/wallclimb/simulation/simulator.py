@@ -195,22 +195,30 @@ class ClimbSimulation:
         self.ticks += 1
         self._loop.stale = True
 
-    def _recording_tick(self, recorder: TrajectoryRecorder | None, sampled: bool = False) -> bool:
+    def controller_edited(self) -> None:
+        """Python changed the controller between two ticks (a limb's request, a PD target): the stepping loop
+        takes its wake conditions again before the next tick (:meth:`advance`)."""
+        self._loop.stale = True
+
+    def _recording_tick(
+        self, recorder: TrajectoryRecorder | None, sampled: bool = False, stop_at_top: bool = True
+    ) -> bool:
         """The slower samples (unless ``sampled``), a trajectory row and the top check; ``False`` once topped out."""
         if not sampled:
             self.metrics.sample(self.data)
         if recorder is not None:
             self._record(recorder)
-        if self._check_top():
+        if stop_at_top and self._check_top():
             self.topped_out = True
             return False
         return True
 
-    def advance(self, recorder: TrajectoryRecorder | None = None, max_ticks: int = 1) -> bool:
+    def advance(self, recorder: TrajectoryRecorder | None = None, max_ticks: int = 1, stop_at_top: bool = True) -> bool:
         """Up to ``max_ticks`` ticks of the run loop; ``False`` when the run must end.
 
         Physics and control, the fall check, and every recording period the slower samples, a trajectory
-        row into ``recorder`` and the top-of-wall check. One tick runs from Python (:meth:`step_tick`); more
+        row into ``recorder`` and the top-of-wall check (with ``stop_at_top=False`` none: a caller that
+        judges the top itself, the Gymnasium environment). One tick runs from Python (:meth:`step_tick`); more
         run in the stepping loop (:mod:`wallclimb.simulation.stepping`), Python only at events, and give the
         same climb bit for bit. :meth:`run` and the live session (:mod:`wallclimb.simulation.live`) both
         climb through this method, so a live climb replays exactly in a batch run.
@@ -222,28 +230,28 @@ class ClimbSimulation:
                 return False
             if self.config.stop_on_fall and self.metrics.fell:
                 return False
-            return bool(self.ticks % self._rec_every) or self._recording_tick(recorder)
+            return bool(self.ticks % self._rec_every) or self._recording_tick(recorder, stop_at_top=stop_at_top)
         loop = self._loop
         target = self.ticks + max_ticks
         while self.ticks < target:
             if self._stop_reason is not None:
                 return False
             if loop.stale:
-                loop.arm(recorder is not None or self._check_top())
+                loop.arm(recorder is not None or (stop_at_top and self._check_top()))
             code, self.ticks = loop.run(self.ticks, target - self.ticks)
             if code == DIVERGED:
                 self._diverge()
                 return False
             if code == FELL:
                 return False
-            if code == RECORD and not self._recording_tick(recorder, sampled=True):
+            if code == RECORD and not self._recording_tick(recorder, sampled=True, stop_at_top=stop_at_top):
                 return False
             if code == WAKE:
                 self._control()
                 loop.physics_done()
                 if self.config.stop_on_fall and self.metrics.fell:
                     return False
-                if self.ticks % self._rec_every == 0 and not self._recording_tick(recorder):
+                if self.ticks % self._rec_every == 0 and not self._recording_tick(recorder, stop_at_top=stop_at_top):
                     return False
         return True
 
