@@ -217,10 +217,12 @@ void wc_support(wc_hot* h) {
   }
 }
 
-static void chol_solve(const double* L, int n, const double* b, double* x) {
-  for (int i = 0; i < n; i++) {
+/* x = (L L^T)^-1 b; b[i] = 0 for i < first (then x[i] = 0 there: the forward pass starts at first). */
+static void chol_solve(const double* L, int n, const double* b, double* x, int first) {
+  for (int i = 0; i < first; i++) x[i] = 0.0;
+  for (int i = first; i < n; i++) {
     double s = b[i];
-    for (int k = 0; k < i; k++) s -= L[i * n + k] * x[k];
+    for (int k = first; k < i; k++) s -= L[i * n + k] * x[k];
     x[i] = s / L[i * n + i];
   }
   for (int i = n - 1; i >= 0; i--) {
@@ -230,19 +232,37 @@ static void chol_solve(const double* L, int n, const double* b, double* x) {
   }
 }
 
+/* The rows C f <= d of the effort solve. Row j's c_j is nonzero only at its effector's points: cz[j]
+ * lists those entries, in order, and the dot products c_j . x sum over them alone, in the same order as
+ * over all n (the zeros add nothing), so that every product and sum is the one of the full dot.
+ * cv[j][k] = c_j . v_k and cf0[j] = c_j . f0 are computed once per solve (cvk[j][k], cf0_set[j]: whether). */
 typedef struct {
   int n, nrows, nact;
   double c[WC_MAX_ROWS][WC_MAX_VARS];
   double v[WC_MAX_ROWS][WC_MAX_VARS];
   double q[WC_MAX_ROWS], bound[WC_MAX_ROWS];
   int act[WC_MAX_ROWS];
+  int ncz[WC_MAX_ROWS], cz[WC_MAX_ROWS][WC_MAX_VARS];
+  double cv[WC_MAX_ROWS][WC_MAX_ROWS], cf0[WC_MAX_ROWS];
+  unsigned char cvk[WC_MAX_ROWS][WC_MAX_ROWS], cf0_set[WC_MAX_ROWS];
   double Q[WC_MAX_ROWS * WC_MAX_ROWS];
 } wc_rows;
 
-static double dot(const double* a, const double* b, int n) {
+/* c_j . x over c_j's nonzero entries. */
+static double row_dot(const wc_rows* R, int j, const double* x) {
+  const double* c = R->c[j];
+  const int* z = R->cz[j];
   double s = 0.0;
-  for (int i = 0; i < n; i++) s += a[i] * b[i];
+  for (int i = 0; i < R->ncz[j]; i++) s += c[z[i]] * x[z[i]];
   return s;
+}
+
+static double row_v(wc_rows* R, int j, int k) {
+  if (!R->cvk[j][k]) {
+    R->cv[j][k] = row_dot(R, j, R->v[k]);
+    R->cvk[j][k] = 1;
+  }
+  return R->cv[j][k];
 }
 
 /* x = M^-1 b by Gaussian elimination with partial pivoting (M: m x m, overwritten; b overwritten). */
@@ -283,12 +303,17 @@ static void multipliers_times(wc_rows* R, const double* f0, double* f) {
   while ((m = R->nact) > 0) {
     double maxd = 0.0;
     for (int a = 0; a < m; a++) {
-      for (int b = 0; b < m; b++) R->Q[a * m + b] = dot(R->c[R->act[a]], R->v[R->act[b]], n);
+      for (int b = 0; b < m; b++) R->Q[a * m + b] = row_v(R, R->act[a], R->act[b]);
       if (R->Q[a * m + a] > maxd) maxd = R->Q[a * m + a];
     }
     for (int a = 0; a < m; a++) {
+      int j = R->act[a];
       R->Q[a * m + a] += WC_RIDGE * maxd;
-      rhs[a] = dot(R->c[R->act[a]], f0, n) - R->bound[R->act[a]];
+      if (!R->cf0_set[j]) {
+        R->cf0[j] = row_dot(R, j, f0);
+        R->cf0_set[j] = 1;
+      }
+      rhs[a] = R->cf0[j] - R->bound[j];
     }
     gauss_solve(R->Q, rhs, m, lam);
     int k = 0;
@@ -315,7 +340,7 @@ static void active_set(wc_rows* R, const double* f0, double* f, double tol, int*
       for (int a = 0; a < R->nact; a++)
         if (R->act[a] == j) in = 1;
       if (in) continue;
-      double viol = dot(R->c[j], f, R->n) - R->bound[j];
+      double viol = row_dot(R, j, f) - R->bound[j];
       if (viol > worst) {
         worst = viol;
         wj = j;
@@ -332,18 +357,23 @@ static void add_row(wc_rows* R, const wc_hot* h, const double* L, int e, const d
   if (R->nrows >= WC_MAX_ROWS) return;
   int j = R->nrows++;
   double* c = R->c[j];
+  int nz = 0;
   for (int v = 0; v < R->n; v++) c[v] = 0.0;
   for (int k = 0; k < h->npoints; k++)
     if (h->point_effector[k] == e) {
       c[3 * k] = dir[0];
       c[3 * k + 1] = dir[1];
       c[3 * k + 2] = dir[2];
+      R->cz[j][nz++] = 3 * k;
+      R->cz[j][nz++] = 3 * k + 1;
+      R->cz[j][nz++] = 3 * k + 2;
     }
-  chol_solve(L, R->n, c, R->v[j]);
-  double q = 0.0;
-  for (int v = 0; v < R->n; v++) q += c[v] * R->v[j][v];
-  R->q[j] = q;
+  R->ncz[j] = nz;
+  chol_solve(L, R->n, c, R->v[j], nz ? R->cz[j][0] : R->n);
+  R->q[j] = row_dot(R, j, R->v[j]);
   R->bound[j] = bound;
+  R->cf0_set[j] = 0;
+  for (int k = 0; k <= j; k++) R->cvk[j][k] = R->cvk[k][j] = 0;
 }
 
 /* Effort-optimal grip forces: min alpha sum_i ((tau_g,i - g_i . f) / tau_max,i)^2 + |W (A f - b)|^2 + sum_k rho/w_k |f_k|^2
@@ -391,15 +421,21 @@ void wc_distribute(wc_hot* h) {
   /* H = alpha G^T diag(w) G + A^T diag(ww) A + diag(rho / w_k); r = alpha G^T diag(w) tau_g + A^T diag(ww) b.
    * G is sparse (a DOF moves only the points whose support path holds it): each DOF adds its
    * outer product over its nonzero columns only. */
+  /* Column 3k+d of A is nonzero in rows WC_A_ROWS[d] only (force row d, two moment rows): the sums
+   * run over the rows both columns have, in row order (the other rows add exact zeros). */
+  static const unsigned char WC_A_ROWS[3] = {0x31, 0x2a, 0x1c}; /* rows {0,4,5}, {1,3,5}, {2,3,4} */
   for (int u = 0; u < n; u++) {
     for (int v = 0; v <= u; v++) {
+      unsigned both = WC_A_ROWS[u % 3] & WC_A_ROWS[v % 3];
       double s = 0.0;
-      for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * A[row][v];
+      for (int row = 0; row < 6; row++)
+        if (both & (1u << row)) s += ww[row] * A[row][u] * A[row][v];
       if (u == v) s += h->regularisation / h->weights[u / 3];
       H[u * n + v] = s;
     }
     double s = 0.0;
-    for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * b[row];
+    for (int row = 0; row < 6; row++)
+      if (WC_A_ROWS[u % 3] & (1u << row)) s += ww[row] * A[row][u] * b[row];
     r[u] = s;
   }
   for (int i = 0; i < nu; i++) {
@@ -428,17 +464,24 @@ void wc_distribute(wc_hot* h) {
   }
   for (int u = 0; u < n; u++)
     for (int v = 0; v < u; v++) H[v * n + u] = H[u * n + v];
+  /* Cholesky H = L L^T. Column j's entries below the diagonal, t_i = H_ij - sum_{k<j} L_ik L_jk, are
+   * summed for all i at once, k by k (each t_i's sum in the order k = 0, 1, ...: the same sums), from Lc,
+   * L by columns, so that the loop over i runs over contiguous memory. */
+  double Lc[WC_MAX_VARS * WC_MAX_VARS], t[WC_MAX_VARS];
   for (int j = 0; j < n; j++) {
     double s = H[j * n + j];
     for (int k = 0; k < j; k++) s -= L[j * n + k] * L[j * n + k];
-    L[j * n + j] = sqrt(s);
-    for (int i = j + 1; i < n; i++) {
-      double t = H[i * n + j];
-      for (int k = 0; k < j; k++) t -= L[i * n + k] * L[j * n + k];
-      L[i * n + j] = t / L[j * n + j];
+    double ljj = sqrt(s);
+    L[j * n + j] = Lc[j * n + j] = ljj;
+    for (int i = j + 1; i < n; i++) t[i] = H[i * n + j];
+    for (int k = 0; k < j; k++) {
+      const double* col = Lc + k * n;
+      double ljk = col[j];
+      for (int i = j + 1; i < n; i++) t[i] -= col[i] * ljk;
     }
+    for (int i = j + 1; i < n; i++) L[i * n + j] = Lc[j * n + i] = t[i] / ljj;
   }
-  chol_solve(L, n, r, f);
+  chol_solve(L, n, r, f, 0);
   R.n = n;
   R.nrows = 0;
   for (int j = 0; j < h->nrows; j++) add_row(&R, h, L, h->row_effector[j], h->row_dir + 3 * j, h->row_bound[j]);
