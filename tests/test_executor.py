@@ -57,9 +57,14 @@ def _check(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def test_local_processes_return_each_runs_own_summary() -> None:
+    import gc
+
     with ProcessExecutor(2) as ex:
         _check(ex.map(SPECS))
         assert ex.describe() == "2 processes"
+        # Truth: Python's own count of frozen objects, in the parent and in a forked worker.
+        assert gc.get_freeze_count() == 0  # the parent collects everything again
+        assert ex._pool.submit(gc.get_freeze_count).result() > 10000  # the worker never walks what it inherited
 
 
 def test_a_local_ray_instance_returns_the_same_results() -> None:

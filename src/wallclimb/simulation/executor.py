@@ -17,6 +17,7 @@ Runs are deterministic, so both engines give bit-identical summaries for the sam
 
 from __future__ import annotations
 
+import gc
 import json
 import multiprocessing
 import os
@@ -194,6 +195,7 @@ class ProcessExecutor(Executor):
         # and gRPC state do not survive a fork, so then (and where there is no fork) spawn.
         forkable = "fork" in multiprocessing.get_all_start_methods() and "ray" not in sys.modules
         method = "fork" if forkable else "spawn"
+        self._forks = method == "fork"
         self._pool = ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context(method), initializer=_worker_init
         )
@@ -201,7 +203,19 @@ class ProcessExecutor(Executor):
     def imap_unordered(self, specs: Sequence[RunSpec]) -> Iterator[tuple[int, dict[str, Any]]]:
         from concurrent.futures.process import BrokenProcessPool
 
-        pending: dict[Future[dict[str, Any]], int] = {self._pool.submit(run_spec, s): i for i, s in enumerate(specs)}
+        # The first submit forks every worker. The objects of this process are frozen over the fork
+        # (gc.freeze), so that the workers' garbage collections never walk them: walking writes to each
+        # object's header, which copies the shared page into the worker (copy-on-write).
+        freeze = self._forks and bool(specs) and gc.get_freeze_count() == 0
+        self._forks = self._forks and not specs
+        pending: dict[Future[dict[str, Any]], int] = {}
+        if freeze:
+            gc.freeze()
+        try:
+            pending = {self._pool.submit(run_spec, s): i for i, s in enumerate(specs)}
+        finally:
+            if freeze:
+                gc.unfreeze()  # this process collects as before
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
