@@ -421,21 +421,15 @@ void wc_distribute(wc_hot* h) {
   /* H = alpha G^T diag(w) G + A^T diag(ww) A + diag(rho / w_k); r = alpha G^T diag(w) tau_g + A^T diag(ww) b.
    * G is sparse (a DOF moves only the points whose support path holds it): each DOF adds its
    * outer product over its nonzero columns only. */
-  /* Column 3k+d of A is nonzero in rows WC_A_ROWS[d] only (force row d, two moment rows): the sums
-   * run over the rows both columns have, in row order (the other rows add exact zeros). */
-  static const unsigned char WC_A_ROWS[3] = {0x31, 0x2a, 0x1c}; /* rows {0,4,5}, {1,3,5}, {2,3,4} */
   for (int u = 0; u < n; u++) {
     for (int v = 0; v <= u; v++) {
-      unsigned both = WC_A_ROWS[u % 3] & WC_A_ROWS[v % 3];
       double s = 0.0;
-      for (int row = 0; row < 6; row++)
-        if (both & (1u << row)) s += ww[row] * A[row][u] * A[row][v];
+      for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * A[row][v];
       if (u == v) s += h->regularisation / h->weights[u / 3];
       H[u * n + v] = s;
     }
     double s = 0.0;
-    for (int row = 0; row < 6; row++)
-      if (WC_A_ROWS[u % 3] & (1u << row)) s += ww[row] * A[row][u] * b[row];
+    for (int row = 0; row < 6; row++) s += ww[row] * A[row][u] * b[row];
     r[u] = s;
   }
   for (int i = 0; i < nu; i++) {
@@ -464,22 +458,15 @@ void wc_distribute(wc_hot* h) {
   }
   for (int u = 0; u < n; u++)
     for (int v = 0; v < u; v++) H[v * n + u] = H[u * n + v];
-  /* Cholesky H = L L^T. Column j's entries below the diagonal, t_i = H_ij - sum_{k<j} L_ik L_jk, are
-   * summed for all i at once, k by k (each t_i's sum in the order k = 0, 1, ...: the same sums), from Lc,
-   * L by columns, so that the loop over i runs over contiguous memory. */
-  double Lc[WC_MAX_VARS * WC_MAX_VARS], t[WC_MAX_VARS];
   for (int j = 0; j < n; j++) {
     double s = H[j * n + j];
     for (int k = 0; k < j; k++) s -= L[j * n + k] * L[j * n + k];
-    double ljj = sqrt(s);
-    L[j * n + j] = Lc[j * n + j] = ljj;
-    for (int i = j + 1; i < n; i++) t[i] = H[i * n + j];
-    for (int k = 0; k < j; k++) {
-      const double* col = Lc + k * n;
-      double ljk = col[j];
-      for (int i = j + 1; i < n; i++) t[i] -= col[i] * ljk;
+    L[j * n + j] = sqrt(s);
+    for (int i = j + 1; i < n; i++) {
+      double t = H[i * n + j];
+      for (int k = 0; k < j; k++) t -= L[i * n + k] * L[j * n + k];
+      L[i * n + j] = t / L[j * n + j];
     }
-    for (int i = j + 1; i < n; i++) L[i * n + j] = Lc[j * n + i] = t[i] / ljj;
   }
   chol_solve(L, n, r, f, 0);
   R.n = n;
