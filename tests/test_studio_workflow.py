@@ -11,11 +11,14 @@ browser page serve the whole module. Each test checks, from the page, one thing 
 - the ``Time`` slider goes back to 2.0 s, and the branch recorded from there equals a fresh climb
   of the same strategy with the same edits (the whole ``qpos`` trajectory, bit for bit);
 - dragging the torso with the mouse pulls it (MuJoCo's ``xfrc_applied``) towards the pointer, and
-  the pull ends on release.
+  the pull ends on release;
+- a tab whose page is blocked for 4 s then applies a few of the frames the server drew meanwhile,
+  not all of them, and goes on to the present.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import time
@@ -319,3 +322,37 @@ def readme_image_of(page: Any, name: str) -> None:
         path = Path(tmp) / name
         page.screenshot(path=str(path))
         readme_image(path, name)
+
+
+def _studio_bench() -> Any:
+    """``benchmarks/studio_bench.py``, whose :func:`stalled_tab` the stalled-tab test uses."""
+    spec = importlib.util.spec_from_file_location(
+        "studio_bench", Path(__file__).resolve().parents[1] / "benchmarks" / "studio_bench.py"
+    )
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+STALL_S = 4.0
+
+
+def test_a_stalled_tab_gets_the_newest_pose_not_a_queue_of_old_frames(studio: dict[str, Any]) -> None:
+    """The page's thread is blocked for 4 s (a page busy loading, a slow machine). The frames the
+    server draws meanwhile are not queued to it: once free, it applies a few of them (each frame
+    carries its marker, which the page's script records as it applies it), not every one, and then
+    a frame drawn after the stall."""
+    from wallclimb.studio.flow import HOLD_MAX_S, MAX_FRAMES_IN_FLIGHT
+    from wallclimb.studio.web import SCENE_HZ
+
+    page, session, server = studio["page"], studio["session"], studio["studio"]
+    _start_over(page, session)
+    result = _studio_bench().stalled_tab(page, server, STALL_S, window_s=1.0)
+    drawn = result["drawn_during_stall"]
+    assert drawn > 0.5 * SCENE_HZ * STALL_S, f"the server drew only {drawn:.0f} frames during the stall"
+    # What may reach the page: the frames it had not applied when the stall began, then one frame
+    # each HOLD_MAX_S (the stall and the page's first drawing after it), then the present.
+    bound = 2 * MAX_FRAMES_IN_FLIGHT + (STALL_S + 1.0) / HOLD_MAX_S
+    assert 0 < result["old_frames"] <= min(bound, drawn / 3), f"{result['old_frames']:.0f} old frames of {drawn:.0f}"
+    assert math.isfinite(result["present_after_s"]), "the page never applied a frame drawn after the stall"

@@ -3,8 +3,10 @@
 The physics runs in the :class:`~wallclimb.simulation.live.LiveSession`'s own thread; this module
 only draws. Its render thread reads the session's latest snapshot :data:`SCENE_HZ` times a second
 and poses the scene, refreshes the readouts at :data:`READOUT_HZ` and the plot at :data:`PLOT_HZ`.
-viser sends every change to each open tab; a tab that closes or stalls only delays its own
-messages, never the physics thread, which does not wait for any front-end.
+viser sends the changes to each open tab; a tab that cannot keep up gets the newest pose of the
+scene instead of a queue of old frames, while its panel gets every update as before
+(:mod:`~wallclimb.studio.flow`), and a tab that closes or stalls never delays the physics thread,
+which does not wait for any front-end.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import viser
 from wallclimb.errors import InvalidParameterError
 from wallclimb.simulation.live import LiveSession
 from wallclimb.studio.fields import install_client_js
+from wallclimb.studio.flow import SceneGate
 from wallclimb.studio.panel import StudioPanel
 from wallclimb.studio.route_edit import RouteEditPanel
 from wallclimb.studio.scene import StudioScene
@@ -93,6 +96,7 @@ class Studio:
         self.port = port
         self.server.scene.set_up_direction("+z")
         install_client_js(self.server)
+        self.gate = SceneGate(self.server)
         self.scene = StudioScene(
             self.server,
             session.model,
@@ -204,6 +208,8 @@ class Studio:
                     last_frame = snap.frame
                     start = time.perf_counter()
                     self.scene.update(snap)
+                    self.gate.mark()
+                    self.server.flush()
                     cost = time.perf_counter() - start
                     t = self.timings
                     t.frames += 1
