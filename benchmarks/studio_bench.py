@@ -11,8 +11,8 @@ the browser competes for the same cores), lets it settle, then measures for ``--
 
 ``--stall`` measures instead what a tab does after its page was blocked for ``--stall-s`` seconds
 (:func:`stalled_tab`), with the studio's scene gate (``studio/flow.py``) and without it: how many
-of the frames drawn before the page was free again it still applies, and how long after that it
-applies a frame drawn after (it shows the present).
+of the frames drawn while the page was blocked it applies afterwards, and how long after the stall
+it applies a frame drawn after it (it shows the present).
 
 Usage: ``.venv/bin/python benchmarks/studio_bench.py [--seconds 20] [--json]`` (docs/performance.md),
 ``.venv/bin/python benchmarks/studio_bench.py --stall [--stall-s 4] [--repeats 3]`` (docs/studio.md).
@@ -115,10 +115,11 @@ def stalled_tab(
 
     ``age_before_s``: the median, over the page's drawings before the stall, of the age of the
     newest frame it applied (from the server's drawing to the page's applying: how old the climber
-    it shows is); ``old_frames``: frames drawn before the page was free again that it still
-    applied; ``present_after_s``: from the end of the stall to the page applying the first frame
-    drawn after it (waiting at most ``timeout_s``); ``age_after_s``: as ``age_before_s``, for the
-    ``2 window_s`` from then on; ``drawn_during_stall``: the frames the server drew meanwhile.
+    it shows is); ``old_frames``: of the frames the server drew while the page was blocked
+    (``drawn_during_stall``), those the page applied (all of them, without the gate);
+    ``present_after_s``: from the end of the stall to the page applying the first frame drawn after
+    it (waiting at most ``timeout_s``); ``age_after_s``: as ``age_before_s``, for the ``2 window_s``
+    from then on.
     """
     page.evaluate(RECORD_JS)
     time.sleep(window_s)
@@ -138,7 +139,7 @@ def stalled_tab(
         "stall_s": stall_s,
         "drawn_during_stall": float(drawn_during),
         "age_before_s": _median(_shown_ages_s(got, -math.inf, start_ms)),
-        "old_frames": float(sum(1 for _, drawn, applied in got if drawn < end_ms <= applied)),
+        "old_frames": float(sum(1 for _, drawn, _ in got if start_ms <= drawn < end_ms)),
         "present_after_s": (min(present) - end_ms) / 1000.0 if present else float("inf"),
         "age_after_s": _median(_shown_ages_s(got, min(present), math.inf)) if present else float("nan"),
     }
@@ -226,7 +227,7 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         print(
             f"| gate | age shown before | frames drawn during the {args.stall_s:g} s stall "
-            "| old frames applied after it | present shown after | age shown then |"
+            "| of which the page applied | present shown after | age shown then |"
         )
         print("|---|---|---|---|---|---|")
         for r in rows:

@@ -192,8 +192,9 @@ def test_after_the_top_push_is_refused_and_loop_climbs_again(studio: dict[str, A
     page, session = studio["page"], studio["session"]
     _start_over(page, session)
     _button(page, "Pause").click()
-    _wait(lambda: session.paused, "paused")
-    session.step(session.ticks_for(60.0)).result(timeout=60)  # climb on at full speed (it stops at the top)
+    _wait(lambda: session.paused or session.ended, "paused")
+    if session.ended is None:  # (a loaded machine's page may take the whole climb to pause it)
+        session.step(session.ticks_for(60.0)).result(timeout=60)  # climb on at full speed (it stops at the top)
     assert session.ended == "topped out"
     _wait(lambda: _button(page, "Push").is_disabled(), "Push is disabled after the top")
     assert _button(page, "Step").is_disabled() and _button(page, "Resume").is_disabled()
@@ -273,21 +274,30 @@ def test_dragging_the_torso_pulls_it_and_the_pull_ends_on_release(studio: dict[s
     page, session, server = studio["page"], studio["session"], studio["studio"]
     _start_over(page, session)
     _button(page, "Reset view").click()
-    time.sleep(1.5)
     client = next(iter(server.server.get_clients().values()))
-    with session.lock:
-        d = session.data
-        torso = session.sim.climber.torso_body
-        geoms = [g for g in range(session.model.ngeom) if session.model.geom_bodyid[g] == torso]
-        biggest = max(geoms, key=lambda g: float(np.prod(session.model.geom_size[g][:2])))
-        point = d.geom_xpos[biggest].copy()
-    x, y = _screen_point(client, point + server.scene.offset, 1280, 800)
-    page.mouse.move(x, y)
-    page.mouse.down()
-    for k in range(1, 4):  # to the climber's right
-        page.mouse.move(x + 60 * k, y)
-        time.sleep(0.1)
-    drag = _wait(lambda: session._drag, "the drag reaches the session")
+    from wallclimb.studio.web import CAMERA_VIEWS
+
+    start_view = np.array(CAMERA_VIEWS["reset"][0])
+    _wait(lambda: np.allclose(client.camera.position, start_view, atol=1e-3), "the page shows the start view")
+    torso = session.sim.climber.torso_body
+    geoms = [g for g in range(session.model.ngeom) if session.model.geom_bodyid[g] == torso]
+    biggest = max(geoms, key=lambda g: float(np.prod(session.model.geom_size[g][:2])))
+    for attempt in range(3):  # a loaded machine's page may draw the climber where it was a while ago
+        with session.lock:
+            point = session.data.geom_xpos[biggest].copy()
+        x, y = _screen_point(client, point + server.scene.offset, 1280, 800)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for k in range(1, 4):  # to the climber's right
+            page.mouse.move(x + 60 * k, y)
+            time.sleep(0.1)
+        try:
+            drag = _wait(lambda: session._drag, "the drag reaches the session", 20.0)
+            break
+        except AssertionError:
+            page.mouse.up()
+            if attempt == 2:
+                raise
     assert drag.body == torso
     start = session.data.xpos[torso].copy()
     time.sleep(1.0)
@@ -351,8 +361,9 @@ def test_a_stalled_tab_gets_the_newest_pose_not_a_queue_of_old_frames(studio: di
     result = _studio_bench().stalled_tab(page, server, STALL_S, window_s=1.0)
     drawn = result["drawn_during_stall"]
     assert drawn > 0.5 * SCENE_HZ * STALL_S, f"the server drew only {drawn:.0f} frames during the stall"
-    # What may reach the page: the frames it had not applied when the stall began, then one frame
-    # each HOLD_MAX_S (the stall and the page's first drawing after it), then the present.
-    bound = 2 * MAX_FRAMES_IN_FLIGHT + (STALL_S + 1.0) / HOLD_MAX_S
-    assert 0 < result["old_frames"] <= min(bound, drawn / 3), f"{result['old_frames']:.0f} old frames of {drawn:.0f}"
+    # Of the frames drawn during the stall the page gets the frames the gate lets go before it holds,
+    # then the newest each HOLD_MAX_S; every one of them, without the gate.
+    bound = MAX_FRAMES_IN_FLIGHT + STALL_S / HOLD_MAX_S + 2
+    old = result["old_frames"]
+    assert 0 < old <= min(bound, drawn / 2), f"the page applied {old:.0f} of the {drawn:.0f} frames of the stall"
     assert math.isfinite(result["present_after_s"]), "the page never applied a frame drawn after the stall"
