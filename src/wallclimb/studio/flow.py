@@ -235,8 +235,10 @@ class SceneGate:
                     tab.wake.clear()
                     wake: asyncio.Future[Any] = asyncio.ensure_future(tab.wake.wait())
                     waits: set[asyncio.Future[Any]] = {next_window, wake}
-                    await asyncio.wait(waits, timeout=_POLL_S, return_when=asyncio.FIRST_COMPLETED)
-                    wake.cancel()
+                    try:
+                        await asyncio.wait(waits, timeout=_POLL_S, return_when=asyncio.FIRST_COMPLETED)
+                    finally:
+                        wake.cancel()
                     if not self._holding(tab):  # answered, or too long without: the newest of each update
                         release = list(tab.held.values())
                         tab.held.clear()
