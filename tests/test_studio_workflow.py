@@ -11,11 +11,14 @@ browser page serve the whole module. Each test checks, from the page, one thing 
 - the ``Time`` slider goes back to 2.0 s, and the branch recorded from there equals a fresh climb
   of the same strategy with the same edits (the whole ``qpos`` trajectory, bit for bit);
 - dragging the torso with the mouse pulls it (MuJoCo's ``xfrc_applied``) towards the pointer, and
-  the pull ends on release.
+  the pull ends on release;
+- a tab whose page is blocked for 4 s then applies a few of the frames the server drew meanwhile,
+  not all of them, and goes on to the present.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import time
@@ -189,8 +192,9 @@ def test_after_the_top_push_is_refused_and_loop_climbs_again(studio: dict[str, A
     page, session = studio["page"], studio["session"]
     _start_over(page, session)
     _button(page, "Pause").click()
-    _wait(lambda: session.paused, "paused")
-    session.step(session.ticks_for(60.0)).result(timeout=60)  # climb on at full speed (it stops at the top)
+    _wait(lambda: session.paused or session.ended, "paused")
+    if session.ended is None:  # (a loaded machine's page may take the whole climb to pause it)
+        session.step(session.ticks_for(60.0)).result(timeout=60)  # climb on at full speed (it stops at the top)
     assert session.ended == "topped out"
     _wait(lambda: _button(page, "Push").is_disabled(), "Push is disabled after the top")
     assert _button(page, "Step").is_disabled() and _button(page, "Resume").is_disabled()
@@ -270,21 +274,30 @@ def test_dragging_the_torso_pulls_it_and_the_pull_ends_on_release(studio: dict[s
     page, session, server = studio["page"], studio["session"], studio["studio"]
     _start_over(page, session)
     _button(page, "Reset view").click()
-    time.sleep(1.5)
     client = next(iter(server.server.get_clients().values()))
-    with session.lock:
-        d = session.data
-        torso = session.sim.climber.torso_body
-        geoms = [g for g in range(session.model.ngeom) if session.model.geom_bodyid[g] == torso]
-        biggest = max(geoms, key=lambda g: float(np.prod(session.model.geom_size[g][:2])))
-        point = d.geom_xpos[biggest].copy()
-    x, y = _screen_point(client, point + server.scene.offset, 1280, 800)
-    page.mouse.move(x, y)
-    page.mouse.down()
-    for k in range(1, 4):  # to the climber's right
-        page.mouse.move(x + 60 * k, y)
-        time.sleep(0.1)
-    drag = _wait(lambda: session._drag, "the drag reaches the session")
+    from wallclimb.studio.web import CAMERA_VIEWS
+
+    start_view = np.array(CAMERA_VIEWS["reset"][0])
+    _wait(lambda: np.allclose(client.camera.position, start_view, atol=1e-3), "the page shows the start view")
+    torso = session.sim.climber.torso_body
+    geoms = [g for g in range(session.model.ngeom) if session.model.geom_bodyid[g] == torso]
+    biggest = max(geoms, key=lambda g: float(np.prod(session.model.geom_size[g][:2])))
+    for attempt in range(3):  # a loaded machine's page may draw the climber where it was a while ago
+        with session.lock:
+            point = session.data.geom_xpos[biggest].copy()
+        x, y = _screen_point(client, point + server.scene.offset, 1280, 800)
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for k in range(1, 4):  # to the climber's right
+            page.mouse.move(x + 60 * k, y)
+            time.sleep(0.1)
+        try:
+            drag = _wait(lambda: session._drag, "the drag reaches the session", 20.0)
+            break
+        except AssertionError:
+            page.mouse.up()
+            if attempt == 2:
+                raise
     assert drag.body == torso
     start = session.data.xpos[torso].copy()
     time.sleep(1.0)
@@ -319,3 +332,38 @@ def readme_image_of(page: Any, name: str) -> None:
         path = Path(tmp) / name
         page.screenshot(path=str(path))
         readme_image(path, name)
+
+
+def _studio_bench() -> Any:
+    """``benchmarks/studio_bench.py``, whose :func:`stalled_tab` the stalled-tab test uses."""
+    spec = importlib.util.spec_from_file_location(
+        "studio_bench", Path(__file__).resolve().parents[1] / "benchmarks" / "studio_bench.py"
+    )
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+STALL_S = 4.0
+
+
+def test_a_stalled_tab_gets_the_newest_pose_not_a_queue_of_old_frames(studio: dict[str, Any]) -> None:
+    """The page's thread is blocked for 4 s (a page busy loading, a slow machine). The frames the
+    server draws meanwhile are not queued to it: once free, it applies a few of them (each frame
+    carries its marker, which the page's script records as it applies it), not every one, and then
+    a frame drawn after the stall."""
+    from wallclimb.studio.flow import HOLD_MAX_S, MAX_FRAMES_IN_FLIGHT
+    from wallclimb.studio.web import SCENE_HZ
+
+    page, session, server = studio["page"], studio["session"], studio["studio"]
+    _start_over(page, session)
+    result = _studio_bench().stalled_tab(page, server, STALL_S, window_s=1.0)
+    drawn = result["drawn_during_stall"]
+    assert drawn > 0.5 * SCENE_HZ * STALL_S, f"the server drew only {drawn:.0f} frames during the stall"
+    # Of the frames drawn during the stall the page gets the frames the gate lets go before it holds,
+    # then the newest each HOLD_MAX_S; every one of them, without the gate.
+    bound = MAX_FRAMES_IN_FLIGHT + STALL_S / HOLD_MAX_S + 2
+    old = result["old_frames"]
+    assert 0 < old <= min(bound, drawn / 2), f"the page applied {old:.0f} of the {drawn:.0f} frames of the stall"
+    assert math.isfinite(result["present_after_s"]), "the page never applied a frame drawn after the stall"
