@@ -161,6 +161,7 @@ def test_space_pauses_step_keys_step_and_slider_keys_leave_the_camera(studio: di
     _blur(page)
     page.keyboard.press("Space")
     _wait(lambda: session.paused, "Space pauses")
+    readme_image_of(page, "studio-keys.png")
     t0 = session.snapshot.time_s
     page.keyboard.press("3")
     _wait(lambda: session.snapshot.time_s > t0, "key 3 steps")
