@@ -126,12 +126,13 @@ class _SelfSignalling(ClimbSimulation):
 def test_signal_in_process_stops_within_a_tick(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(cli_run, "ClimbSimulation", _SelfSignalling)
     out = tmp_path / "out"
+    before = signal.getsignal(signal.SIGINT)  # Python's default, or SIG_IGN under a shell's background job
     assert main(["run", "--duration", "5", "--no-video", "--out", str(out)]) == EXIT_SIGINT
     summary = check_outputs(out, 5)
     dt = SimulationConfig(strategy=load_strategy("crosswise")).control_dt_s
     # The signal came after tick at_tick: the loop stops there, no further tick.
     assert summary["duration_s"] == pytest.approx(_SelfSignalling.at_tick * dt, abs=1e-9)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
+    assert signal.getsignal(signal.SIGINT) is before  # handlers restored
 
 
 def test_signal_before_the_loop_gives_an_empty_but_valid_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -178,6 +179,7 @@ def test_signal_while_writing_derived_files_aborts_them_but_keeps_the_run(
 def test_signal_stop_after_detach_gives_a_grace_time() -> None:
     """After the simulation, the first signal is only remembered (a writer polling ``stop.signum`` can stop
     by itself); :class:`Interrupted` comes ``grace_s`` later if the command has not ended by then."""
+    before = signal.getsignal(signal.SIGINT)  # Python's default, or SIG_IGN under a shell's background job
     with SignalStop(grace_s=0.3) as stop:
         stop.detach()
         os.kill(os.getpid(), signal.SIGINT)
@@ -195,7 +197,7 @@ def test_signal_stop_after_detach_gives_a_grace_time() -> None:
         os.kill(os.getpid(), signal.SIGTERM)
         os.kill(os.getpid(), signal.SIGTERM)
         time.sleep(10)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 @pytest.mark.parametrize("rate_hz", ["0.001", "0.002"])
