@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from _live_helpers import CHROMIUM, CHROMIUM_ARGS, free_port, need_chromium, wallclimb
-from test_studio_workflow import _button, _field, _message, _screen_point, _wait, readme_image_of
+from _live_helpers import free_port, need_chromium, wallclimb
+from test_studio_workflow import _button, _field, _message, _screen_point, _wait, readme_image_of, studio_in_chromium
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.errors import InvalidParameterError, RouteError
 from wallclimb.routes import Hold, HoldKind, Route, builtin_route_names, load_route, parse_route, route_toml
@@ -125,30 +125,11 @@ RIGHT_HAND_HOLD_YZ_M = (-0.37, 2.05)
 @pytest.fixture(scope="module")
 def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
     need_chromium()
-    from playwright.sync_api import sync_playwright
-
-    from wallclimb.studio.web import Studio
-
     root = tmp_path_factory.mktemp("studio-routes")
     config = SimulationConfig(strategy=load_strategy("crosswise"), route=load_route("ladder"), duration_s=3600.0)
     session = LiveSession(config, strategies_dir=root / "strategies", out_dir=root / "runs", routes_dir=root / "routes")
-    server = Studio(session, port=free_port())
-    server.start()
-    try:
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-            page = browser.new_page(viewport={"width": 1280, "height": 800})
-            page.set_default_timeout(90_000)
-            page.goto(server.url)
-            page.wait_for_selector("canvas", timeout=60_000)
-            _field(page, "Simulated time").wait_for(timeout=60_000)
-            _wait(lambda: server.server.get_clients(), "the page connects")
-            time.sleep(2.0)
-            yield {"session": session, "studio": server, "page": page, "root": root, "browser": browser}
-            browser.close()
-    finally:
-        server.stop()
-        session.close()
+    with studio_in_chromium(session) as (server, page, browser):
+        yield {"session": session, "studio": server, "page": page, "root": root, "browser": browser}
 
 
 def _choose(page: Any, label: str, option: str) -> None:

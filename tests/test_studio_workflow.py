@@ -18,6 +18,7 @@ browser page serve the whole module. Each test checks, from the page, one thing 
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import json
 import math
@@ -50,13 +51,21 @@ def _wait(condition: Callable[[], object], what: str, timeout_s: float = 45.0) -
 @pytest.fixture(scope="module")
 def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
     need_chromium()
+    root = tmp_path_factory.mktemp("studio")
+    config = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=3600.0)
+    session = LiveSession(config, strategies_dir=root / "strategies", out_dir=root / "runs")
+    with studio_in_chromium(session) as (server, page, _):
+        yield {"session": session, "studio": server, "page": page, "root": root, "config": config}
+
+
+@contextlib.contextmanager
+def studio_in_chromium(session: LiveSession) -> Iterator[tuple[Any, Any, Any]]:
+    """``(studio, page, browser)``: ``session``'s studio on a free port and one chromium page on it, connected
+    and settled; on exit the browser, the studio and the session are closed."""
     from playwright.sync_api import sync_playwright
 
     from wallclimb.studio.web import Studio
 
-    root = tmp_path_factory.mktemp("studio")
-    config = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=3600.0)
-    session = LiveSession(config, strategies_dir=root / "strategies", out_dir=root / "runs")
     server = Studio(session, port=free_port())
     server.start()
     try:
@@ -69,7 +78,7 @@ def studio(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]
             _field(page, "Simulated time").wait_for(timeout=60_000)
             _wait(lambda: server.server.get_clients(), "the page connects")
             time.sleep(2.0)  # the scene arrives, the software renderer settles
-            yield {"session": session, "studio": server, "page": page, "root": root, "config": config}
+            yield server, page, browser
             browser.close()
     finally:
         server.stop()
