@@ -301,7 +301,7 @@ def test_move_ramp_in_c_equals_python_reference_on_built_ramps(turn_rad: float, 
 
 def test_route_modes_touch_target_force_goes_through_the_c_path() -> None:
     """A route's hold policy gives another force law (``TouchTargetControl``: to the target hold, not the wall):
-    its force comes from Python each tick and the C tick maps it to torques like the reference."""
+    the C tick computes it from the target it was given and maps it to torques like the reference."""
     from wallclimb.control.touch_target import TouchTargetControl
     from wallclimb.routes import load_route
 
@@ -317,6 +317,8 @@ def test_route_modes_touch_target_force_goes_through_the_c_path() -> None:
         if reaching and c.touch.targets.get(c.climber.effectors[reaching[0]].name) is not None:
             _assert_same(sim)
             e = c.climber.effectors[reaching[0]]
-            np.testing.assert_allclose(c.hot.touch_forces[0], c.touch.force(d, e), rtol=1e-12, atol=1e-12)
+            expected = TouchWallOracle(c.touch).force(d, e)
+            np.testing.assert_allclose(c.hot.touch_forces[0], expected, rtol=1e-12, atol=1e-12)
+            assert np.linalg.norm(expected) > 0.0
             compared += 1
     assert compared >= 10

@@ -73,7 +73,7 @@ def test_loop_climbs_bit_for_bit_as_ticks_one_by_one(strategy: str, tmp_path: Pa
         ("paper controller", {"controller": "paper"}),
         ("paper step, 10 steps a tick", {"timestep_s": 1e-4, "duration_s": 3.0}),
         ("control every 4th step", {"control_rate_hz": 125.0}),
-        ("grip limits (every tick in Python)", {"grip_limits": True}),
+        ("grip limits", {"grip_limits": True}),
         ("a route (every tick in Python)", {"route": load_route("ladder")}),
     ],
 )
@@ -81,6 +81,16 @@ def test_loop_climbs_bit_for_bit_in_other_configurations(label: str, changes: di
     fields: dict[str, Any] = {"strategy": load_strategy("crosswise"), "duration_s": 8.0, **changes}
     loop, ref, a, b = _both(SimulationConfig(**fields), tmp_path)
     _assert_same(loop, ref, a, b, tmp_path)
+
+
+def test_grip_limits_reach_python_only_while_a_grip_is_over_its_limit(tmp_path: Path) -> None:
+    """The loop judges every grip in C after each step and hands the tick to Python once one goes over its
+    hold's limit; Python then times the over-load tick by tick until the grip is within it or breaks."""
+    config = SimulationConfig(strategy=load_strategy("crosswise"), duration_s=12.0, grip_limits=True)
+    loop, ref, a, b = _both(config, tmp_path)
+    _assert_same(loop, ref, a, b, tmp_path)
+    assert loop.python_ticks < 0.2 * loop.ticks, (loop.python_ticks, loop.ticks)
+    assert sum(a["grip_breaks"].values()) + sum(a["foot_slips"].values()) > 0  # over-loads were judged
 
 
 @pytest.mark.parametrize("stop_on_fall", [True, False])

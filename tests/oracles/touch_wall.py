@@ -2,7 +2,8 @@ r"""Eq. 3 and its strength bound in numpy: the oracle of the kernel's ``wc_touch
 
 :class:`TouchWallOracle` gives, for a :class:`~wallclimb.control.touch_wall.TouchWallControl`'s
 constants, the virtual force :math:`F_v = k_p (p_w - p_e) - k_d \dot p_e` from MuJoCo's own site
-velocity (``mj_objectVelocity``) and its Jacobian-transpose torques by ``mj_applyFT``;
+velocity (``mj_objectVelocity``), or a route's target law towards an effector's target point, and its
+Jacobian-transpose torques by ``mj_applyFT``;
 :func:`strength_scale` is the bound the kernel applies.
 """
 
@@ -11,7 +12,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from wallclimb.control.touch_target import TouchTargetControl
+from wallclimb.control.touch_target import APPROACH_M, STANDOFF_M, TouchTargetControl
 from wallclimb.control.touch_wall import WALL_PLANE_X_M, TouchWallControl
 from wallclimb.model.climber import EffectorIndex
 
@@ -28,12 +29,16 @@ class TouchWallOracle:
 
     def force(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray:
         """:math:`F_v` of Eq. 3 (world frame, N); a route's target law where it has a target."""
-        if isinstance(self.law, TouchTargetControl):
-            towards_target = self.law.force(data, effector)
-            if towards_target is not None:
-                return towards_target
         p = data.site_xpos[effector.site]
         mujoco.mj_objectVelocity(self._c.model, data, mujoco.mjtObj.mjOBJ_SITE, effector.site, self._vel, 0)
+        if isinstance(self.law, TouchTargetControl) and effector.name in self.law.targets:
+            # A route's target law: to the target point p*, from the front while far along the face.
+            n = self.law._target_normal[self._c.effectors.index(effector)]
+            gap = self.law.targets[effector.name] - p
+            along = gap - float(gap @ n) * n
+            if float(along @ along) > APPROACH_M**2:
+                gap = gap + STANDOFF_M * n
+            return self.law._kp[effector.name] * gap - self.law._kd[effector.name] * self._vel[3:6]
         target = p.copy()
         target[0] = WALL_PLANE_X_M
         target[1] = min(max(target[1], self.law._y_range[0]), self.law._y_range[1])

@@ -70,8 +70,8 @@ typedef struct {
   double sum_weights;
   /* touch-wall forces of reaching effectors (set by Python each tick) */
   int ntouch;
-  double* touch_points;        /* ntouch x 3, the effector sites (out, or in with touch_given) */
-  double* touch_forces;        /* ntouch x 3, Eq. 3's forces (out, or in with touch_given), times the bound */
+  double* touch_points;        /* ntouch x 3, out: the effector sites */
+  double* touch_forces;        /* ntouch x 3, out: the reaching forces, times the bound */
   const unsigned char* touch_mask; /* ntouch x nu: the limb chain */
   /* PD targets (owned by Python) */
   const double* angle;         /* nu, hinge targets */
@@ -120,7 +120,12 @@ typedef struct {
   const double* touch_kp;      /* neff: N/m */
   const double* touch_kd;      /* neff: N s/m */
   double y_min, y_max, z_min, z_max; /* the wall face's extent, less its margin */
-  const unsigned char* touch_given; /* ntouch: 1 where Python set touch_points / touch_forces (another force law) */
+  /* a route's target law (control/touch_target.py): per effector, a target point p* and the face normal n */
+  const unsigned char* target_given; /* neff: 1 where the effector reaches for a target point, 0: the wall */
+  const double* target_point;  /* neff x 3, world */
+  const double* target_normal; /* neff x 3, unit */
+  double approach_m;           /* farther than this from p* along the face, aim at p* + standoff_m n */
+  double standoff_m;
   const double* damping_max;   /* nu: bound of the damping torque kd |v|, N m (inf: none; PdTargets.damping_max) */
   int nv;
   const double* qvel;          /* live, nv */
@@ -533,7 +538,9 @@ static double touch_scale(const wc_hot* h, const double* tau, const unsigned cha
 
 /* Eq. 3 at effector e: F = kp (p_w - p) - kd v, p_w the projection of the site p on the wall face x = 0
  * (clamped to its extent), v the site's linear velocity (mj_objectVelocity: cvel's linear part moved
- * from the subtree COM c to p, v = v_c - (p - c) x w). */
+ * from the subtree COM c to p, v = v_c - (p - c) x w). An effector with a target point p* (a route's hold)
+ * goes there instead: g = p* - p, plus standoff_m n while g's part along the face is longer than
+ * approach_m (it comes onto the hold from the front), F = kp g - kd v. */
 static void touch_force(const wc_hot* h, int e, double* p, double* f) {
   const double* x = h->site_xpos + 3 * h->effector_site[e];
   const double* cv = h->cvel + 6 * h->effector_body[e];
@@ -543,8 +550,18 @@ static void touch_force(const wc_hot* h, int e, double* p, double* f) {
   p[2] = x[2];
   double dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
   double v[3] = {cv[3] - (dy * cv[2] - dz * cv[1]), cv[4] - (dz * cv[0] - dx * cv[2]), cv[5] - (dx * cv[1] - dy * cv[0])};
-  double target[3] = {0.0, fmin(fmax(p[1], h->y_min), h->y_max), fmin(fmax(p[2], h->z_min), h->z_max)};
   double kp = h->touch_kp[e], kd = h->touch_kd[e];
+  if (h->target_given[e]) {
+    const double *t = h->target_point + 3 * e, *n = h->target_normal + 3 * e;
+    double g[3] = {t[0] - p[0], t[1] - p[1], t[2] - p[2]};
+    double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+    double a0 = g[0] - gn * n[0], a1 = g[1] - gn * n[1], a2 = g[2] - gn * n[2];
+    if (a0 * a0 + a1 * a1 + a2 * a2 > h->approach_m * h->approach_m)
+      for (int i = 0; i < 3; i++) g[i] += h->standoff_m * n[i];
+    for (int i = 0; i < 3; i++) f[i] = kp * g[i] - kd * v[i];
+    return;
+  }
+  double target[3] = {0.0, fmin(fmax(p[1], h->y_min), h->y_max), fmin(fmax(p[2], h->z_min), h->z_max)};
   for (int i = 0; i < 3; i++) f[i] = kp * (target[i] - p[i]) - kd * v[i];
 }
 
@@ -554,7 +571,7 @@ void wc_touch(wc_hot* h) {
     const unsigned char* mask = h->touch_mask + h->nu * k;
     double* p = h->touch_points + 3 * k;
     double* f = h->touch_forces + 3 * k;
-    if (!h->touch_given[k]) touch_force(h, h->touch_effector[k], p, f);
+    touch_force(h, h->touch_effector[k], p, f);
     for (int i = 0; i < h->nu; i++) {
       if (!mask[i]) continue;
       tau[i] = axis_moment(h, i, p, f); /* J^T F on the chain */
@@ -868,6 +885,102 @@ void wc_metrics_update(wc_metrics* s, double t) {
   }
 }
 
+/* Grip strength's judge (control/grip_strength.py, control/grip_load.py): each effector's load and how far
+ * it is from what its hold carries. The load F is the grip's constraint force (the effector's connect rows
+ * of efc_force, summed over its gripping points: equality rows come first, three per connect) plus the wall's
+ * contact force on the effector's geom (mj_contactForce, turned into world coordinates by the contact frame).
+ * With the face's outward normal n and up axis u, F_n = F.n, F_t = F - F_n n, F_u = F.u:
+ *   hand:  excess = sqrt(|F_t|^2 + max(0, -F_n)^2) - P - mu max(0, F_n)                (> 0: over its limit)
+ *   foot:  excess = -F_n - mu max(0, F_u) - eps                                          (> 0: pulled off)
+ *          slip = max(-F_u - mu max(0, F_n), |F_y| - mu (max(0, F_n) + max(0, F_u))) - eps (> 0: it slides)
+ * Only holding effectors with a limit (`judged`) are rated; the others get excess = slip = -inf. Returns
+ * whether any rated effector is over (excess > 0 or slip > 0): the stepping loop then hands the tick to
+ * Python, whose grip strength times the over-load. */
+typedef void (*wc_contact_force_fn)(const mjModel* m, const mjData* d, int id, mjtNum* result);
+
+typedef struct {
+  const mjModel* model;
+  wc_contact_force_fn contact_force; /* mj_contactForce */
+  int neff;
+  const int* eq_effector;      /* neq: the effector of each grip equality (-1: none) */
+  const int* eq_point;         /* neq: its gripping point (a hand's 0; a foot's toe 0, heel 1) */
+  const int* effector_geom;    /* neff */
+  int wall_geom;
+  const unsigned char* holding; /* neff: the controller's holding pattern */
+  const int* is_hand;          /* neff */
+  int* judged;                 /* neff: 1 where the hold policy gives a limit (set by Python) */
+  double* pull_n;              /* neff: a hand's pull limit, N */
+  double* friction;            /* neff */
+  const double* normal;        /* 3: the face's outward normal */
+  const double* up;            /* 3: up the face */
+  double tolerance_n;          /* a foot's eps */
+  double* grip_n;              /* neff x 3 out: grip constraint force, N, world */
+  double* point_n;             /* neff x 2 x 3 out: at each gripping point */
+  double* contact_n;           /* neff x 3 out: wall contact force, N, world */
+  double* excess;              /* neff out */
+  double* slip;                /* neff out */
+} wc_grip_limits;
+
+void wc_grip_load(wc_grip_limits* g, const mjData* d) {
+  memset(g->grip_n, 0, sizeof(double) * 3 * g->neff);
+  memset(g->point_n, 0, sizeof(double) * 6 * g->neff);
+  memset(g->contact_n, 0, sizeof(double) * 3 * g->neff);
+  for (int r = 0; r + 2 < d->ne; r += 3) {
+    int eq = d->efc_id[r], e = g->eq_effector[eq];
+    if (e < 0) continue;
+    double* p = g->point_n + 6 * e + 3 * g->eq_point[eq];
+    for (int j = 0; j < 3; j++) {
+      g->grip_n[3 * e + j] += d->efc_force[r + j];
+      p[j] = d->efc_force[r + j];
+    }
+  }
+  int w = g->wall_geom;
+  for (int c = 0; c < d->ncon; c++) {
+    const mjContact* con = d->contact + c;
+    int g1 = con->geom[0], g2 = con->geom[1];
+    if (g1 != w && g2 != w) continue;
+    int other = g1 + g2 - w, e = -1;
+    for (int k = 0; k < g->neff; k++)
+      if (g->effector_geom[k] == other) e = k;
+    if (e < 0) continue;
+    mjtNum f6[6];
+    g->contact_force(g->model, d, c, f6);
+    double sign = g2 != w ? 1.0 : -1.0; /* f6 is geom1's force on geom2 */
+    for (int j = 0; j < 3; j++) {
+      double world = con->frame[j] * f6[0] + con->frame[3 + j] * f6[1] + con->frame[6 + j] * f6[2];
+      g->contact_n[3 * e + j] += sign * world;
+    }
+  }
+}
+
+int wc_grip_judge(wc_grip_limits* g, const mjData* d) {
+  wc_grip_load(g, d);
+  const double *n = g->normal, *u = g->up;
+  int over = 0;
+  for (int e = 0; e < g->neff; e++) {
+    g->excess[e] = g->slip[e] = -INFINITY;
+    if (!g->holding[e] || !g->judged[e]) continue;
+    double f[3];
+    for (int j = 0; j < 3; j++) f[j] = g->grip_n[3 * e + j] + g->contact_n[3 * e + j];
+    double fn = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
+    double mu = g->friction[e];
+    if (g->is_hand[e]) {
+      double t0 = f[0] - fn * n[0], t1 = f[1] - fn * n[1], t2 = f[2] - fn * n[2];
+      double pull = fn < 0.0 ? -fn : 0.0;
+      double load = sqrt(t0 * t0 + t1 * t1 + t2 * t2 + pull * pull);
+      g->excess[e] = load - g->pull_n[e] - mu * (fn > 0.0 ? fn : 0.0);
+    } else {
+      double fu = f[0] * u[0] + f[1] * u[1] + f[2] * u[2];
+      double face = fn > 0.0 ? fn : 0.0, ledge = fu > 0.0 ? fu : 0.0;
+      double slide_down = -fu - mu * face, slide_side = fabs(f[1]) - mu * (face + ledge);
+      g->excess[e] = -fn - mu * ledge - g->tolerance_n;
+      g->slip[e] = (slide_down > slide_side ? slide_down : slide_side) - g->tolerance_n;
+    }
+    over |= g->excess[e] > 0.0 || g->slip[e] > 0.0;
+  }
+  return over;
+}
+
 /* The stepping loop (simulation/stepping.py): physics and control ticks in C, until Python is needed.
  * Each tick: `substeps` mj_step calls, the divergence check, then -- unless a wake condition holds, when
  * it returns WC_WAKE with the tick's physics done and its control left to Python -- the grip-force meter,
@@ -907,6 +1020,8 @@ typedef struct {
   int ntouch;
   const int* touch_geom;    /* reaching effectors' geoms: wake on their contact with wall_geom */
   int wall_geom;
+  wc_grip_limits* limits;   /* grip strength's judge, or NULL: wake when a grip is over its hold's limit */
+  double tick_start_s;      /* out: the time at the start of the latest tick's physics (the tick before's time) */
   int record_every;         /* ticks between two samples (wc_metrics_sample after every such tick) */
   int return_at_record;     /* return WC_RECORD after each sample (a trajectory row to write, a top check due) */
   int stop_on_fall;
@@ -926,6 +1041,7 @@ static int must_wake(wc_loop* L) {
     pose_metric(h, L->watch_metric[k]);
     if (h->pose_out[L->watch_metric[k]] < L->watch_below[k]) return 1;
   }
+  if (L->limits && wc_grip_judge(L->limits, d)) return 1;
   for (int k = 0; k < L->ntouch; k++) {
     int g = L->touch_geom[k], w = L->wall_geom;
     for (int c = 0; c < d->ncon; c++) {
@@ -943,6 +1059,7 @@ int wc_run(wc_loop* L, long max_ticks) {
   mjData* d = L->data;
   long done = 0;
   for (;;) {
+    if (L->steps_left == L->substeps) L->tick_start_s = d->time;
     while (L->steps_left > 0) {
       L->step(m, d);
       L->steps_left--;
@@ -1076,7 +1193,11 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_hot, y_max),
   WC_FIELD(wc_hot, z_min),
   WC_FIELD(wc_hot, z_max),
-  WC_FIELD(wc_hot, touch_given),
+  WC_FIELD(wc_hot, target_given),
+  WC_FIELD(wc_hot, target_point),
+  WC_FIELD(wc_hot, target_normal),
+  WC_FIELD(wc_hot, approach_m),
+  WC_FIELD(wc_hot, standoff_m),
   WC_FIELD(wc_hot, damping_max),
   WC_FIELD(wc_hot, nv),
   WC_FIELD(wc_hot, qvel),
@@ -1146,6 +1267,27 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_metrics, max_wall_penetration_m),
   WC_FIELD(wc_metrics, max_torso_yaw_deg),
   WC_FIELD(wc_metrics, max_torso_roll_deg),
+  WC_STRUCT(wc_grip_limits),
+  WC_FIELD(wc_grip_limits, model),
+  WC_FIELD(wc_grip_limits, contact_force),
+  WC_FIELD(wc_grip_limits, neff),
+  WC_FIELD(wc_grip_limits, eq_effector),
+  WC_FIELD(wc_grip_limits, eq_point),
+  WC_FIELD(wc_grip_limits, effector_geom),
+  WC_FIELD(wc_grip_limits, wall_geom),
+  WC_FIELD(wc_grip_limits, holding),
+  WC_FIELD(wc_grip_limits, is_hand),
+  WC_FIELD(wc_grip_limits, judged),
+  WC_FIELD(wc_grip_limits, pull_n),
+  WC_FIELD(wc_grip_limits, friction),
+  WC_FIELD(wc_grip_limits, normal),
+  WC_FIELD(wc_grip_limits, up),
+  WC_FIELD(wc_grip_limits, tolerance_n),
+  WC_FIELD(wc_grip_limits, grip_n),
+  WC_FIELD(wc_grip_limits, point_n),
+  WC_FIELD(wc_grip_limits, contact_n),
+  WC_FIELD(wc_grip_limits, excess),
+  WC_FIELD(wc_grip_limits, slip),
   WC_STRUCT(wc_loop),
   WC_FIELD(wc_loop, model),
   WC_FIELD(wc_loop, data),
@@ -1168,6 +1310,8 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_loop, ntouch),
   WC_FIELD(wc_loop, touch_geom),
   WC_FIELD(wc_loop, wall_geom),
+  WC_FIELD(wc_loop, limits),
+  WC_FIELD(wc_loop, tick_start_s),
   WC_FIELD(wc_loop, record_every),
   WC_FIELD(wc_loop, return_at_record),
   WC_FIELD(wc_loop, stop_on_fall),

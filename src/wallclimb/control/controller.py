@@ -441,8 +441,12 @@ class ClimbController:
         pose metric ``(index into the kernel's metrics, threshold)`` below its threshold, and a geom of a
         reaching effector touching the wall. Call it after :meth:`tick`.
         """
-        if self.holds.runs_every_tick or self.strength is not None or self.hot.touch_in_python:
+        if self.holds.runs_every_tick:
             return None
+        if self.strength is not None:
+            if (self.strength.over_s[self.holding] > 0.0).any():  # a grip's over-load being timed: every tick
+                return None
+            self.strength.sync_limits()  # the loop's judge wakes the tick a grip goes over its limit
         t = float(self.data.time)
         wake = min(self.manager.next_due_s(), self.shaping.next_release_s(t, self.manager, self.holding))
         watches: list[tuple[int, float]] = []

@@ -23,6 +23,7 @@ part along the face :math:`F_t = F - F_n \\hat n`.
 
   with a tolerance :math:`\\epsilon` = :data:`FOOT_TOLERANCE_BW` :math:`m g` for the solver's noise.
 
+Both conditions are one law of the C kernel (``wc_grip_judge``, :mod:`wallclimb.control.grip_load`).
 A hand grip whose condition fails for longer than :data:`HAND_BREAK_S` breaks. A foot pulled off
 for longer than :data:`FOOT_BREAK_S` comes off (breaks); a foot that slides for that long settles
 where it is now (its grip moves with it), and breaks once it has slid out of the hold's capture
@@ -50,7 +51,6 @@ grip sends the limb to Gave-Up (``grip_broke`` and ``gave_up`` events), which re
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -71,31 +71,6 @@ FOOT_TOLERANCE_BW = 0.02
 """Force (body weights) below which a foot's pull or slip counts as the solver's noise."""
 
 
-def hand_excess(force_n: np.ndarray, normal: np.ndarray, pull_limit_n: float, friction: float) -> float:
-    """How far (N) a hand's load exceeds what the hold carries (<= 0: it holds)."""
-    fn = float(force_n @ normal)
-    ft = force_n - fn * normal
-    load = math.sqrt(float(ft @ ft) + max(0.0, -fn) ** 2)
-    return load - pull_limit_n - friction * max(0.0, fn)
-
-
-def foot_excess(
-    force_n: np.ndarray, normal: np.ndarray, up: np.ndarray, friction: float, tolerance_n: float
-) -> tuple[float, float]:
-    """``(pull, slip)``: how far (N) a foot's load is from what a ledge does (<= 0: it holds).
-
-    ``pull`` > 0: the foot is pulled from the face by more than the ledge's friction holds (it comes off).
-    ``slip`` > 0: the load along the face exceeds the ledge's push plus friction (the foot slides).
-    """
-    fn = float(force_n @ normal)
-    fu = float(force_n @ up)
-    lateral = abs(float(force_n[1]))  # the across-face axis is the world's y for any tilt
-    push_face, push_ledge = max(0.0, fn), max(0.0, fu)
-    off = -fn - friction * push_ledge
-    slip = max(-fu - friction * push_face, lateral - friction * (push_face + push_ledge))
-    return off - tolerance_n, slip - tolerance_n
-
-
 class GripStrength:
     """Judges every grip's load each tick and breaks the over-loaded ones (see the module docstring)."""
 
@@ -105,6 +80,8 @@ class GripStrength:
         neff = len(climber.effectors)
         self.weight_n = climber.total_mass_kg * GRAVITY_MPS2
         self.load = GripLoad(climber)
+        self.load.bind_holding(controller.holding)
+        self.load.state.tolerance_n = FOOT_TOLERANCE_BW * self.weight_n
         self._is_hand = [e.name.endswith("hand") for e in climber.effectors]
         self._last_t = float(controller.data.time)
         self.over_s = np.zeros(neff)
@@ -138,6 +115,22 @@ class GripStrength:
                 limits.append(None)
         support.set_limits(limits, holds.frame.normal, holds.frame.up)
 
+    def sync_limits(self) -> None:
+        """Give the kernel's judge each effector's limit now (what the hold policy says it holds)."""
+        load, holds = self.load, self._c.holds
+        load.normal[:] = holds.frame.normal
+        load.up[:] = holds.frame.up
+        for i in range(len(self._is_hand)):
+            limit = holds.limits(i)
+            load.judged[i] = limit is not None
+            if limit is not None:
+                load.pull_n[i], load.friction[i] = limit
+
+    def resume(self, previous_tick_s: float) -> None:
+        """The stepping loop ran plain ticks, every grip within its limit, up to the tick at ``previous_tick_s``:
+        the next :meth:`judge` times from there (a plain tick only sets the clocks, all zero, to zero)."""
+        self._last_t = previous_tick_s
+
     def judge(self, t_s: float) -> None:
         """Judge every grip's load now (breaking the over-loaded ones, settling the sliding feet)."""
         dt_s = t_s - self._last_t
@@ -145,25 +138,15 @@ class GripStrength:
         c = self._c
         if not c.holding.any():
             return
-        self.load.update(c.data)
+        self.sync_limits()
+        load = self.load
+        load.judge(c.data)
         holds = c.holds
-        normal, up = holds.frame.normal, holds.frame.up
-        tol = FOOT_TOLERANCE_BW * self.weight_n
         for i, hand in enumerate(self._is_hand):
-            if not c.holding[i]:
+            if not c.holding[i] or not load.judged[i]:
                 continue
-            grip = self.load.grip_n[i]
-            limits = holds.limits(i)
-            if limits is None:
-                continue
-            pull_n, friction = limits
-            force = grip + self.load.contact_n[i]
-            if hand:
-                excess = hand_excess(force, normal, pull_n, friction)
-                slip, limit_s = 0.0, HAND_BREAK_S
-            else:
-                excess, slip = foot_excess(force, normal, up, friction, tol)
-                limit_s = FOOT_BREAK_S
+            excess, slip = float(load.excess[i]), float(load.slip[i])
+            limit_s = HAND_BREAK_S if hand else FOOT_BREAK_S
             if excess <= 0.0 and slip <= 0.0:
                 self.over_s[i] = 0.0
                 continue

@@ -13,7 +13,7 @@ The C structs' mirrors and the library's loading are in :mod:`wallclimb.control.
 from __future__ import annotations
 
 import ctypes
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -36,7 +36,6 @@ from wallclimb.control.touch_wall import TouchWallControl
 
 if TYPE_CHECKING:
     from wallclimb.control.move_ramp import HotRamp
-    from wallclimb.control.touch_target import TouchTargetControl
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
 
@@ -182,13 +181,13 @@ class HotPath:
         self._keep = keep
         self._h = h
         self._touch_law = touch
-        self._touch_in_python = type(touch) is not TouchWallControl
-        """Eq. 3 itself (:class:`TouchWallControl`) runs in C; another law (a route's
-        :class:`~wallclimb.control.touch_target.TouchTargetControl`) gives the force of each reaching
-        effector that has a target from Python every tick (``force`` ``None``: Eq. 3 in C), and C bounds it
-        and maps it to torques."""
-        self._touch_given = np.zeros(neff, dtype=np.uint8)
-        h.touch_given = ptr(self._touch_given)
+        # A route's target law (TouchTargetControl) keeps each effector's target point in arrays the C reads;
+        # the free wall's effectors have none (Eq. 3 to the nearest point of the face).
+        targets = touch.target_arrays()
+        for name, arr in zip(("target_given", "target_point", "target_normal"), targets, strict=True):
+            setattr(h, name, ptr(arr))
+        keep.extend(targets)
+        h.approach_m, h.standoff_m = touch.approach_m, touch.standoff_m
         self._ref = ctypes.byref(h)
         self._reaching: list[int] = []
         c = ControlState()
@@ -331,7 +330,6 @@ class HotPath:
     def control_tick(self, com_velocity_fresh: bool = False) -> None:
         """The part of the control tick that runs at every tick: the ramps, the release caps, then :meth:`tick`'s
         feed-forward and controls (``wc_control_tick``; the stepping loop runs the same C without Python)."""
-        self._touch_from_python()
         self._lib.wc_control_tick(self._control_ref, 1 if com_velocity_fresh else 0)
 
     def tick(self, com_velocity_fresh: bool = False) -> None:
@@ -340,24 +338,6 @@ class HotPath:
         ``com_velocity_fresh``: ``mj_subtreeVel`` already ran this tick (a route's one-sided feet), so it is
         not computed again.
         """
-        self._touch_from_python()
         if self._h.npoints and not com_velocity_fresh:
             mujoco.mj_subtreeVel(self._c.model, self._data)  # the posture term needs the COM velocity
         self._lib.wc_tick(self._ref)
-
-    @property
-    def touch_in_python(self) -> bool:
-        """Whether the reaching force comes from Python each tick (a route's target law), not from Eq. 3 in C."""
-        return self._touch_in_python
-
-    def _touch_from_python(self) -> None:
-        if self._touch_in_python and self._reaching:
-            d, touch = self._data, cast("TouchTargetControl", self._touch_law)
-            given = self._touch_given
-            for k, i in enumerate(self._reaching):
-                e = self._c.effectors[i]
-                force = touch.force(d, e)
-                given[k] = force is not None
-                if force is not None:
-                    self.touch_points[k] = d.site_xpos[e.site]
-                    self.touch_forces[k] = force

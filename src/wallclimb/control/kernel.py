@@ -2,7 +2,8 @@
 
 The kernel's structs are mirrored here and only here: :class:`Hot` (``wc_hot``, the control tick),
 :class:`EffortState` (``wc_effort``, the effort meter), :class:`RampState` (``wc_ramp``, a limb's ramp of
-PD targets) and :class:`GripMeterState` (``wc_grip_meter``, the grip-force meter). The C library
+PD targets), :class:`GripMeterState` (``wc_grip_meter``, the grip-force meter) and
+:class:`GripLimitsState` (``wc_grip_limits``, grip strength's judge). The C library
 exports a layout table (``wc_layout``: each struct's size, every field's offset and size, from
 ``offsetof`` and ``sizeof``); :func:`library` checks every mirror against it, field by field, when it
 loads the library, and refuses a mirror that differs (:class:`KernelLayoutError` names the fields).
@@ -123,7 +124,11 @@ class Hot(ctypes.Structure):
         ("y_max", ctypes.c_double),
         ("z_min", ctypes.c_double),
         ("z_max", ctypes.c_double),
-        ("touch_given", _P),
+        ("target_given", _P),
+        ("target_point", _P),
+        ("target_normal", _P),
+        ("approach_m", ctypes.c_double),
+        ("standoff_m", ctypes.c_double),
         ("damping_max", _P),
         ("nv", ctypes.c_int),
         ("qvel", _P),
@@ -228,6 +233,34 @@ class MetricsState(ctypes.Structure):
     ]
 
 
+class GripLimitsState(ctypes.Structure):
+    """The ``wc_grip_limits`` struct: grip strength's loads and their excess over each hold's limit
+    (:mod:`wallclimb.control.grip_load`)."""
+
+    _fields_ = [
+        ("model", _P),
+        ("contact_force", _P),
+        ("neff", ctypes.c_int),
+        ("eq_effector", _P),
+        ("eq_point", _P),
+        ("effector_geom", _P),
+        ("wall_geom", ctypes.c_int),
+        ("holding", _P),
+        ("is_hand", _P),
+        ("judged", _P),
+        ("pull_n", _P),
+        ("friction", _P),
+        ("normal", _P),
+        ("up", _P),
+        ("tolerance_n", ctypes.c_double),
+        ("grip_n", _P),
+        ("point_n", _P),
+        ("contact_n", _P),
+        ("excess", _P),
+        ("slip", _P),
+    ]
+
+
 class LoopState(ctypes.Structure):
     """The ``wc_loop`` struct: the stepping loop and its wake conditions (:mod:`wallclimb.simulation.stepping`)."""
 
@@ -253,6 +286,8 @@ class LoopState(ctypes.Structure):
         ("ntouch", ctypes.c_int),
         ("touch_geom", _P),
         ("wall_geom", ctypes.c_int),
+        ("limits", _P),
+        ("tick_start_s", ctypes.c_double),
         ("record_every", ctypes.c_int),
         ("return_at_record", ctypes.c_int),
         ("stop_on_fall", ctypes.c_int),
@@ -266,6 +301,7 @@ MIRRORS: dict[str, type[ctypes.Structure]] = {
     "wc_grip_meter": GripMeterState,
     "wc_control": ControlState,
     "wc_metrics": MetricsState,
+    "wc_grip_limits": GripLimitsState,
     "wc_loop": LoopState,
 }
 """Each C struct's name and its mirror."""
@@ -352,6 +388,10 @@ def _library() -> ctypes.CDLL:
             lib.wc_least_norm.restype = None
             lib.wc_metrics_sample.argtypes = [ctypes.POINTER(MetricsState), ctypes.c_void_p]
             lib.wc_metrics_sample.restype = None
+            for fn in (lib.wc_grip_load, lib.wc_grip_judge):
+                fn.argtypes = [ctypes.POINTER(GripLimitsState), ctypes.c_void_p]
+            lib.wc_grip_load.restype = None
+            lib.wc_grip_judge.restype = ctypes.c_int
             lib.wc_run.argtypes = [ctypes.POINTER(LoopState), ctypes.c_long]
             lib.wc_run.restype = ctypes.c_int
             lib.wc_mujoco_version.restype = ctypes.c_int

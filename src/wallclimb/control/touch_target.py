@@ -16,7 +16,6 @@ the hold from the front. An effector without a target falls back to the paper's 
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from wallclimb.control.touch_wall import TouchWallControl, TouchWallGains
@@ -29,35 +28,27 @@ STANDOFF_M = 0.06
 
 
 class TouchTargetControl(TouchWallControl):
-    """:class:`TouchWallControl`'s gains with a per-effector target point (world, m)."""
+    """:class:`TouchWallControl`'s gains with a per-effector target point (world, m); the law is the kernel's
+    (``touch_force`` in ``_hotpath.c``), which reads the targets set here."""
+
+    approach_m = APPROACH_M
+    standoff_m = STANDOFF_M
 
     def __init__(self, climber: ClimberModel, gains: TouchWallGains | None = None) -> None:
         super().__init__(climber, gains)
-        self._vel = np.zeros(6)
+        self._index = {e.name: i for i, e in enumerate(climber.effectors)}
         self.targets: dict[str, np.ndarray] = {}
         """Target point of each effector that has one."""
-        self._normals: dict[str, np.ndarray] = {}
 
     def set_target(self, effector: EffectorIndex, point_m: np.ndarray | None, normal: np.ndarray | None = None) -> None:
         """Drive ``effector`` to ``point_m`` (``None``: the nearest wall point); ``normal``: the face's."""
+        i = self._index[effector.name]
         if point_m is None:
             self.targets.pop(effector.name, None)
-            self._normals.pop(effector.name, None)
+            self._target_given[i] = 0
         else:
             self.targets[effector.name] = np.asarray(point_m, dtype=float).copy()
             n = np.array([-1.0, 0.0, 0.0]) if normal is None else np.asarray(normal, dtype=float)
-            self._normals[effector.name] = n / np.linalg.norm(n)
-
-    def force(self, data: mujoco.MjData, effector: EffectorIndex) -> np.ndarray | None:
-        """:math:`F_v` towards the target point (world frame, N); ``None`` without a target (Eq. 3, in C)."""
-        target = self.targets.get(effector.name)
-        if target is None:
-            return None
-        p = data.site_xpos[effector.site]
-        n = self._normals[effector.name]
-        gap = target - p
-        along = gap - float(gap @ n) * n
-        if float(along @ along) > APPROACH_M**2:
-            gap = gap + STANDOFF_M * n
-        mujoco.mj_objectVelocity(self._c.model, data, mujoco.mjtObj.mjOBJ_SITE, effector.site, self._vel, 0)
-        return self._kp[effector.name] * gap - self._kd[effector.name] * self._vel[3:6]
+            self._target_point[i] = point_m
+            self._target_normal[i] = n / np.linalg.norm(n)
+            self._target_given[i] = 1

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from wallclimb.model.climber import ClimberModel
 
 WALL_PLANE_X_M = 0.0
@@ -55,3 +57,16 @@ class TouchWallControl:
         margin = 0.05
         self._y_range = (centre[1] - half[1] + margin, centre[1] + half[1] - margin)
         self._z_range = (centre[2] - half[2] + margin, centre[2] + half[2] - margin)
+        n = len(climber.effectors)
+        self._target_given = np.zeros(n, dtype=np.uint8)
+        self._target_point = np.zeros((n, 3))
+        self._target_normal = np.zeros((n, 3))
+
+    approach_m = 0.0
+    """The target law's approach distance along the face (:mod:`wallclimb.control.touch_target`; unused here)."""
+    standoff_m = 0.0
+    """The target law's standoff from the face (unused here)."""
+
+    def target_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per effector: whether it has a target point, the point and the face normal (the kernel reads them)."""
+        return self._target_given, self._target_point, self._target_normal

@@ -158,10 +158,17 @@ class ClimbSimulation:
 
     def step_tick(self) -> bool:
         """Physics for one control period, then one control tick, both from Python; ``False`` when the run must end."""
+        previous_tick_s = float(self.data.time)
         if not self._physics():
             return False
+        self._resume_judge(previous_tick_s)
         self._control()
         return True
+
+    def _resume_judge(self, previous_tick_s: float) -> None:
+        """Grip strength times over-loads from the tick before (the stepping loop's plain ticks judge in C)."""
+        if self.controller.strength is not None:
+            self.controller.strength.resume(previous_tick_s)
 
     def _physics(self) -> bool:
         """The physics steps of one control period; ``False`` on divergence or a stop inside a long period."""
@@ -247,6 +254,7 @@ class ClimbSimulation:
             if code == RECORD and not self._recording_tick(recorder, sampled=True, stop_at_top=stop_at_top):
                 return False
             if code == WAKE:
+                self._resume_judge(loop.tick_start_s)
                 self._control()
                 loop.physics_done()
                 if self.config.stop_on_fall and self.metrics.fell:

@@ -81,6 +81,8 @@ class SteppingLoop:
             ptr(self._touch_geom),
         )
         L.wall_geom = sim.climber.wall_geom
+        strength = sim.controller.strength
+        L.limits = strength.load.address if strength is not None else None
         L.record_every = sim.config.ticks_per_record
         L.stop_on_fall = int(sim.config.stop_on_fall)
         L.every_tick = 1
@@ -125,6 +127,11 @@ class SteppingLoop:
         L.nwatch = len(watches)
         self._touch_geom[: len(touch)] = touch
         L.ntouch = len(touch)
+
+    @property
+    def tick_start_s(self) -> float:
+        """The time at the start of the latest tick's physics: the time of the tick before it."""
+        return float(self._L.tick_start_s)
 
     def physics_done(self) -> None:
         """Python ran this tick's control (after :data:`WAKE`): the next call starts a new period."""
