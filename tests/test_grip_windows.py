@@ -51,9 +51,9 @@ def test_the_20ms_grip_force_figures_are_mujocos_constraint_forces_averaged() ->
         f, active = _grip_forces(sim.model, sim.data, names)
         rows.append(f)
         held_rows.append(active)
-    forces = np.array(rows[:-1])  # the windows have seen every step but the last
-    holding = np.array(held_rows[:-1])
-    bound = np.array(bounds[:-1])
+    forces = np.array(rows)  # each tick's judge rated the step just taken, with the grips it ran with
+    holding = np.array(held_rows)
+    bound = np.array(bounds)
     summary = sim.summary()
     for k, name in enumerate(names):
         means, ratios = [], []

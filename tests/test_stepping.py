@@ -74,7 +74,7 @@ def test_loop_climbs_bit_for_bit_as_ticks_one_by_one(strategy: str, tmp_path: Pa
         ("paper step, 10 steps a tick", {"timestep_s": 1e-4, "duration_s": 3.0}),
         ("control every 4th step", {"control_rate_hz": 125.0}),
         ("grip limits", {"grip_limits": True}),
-        ("a route (every tick in Python)", {"route": load_route("ladder")}),
+        ("a route", {"route": load_route("ladder")}),
     ],
 )
 def test_loop_climbs_bit_for_bit_in_other_configurations(label: str, changes: dict[str, Any], tmp_path: Path) -> None:
@@ -91,6 +91,25 @@ def test_grip_limits_reach_python_only_while_a_grip_is_over_its_limit(tmp_path: 
     _assert_same(loop, ref, a, b, tmp_path)
     assert loop.python_ticks < 0.2 * loop.ticks, (loop.python_ticks, loop.ticks)
     assert sum(a["grip_breaks"].values()) + sum(a["foot_slips"].values()) > 0  # over-loads were judged
+
+
+@pytest.mark.parametrize(
+    ("route", "angle_deg", "strategy"),
+    [("random:1000", 25.0, "crosswise"), ("beginner", -15.0, "frog"), ("random-hard:1001", 0.0, "crosswise")],
+)
+def test_a_route_climbs_in_the_loop_with_python_at_its_events(
+    route: str, angle_deg: float, strategy: str, tmp_path: Path
+) -> None:
+    """A route's per-tick parts run in C (grip strength's judge and clocks, the 20 ms grip-force windows, the
+    one-sided feet, a tilted wall's support target, the reaching law, the capture radius): Python runs the
+    events, the aims and re-plans on their timers, and the ticks a held-back swing may start."""
+    config = SimulationConfig(
+        strategy=load_strategy(strategy), duration_s=16.0, route=load_route(route), wall_angle_deg=angle_deg
+    )
+    loop, ref, a, b = _both(config, tmp_path)
+    _assert_same(loop, ref, a, b, tmp_path)
+    assert len(loop.controller.events) > 40
+    assert loop.python_ticks < 0.15 * loop.ticks, (loop.python_ticks, loop.ticks)
 
 
 @pytest.mark.parametrize("stop_on_fall", [True, False])

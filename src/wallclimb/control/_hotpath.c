@@ -919,6 +919,10 @@ typedef struct {
   double* contact_n;           /* neff x 3 out: wall contact force, N, world */
   double* excess;              /* neff out */
   double* slip;                /* neff out */
+  /* the over-load clocks (GripStrength.over_s): how long each grip has been over its limit without a break */
+  double* over_s;              /* neff */
+  double* max_overload_s;      /* neff */
+  const double* limit_s;       /* neff: a hand's break time, a foot's */
 } wc_grip_limits;
 
 void wc_grip_load(wc_grip_limits* g, const mjData* d) {
@@ -981,6 +985,162 @@ int wc_grip_judge(wc_grip_limits* g, const mjData* d) {
   return over;
 }
 
+/* The over-load clocks over one tick of dt seconds, after wc_grip_judge (GripStrength.judge): a rated grip
+ * over its limit counts on (over_s += dt, its longest stretch kept in max_overload_s); one within it has its
+ * clock set to zero; the others' clocks stay. With `apply` it does so and returns the grips whose clock has
+ * passed their limit_s (a bit each: Python's grip strength breaks them, or lets a sliding foot settle). Without,
+ * it changes nothing and returns 1 where a tick would have something for Python: a clock that would start,
+ * stop (the grip's firmness changes) or pass its limit (the stepping loop then hands the tick to Python). */
+int wc_grip_clock(wc_grip_limits* g, double dt, int apply) {
+  int due = 0;
+  for (int e = 0; e < g->neff; e++) {
+    if (!g->holding[e] || !g->judged[e]) continue;
+    int over = g->excess[e] > 0.0 || g->slip[e] > 0.0;
+    if (!apply) {
+      if (over ? g->over_s[e] == 0.0 || g->over_s[e] + dt > g->limit_s[e] : g->over_s[e] != 0.0) return 1;
+      continue;
+    }
+    if (!over) {
+      g->over_s[e] = 0.0;
+      continue;
+    }
+    g->over_s[e] += dt;
+    if (g->over_s[e] > g->max_overload_s[e]) g->max_overload_s[e] = g->over_s[e];
+    if (g->over_s[e] > g->limit_s[e]) due |= 1 << e;
+  }
+  return due;
+}
+
+/* A route's grip-force windows (control/grip_windows.py): every control tick, each effector's |F_e| (the
+ * judge's grip force, 0 while it does not hold) goes into a ring of `window` ticks with its bound (a hand's
+ * hold's pull, a foot's bound, inf: none); an effector that has held for a whole window gives the window's
+ * mean, which raises its peak and its peak over the window's smallest bound (a bound of 0: not rated) and is
+ * appended to `means` (with its effector) for the percentiles, which Python drains. */
+typedef struct {
+  int neff;
+  int window;                  /* ticks */
+  const double* grip_n;        /* neff x 3: the judge's grip force (wc_grip_limits.grip_n) */
+  const unsigned char* holding;/* neff */
+  const double* bound_n;       /* neff: each effector's bound now (set by Python with the grips) */
+  double* ring;                /* window x neff */
+  double* ring_bound;          /* window x neff */
+  long* held_ticks;            /* neff */
+  int at;
+  double* peak_n;              /* neff */
+  double* peak_ratio;          /* neff */
+  int capacity;
+  int nmeans;
+  double* means;               /* capacity */
+  int* mean_effector;          /* capacity */
+} wc_grip_windows;
+
+void wc_grip_windows_update(wc_grip_windows* w) {
+  int n = w->neff, k = w->window;
+  double* row = w->ring + n * w->at;
+  double* row_bound = w->ring_bound + n * w->at;
+  for (int e = 0; e < n; e++) {
+    const double* g = w->grip_n + 3 * e;
+    row[e] = w->holding[e] ? sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) : 0.0;
+    row_bound[e] = w->bound_n[e];
+    w->held_ticks[e] = w->holding[e] ? w->held_ticks[e] + 1 : 0;
+  }
+  w->at = (w->at + 1) % k;
+  for (int e = 0; e < n; e++) {
+    if (w->held_ticks[e] < k) continue;
+    double sum = 0.0, bound = INFINITY;
+    for (int r = 0; r < k; r++) {
+      sum += w->ring[n * r + e];
+      if (w->ring_bound[n * r + e] < bound) bound = w->ring_bound[n * r + e];
+    }
+    double mean = sum / k, ratio = bound > 0.0 ? mean / bound : 0.0;
+    if (mean > w->peak_n[e]) w->peak_n[e] = mean;
+    if (ratio > w->peak_ratio[e]) w->peak_ratio[e] = ratio;
+    if (w->nmeans < w->capacity) {
+      w->means[w->nmeans] = mean;
+      w->mean_effector[w->nmeans++] = e;
+    }
+  }
+}
+
+/* A route's one-sided feet (control/route_support.py): the holding pattern (a bit per effector) the
+ * least-norm split uses this tick. Starting from `holding`, at most twice: split the desired wrench b over
+ * the pattern's gripping points (wc_least_norm; b from wc_wrench after mj_subtreeVel, computed once); drop
+ * each foot whose total force would pull it off its ledge, -F_n - mu max(0, F_u) > tolerance_n; stop when
+ * none would, or when one effector (or none) would be left. The layouts of `holding` less any of its feet
+ * are in the slots indexed by their pattern (npoints 0: none). `pulled` counts this call's drops;
+ * wc_one_sided_commit adds them to `dropped_ticks`. */
+#define WC_KEYS 16
+#define WC_LAYOUT_POINTS 8
+
+typedef struct {
+  int neff;
+  const int* is_foot;          /* neff */
+  const double* normal;        /* 3 */
+  const double* up;            /* 3 */
+  const double* friction;      /* neff: each effector's hold friction */
+  double tolerance_n;
+  const int* npoints;          /* WC_KEYS */
+  const double* points;        /* WC_KEYS x 8 x 3 */
+  const double* weights;       /* WC_KEYS x 8 */
+  const int* point_effector;   /* WC_KEYS x 8 */
+  const double* centroid;      /* WC_KEYS x 3 */
+  const double* inverse;       /* WC_KEYS x 6 */
+  const double* sum_weights;   /* WC_KEYS */
+  int* pulled;                 /* neff, out: this call's drops */
+  long* dropped_ticks;         /* neff */
+  int wrench_fresh;            /* out: b (and the COM velocity) was computed */
+} wc_one_sided;
+
+static int bits(int key) {
+  int n = 0;
+  for (; key; key >>= 1) n += key & 1;
+  return n;
+}
+
+int wc_one_sided_key(wc_one_sided* o, wc_control* c, int holding) {
+  wc_hot* h = c->hot;
+  int key = holding;
+  o->wrench_fresh = 0;
+  for (int e = 0; e < o->neff; e++) o->pulled[e] = 0;
+  for (int round = 0; round < 2; round++) {
+    if (bits(key) <= 1) return key;
+    int np = o->npoints[key];
+    if (np == 0) return key;
+    if (!o->wrench_fresh) {
+      c->subtree_vel(c->model, c->data);
+      wc_wrench(h);
+      o->wrench_fresh = 1;
+    }
+    double f[3 * WC_LAYOUT_POINTS];
+    wc_least_norm(np, o->points + 3 * WC_LAYOUT_POINTS * key, o->weights + WC_LAYOUT_POINTS * key,
+                  o->centroid + 3 * key, o->inverse + 6 * key, o->sum_weights[key], h->subtree_com + 3 * h->root_body,
+                  h->wrench, f);
+    double fn[WC_MAX_EFFECTORS] = {0.0}, fu[WC_MAX_EFFECTORS] = {0.0};
+    const int* pe = o->point_effector + WC_LAYOUT_POINTS * key;
+    const double *n = o->normal, *u = o->up;
+    for (int k = 0; k < np; k++) {
+      const double* fk = f + 3 * k;
+      fn[pe[k]] += fk[0] * n[0] + fk[1] * n[1] + fk[2] * n[2];
+      fu[pe[k]] += fk[0] * u[0] + fk[1] * u[1] + fk[2] * u[2];
+    }
+    int pulling = 0;
+    for (int e = 0; e < o->neff; e++) {
+      if (!(key >> e & 1) || !o->is_foot[e]) continue;
+      double ledge = o->friction[e] * (fu[e] > 0.0 ? fu[e] : 0.0);
+      if (-fn[e] - ledge > o->tolerance_n) pulling |= 1 << e;
+    }
+    if (!pulling) return key;
+    for (int e = 0; e < o->neff; e++) o->pulled[e] += pulling >> e & 1;
+    if (!(key & ~pulling)) return key;
+    key &= ~pulling;
+  }
+  return key;
+}
+
+void wc_one_sided_commit(wc_one_sided* o) {
+  for (int e = 0; e < o->neff; e++) o->dropped_ticks[e] += o->pulled[e];
+}
+
 /* The stepping loop (simulation/stepping.py): physics and control ticks in C, until Python is needed.
  * Each tick: `substeps` mj_step calls, the divergence check, then -- unless a wake condition holds, when
  * it returns WC_WAKE with the tick's physics done and its control left to Python -- the grip-force meter,
@@ -1021,6 +1181,17 @@ typedef struct {
   const int* touch_geom;    /* reaching effectors' geoms: wake on their contact with wall_geom */
   int wall_geom;
   wc_grip_limits* limits;   /* grip strength's judge, or NULL: wake when a grip is over its hold's limit */
+  /* a route's per-tick parts (NULL / 0 without a route; control/holds.py RouteHolds) */
+  wc_grip_windows* windows; /* the grip-force windows, after the judge */
+  wc_one_sided* one_sided;  /* the one-sided feet: wake when the split's pattern would change */
+  int holding_key;          /* the controller's holding pattern (a bit per effector) */
+  int active_key;           /* the pattern the split uses now */
+  int tilted;               /* a tilted wall: the support's wall distance follows the COM height z, */
+  double tilt_tan;          /*   z tilt_tan + tilt_offset_m */
+  double tilt_offset_m;
+  int ncapture;
+  const int* capture_effector; /* reaching effectors: wake once the site is within its radius of the target */
+  const double* capture_radius;
   double tick_start_s;      /* out: the time at the start of the latest tick's physics (the tick before's time) */
   int record_every;         /* ticks between two samples (wc_metrics_sample after every such tick) */
   int return_at_record;     /* return WC_RECORD after each sample (a trajectory row to write, a top check due) */
@@ -1041,7 +1212,19 @@ static int must_wake(wc_loop* L) {
     pose_metric(h, L->watch_metric[k]);
     if (h->pose_out[L->watch_metric[k]] < L->watch_below[k]) return 1;
   }
-  if (L->limits && wc_grip_judge(L->limits, d)) return 1;
+  if (L->limits) {
+    wc_grip_judge(L->limits, d);
+    if (wc_grip_clock(L->limits, d->time - L->tick_start_s, 0)) return 1;
+  }
+  for (int k = 0; k < L->ncapture; k++) {
+    int e = L->capture_effector[k];
+    if (!h->target_given[e]) continue;
+    const double *x = h->site_xpos + 3 * h->effector_site[e], *t = h->target_point + 3 * e;
+    double g0 = x[0] - t[0], g1 = x[1] - t[1], g2 = x[2] - t[2];
+    if (sqrt(g0 * g0 + g1 * g1 + g2 * g2) <= L->capture_radius[k] + 1e-9) return 1;
+  }
+  if (L->tilted) h->wall_distance_m = h->subtree_com[3 * h->root_body + 2] * L->tilt_tan + L->tilt_offset_m;
+  if (L->one_sided && wc_one_sided_key(L->one_sided, L->control, L->holding_key) != L->active_key) return 1;
   for (int k = 0; k < L->ntouch; k++) {
     int g = L->touch_geom[k], w = L->wall_geom;
     for (int c = 0; c < d->ncon; c++) {
@@ -1072,7 +1255,14 @@ int wc_run(wc_loop* L, long max_ticks) {
     if (unstable) return WC_DIVERGED;
     if (must_wake(L)) return WC_WAKE;
     wc_grip_meter_update(L->grip, d);
-    wc_control_tick(L->control, 0);
+    int fresh = 0;
+    if (L->limits) wc_grip_clock(L->limits, d->time - L->tick_start_s, 1);
+    if (L->windows) wc_grip_windows_update(L->windows);
+    if (L->one_sided) {
+      wc_one_sided_commit(L->one_sided);
+      fresh = L->one_sided->wrench_fresh;
+    }
+    wc_control_tick(L->control, fresh);
     int fell = L->metrics->fell;
     wc_metrics_update(L->metrics, d->time);
     wc_effort_update(L->effort);
@@ -1085,6 +1275,7 @@ int wc_run(wc_loop* L, long max_ticks) {
       if (L->return_at_record) return WC_RECORD;
     }
     if (done >= max_ticks) return WC_DONE;
+    if (L->windows && L->windows->nmeans + L->windows->neff > L->windows->capacity) return WC_BUDGET; /* to drain */
     if ((L->substeps > 1 || done % WC_CLOCK_EVERY == 0) && seconds_since(&t0) > L->budget_s) return WC_BUDGET;
   }
 }
@@ -1288,6 +1479,42 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_grip_limits, contact_n),
   WC_FIELD(wc_grip_limits, excess),
   WC_FIELD(wc_grip_limits, slip),
+  WC_FIELD(wc_grip_limits, over_s),
+  WC_FIELD(wc_grip_limits, max_overload_s),
+  WC_FIELD(wc_grip_limits, limit_s),
+  WC_STRUCT(wc_grip_windows),
+  WC_FIELD(wc_grip_windows, neff),
+  WC_FIELD(wc_grip_windows, window),
+  WC_FIELD(wc_grip_windows, grip_n),
+  WC_FIELD(wc_grip_windows, holding),
+  WC_FIELD(wc_grip_windows, bound_n),
+  WC_FIELD(wc_grip_windows, ring),
+  WC_FIELD(wc_grip_windows, ring_bound),
+  WC_FIELD(wc_grip_windows, held_ticks),
+  WC_FIELD(wc_grip_windows, at),
+  WC_FIELD(wc_grip_windows, peak_n),
+  WC_FIELD(wc_grip_windows, peak_ratio),
+  WC_FIELD(wc_grip_windows, capacity),
+  WC_FIELD(wc_grip_windows, nmeans),
+  WC_FIELD(wc_grip_windows, means),
+  WC_FIELD(wc_grip_windows, mean_effector),
+  WC_STRUCT(wc_one_sided),
+  WC_FIELD(wc_one_sided, neff),
+  WC_FIELD(wc_one_sided, is_foot),
+  WC_FIELD(wc_one_sided, normal),
+  WC_FIELD(wc_one_sided, up),
+  WC_FIELD(wc_one_sided, friction),
+  WC_FIELD(wc_one_sided, tolerance_n),
+  WC_FIELD(wc_one_sided, npoints),
+  WC_FIELD(wc_one_sided, points),
+  WC_FIELD(wc_one_sided, weights),
+  WC_FIELD(wc_one_sided, point_effector),
+  WC_FIELD(wc_one_sided, centroid),
+  WC_FIELD(wc_one_sided, inverse),
+  WC_FIELD(wc_one_sided, sum_weights),
+  WC_FIELD(wc_one_sided, pulled),
+  WC_FIELD(wc_one_sided, dropped_ticks),
+  WC_FIELD(wc_one_sided, wrench_fresh),
   WC_STRUCT(wc_loop),
   WC_FIELD(wc_loop, model),
   WC_FIELD(wc_loop, data),
@@ -1311,6 +1538,16 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_loop, touch_geom),
   WC_FIELD(wc_loop, wall_geom),
   WC_FIELD(wc_loop, limits),
+  WC_FIELD(wc_loop, windows),
+  WC_FIELD(wc_loop, one_sided),
+  WC_FIELD(wc_loop, holding_key),
+  WC_FIELD(wc_loop, active_key),
+  WC_FIELD(wc_loop, tilted),
+  WC_FIELD(wc_loop, tilt_tan),
+  WC_FIELD(wc_loop, tilt_offset_m),
+  WC_FIELD(wc_loop, ncapture),
+  WC_FIELD(wc_loop, capture_effector),
+  WC_FIELD(wc_loop, capture_radius),
   WC_FIELD(wc_loop, tick_start_s),
   WC_FIELD(wc_loop, record_every),
   WC_FIELD(wc_loop, return_at_record),

@@ -441,21 +441,26 @@ class ClimbController:
         pose metric ``(index into the kernel's metrics, threshold)`` below its threshold, and a geom of a
         reaching effector touching the wall. Call it after :meth:`tick`.
         """
-        if self.holds.runs_every_tick:
+        hold_wake = self.holds.next_wake_s()
+        if hold_wake is None:
             return None
         if self.strength is not None:
-            if (self.strength.over_s[self.holding] > 0.0).any():  # a grip's over-load being timed: every tick
-                return None
-            self.strength.sync_limits()  # the loop's judge wakes the tick a grip goes over its limit
+            self.strength.sync_limits()  # the loop's judge and clocks wake a tick with a grip to decide
         t = float(self.data.time)
-        wake = min(self.manager.next_due_s(), self.shaping.next_release_s(t, self.manager, self.holding))
+        wake = min(hold_wake, self.manager.next_due_s(), self.shaping.next_release_s(t, self.manager, self.holding))
         watches: list[tuple[int, float]] = []
         touch: list[int] = []
         for i, fsm in enumerate(self.fsms):
-            if fsm.pending and (fsm.actionable or fsm.swing_gate is not None):
-                return None
-            wake = min(wake, fsm.next_timer_s())
             state = fsm.state
+            if fsm.pending:
+                if fsm.swing_gate is not None and "swing" in fsm.pending and state.is_holding:
+                    gate_s = self.holds.gate_wake_s(i)  # the swing waits for its gate
+                    if gate_s is None or ("move" in fsm.pending and state is S.FIXED):
+                        return None
+                    wake = min(wake, gate_s)
+                elif fsm.actionable:
+                    return None
+            wake = min(wake, fsm.next_timer_s())
             if state is S.SWINGING or state is S.MOVING:
                 watches.append((2 * i + (0 if state is S.SWINGING else 1), fsm.timing.reach_tolerance))
             elif state.is_reaching and self.holds.arrives_on_wall_contact:

@@ -76,6 +76,12 @@ class GripLoad:
         """The face's outward normal (world)."""
         self.up = np.array([0.0, 0.0, 1.0])
         """Up the face (world)."""
+        self.over_s = np.zeros(n)
+        """How long each grip has been over its limit without a break (s; 0: within it; :meth:`clock`)."""
+        self.max_overload_s = np.zeros(n)
+        """Longest stretch each grip stayed over its limit (s)."""
+        self.limit_s = np.full(n, np.inf)
+        """How long each grip may stay over its limit before grip strength decides (s)."""
         self._is_hand = np.array([e.name.endswith("hand") for e in climber.effectors], dtype=np.int32)
         g = GripLimitsState()
         g.model = m._address
@@ -87,10 +93,11 @@ class GripLoad:
         for name in ("holding", "judged", "pull_n", "friction", "normal", "up", "grip_n", "point_n", "contact_n"):
             setattr(g, name, ptr(getattr(self, name)))
         g.excess, g.slip = ptr(self.excess), ptr(self.slip)
+        g.over_s, g.max_overload_s, g.limit_s = ptr(self.over_s), ptr(self.max_overload_s), ptr(self.limit_s)
         self._g = g
         self._ref = ctypes.byref(g)
         lib = library()
-        self._load, self._judge = lib.wc_grip_load, lib.wc_grip_judge
+        self._load, self._judge, self._clock = lib.wc_grip_load, lib.wc_grip_judge, lib.wc_grip_clock
 
     @property
     def state(self) -> GripLimitsState:
@@ -117,3 +124,9 @@ class GripLoad:
     def judge(self, data: mujoco.MjData) -> bool:
         """:meth:`update`, then each rated effector's :attr:`excess` and :attr:`slip`; whether any is over."""
         return bool(self._judge(self._ref, data._address))
+
+    def clock(self, dt_s: float) -> int:
+        """After :meth:`judge`, the over-load clocks over a tick of ``dt_s``: each rated grip over its limit counts
+        on, one within it is set to zero (``wc_grip_clock``). Returns the grips whose clock passed
+        :attr:`limit_s`, a bit each."""
+        return int(self._clock(self._ref, dt_s, 1))

@@ -53,14 +53,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from wallclimb.control.grip_distribution import EffectorLimit
 from wallclimb.control.grip_load import GripLoad
 from wallclimb.model.climber import GRAVITY_MPS2
 
 if TYPE_CHECKING:
     from wallclimb.control.controller import ClimbController
+    from wallclimb.control.grip_windows import GripForceWindows
 
 HAND_BREAK_S = 0.1
 """A hand's sustained over-load breaks its grip after this long."""
@@ -83,14 +82,17 @@ class GripStrength:
         self.load.bind_holding(controller.holding)
         self.load.state.tolerance_n = FOOT_TOLERANCE_BW * self.weight_n
         self._is_hand = [e.name.endswith("hand") for e in climber.effectors]
+        self.load.limit_s[:] = [HAND_BREAK_S if hand else FOOT_BREAK_S for hand in self._is_hand]
         self._last_t = float(controller.data.time)
-        self.over_s = np.zeros(neff)
+        self.over_s = self.load.over_s
         """How long each effector's load has been over its limit without a break (s; 0: within it)."""
-        self.max_overload_s = np.zeros(neff)
+        self.max_overload_s = self.load.max_overload_s
         """Longest stretch each effector's load stayed over its limit (s)."""
         self.grip_breaks = [0] * neff
         self.slips = [0] * neff
         """Times each foot slid and settled again (friction exceeded, still on its hold)."""
+        self.windows: GripForceWindows | None = None
+        """Grip-force windows rated with the judge's load at every tick (a route's), or ``None``."""
 
     def limit_support(self) -> None:
         """Give the effort solve each grip's strength before it takes a new grip layout.
@@ -136,25 +138,21 @@ class GripStrength:
         dt_s = t_s - self._last_t
         self._last_t = t_s
         c = self._c
-        if not c.holding.any():
-            return
-        self.sync_limits()
+        holding = bool(c.holding.any())
         load = self.load
-        load.judge(c.data)
+        if holding:
+            self.sync_limits()
+            load.judge(c.data)
+        if self.windows is not None:  # the step's forces, with the grips it ran with
+            self.windows.tick()
+        if not holding:
+            return
         holds = c.holds
-        for i, hand in enumerate(self._is_hand):
-            if not c.holding[i] or not load.judged[i]:
+        due = load.clock(dt_s)
+        for i in range(len(self._is_hand)):
+            if not due >> i & 1:
                 continue
-            excess, slip = float(load.excess[i]), float(load.slip[i])
-            limit_s = HAND_BREAK_S if hand else FOOT_BREAK_S
-            if excess <= 0.0 and slip <= 0.0:
-                self.over_s[i] = 0.0
-                continue
-            self.over_s[i] += dt_s
-            self.max_overload_s[i] = max(self.max_overload_s[i], self.over_s[i])
-            if self.over_s[i] <= limit_s:
-                continue
-            if excess > 0.0 or not holds.still_on_hold(i):
+            if load.excess[i] > 0.0 or not holds.still_on_hold(i):
                 self.grip_breaks[i] += 1
                 c.break_grip(i, t_s)
             else:  # a foot sliding on its hold: it settles where it is now (stick-slip friction)

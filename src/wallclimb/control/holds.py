@@ -136,9 +136,6 @@ class HoldPolicy:
     ten times as often (docs/effort.md); on a route it halved the grip breaks."""
     support_gains: SupportGains | None = None
     """The grip support this policy climbs with when none is asked for (``None``: the effort solve)."""
-    runs_every_tick = False
-    """Whether the per-tick hooks (:meth:`before_tick`, :meth:`observe_reaching`, :meth:`before_support`) work
-    at every tick, so that the stepping loop hands every tick to Python; otherwise they act only at events."""
     arrives_on_wall_contact = False
     """Whether :meth:`observe_reaching` says a reaching effector has arrived exactly when its geom touches the
     wall's (the stepping loop then watches that contact in C)."""
@@ -183,6 +180,15 @@ class HoldPolicy:
         """Just before the kernel's tick; return whether it brought the COM velocity up to date."""
         return False
 
+    def next_wake_s(self) -> float | None:
+        """When the per-tick hooks (:meth:`before_tick`, :meth:`observe_reaching`, :meth:`before_support`) next
+        act beyond what the stepping loop watches in C (s; ``None``: at any tick, so every tick is Python's)."""
+        return math.inf
+
+    def gate_wake_s(self, i: int) -> float | None:
+        """When limb ``i``'s swing, held back by its ``swing_gate``, may next start (s; ``None``: at any tick)."""
+        return None
+
     def limits(self, i: int) -> tuple[float, float] | None:
         """``(hand pull limit N, friction)`` of what effector ``i`` holds (``None``: not judged)."""
         return None
@@ -226,7 +232,6 @@ class RouteHolds(HoldPolicy):
 
     foot_ledge_rows = True
     support_gains = ROUTE_SUPPORT
-    runs_every_tick = True
 
     def __init__(self, setup: RouteSetup, control_dt_s: float = 2e-3) -> None:
         self.setup = setup
@@ -297,7 +302,13 @@ class RouteHolds(HoldPolicy):
         self.grip_windows = GripForceWindows([e.name for e in climber.effectors], c.weight_n, self.control_dt_s)
         """Each grip's force over 20 ms windows against its bound (hand: its hold's pull; foot: 2 bw)."""
         self._foot_bound_n = FOOT_BOUND_BW * c.weight_n
-        self._window_grips: tuple[np.ndarray, np.ndarray] | None = None
+        if c.strength is not None:  # grip strength's judge rates the windows, tick by tick
+            self.grip_windows.bind(c.strength.load.grip_n, c.holding)
+            c.strength.windows = self.grip_windows
+        a = math.radians(setup.frame.angle_deg)
+        self._tilt: tuple[float, float] | None = None
+        """On a tilted wall, ``(tan a, d0 / cos a)`` of the support's target (:meth:`before_tick`)."""
+        self._tilt_angle_rad = a
 
     def _straight_reach(self, m: mujoco.MjModel) -> np.ndarray:
         d = mujoco.MjData(m)  # qpos0: every joint at zero, the limbs straight
@@ -315,6 +326,8 @@ class RouteHolds(HoldPolicy):
         c = self._c
         mujoco.mj_forward(c.climber.model, c.data)
         self._com_distance_m = float(c.data.subtree_com[c.climber.root_body] @ self.setup.frame.normal)
+        a = self._tilt_angle_rad
+        self._tilt = (math.tan(a), self._com_distance_m / math.cos(a)) if a else None
 
     def before_tick(self, t_s: float) -> None:
         """Aim the reaching limbs and swinging hands, move the support's target with the tilted face.
@@ -323,28 +336,57 @@ class RouteHolds(HoldPolicy):
         :math:`d_0` from the face: at height :math:`z` that is :math:`x^* = -z \\tan a - d_0 / \\cos a`.
         """
         c = self._c
-        if c.strength is not None:
-            # The last judge decoded the grip forces of the step before the one just taken; that step
-            # ran with the grips (and holds) of the previous tick's start.
-            if self._window_grips is not None:
-                self.grip_windows.update(c.strength.load.grip_n, *self._window_grips)
-            bound = np.array(
-                [
-                    (self.hold_pull_n[j] if self._is_hand[i] else self._foot_bound_n) if j >= 0 else np.inf
-                    for i, j in enumerate(self.held.tolist())
-                ]
-            )
-            self._window_grips = (c.holding.copy(), bound)
+        self.sync_window_bounds()
         for i in c.reaching:
             if t_s - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
                 self._aim(i, t_s)
         for i, f in enumerate(c.fsms):
             if f.state is S.SWINGING and self._swing_aimed[i] and t_s - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
                 self._aim_swing(i, t_s)
-        a = math.radians(self.setup.frame.angle_deg)
-        if a:
+        if self._tilt is not None:
             z = float(c.data.subtree_com[c.climber.root_body][2])
-            c.hot.set_wall_distance(z * math.tan(a) + self._com_distance_m / math.cos(a))
+            c.hot.set_wall_distance(z * self._tilt[0] + self._tilt[1])
+
+    def sync_window_bounds(self) -> None:
+        """Each grip's bound in the 20 ms windows, from the holds held now (a hand's hold's pull; a foot's bound)."""
+        bound = self.grip_windows.bound_n
+        for i, j in enumerate(self.held.tolist()):
+            bound[i] = (self.hold_pull_n[j] if self._is_hand[i] else self._foot_bound_n) if j >= 0 else np.inf
+
+    @property
+    def tilt(self) -> tuple[float, float] | None:
+        """``(tan a, d0 / cos a)``: the support's target distance from the face at COM height z is
+        ``z tan a + d0 / cos a`` on a tilted wall; ``None`` on a vertical one."""
+        return self._tilt
+
+    def hold_frictions(self) -> list[float]:
+        """The friction of the hold each effector holds (0: none)."""
+        return [float(self.hold_friction[j]) if j >= 0 else 0.0 for j in self.held]
+
+    def captures(self) -> list[tuple[int, float]]:
+        """``(effector, capture radius m)`` of each reaching effector with a target hold (the loop's watch)."""
+        c = self._c
+        return [(i, float(self.hold_radius_m[self.target[i]])) for i in c.reaching if self.target[i] >= 0]
+
+    def next_wake_s(self) -> float | None:
+        """The next aim of a reaching limb or an aimed swing, a reach's re-plan, a fitted Moving's end.
+
+        ``None`` while an aimed swing has arrived (its state machine ends it at the next tick it looks).
+        """
+        c = self._c
+        wake = math.inf
+        for i in c.reaching:
+            wake = min(wake, self._aimed_s[i] + AIM_EVERY_S - 1e-9)
+            if self.target[i] >= 0:
+                wake = min(wake, self._planned_s[i] + REREACH_S)
+        for i, f in enumerate(c.fsms):
+            if f.state is S.SWINGING and self._swing_aimed[i]:
+                if self.fitted.sensors[i].swing_arrived:
+                    return None
+                wake = min(wake, self._aimed_s[i] + AIM_EVERY_S - 1e-9)
+            elif f.state is S.MOVING:
+                wake = min(wake, self.fitted.sensors[i].moved_at_s)
+        return wake
 
     def before_support(self) -> bool:
         """The holding pattern less the feet that would pull (:mod:`wallclimb.control.route_support`).
@@ -356,8 +398,7 @@ class RouteHolds(HoldPolicy):
             return False
         c = self._c
         frame = self.setup.frame
-        friction = [float(self.hold_friction[j]) if j >= 0 else 0.0 for j in self.held]
-        key = self.one_sided.active(c.data, c.holding_key, frame.normal, frame.up, friction)
+        key = self.one_sided.active(c.data, c.holding_key, frame.normal, frame.up, self.hold_frictions())
         if key != self._split_key:
             c.hot.set_grips(key)
             self._split_key = key
@@ -365,6 +406,17 @@ class RouteHolds(HoldPolicy):
 
     def grips_changed(self, holding: tuple[bool, ...]) -> None:
         self._split_key = holding
+        self.one_sided.grips_changed()
+
+    @property
+    def one_sided_on(self) -> bool:
+        """Whether the split leaves out pulling feet (the least-norm support)."""
+        return self._one_sided_on
+
+    @property
+    def split_key(self) -> tuple[bool, ...] | None:
+        """The holding pattern the split uses now."""
+        return self._split_key
 
     # ----------------------------------------------------------------- the gate
     def _may_swing(self, i: int, t_s: float) -> bool:
@@ -378,6 +430,27 @@ class RouteHolds(HoldPolicy):
             self.support_wait_s[i] += t_s - since
             self._support_wait_since[i] = None
         return self._plan(i, t_s)
+
+    def gate_wake_s(self, i: int) -> float | None:
+        """When limb ``i``'s held-back swing may next pass its gate (s), for the stepping loop; ``None``: at any
+        tick (the others carry the body now, so the planner looks every tick).
+
+        While the others do not hold firmly the gate can open only at an event (a grip formed, a clock of grip
+        strength starting or stopping, which wake Python) or when a limb's new grip becomes firm, after
+        :data:`FIRM_AFTER_S` in Holding.
+        """
+        if self._supported_without(i):
+            return None
+        c = self._c
+        t = float(c.data.time)
+        over_s = c.strength.over_s if c.strength is not None else None
+        wake = math.inf
+        for k, f in enumerate(c.fsms):
+            if k != i and c.holding[k] and f.state.is_holding and (over_s is None or over_s[k] == 0.0):
+                firm_s = f.holding_since_s + FIRM_AFTER_S - 1e-9
+                if firm_s > t:
+                    wake = min(wake, firm_s)
+        return wake
 
     def _supported_without(self, i: int) -> bool:
         """Whether at least :data:`MIN_FIRM_HOLDERS` limbs other than ``i`` hold firmly.
@@ -613,7 +686,7 @@ class RouteHolds(HoldPolicy):
     # ---------------------------------------------------------------- results
     def topped_out(self) -> bool:
         """A hand holds the route's highest hand hold."""
-        top = self.setup.route.top_index
+        top = self._top
         return any(self.held[i] == top for i, hand in enumerate(self._is_hand) if hand)
 
     def stuck_now(self) -> list[str]:

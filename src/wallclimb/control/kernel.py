@@ -2,8 +2,10 @@
 
 The kernel's structs are mirrored here and only here: :class:`Hot` (``wc_hot``, the control tick),
 :class:`EffortState` (``wc_effort``, the effort meter), :class:`RampState` (``wc_ramp``, a limb's ramp of
-PD targets), :class:`GripMeterState` (``wc_grip_meter``, the grip-force meter) and
-:class:`GripLimitsState` (``wc_grip_limits``, grip strength's judge). The C library
+PD targets), :class:`GripMeterState` (``wc_grip_meter``, the grip-force meter),
+:class:`GripLimitsState` (``wc_grip_limits``, grip strength's judge), :class:`GripWindowsState`
+(``wc_grip_windows``, a route's 20 ms grip-force windows) and :class:`OneSidedState` (``wc_one_sided``, a
+route's one-sided feet). The C library
 exports a layout table (``wc_layout``: each struct's size, every field's offset and size, from
 ``offsetof`` and ``sizeof``); :func:`library` checks every mirror against it, field by field, when it
 loads the library, and refuses a mirror that differs (:class:`KernelLayoutError` names the fields).
@@ -258,6 +260,54 @@ class GripLimitsState(ctypes.Structure):
         ("contact_n", _P),
         ("excess", _P),
         ("slip", _P),
+        ("over_s", _P),
+        ("max_overload_s", _P),
+        ("limit_s", _P),
+    ]
+
+
+class GripWindowsState(ctypes.Structure):
+    """The ``wc_grip_windows`` struct: a route's 20 ms grip-force windows (:mod:`wallclimb.control.grip_windows`)."""
+
+    _fields_ = [
+        ("neff", ctypes.c_int),
+        ("window", ctypes.c_int),
+        ("grip_n", _P),
+        ("holding", _P),
+        ("bound_n", _P),
+        ("ring", _P),
+        ("ring_bound", _P),
+        ("held_ticks", _P),
+        ("at", ctypes.c_int),
+        ("peak_n", _P),
+        ("peak_ratio", _P),
+        ("capacity", ctypes.c_int),
+        ("nmeans", ctypes.c_int),
+        ("means", _P),
+        ("mean_effector", _P),
+    ]
+
+
+class OneSidedState(ctypes.Structure):
+    """The ``wc_one_sided`` struct: a route's one-sided feet (:mod:`wallclimb.control.route_support`)."""
+
+    _fields_ = [
+        ("neff", ctypes.c_int),
+        ("is_foot", _P),
+        ("normal", _P),
+        ("up", _P),
+        ("friction", _P),
+        ("tolerance_n", ctypes.c_double),
+        ("npoints", _P),
+        ("points", _P),
+        ("weights", _P),
+        ("point_effector", _P),
+        ("centroid", _P),
+        ("inverse", _P),
+        ("sum_weights", _P),
+        ("pulled", _P),
+        ("dropped_ticks", _P),
+        ("wrench_fresh", ctypes.c_int),
     ]
 
 
@@ -287,6 +337,16 @@ class LoopState(ctypes.Structure):
         ("touch_geom", _P),
         ("wall_geom", ctypes.c_int),
         ("limits", _P),
+        ("windows", _P),
+        ("one_sided", _P),
+        ("holding_key", ctypes.c_int),
+        ("active_key", ctypes.c_int),
+        ("tilted", ctypes.c_int),
+        ("tilt_tan", ctypes.c_double),
+        ("tilt_offset_m", ctypes.c_double),
+        ("ncapture", ctypes.c_int),
+        ("capture_effector", _P),
+        ("capture_radius", _P),
         ("tick_start_s", ctypes.c_double),
         ("record_every", ctypes.c_int),
         ("return_at_record", ctypes.c_int),
@@ -302,6 +362,8 @@ MIRRORS: dict[str, type[ctypes.Structure]] = {
     "wc_control": ControlState,
     "wc_metrics": MetricsState,
     "wc_grip_limits": GripLimitsState,
+    "wc_grip_windows": GripWindowsState,
+    "wc_one_sided": OneSidedState,
     "wc_loop": LoopState,
 }
 """Each C struct's name and its mirror."""
@@ -391,7 +453,15 @@ def _library() -> ctypes.CDLL:
             for fn in (lib.wc_grip_load, lib.wc_grip_judge):
                 fn.argtypes = [ctypes.POINTER(GripLimitsState), ctypes.c_void_p]
             lib.wc_grip_load.restype = None
+            lib.wc_grip_clock.argtypes = [ctypes.POINTER(GripLimitsState), ctypes.c_double, ctypes.c_int]
+            lib.wc_grip_clock.restype = ctypes.c_int
             lib.wc_grip_judge.restype = ctypes.c_int
+            lib.wc_grip_windows_update.argtypes = [ctypes.POINTER(GripWindowsState)]
+            lib.wc_grip_windows_update.restype = None
+            lib.wc_one_sided_key.argtypes = [ctypes.POINTER(OneSidedState), ctypes.c_void_p, ctypes.c_int]
+            lib.wc_one_sided_key.restype = ctypes.c_int
+            lib.wc_one_sided_commit.argtypes = [ctypes.POINTER(OneSidedState)]
+            lib.wc_one_sided_commit.restype = None
             lib.wc_run.argtypes = [ctypes.POINTER(LoopState), ctypes.c_long]
             lib.wc_run.restype = ctypes.c_int
             lib.wc_mujoco_version.restype = ctypes.c_int

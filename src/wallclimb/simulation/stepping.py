@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.control.kernel import MAX_EFFECTORS, LoopState, library, mujoco_function, ptr
+from wallclimb.control.route_support import key_bits
 
 if TYPE_CHECKING:
     from wallclimb.simulation.simulator import ClimbSimulation
@@ -83,6 +84,13 @@ class SteppingLoop:
         L.wall_geom = sim.climber.wall_geom
         strength = sim.controller.strength
         L.limits = strength.load.address if strength is not None else None
+        route = sim.route_holds
+        self._windows = route.grip_windows if route is not None else None
+        L.windows = self._windows.address if self._windows is not None else None
+        L.one_sided = route.one_sided.address if route is not None and route.one_sided_on else None
+        self._capture_effector = np.zeros(MAX_EFFECTORS, dtype=np.int32)
+        self._capture_radius = np.zeros(MAX_EFFECTORS)
+        L.capture_effector, L.capture_radius = ptr(self._capture_effector), ptr(self._capture_radius)
         L.record_every = sim.config.ticks_per_record
         L.stop_on_fall = int(sim.config.stop_on_fall)
         L.every_tick = 1
@@ -127,6 +135,24 @@ class SteppingLoop:
         L.nwatch = len(watches)
         self._touch_geom[: len(touch)] = touch
         L.ntouch = len(touch)
+        route = sim.route_holds
+        if route is not None:  # a route's per-tick parts in C: its windows, one-sided feet, tilt and captures
+            route.sync_window_bounds()
+            if route.one_sided_on:
+                frame, key = route.setup.frame, sim.controller.holding_key
+                route.one_sided.set_frame(frame.normal, frame.up, route.hold_frictions())
+                route.one_sided.take_layouts(key)
+                L.holding_key = key_bits(key)
+                L.active_key = key_bits(route.split_key or key)
+            tilt = route.tilt
+            L.tilted = int(tilt is not None)
+            if tilt is not None:
+                L.tilt_tan, L.tilt_offset_m = tilt
+            captures = route.captures()
+            for k, (i, radius) in enumerate(captures):
+                self._capture_effector[k] = i
+                self._capture_radius[k] = radius
+            L.ncapture = len(captures)
 
     @property
     def tick_start_s(self) -> float:
@@ -145,4 +171,6 @@ class SteppingLoop:
         L = self._L
         L.ticks = ticks
         code = int(self._fn(self._ref, max_ticks))
+        if self._windows is not None:
+            self._windows.drain()
         return code, int(L.ticks)
