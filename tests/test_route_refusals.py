@@ -1,6 +1,6 @@
 """Routes that cannot be climbed are refused with one line and exit status 2, before ``--out`` exists:
 holds that cannot be told apart (all at one height, four start holds at one point), a top hold within
-reach of the start, a start hold a limb cannot reach (named)."""
+reach of the start, a start hold a limb cannot reach (named), a start that puts the body into the floor."""
 
 from __future__ import annotations
 
@@ -41,6 +41,13 @@ CASES = [
         ("route 'low': its top hold 'top' (z = 1.85 m) is within reach of the start",),
     ),
     ("top-is-a-start-hold", _route("short", STANCE), ("route 'short': its top hold", "is a start hold")),
+    (
+        "start-in-the-floor",
+        _route("low30", [*STANCE[:2], ("c", -0.16, 0.15), ("d", 0.16, 0.15), ("top", 0.0, 4.0)]).replace(
+            "[[hold]]", "[wall]\nangle_deg = 30.0\n[[hold]]", 1
+        ),
+        ("route 'low30': the start pose puts the ", " cm into the floor (", "start hold ", "higher holds"),
+    ),
 ]
 
 

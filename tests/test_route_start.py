@@ -4,17 +4,21 @@ that avoid it (the keyframe's layout, :func:`wallclimb.model.keyframe.grip_targe
 
 from __future__ import annotations
 
+import dataclasses
+
+import mujoco
 import pytest
 
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.anthropometry import HIP_HEIGHT, BodyDimensions
+from wallclimb.model.builder import build_scene
 from wallclimb.model.keyframe import grip_targets
 from wallclimb.model.mjcf import StartLayout
 from wallclimb.model.skeleton import EFFECTORS
 from wallclimb.routes import load_route
 from wallclimb.routes.geometry import WallFrame
 from wallclimb.simulation.config import SimulationConfig
-from wallclimb.simulation.route_setup import STRETCHED_LEG_FRACTION, start_holds
+from wallclimb.simulation.route_setup import STRETCHED_LEG_FRACTION, route_scene, start_holds
 
 
 def _span_excess(height_m: float, mass_kg: float, route_name: str) -> tuple[list[float], tuple[int, ...]]:
@@ -41,3 +45,39 @@ def test_no_start_leg_is_stretched_where_the_route_allows_it(body: tuple[float, 
     assert len(set(start)) == 4
     # the 1.95 m climber on random:1 and the 1.55 m one on random:2 had a leg 19 % and 25 % stretched
     assert max(excess) <= STRETCHED_LEG_FRACTION
+
+
+@pytest.mark.parametrize(
+    ("route", "height_m", "mass_kg"), [("random:1001", 1.55, 50.0), ("random-hard:1000", 1.95, 100.0)]
+)
+def test_on_a_steep_overhang_the_start_feet_take_holds_that_keep_the_body_out_of_the_floor(
+    route: str, height_m: float, mass_kg: float
+) -> None:
+    """At +30 degrees the lowest foot holds of these routes, nearest the start layout, leave the shoes (and
+    the 1.55 m climber's shins) under the floor, where the foot grips would pull against the floor's contact
+    force. The start moves those feet to other holds: MuJoCo's own contacts at the start keyframe show no
+    geom of the body below the floor, while the layout's nearest feet, given as the route's start, do."""
+    config = SimulationConfig(
+        strategy=load_strategy("crosswise"),
+        body=BodyDimensions(height_m, mass_kg),
+        route=load_route(route),
+        wall_angle_deg=30.0,
+    )
+    assert config.route is not None
+    nearest = start_holds(config, WallFrame(30.0))
+    spec, setup = route_scene(config)
+    assert _under_floor(build_scene(spec).model) == []
+    assert setup.start[:2] == nearest[:2]  # the hands keep their holds
+    assert setup.start[2:] != nearest[2:]
+    given = dataclasses.replace(config.route, start=tuple(config.route.holds[j].id for j in nearest))
+    spec_nearest, _ = route_scene(dataclasses.replace(config, route=given))
+    assert min(_under_floor(build_scene(spec_nearest).model)) < -0.005
+
+
+def _under_floor(model: mujoco.MjModel) -> list[float]:
+    """MuJoCo's contact distance (m) of every geom in contact with the floor at the start keyframe, if below it."""
+    d = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, d, model.key("start").id)
+    mujoco.mj_forward(model, d)
+    floor = model.geom("floor").id
+    return [float(c.dist) for c in d.contact[: d.ncon] if floor in (c.geom1, c.geom2) and c.dist < 0.0]

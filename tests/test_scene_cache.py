@@ -50,11 +50,12 @@ def test_a_route_scene_is_cached_per_route_and_angle_and_runs_bit_identically() 
         s = sim.run(out_dir=None)
         return sim.data.qpos.tobytes(), {k: v for k, v in s.items() if k not in ("wall_time_s", "real_time_factor")}
 
+    # A route run looks its scene up twice (the start's floor check, then the run): the misses are the builds.
     clear_cache()
     first = run("ladder", 10.0)  # built here: the truth of an uncached run
-    assert cache_info() == (0, 1)
-    assert run("ladder", 10.0) == first
     assert cache_info() == (1, 1)
+    assert run("ladder", 10.0) == first
+    assert cache_info() == (3, 1)
     run("ladder", -10.0)  # another angle: another scene
     run("beginner", 10.0)
-    assert cache_info() == (1, 3)
+    assert cache_info()[1] == 3

@@ -31,7 +31,12 @@ def handle(args: argparse.Namespace) -> int:
         from wallclimb.climbing.loader import load_strategy
         from wallclimb.routes import load_route
         from wallclimb.simulation.config import SimulationConfig
-        from wallclimb.simulation.route_setup import refuse_top_in_reach, route_scene, start_refusal
+        from wallclimb.simulation.route_setup import (
+            refuse_start_in_floor,
+            refuse_top_in_reach,
+            route_scene,
+            start_refusal,
+        )
 
         config = SimulationConfig(
             strategy=load_strategy("crosswise"),
@@ -45,6 +50,7 @@ def handle(args: argparse.Namespace) -> int:
         except RuntimeError as exc:
             raise start_refusal(setup, exc) from None
         refuse_top_in_reach(setup, probe.model, probe.start_qpos)
+        refuse_start_in_floor(setup, probe.model, probe.start_qpos)
     gains = reference_scaled_gains(build_scene(spec).model, *size_scaled_reference_gains(spec.body))
     scene = build_scene(spec, gains=gains)
     out = prepare_output_dir(args.out, force=args.force)

@@ -23,6 +23,7 @@ from wallclimb.model.skeleton import EFFECTORS, HINGES, limb_chain
 from wallclimb.routes.geometry import RouteSetup, WallFrame, hold_points, holds_xml
 from wallclimb.routes.planner import REACH_FRACTION
 from wallclimb.simulation.config import SimulationConfig
+from wallclimb.simulation.scene_cache import prepared_scene
 
 STRETCHED_LEG_FRACTION = 0.18
 """A start foot whose hold lies this fraction of the leg's length farther below its own hand's hold than
@@ -35,7 +36,9 @@ own-side feet, measured on a variant that was not kept, it fell at +15 degrees).
 between measured cases, not a physical constant."""
 
 
-def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, int, int]:
+def start_holds(
+    config: SimulationConfig, frame: WallFrame, excluded: frozenset[int] = frozenset()
+) -> tuple[int, int, int, int]:
     """Index of each effector's start hold.
 
     The hands take the usable holds nearest their layout points. The feet look for theirs moved up by
@@ -44,6 +47,9 @@ def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, i
     foot's hold lower under its own hand's hold than the layout's hand-to-foot span by more than
     :data:`STRETCHED_LEG_FRACTION` of the leg's length (hip height :math:`0.53\\,H`), both feet look
     again with their own side's lift :math:`\\ell_s` (each leg keeps its own side's span).
+
+    ``excluded``: holds a foot may not start on (:func:`route_scene`: the start pose put the body into the
+    floor from them).
     """
     route = config.route
     assert route is not None
@@ -57,7 +63,8 @@ def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, i
     def nearest(e: str, lift_m: float) -> int:
         want = np.array([layout[e][1], layout[e][2] + lift_m])
         order = np.argsort(np.hypot(*(yz - want).T))
-        pick = next((int(j) for j in order if int(j) not in taken and route.holds[j].usable_by(e)), None)
+        banned = taken | excluded if e.endswith("foot") else taken
+        pick = next((int(j) for j in order if int(j) not in banned and route.holds[j].usable_by(e)), None)
         if pick is None:
             raise RouteError(f"route {route.name!r}: no free hold for {e}'s start")
         return pick
@@ -91,11 +98,73 @@ def start_holds(config: SimulationConfig, frame: WallFrame) -> tuple[int, int, i
 
 
 def route_scene(config: SimulationConfig) -> tuple[SceneSpec, RouteSetup]:
-    """The scene spec (holds, start grips) and the route setup of a route-mode config."""
+    """The scene spec (holds, start grips) and the route setup of a route-mode config.
+
+    Without the route's own ``start``, a start whose solved pose puts a part of the body into the floor
+    (MuJoCo's contact distance below zero at the start keyframe, :func:`floor_contacts`: on a steep
+    overhang the lowest holds leave the shoes and shins under the floor, where the grips would fight
+    the floor's contact) starts that side's foot on another hold, up to :data:`START_TRIES` times.
+    """
     route = config.route
     assert route is not None
     frame = WallFrame(config.effective_wall_angle_deg)
-    start = start_holds(config, frame)
+    excluded: set[int] = set()
+    for _ in range(START_TRIES):
+        spec, setup = _route_scene(config, frame, frozenset(excluded))
+        if route.start is not None:
+            break
+        try:
+            scene = prepared_scene(spec).scene
+        except RuntimeError:
+            break  # the caller refuses the start (start_refusal)
+        sunk = floor_contacts(scene.model, scene.start_qpos)
+        if not sunk:
+            break
+        sides = {side for side in ("right", "left") if any(g.startswith(side) for g, _ in sunk)} or {"right", "left"}
+        excluded |= {setup.start[2 if side == "right" else 3] for side in sides}
+    return spec, setup
+
+
+START_TRIES = 6
+"""Starts :func:`route_scene` tries, moving a foot off a hold that puts the body into the floor each time."""
+
+
+def floor_contacts(model: mujoco.MjModel, start_qpos: np.ndarray) -> list[tuple[str, float]]:
+    """The body's geoms under the floor in the start pose: ``(geom name, depth m)``, from MuJoCo's contacts."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = start_qpos
+    mujoco.mj_forward(model, data)
+    floor = model.geom("floor").id
+    out = []
+    for c in data.contact[: data.ncon]:
+        if floor in (c.geom1, c.geom2) and c.dist < 0.0:
+            other = c.geom2 if c.geom1 == floor else c.geom1
+            out.append((model.geom(other).name, -float(c.dist)))
+    return out
+
+
+def refuse_start_in_floor(setup: RouteSetup, model: mujoco.MjModel, start_qpos: np.ndarray) -> None:
+    """Refuse a start pose that puts the body into the floor (the route's own ``start``, or no other foot hold).
+
+    Raises:
+        RouteError: naming the deepest geom, its depth and the foot's start hold.
+    """
+    sunk = floor_contacts(model, start_qpos)
+    if not sunk:
+        return
+    geom, depth = max(sunk, key=lambda g: g[1])
+    side = "left" if geom.startswith("left") else "right"
+    hold = setup.route.holds[setup.start[2 if side == "right" else 3]]
+    raise RouteError(
+        f"route {setup.route.name!r}: the start pose puts the {geom} {depth * 100:.1f} cm into the floor "
+        f"({side}_foot on start hold {hold.id!r}, z = {hold.z_m:g} m); start the feet on higher holds (route key start)"
+    )
+
+
+def _route_scene(config: SimulationConfig, frame: WallFrame, excluded: frozenset[int]) -> tuple[SceneSpec, RouteSetup]:
+    route = config.route
+    assert route is not None
+    start = start_holds(config, frame, excluded)
     points = hold_points(route, frame)
     grips = {
         e: (float(points[j][0]), float(points[j][1]), float(points[j][2]))

@@ -81,7 +81,12 @@ class ClimbSimulation:
         if config.route is None:
             spec = SceneSpec(body=config.body, wall=config.wall, timestep_s=config.timestep_s)
         else:
-            from wallclimb.simulation.route_setup import refuse_top_in_reach, route_scene, start_refusal
+            from wallclimb.simulation.route_setup import (
+                refuse_start_in_floor,
+                refuse_top_in_reach,
+                route_scene,
+                start_refusal,
+            )
 
             spec, setup = route_scene(config)
         if scene is not None and scene.spec != spec:
@@ -104,6 +109,7 @@ class ClimbSimulation:
                 raise start_refusal(setup, exc) from None
             if config.route is not None:
                 refuse_top_in_reach(setup, prepared.scene.model, prepared.scene.start_qpos)
+                refuse_start_in_floor(setup, prepared.scene.model, prepared.scene.start_qpos)
             self.scene = prepared.scene
             self.model = prepared.model_copy()
             self.gains = prepared.gains
