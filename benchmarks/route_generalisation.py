@@ -13,9 +13,10 @@ seeds 1-3). Each climb is ``wallclimb run --route R --wall-angle-deg A --strateg
 
 For every climb it reports: topped out, fell, time to top, each effector's peak grip force (body
 weights; the 99th percentile where ``summary.json`` reports it) and the farthest grip-to-hold
-distance: at every recorded sample (100 Hz) where an effector holds a hold, the signed distance
+distance: at every recorded sample (100 Hz) where an effector holds a hold and its grip has closed
+onto it (:mod:`wallclimb.control.grip_closing`: from 0.15 s after the grip formed), the signed distance
 between the effector's collision geom and the hold's geom, from MuJoCo's ``mj_geomDistance`` on the
-scene rebuilt from ``trajectory.npz`` (an independent check of where the grip formed and stayed).
+scene rebuilt from ``trajectory.npz`` (an independent check of where the grip stayed).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import mujoco
 import numpy as np
 from route_matrix import route_config
 
+from wallclimb.control.grip_closing import GRIP_CLOSE_S
 from wallclimb.model.climber import ClimberModel
 from wallclimb.outputs.trajectory import load_trajectory, rebuild_model
 from wallclimb.simulation.simulator import ClimbSimulation
@@ -45,7 +47,8 @@ DISTANCE_MAX_M = 1.0
 
 
 def grip_distances_m(traj_path: Path) -> dict[str, float]:
-    """Per effector, the largest signed distance from its collision geom to the hold it holds, over the samples."""
+    """Per effector, the largest signed distance from its collision geom to the hold it holds, over the samples
+    once its grip has closed (from :data:`~wallclimb.control.grip_closing.GRIP_CLOSE_S` after it formed)."""
     traj = load_trajectory(traj_path)
     model = rebuild_model(traj)
     data = mujoco.MjData(model)
@@ -60,12 +63,18 @@ def grip_distances_m(traj_path: Path) -> dict[str, float]:
             if j >= 0:
                 hold_geoms[int(j)] = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"hold_{int(j)}")
     worst = dict.fromkeys(out, -np.inf)
-    for row in np.flatnonzero((held >= 0).any(axis=1)):
+    formed_s = np.full(held.shape[1], -np.inf)  # when each effector's current grip formed (the start's: never)
+    time_s = traj.time_s
+    for row in range(len(held)):
+        if row:
+            formed_s[held[row] != held[row - 1]] = time_s[row]
+        if not (held[row] >= 0).any():
+            continue
         data.qpos[:] = traj.qpos[row]
         mujoco.mj_kinematics(model, data)
         for k, e in enumerate(climber.effectors):
             j = int(held[row, k])
-            if j >= 0:
+            if j >= 0 and time_s[row] - formed_s[k] > GRIP_CLOSE_S + 1e-9:
                 d = mujoco.mj_geomDistance(model, data, e.geom, hold_geoms[j], DISTANCE_MAX_M, None)
                 worst[e.name] = max(worst[e.name], float(d))
     return {n: (v if np.isfinite(v) else float("nan")) for n, v in worst.items()}
@@ -117,7 +126,8 @@ def main(argv: list[str] | None = None) -> int:
         f"--seeds {args.seeds} --hard-seeds {args.hard_seeds} --angles={args.angles} > "
         "docs/route-generalisation.md`. Seeds are fixed in advance and never tuned on. Grip distance: the "
         "farthest signed distance (cm) between a holding effector's collision geom and its hold's geom over "
-        "the 100 Hz samples (`mj_geomDistance`).\n"
+        f"the 100 Hz samples once the grip has closed onto its hold ({GRIP_CLOSE_S:g} s after it formed; "
+        "`mj_geomDistance`).\n"
     )
     print("## By generator and wall angle\n")
     print("| generator | wall (deg) | climbs | topped out | fell | refused | median time to top (s) |")

@@ -56,19 +56,22 @@ def test_a_swinging_hand_leaves_the_face_before_it_travels_along_it() -> None:
     n = rc.setup.frame.normal
     hands = [i for i, e in enumerate(sim.climber.effectors) if e.name.endswith("hand")]
     last_held = {i: int(rc.held[i]) for i in hands}
-    start: tuple[int, np.ndarray] | None = None  # (hand, its site when its swing to another hold started at the face)
+    start: tuple[int, np.ndarray] | None = None  # (hand, its site when its swing to another hold started near the face)
+    swinging = dict.fromkeys(hands, False)
     out = 0.0
     while sim.advance(None) and sim.data.time < 8.0:
         if start is None:
             for i in hands:
                 e = sim.climber.effectors[i]
                 target = rc.target_touch.targets.get(e.name)
-                if sim.controller.fsms[i].state.name == "SWINGING" and int(rc.target[i]) not in (-1, last_held[i]):
+                now = sim.controller.fsms[i].state.name == "SWINGING"
+                if now and not swinging[i] and int(rc.target[i]) not in (-1, last_held[i]):  # the swing's first tick
                     assert target is not None
                     site = sim.data.site_xpos[e.site].copy()
-                    if float((site - target) @ n) < 0.5 * SWING_CLEAR_M:  # it lets go at the face
+                    if float((site - target) @ n) < SWING_CLEAR_M:  # it lets go short of clear of the face
                         start = i, site
                         break
+                swinging[i] = now
                 if rc.held[i] >= 0:
                     last_held[i] = int(rc.held[i])
             continue

@@ -807,10 +807,25 @@ typedef struct {
   const double* release_t1;  /* s: when the grip lets go */
   const double* release_f0;  /* N: the force asked of it when the ramp began */
   const double* release_cap; /* N: its human cap */
+  int nclose;                /* grips closing onto their holds (control/grip_closing.py), one entry a grip site: */
+  const int* close_site;     /*   its world site (the anchor of the grip's connect) */
+  const double* close_from;  /*   3 per entry: where the grip formed (world, m) */
+  const double* close_to;    /*   3 per entry: where the effector touches its hold (world, m) */
+  const double* close_t0;    /*   s */
+  const double* close_t1;    /*   s */
 } wc_control;
 
 void wc_control_tick(wc_control* c, int com_velocity_fresh) {
   double t = c->data->time;
+  for (int k = 0; k < c->nclose; k++) { /* a closing grip's anchor: from -> to along the minimum-jerk profile */
+    double span = c->close_t1[k] - c->close_t0[k];
+    double tau = (t - c->close_t0[k]) / (span > 1e-9 ? span : 1e-9);
+    tau = tau < 0.0 ? 0.0 : (tau < 1.0 ? tau : 1.0);
+    double s = minimum_jerk(tau);
+    mjtNum* anchor = ((mjModel*)c->model)->site_pos + 3 * c->close_site[k];
+    const double *a = c->close_from + 3 * k, *b = c->close_to + 3 * k;
+    for (int x = 0; x < 3; x++) anchor[x] = a[x] + s * (b[x] - a[x]);
+  }
   for (int i = 0; i < WC_MAX_EFFECTORS; i++)
     if (c->ramp[i] && wc_ramp_at(c->ramp[i], t)) c->ramp[i] = NULL;
   for (int k = 0; k < c->nrelease; k++) {
@@ -1440,6 +1455,12 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_control, release_t1),
   WC_FIELD(wc_control, release_f0),
   WC_FIELD(wc_control, release_cap),
+  WC_FIELD(wc_control, nclose),
+  WC_FIELD(wc_control, close_site),
+  WC_FIELD(wc_control, close_from),
+  WC_FIELD(wc_control, close_to),
+  WC_FIELD(wc_control, close_t0),
+  WC_FIELD(wc_control, close_t1),
   WC_STRUCT(wc_metrics),
   WC_FIELD(wc_metrics, nu),
   WC_FIELD(wc_metrics, com),

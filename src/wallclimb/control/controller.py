@@ -346,6 +346,26 @@ class ClimbController:
         bj = self.climber.ball_joints
         return d.actuator_length[acts].copy(), [d.qpos[bj[k].qposadr : bj[k].qposadr + 4].copy() for k in balls]
 
+    def ramp_limb_to(
+        self, i: int, hinges: list[tuple[int, float]], balls: list[tuple[int, np.ndarray]], length_s: float
+    ) -> None:
+        """Ramp limb ``i``'s PD targets from its pose now to the pose that changes ``hinges`` ((actuator, angle
+        rad) of each) and ``balls`` ((ball index, quaternion) of each), over ``length_s`` (minimum jerk)."""
+        e = self.climber.effectors[i]
+        start = self._start_pose(e)
+        acts, _, ball_ids, _ = self._pose_targets[i]["hold"]
+        angles = start[0].copy()
+        slot = {int(a): k for k, a in enumerate(acts)}
+        for act, angle in hinges:
+            if act in slot:
+                angles[slot[act]] = angle
+        quats = [q.copy() for q in start[1]]
+        where = {int(b): k for k, b in enumerate(ball_ids)}
+        for b, q in balls:
+            if b in where:
+                quats[where[b]] = np.asarray(q, dtype=float)
+        self._start_move_ramp(i, start, length_s, MINIMUM_JERK, (acts, angles, list(ball_ids), quats))
+
     def _start_move_ramp(
         self,
         i: int,

@@ -53,6 +53,7 @@ import mujoco
 import numpy as np
 
 from wallclimb.climbing.states import EndEffectorState
+from wallclimb.control.grip_closing import GRIP_CLOSE_S, GripClosing
 from wallclimb.control.grip_windows import FOOT_BOUND_BW, GripForceWindows
 from wallclimb.control.move_ramp import LINEAR
 from wallclimb.control.pd import PoseTarget
@@ -298,6 +299,11 @@ class RouteHolds(HoldPolicy):
         )
         self._split_key: tuple[bool, ...] | None = None
         self._one_sided_on = c.support.gains.distribution == "least-norm"
+        self.closing = GripClosing(climber, c.hot)
+        """The grips closing onto their holds (:mod:`wallclimb.control.grip_closing`)."""
+        self._hold_geom = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"hold_{j}") for j in range(len(route.holds))]
+        self._forming = [-1] * neff
+        """The hold whose grip each effector is forming in this state change (-1: none)."""
         self._com_distance_m = 0.0
         self.grip_windows = GripForceWindows([e.name for e in climber.effectors], c.weight_n, self.control_dt_s)
         """Each grip's force over 20 ms windows against its bound (hand: its hold's pull; foot: 2 bw)."""
@@ -337,6 +343,9 @@ class RouteHolds(HoldPolicy):
         """
         c = self._c
         self.sync_window_bounds()
+        for i in self.closing.closed(t_s):  # closed onto its hold: the limb holds the pose it has there
+            if c.fsms[i].state is S.FIXED:
+                c.pd.capture(c.climber.effectors[i].chain)
         for i in c.reaching:
             if t_s - self._aimed_s[i] >= AIM_EVERY_S - 1e-9:
                 self._aim(i, t_s)
@@ -386,7 +395,7 @@ class RouteHolds(HoldPolicy):
                 wake = min(wake, self._aimed_s[i] + AIM_EVERY_S - 1e-9)
             elif f.state is S.MOVING:
                 wake = min(wake, self.fitted.sensors[i].moved_at_s)
-        return wake
+        return min(wake, self.closing.next_end_s())
 
     def before_support(self) -> bool:
         """The holding pattern less the feet that would pull (:mod:`wallclimb.control.route_support`).
@@ -572,6 +581,7 @@ class RouteHolds(HoldPolicy):
                 ratio = float(np.sqrt(gap @ gap)) / float(self.hold_radius_m[j])
                 self.max_capture_ratio = max(self.max_capture_ratio, ratio)
             self.held[i] = j
+            self._forming[i] = j
             self._tried[i].clear()
             self.target[i] = -1
             self.target_touch.set_target(e, None)
@@ -579,16 +589,35 @@ class RouteHolds(HoldPolicy):
                 self.holds_used.add(j)
         elif state == S.SWINGING:
             self.held[i] = -1
+            self.closing.cancel(i)
         elif state == S.REACHED:  # the swing is over and the body has moved: the best hold from here
             self._plan(i, float(c.data.time))
 
     def after_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
-        """A reach aims at its hold; an aimed swing (a hand) aims in front of it."""
+        """A new grip closes onto its hold; a reach aims at its hold; an aimed swing (a hand) aims in front of it."""
+        j = self._forming[i]
+        if j >= 0:
+            self._forming[i] = -1
+            self._close(i, e, j)
         if state.is_reaching:
             self._aim(i, float(self._c.data.time))
         elif state == S.SWINGING and self._swing_aimed[i]:
             self.fitted.sensors[i].swing_arrived = False
             self._aim_swing(i, float(self._c.data.time))
+
+    def _close(self, i: int, e: EffectorIndex, j: int) -> None:
+        """Hand ``i``'s grip closes onto hold ``j`` (:mod:`wallclimb.control.grip_closing`), its arm placing it there.
+
+        A foot's grip does not close: a foothold is a ledge that only pushes, and an anchor drawing the foot in
+        pulls it off; it holds where it forms.
+        """
+        if not self._is_hand[i]:
+            return
+        c = self._c
+        shift = self.closing.close(i, e, c.data, self._hold_geom[j], float(c.data.time))
+        if shift is not None and c.fsms[i].state is S.FIXED:
+            hinges, balls, _ = self.reach_pose.solve(c.data, i, c.data.site_xpos[e.site] + shift)
+            c.ramp_limb_to(i, hinges, balls, GRIP_CLOSE_S)
 
     def moving_target(self, i: int, e: EffectorIndex, strategy_pose: PoseTarget) -> PoseTarget:
         """A leg's Moving (an arm's too on a slab): the pose fitted to the grips (``control/route_posture.py``)."""
@@ -678,6 +707,7 @@ class RouteHolds(HoldPolicy):
         """Re-reach for the nearest usable hold other than the one that broke (if any is in reach)."""
         broken = int(self.held[i])
         self.held[i] = -1
+        self.closing.cancel(i)
         self._broke_s[i] = t_s
         if not self._plan(i, t_s, nearest=True, avoid=broken):
             self.target[i] = -1

@@ -38,6 +38,9 @@ if TYPE_CHECKING:
     from wallclimb.control.move_ramp import HotRamp
 from wallclimb.model.climber import GRAVITY_MPS2, ClimberModel
 
+ClosingEntry = tuple[int, np.ndarray, np.ndarray, float, float]
+"""A grip site closing onto its hold: ``(world site, from m, to m, t0 s, t1 s)``."""
+
 
 class HotPath:
     """Binds the C tick to one controller's model, data, targets and support."""
@@ -202,6 +205,12 @@ class HotPath:
         self._release = np.zeros((4, MAX_EFFECTORS))  # rows: t0, t1, f0, cap
         c.release_effector = ptr(self._release_effector)
         c.release_t0, c.release_t1, c.release_f0, c.release_cap = (ptr(row) for row in self._release)
+        self._close_site = np.zeros(2 * MAX_EFFECTORS, dtype=np.int32)
+        self._close_points = np.zeros((2, 2 * MAX_EFFECTORS, 3))  # from, to
+        self._close_times = np.zeros((2, 2 * MAX_EFFECTORS))  # t0, t1
+        c.close_site = ptr(self._close_site)
+        c.close_from, c.close_to = (ptr(p) for p in self._close_points)
+        c.close_t0, c.close_t1 = (ptr(row) for row in self._close_times)
         self._control = c
         self._control_ref = ctypes.byref(c)
 
@@ -326,6 +335,19 @@ class HotPath:
             self._release_effector[k] = i
             self._release[:, k] = (t0, t1, f0, cap)
         self._control.nrelease = len(releases)
+
+    def set_closings(self, closings: list[ClosingEntry]) -> None:
+        """The grips closing onto their holds (:data:`ClosingEntry` each).
+
+        Every :meth:`control_tick` puts each world site at :math:`p_0 + s(\\tau) (p_1 - p_0)`,
+        :math:`\\tau = \\min(1, \\max(0, (t - t_0) / (t_1 - t_0)))`, :math:`s` the minimum-jerk profile
+        (:mod:`wallclimb.control.grip_closing`).
+        """
+        for k, (site, p0, p1, t0, t1) in enumerate(closings):
+            self._close_site[k] = site
+            self._close_points[0, k], self._close_points[1, k] = p0, p1
+            self._close_times[:, k] = (t0, t1)
+        self._control.nclose = len(closings)
 
     def control_tick(self, com_velocity_fresh: bool = False) -> None:
         """The part of the control tick that runs at every tick: the ramps, the release caps, then :meth:`tick`'s

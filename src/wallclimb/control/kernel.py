@@ -208,6 +208,12 @@ class ControlState(ctypes.Structure):
         ("release_t1", _P),
         ("release_f0", _P),
         ("release_cap", _P),
+        ("nclose", ctypes.c_int),
+        ("close_site", _P),
+        ("close_from", _P),
+        ("close_to", _P),
+        ("close_t0", _P),
+        ("close_t1", _P),
     ]
 
 
