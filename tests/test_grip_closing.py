@@ -57,6 +57,39 @@ def test_a_hand_grip_that_forms_in_front_of_its_hold_closes_onto_it_and_stays_on
         assert len(gaps_at_forming) >= 4 and max(gaps_at_forming) > 0.02, (route, gaps_at_forming)
 
 
+def test_a_closing_grip_never_presses_the_hand_into_the_wall() -> None:
+    # random:2001 at +15 degrees: a hand grips resting 0.5 mm from the face (diagnosed: a closing towards the
+    # hold's centre drove it 1 cm into the wall, its grip and the wall's contact squeezing it with 3.7 body weights).
+    sim = _sim("random:2001", 7.0, 15.0)
+    holds = sim.route_holds
+    assert holds is not None
+    m, d = sim.model, sim.data
+    wall = sim.climber.wall_geom
+    grip_load = sim.controller.strength.load if sim.controller.strength is not None else None
+    assert grip_load is not None
+    weight_n = sim.controller.weight_n
+    held = holds.held.copy()
+    closed = 0
+    formed: dict[int, tuple[float, float]] = {}  # hand -> (when its grip formed, its clearance from the wall then)
+    while d.time < sim.config.duration_s and sim.advance(None, 1):
+        t = float(d.time)
+        for i in HANDS:
+            if holds.held[i] != held[i] and holds.held[i] >= 0:
+                clearance = mujoco.mj_geomDistance(m, d, sim.climber.effectors[i].geom, wall, 1.0, None)
+                formed[i] = (t, clearance)
+            start = formed.get(i)
+            if start is not None and t - start[0] >= GRIP_CLOSE_S:
+                # MuJoCo's distance from the hand's geom to the wall's: no deeper than when the grip formed
+                depth = mujoco.mj_geomDistance(m, d, sim.climber.effectors[i].geom, wall, 1.0, None)
+                assert depth >= min(start[1], 0.0) - 0.002, (i, t, depth, start)
+                # and the grip's constraint force is not a squeeze against the wall's contact
+                assert np.linalg.norm(grip_load.contact_n[i]) < 0.5 * weight_n, (i, t)
+                del formed[i]
+                closed += 1
+        held = holds.held.copy()
+    assert closed >= 3
+
+
 def test_the_kernel_moves_a_closing_grips_anchor_along_the_minimum_jerk_profile() -> None:
     sim = _sim("ladder", 1.0)
     m, d = sim.model, sim.data

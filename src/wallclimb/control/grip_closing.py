@@ -14,10 +14,12 @@ and the arm's PD targets ramp along the same profile to the pose that puts the h
 arm. The grip's site is the centre of the sphere that ends the hand's capsule (the fingers), about
 which the hand turns; :math:`\\Delta` takes that sphere along the line to the hold's centre until it
 touches the hold's geom (MuJoCo's ``mju_rayGeom``), so that the hand stays on the hold however it turns
-about the grip. The constraint's force is the hold's force on the hand, measured and judged against
-the hold's limit like any other. The anchor and the ramp move in the C kernel's control tick
-(``wc_control_tick``); once the grip has closed the arm holds the pose it has on the hold (Python, at
-the closing's end).
+about the grip; its part towards the wall is at most the hand's clearance from the wall's face
+(``mj_geomDistance``), so that the grip never presses the hand into the wall (the grip's constraint
+and the wall's contact would squeeze it between them). The constraint's force is the hold's force on
+the hand, measured and judged against the hold's limit like any other. The anchor and the ramp move in
+the C kernel's control tick (``wc_control_tick``); once the grip has closed the arm holds the pose it
+has on the hold (Python, at the closing's end).
 
 A foot's grip does not close (:class:`~wallclimb.control.holds.RouteHolds`): a foothold is a ledge
 that only pushes, and an anchor drawing the foot in pulls it off the ledge.
@@ -40,9 +42,11 @@ GRIP_CLOSE_S = 0.15
 class GripClosing:
     """The grips closing onto their holds now, as the kernel's closing entries (``HotPath.set_closings``)."""
 
-    def __init__(self, climber: ClimberModel, hot: HotPath) -> None:
+    def __init__(self, climber: ClimberModel, hot: HotPath, wall_normal: np.ndarray) -> None:
         self._climber = climber
         self._hot = hot
+        self._normal = np.asarray(wall_normal, dtype=float)
+        """The wall face's outward normal (world)."""
         self._closing: dict[int, tuple[list[ClosingEntry], float]] = {}
         """Per closing effector: its entries and when it has closed (s)."""
         self.gap_m = np.full(len(climber.effectors), np.nan)
@@ -79,6 +83,11 @@ class GripClosing:
             return None
         towards = data.geom_xpos[hold_geom] - data.site_xpos[e.site]
         shift = gap_m * towards / np.linalg.norm(towards)
+        m, n = self._climber.model, self._normal
+        clearance_m = max(0.0, mujoco.mj_geomDistance(m, data, e.geom, self._climber.wall_geom, 1.0, None))
+        into_wall_m = -float(shift @ n)
+        if into_wall_m > clearance_m:  # not into the wall: as far towards it as the hand is clear of it
+            shift += (into_wall_m - clearance_m) * n
         t1 = t_s + GRIP_CLOSE_S
         site_pos = self._climber.model.site_pos
         entries: list[ClosingEntry] = []

@@ -299,7 +299,7 @@ class RouteHolds(HoldPolicy):
         )
         self._split_key: tuple[bool, ...] | None = None
         self._one_sided_on = c.support.gains.distribution == "least-norm"
-        self.closing = GripClosing(climber, c.hot)
+        self.closing = GripClosing(climber, c.hot, setup.frame.normal)
         """The grips closing onto their holds (:mod:`wallclimb.control.grip_closing`)."""
         self._hold_geom = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"hold_{j}") for j in range(len(route.holds))]
         self._forming = [-1] * neff
