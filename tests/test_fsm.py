@@ -199,3 +199,38 @@ def test_swings_give_ups_and_reach_times_add_up_over_cycles() -> None:
         t += touch_after
     assert fsm.swings == 3 and fsm.give_ups == 2
     assert fsm.longest_reach_s == pytest.approx(0.7)
+
+
+@pytest.mark.parametrize("dt", [0.002, 0.001, 3e-4])
+def test_a_timer_ends_at_the_first_tick_its_condition_holds_with_time_summed_as_mujoco_sums_it(dt: float) -> None:
+    # The stepping loop wakes Python at the first tick where the state machine's own timer condition holds
+    # (EndEffectorStateMachine.timer); the machine itself is the truth: it must change state at that tick and
+    # at no tick before, with the clock summed step by step as mj_step sums data.time (rounding included).
+    for start, timing in ((0.0137, {"move_after": 0.3}), (0.5, {"give_up": 0.7}), (1.1, {"move_limit": 0.45})):
+        fsm, sensor = _machine(**timing), FakeSensor()
+        t = start
+        if "give_up" in timing:
+            _swing(fsm, sensor, t)
+        elif "move_limit" in timing:
+            fsm.request("move")
+            assert fsm.update(t, sensor) == ["moving"]
+        else:  # Fixed's move_after counts from a grip formed at ``start``
+            _swing(fsm, sensor, t)
+            sensor.errors["swing"] = 0.0
+            assert fsm.update(t, sensor) == ["reached"]
+            sensor.touching = True
+            assert fsm.update(t, sensor) == ["holding", "fixed"]
+        timer = fsm.timer()
+        assert timer is not None
+        at_s, since_s, after_s = timer
+        state = fsm.state
+        for _ in range(100_000):
+            t += dt
+            due = t >= at_s and t - since_s >= after_s
+            events = fsm.update(t, sensor)
+            assert bool(events) == due, (timing, t, events)
+            if due:
+                assert fsm.state != state
+                break
+        else:
+            raise AssertionError("the timer never ended")

@@ -154,21 +154,21 @@ class EndEffectorStateMachine:
         p = self.pending
         return ("swing" in p and self.state.is_holding) or ("move" in p and self.state is S.FIXED)
 
-    def next_timer_s(self) -> float:
-        """When the current state's timer ends (``inf``: it has none): Fixed's ``move_after``, Moving's
-        ``move_limit``, Swinging's ``give_up``. Until then, and with no action pending, only the limb's
-        sensor can change its state."""
+    def timer(self) -> tuple[float, float, float] | None:
+        """The current state's timer as the exact condition :meth:`update` tests, ``(at_s, since_s, after_s)``: it
+        ends at the first tick ``t`` with ``t >= at_s`` and ``t - since_s >= after_s`` (``None``: it has none).
+        Fixed's ``move_after``, Moving's ``move_limit``, Swinging's ``give_up``. Until then, and with no action
+        pending, only the limb's sensor can change its state."""
         state, timing = self.state, self.timing
         if state is S.FIXED:
-            if self._moved or timing.move_after is None:
-                return math.inf
-            auto = math.inf if self._auto_move_s is None else self._auto_move_s
-            return min(auto, self.holding_since_s + timing.move_after)
+            if self._moved or timing.move_after is None or self._auto_move_s is None:
+                return None
+            return self._auto_move_s, self.holding_since_s, timing.move_after
         if state is S.MOVING:
-            return self.entered_s + timing.move_limit
+            return -math.inf, self.entered_s, timing.move_limit
         if state is S.SWINGING:
-            return self.entered_s + timing.give_up
-        return math.inf
+            return -math.inf, self.entered_s, timing.give_up
+        return None
 
     def let_go(self, t_s: float) -> list[str]:
         """The grip broke (route mode): Holding -> Gave-Up, which reaches again; return the events."""

@@ -1211,6 +1211,10 @@ typedef struct {
   int record_every;         /* ticks between two samples (wc_metrics_sample after every such tick) */
   int return_at_record;     /* return WC_RECORD after each sample (a trajectory row to write, a top check due) */
   int stop_on_fall;
+  int ntimer;               /* the state machines' timers, as their own condition (climbing/fsm.py timer): */
+  const double* timer_at;   /*   wake at the first tick with time >= at */
+  const double* timer_since; /*  and time - since >= after */
+  const double* timer_after;
 } wc_loop;
 
 static double seconds_since(const struct timespec* t0) {
@@ -1222,6 +1226,8 @@ static double seconds_since(const struct timespec* t0) {
 static int must_wake(wc_loop* L) {
   const mjData* d = L->data;
   if (L->every_tick || d->time >= L->wake_s) return 1;
+  for (int k = 0; k < L->ntimer; k++)
+    if (d->time >= L->timer_at[k] && d->time - L->timer_since[k] >= L->timer_after[k]) return 1;
   wc_hot* h = L->control->hot;
   for (int k = 0; k < L->nwatch; k++) {
     pose_metric(h, L->watch_metric[k]);
@@ -1573,6 +1579,10 @@ static const wc_field WC_LAYOUT[] = {
   WC_FIELD(wc_loop, record_every),
   WC_FIELD(wc_loop, return_at_record),
   WC_FIELD(wc_loop, stop_on_fall),
+  WC_FIELD(wc_loop, ntimer),
+  WC_FIELD(wc_loop, timer_at),
+  WC_FIELD(wc_loop, timer_since),
+  WC_FIELD(wc_loop, timer_after),
 };
 
 /* The MuJoCo version whose headers this file was built with (mjModel / mjData layouts differ between versions). */

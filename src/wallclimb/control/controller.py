@@ -451,15 +451,19 @@ class ClimbController:
             for i in [i for i in self._move_ramps if self.hot.ramp_arrived(i)]:
                 del self._move_ramps[i]
 
-    def next_event(self) -> tuple[float, list[tuple[int, float]], list[int]] | None:
+    def next_event(
+        self,
+    ) -> tuple[float, list[tuple[int, float]], list[int], list[tuple[float, float, float]]] | None:
         """What can make the next tick differ from a plain one, for the stepping loop; ``None``: any tick can.
 
         A plain tick is one in which no state machine, rule, release ramp or hold policy has anything to do
         but the part of the tick that runs at every tick (:meth:`~wallclimb.control.hotpath.HotPath.control_tick`).
         Until one of these holds, every tick is plain: the time returned (s; a little before the earliest
-        timer of a state machine, rule or release ramp, so that float rounding can only wake it early), a
-        pose metric ``(index into the kernel's metrics, threshold)`` below its threshold, and a geom of a
-        reaching effector touching the wall. Call it after :meth:`tick`.
+        timer of a rule, release ramp or hold policy, so that float rounding can only wake it early), a
+        pose metric ``(index into the kernel's metrics, threshold)`` below its threshold, a geom of a
+        reaching effector touching the wall, and a state machine's timer ``(at_s, since_s, after_s)``
+        (:meth:`~wallclimb.climbing.fsm.EndEffectorStateMachine.timer`: the loop tests the state machine's
+        own condition, so it wakes at the tick the timer ends, not one before). Call it after :meth:`tick`.
         """
         hold_wake = self.holds.next_wake_s()
         if hold_wake is None:
@@ -470,6 +474,7 @@ class ClimbController:
         wake = min(hold_wake, self.manager.next_due_s(), self.shaping.next_release_s(t, self.manager, self.holding))
         watches: list[tuple[int, float]] = []
         touch: list[int] = []
+        timers: list[tuple[float, float, float]] = []
         for i, fsm in enumerate(self.fsms):
             state = fsm.state
             if fsm.pending:
@@ -480,12 +485,14 @@ class ClimbController:
                     wake = min(wake, gate_s)
                 elif fsm.actionable:
                     return None
-            wake = min(wake, fsm.next_timer_s())
+            timer = fsm.timer()
+            if timer is not None:
+                timers.append(timer)
             if state is S.SWINGING or state is S.MOVING:
                 watches.append((2 * i + (0 if state is S.SWINGING else 1), fsm.timing.reach_tolerance))
             elif state.is_reaching and self.holds.arrives_on_wall_contact:
                 touch.append(self.climber.effectors[i].geom)
-        return wake - WAKE_EARLY_S, watches, touch
+        return wake - WAKE_EARLY_S, watches, touch, timers
 
 
 _EFFECTOR_INDEX = {"right_hand": 0, "left_hand": 1, "right_foot": 2, "left_foot": 3}

@@ -357,6 +357,10 @@ class LoopState(ctypes.Structure):
         ("record_every", ctypes.c_int),
         ("return_at_record", ctypes.c_int),
         ("stop_on_fall", ctypes.c_int),
+        ("ntimer", ctypes.c_int),
+        ("timer_at", _P),
+        ("timer_since", _P),
+        ("timer_after", _P),
     ]
 
 

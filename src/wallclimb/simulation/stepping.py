@@ -91,6 +91,8 @@ class SteppingLoop:
         self._capture_effector = np.zeros(MAX_EFFECTORS, dtype=np.int32)
         self._capture_radius = np.zeros(MAX_EFFECTORS)
         L.capture_effector, L.capture_radius = ptr(self._capture_effector), ptr(self._capture_radius)
+        self._timers = np.zeros((3, MAX_EFFECTORS))  # rows: at, since, after
+        L.timer_at, L.timer_since, L.timer_after = (ptr(row) for row in self._timers)
         L.record_every = sim.config.ticks_per_record
         L.stop_on_fall = int(sim.config.stop_on_fall)
         L.every_tick = 1
@@ -126,9 +128,12 @@ class SteppingLoop:
         if event is None:
             L.every_tick = 1
             return
-        wake_s, watches, touch = event
+        wake_s, watches, touch, timers = event
         L.every_tick = 0
         L.wake_s = wake_s
+        for k, timer in enumerate(timers):
+            self._timers[:, k] = timer
+        L.ntimer = len(timers)
         for k, (index, below) in enumerate(watches):
             self._watch_metric[k] = index
             self._watch_below[k] = below
