@@ -97,6 +97,10 @@ def start_holds(
     return hands[0], hands[1], pair[0], pair[1]
 
 
+START_TRIES = 6
+"""Starts :func:`route_scene` tries, moving a foot off a hold that puts the body into the floor each time."""
+
+
 def route_scene(config: SimulationConfig) -> tuple[SceneSpec, RouteSetup]:
     """The scene spec (holds, start grips) and the route setup of a route-mode config.
 
@@ -123,10 +127,6 @@ def route_scene(config: SimulationConfig) -> tuple[SceneSpec, RouteSetup]:
         sides = {side for side in ("right", "left") if any(g.startswith(side) for g, _ in sunk)} or {"right", "left"}
         excluded |= {setup.start[2 if side == "right" else 3] for side in sides}
     return spec, setup
-
-
-START_TRIES = 6
-"""Starts :func:`route_scene` tries, moving a foot off a hold that puts the body into the floor each time."""
 
 
 def floor_contacts(model: mujoco.MjModel, start_qpos: np.ndarray) -> list[tuple[str, float]]:
