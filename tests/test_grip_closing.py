@@ -60,7 +60,7 @@ def test_a_hand_grip_that_forms_in_front_of_its_hold_closes_onto_it_and_stays_on
 def test_a_closing_grip_never_presses_the_hand_into_the_wall() -> None:
     # random:2001 at +15 degrees: a hand grips resting 0.5 mm from the face (diagnosed: a closing towards the
     # hold's centre drove it 1 cm into the wall, its grip and the wall's contact squeezing it with 3.7 body weights).
-    sim = _sim("random:2001", 7.0, 15.0)
+    sim = _sim("random:2001", 9.5, 15.0)  # the hand resting on the face grips at 6.0 s
     holds = sim.route_holds
     assert holds is not None
     m, d = sim.model, sim.data

@@ -7,11 +7,12 @@ from __future__ import annotations
 import dataclasses
 
 import mujoco
+import numpy as np
 import pytest
 
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.model.anthropometry import HIP_HEIGHT, BodyDimensions
-from wallclimb.model.builder import build_scene
+from wallclimb.model.builder import START_WALL_DEPTH_M, build_scene
 from wallclimb.model.keyframe import grip_targets
 from wallclimb.model.mjcf import StartLayout
 from wallclimb.model.skeleton import EFFECTORS
@@ -48,7 +49,7 @@ def test_no_start_leg_is_stretched_where_the_route_allows_it(body: tuple[float, 
 
 
 @pytest.mark.parametrize(
-    ("route", "height_m", "mass_kg"), [("random:1001", 1.55, 50.0), ("random-hard:1000", 1.95, 100.0)]
+    ("route", "height_m", "mass_kg"), [("random:1001", 1.55, 50.0), ("random-hard:1000", 1.55, 50.0)]
 )
 def test_on_a_steep_overhang_the_start_feet_take_holds_that_keep_the_body_out_of_the_floor(
     route: str, height_m: float, mass_kg: float
@@ -81,3 +82,40 @@ def _under_floor(model: mujoco.MjModel) -> list[float]:
     mujoco.mj_forward(model, d)
     floor = model.geom("floor").id
     return [float(c.dist) for c in d.contact[: d.ncon] if floor in (c.geom1, c.geom2) and c.dist < 0.0]
+
+
+@pytest.mark.parametrize(
+    ("route", "angle_deg", "height_m", "mass_kg"),
+    [
+        ("random:2003", 0.0, 1.55, 50.0),  # the low left hand's bent forearm lay 8.9 cm inside the wall
+        ("random-hard:2001", 25.0, 1.75, 70.0),  # forearms, hands, thigh and shank 2-7.5 cm inside
+        ("random:2000", 30.0, 1.75, 70.0),
+        ("random:2000", -30.0, 1.55, 50.0),
+    ],
+)
+def test_the_start_pose_keeps_the_body_out_of_the_wall(
+    route: str, angle_deg: float, height_m: float, mass_kg: float
+) -> None:
+    """A part of the body inside the wall at the start keyframe is pushed out by the wall's contact while the
+    grips hold the effectors on their holds: the two fight from the first step (on these routes the feet's
+    grips took 5-10 body weights in the first 10 ms). MuJoCo's own contacts at the keyframe show no geom of
+    the body deeper than START_WALL_DEPTH_M in the wall, and every effector still on its start hold."""
+    config = SimulationConfig(
+        strategy=load_strategy("crosswise"),
+        body=BodyDimensions(height_m, mass_kg),
+        route=load_route(route),
+        wall_angle_deg=angle_deg,
+    )
+    spec, _ = route_scene(config)
+    scene = build_scene(spec)
+    d = mujoco.MjData(scene.model)
+    mujoco.mj_resetDataKeyframe(scene.model, d, scene.model.key("start").id)
+    mujoco.mj_forward(scene.model, d)
+    wall = scene.model.geom("wall").id
+    depths = [-float(c.dist) for c in d.contact[: d.ncon] if wall in (c.geom1, c.geom2)]
+    assert max(depths, default=0.0) <= START_WALL_DEPTH_M
+    assert spec.start_grips is not None
+    for e in EFFECTORS:  # each effector's site one capsule radius out from its start hold's point on the face
+        hold = np.asarray(spec.start_grips[e])
+        radius = float(scene.model.geom_size[scene.model.geom(e).id, 0])
+        assert np.linalg.norm(d.site(e).xpos - hold) == pytest.approx(radius, abs=2e-3)

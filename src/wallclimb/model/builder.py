@@ -76,7 +76,10 @@ def _solve_on_holds(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Start pose on the start holds: the layout moved by the holds' mean offset from it, or else by the
     hands' or the feet's offset, or halfway between, then also nudged up to 6 cm towards the wall and
-    12 cm up or down (the first the limbs can reach); ``(qpos, root)``.
+    12 cm up or down; the first the limbs can reach with no part of the body in the wall
+    (:func:`_out_of_the_wall`, which also tries each with the root moved out from the face); if there is
+    none, the first the limbs reach solved with the limbs kept out of the wall, or else the one least in it;
+    ``(qpos, root)``.
 
     Raises:
         RuntimeError: if no such root position lets every limb reach its hold.
@@ -86,16 +89,82 @@ def _solve_on_holds(
     hands = np.mean([off[e] for e in EFFECTORS if e.endswith("hand")], axis=0)
     feet = np.mean([off[e] for e in EFFECTORS if e.endswith("foot")], axis=0)
     error: RuntimeError | None = None
+    best: tuple[float, np.ndarray, np.ndarray] | None = None
+    first: tuple[np.ndarray, np.ndarray] | None = None  # the first pose the limbs reach, and its root
     nudges = [np.array([dx, 0.0, dz]) for dx in (0.0, 0.06) for dz in (0.0, 0.06, -0.06, 0.12, -0.12)]
     for nudge in nudges:  # then a little closer to the wall, higher or lower (in the layout's frame)
         for shift in (mean, 0.5 * (mean + hands), 0.5 * (mean + feet), hands, feet):
             at = root + shift + _turned(quat, nudge)
             try:
-                return solve_start_pose(model, at, holds, root_quat=quat), at
+                qpos = solve_start_pose(model, at, holds, root_quat=quat)
             except RuntimeError as exc:
                 error = exc
-    assert error is not None
-    raise error
+                continue
+            found = _out_of_the_wall(model, qpos, at, holds, quat, None)
+            if found[0] <= START_WALL_DEPTH_M:
+                return found[1], found[2]
+            if first is None:
+                first = (qpos, at)
+            if best is None or found[0] < best[0]:
+                best = found
+    if best is None or first is None:
+        assert error is not None
+        raise error
+    found = _out_of_the_wall(model, *first, holds, quat, model.geom("wall").id)  # the limbs kept out of it
+    return (found[1], found[2]) if found[0] < best[0] else (best[1], best[2])
+
+
+START_WALL_DEPTH_M = 0.005
+"""The deepest any part of the body may lie inside the wall in a route's start pose (MuJoCo's contact
+distance at the keyframe): a part pressed into the face is pushed out by the wall's contact while the
+grips hold the effectors on their holds, and the two fight from the first step. 5 mm is the gap within
+which a grip forms by contact (issue 22's point 1): a body resting on the face, not sunk into it."""
+OUT_STEP_M = 0.03
+"""Step by which :func:`_out_of_the_wall` moves the root out from the face."""
+OUT_STEPS = 6
+
+
+def _out_of_the_wall(
+    model: mujoco.MjModel,
+    qpos: np.ndarray,
+    root: np.ndarray,
+    holds: dict[str, np.ndarray],
+    quat: tuple[float, float, float, float],
+    avoid_geom: int | None,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(depth, qpos, root)`` of a start pose out of the wall: ``qpos`` itself when no part is deeper than
+    :data:`START_WALL_DEPTH_M` in the wall; else the pose solved again with the root moved out from the face
+    by :data:`OUT_STEP_M` at a time (at most :data:`OUT_STEPS` times), the first that is; where none is, the
+    shallowest. ``avoid_geom``: solve these with the limbs pushed out of that geom too
+    (:func:`~wallclimb.model.keyframe.solve_start_pose`), starting at the same root."""
+    out = _turned(quat, np.array([-1.0, 0.0, 0.0]))  # out of the face, in the layout's frame
+    best = (wall_depth_m(model, qpos), qpos, root)
+    for k in range(0 if avoid_geom is not None else 1, OUT_STEPS + 1):
+        if best[0] <= START_WALL_DEPTH_M:
+            break
+        at = root + k * OUT_STEP_M * out
+        try:
+            candidate = solve_start_pose(model, at, holds, root_quat=quat, avoid_geom=avoid_geom)
+        except RuntimeError:
+            break  # the holds are out of reach from farther out
+        depth = wall_depth_m(model, candidate)
+        if depth < best[0]:
+            best = (depth, candidate, at)
+    return best
+
+
+def wall_depth_m(model: mujoco.MjModel, qpos: np.ndarray) -> float:
+    """How deep the deepest part of the body lies inside the wall at ``qpos`` (m; 0: none does), from
+    MuJoCo's contacts (``mj_forward``)."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(model, data)
+    wall = model.geom("wall").id
+    depth = 0.0
+    for c in data.contact[: data.ncon]:
+        if wall in (c.geom1, c.geom2):
+            depth = max(depth, -float(c.dist))
+    return depth
 
 
 def _turned(quat: tuple[float, float, float, float], v: np.ndarray) -> np.ndarray:

@@ -82,8 +82,15 @@ def solve_start_pose(
     iterations: int = 300,
     damping: float = 1e-2,
     root_quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0),
+    avoid_geom: int | None = None,
 ) -> np.ndarray:
     """``qpos`` with the root at ``root_pos`` (orientation ``root_quat``) and every effector site at its target.
+
+    ``avoid_geom`` (the wall): each limb's parts that MuJoCo's collision finds inside that geom are also
+    pushed out of it, in the null space of the effector's target (the elbow or knee swings, the wrist or
+    ankle turns): with :math:`n_k^T J_k` the rows of the penetrating contacts (outward normal, the contact
+    point's Jacobian) and :math:`\\delta_k` their depths, the step adds
+    :math:`(I - J^+ J)\\, R^T (R R^T + \\lambda^2 I)^{-1} \\delta`.
 
     Raises:
         StartPoseError: if a target stays farther than 2 mm away (unreachable layout).
@@ -109,12 +116,14 @@ def solve_start_pose(
                 )
             ]
         )
+        bodies = {int(model.jnt_bodyid[j]) for j in joints}
         for _ in range(iterations):
             data.qpos[:] = qpos
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)
             err = targets[effector] - data.site_xpos[site]
-            if np.linalg.norm(err) < 1e-5:
+            rows, depths = _penetrations(model, data, avoid_geom, bodies, dofs) if avoid_geom is not None else ([], [])
+            if np.linalg.norm(err) < 1e-5 and not rows:
                 break
             mujoco.mj_jacSite(model, data, jac, None, site)
             J = jac[:, dofs]
@@ -122,7 +131,11 @@ def solve_start_pose(
             to_pref = np.zeros(model.nv)
             mujoco.mj_differentiatePos(model, to_pref, 1.0, qpos, pref)
             null = np.eye(len(dofs)) - np.linalg.pinv(J) @ J
-            dq += null @ (0.1 * to_pref[dofs])
+            secondary = 0.1 * to_pref[dofs]
+            if rows:
+                R = np.array(rows)
+                secondary = R.T @ np.linalg.solve(R @ R.T + damping**2 * np.eye(len(rows)), np.array(depths))
+            dq += null @ secondary
             dq_full[:] = 0.0
             dq_full[dofs] = dq
             mujoco.mj_integratePos(model, qpos, dq_full, 1.0)
@@ -132,3 +145,26 @@ def solve_start_pose(
         if miss > 2e-3:
             raise StartPoseError(effector, miss)
     return qpos
+
+
+def _penetrations(
+    model: mujoco.MjModel, data: mujoco.MjData, geom: int, bodies: set[int], dofs: np.ndarray
+) -> tuple[list[np.ndarray], list[float]]:
+    """The rows :math:`n_k^T J_k` (over ``dofs``) and depths of the contacts by which parts of ``bodies`` lie
+    inside ``geom`` (after ``mj_kinematics``; MuJoCo's collision)."""
+    mujoco.mj_collision(model, data)
+    rows: list[np.ndarray] = []
+    depths: list[float] = []
+    jacp = np.zeros((3, model.nv))
+    for c in data.contact[: data.ncon]:
+        if c.dist >= 0.0 or geom not in (c.geom1, c.geom2):
+            continue
+        other = c.geom2 if c.geom1 == geom else c.geom1
+        body = int(model.geom_bodyid[other])
+        if body not in bodies:
+            continue
+        outward = c.frame[:3] if c.geom1 == geom else -c.frame[:3]  # the normal points from geom1 to geom2
+        mujoco.mj_jac(model, data, jacp, None, c.pos, body)
+        rows.append(outward @ jacp[:, dofs])
+        depths.append(-float(c.dist))
+    return rows, depths
