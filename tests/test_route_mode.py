@@ -147,7 +147,7 @@ def test_a_fall_when_no_hold_is_strong_enough_is_a_result() -> None:
     # Too weak: no hand can pull on any hold, and no hold has friction (a foot's sole on a frictional
     # ledge, resisting pitching at toe and heel, could otherwise hold the body by itself). On an overhang:
     # on a vertical wall the feet's two gripping points (toe and heel) carry the body's moment about them,
-    # which grip strength's foot rule (the foot's total force) does not rate (docs/routes.md, "Limits").
+    # which grip strength's foot rule (the foot's total force) does not rate (docs/routes.md, "What does not work yet").
     weak = "".join(f"[kinds.{k}]\nhand_pull_bw = 0\nfriction = 0\n" for k in ("jug", "crimp", "foot"))
     route = _grid(kinds=weak)
     sim = _sim(route, strategy="still", duration_s=4.0, wall_angle_deg=15.0)
