@@ -40,8 +40,8 @@ def test_a_foot_the_split_would_ask_to_pull_is_left_out_and_the_others_still_car
     frame = rc.setup.frame
     mu = _friction(rc)
     support = sim.controller.support
-    # Ask for the centre of mass 0.6 m behind the face: the split pulls the body hard towards the wall.
-    sim.controller.hot.set_wall_distance(-0.6)
+    # Ask for the centre of mass 1 m behind the face: the split pulls the body hard towards the wall.
+    sim.controller.hot.set_wall_distance(-1.0)
     full = (True, True, True, True)
     b = SupportOracle(support).desired_wrench(d)
     com = d.subtree_com[sim.climber.root_body].tolist()
@@ -69,7 +69,7 @@ def test_the_hot_path_asks_a_dropped_foot_for_nothing() -> None:
     sim = _sim()
     rc = sim.route_holds
     assert rc is not None
-    sim.controller.hot.set_wall_distance(-0.6)  # as above: the split would pull the feet off
+    sim.controller.hot.set_wall_distance(-1.0)  # as above: the split would pull the feet off
     sim.step_tick()
     dropped = [i for i in FOOT if rc.one_sided.dropped_ticks[i] > 0]
     assert dropped
@@ -88,3 +88,29 @@ def test_with_the_body_at_its_start_distance_no_foot_is_left_out() -> None:
     sim.controller.hot.set_wall_distance(0.6)
     frame = rc.setup.frame
     assert rc.one_sided.active(sim.data, full, frame.normal, frame.up, _friction(rc)) == full
+
+
+def test_on_a_route_the_feet_carry_the_body_and_the_hands_little_more_than_its_balance() -> None:
+    """``ROUTE_LEG_WEIGHT``: in a four-grip stance held still (from 1 s to 3 s, so the start has settled),
+    MuJoCo's own grip constraint and contact forces hold at least 90 % of the body's weight up at the feet,
+    on a vertical wall and on a +25 degree overhang (with the free wall's weight of 3 the hands carried 28 %
+    and 18 %)."""
+    from test_route_mode import STILL
+
+    for angle_deg in (0.0, 25.0):
+        config = SimulationConfig(
+            strategy=STILL, route=load_route("random:2000"), wall_angle_deg=angle_deg, duration_s=3.0
+        )
+        sim = ClimbSimulation(config)
+        strength = sim.controller.strength
+        assert strength is not None
+        load = strength.load
+        feet_share, hands_share = [], []
+        while sim.data.time < 3.0 and sim.advance(None, 1):
+            if sim.data.time > 1.0:
+                up_n = (load.grip_n + load.contact_n)[:, 2]  # world z: what holds the body up
+                hands_share.append(up_n[:2].sum() / sim.controller.weight_n)
+                feet_share.append(up_n[2:].sum() / sim.controller.weight_n)
+        assert sim.controller.holding.all()
+        assert np.mean(feet_share) >= 0.9, (angle_deg, np.mean(feet_share))
+        assert np.mean(hands_share) <= 0.1, (angle_deg, np.mean(hands_share))

@@ -104,8 +104,17 @@ SWING_AIMED = ("hand",)
 (docs/routes.md): aimed hand swings, falls 7 -> 1 of 60 runs (passes 52 -> 51); aimed foot swings left
 a foot re-reaching for its hold all run (20 re-reaches in 40 s of crosswise on beginner)."""
 
-ROUTE_SUPPORT = SupportGains(distribution="least-norm")
-"""A route's grip support: the weighted least-norm split (feet three times the hands), not the free
+ROUTE_LEG_WEIGHT = 30.0
+"""A foot's weight in a route's least-norm split, against a hand's 1 (the free wall's split: 3): the feet
+carry the body and the hands little more than its balance, as a climber stands on the footholds and keeps
+the arms for the holds they can only pull on. A fit, measured on the development seeds
+(``benchmarks/route_generalisation.py --duration 40 --seeds 2000-2005 --hard-seeds 2000-2002
+--angles=25,30``, 108 climbs): 97 / 69 / 60 / 51 / 39 / 34 / 26 / 32 falls at weights 0.3 / 1 / 3 / 4 / 6 /
+10 / 30 / 100. At 3 a foot is left out of the split (it would pull) in 18-23 % of its holding ticks at +25
+and +30 degrees, against under 1 % at 0 and +15 (random:2000, crosswise, 1.75 m), and the body then hangs
+on its hands; the route matrix passes 60 of 60 at 30, 57 at 100."""
+ROUTE_SUPPORT = SupportGains(distribution="least-norm", leg_weight=ROUTE_LEG_WEIGHT)
+"""A route's grip support: the weighted least-norm split (feet :data:`ROUTE_LEG_WEIGHT` times the hands), not the free
 wall's effort solve. Measured on the route matrix (benchmarks/route_matrix.py, 120 s, docs/routes.md):
 least-norm 24 of 60 runs pass; the effort solve 15 with its foot ledge rows, 8 without, 14 as
 least-norm within the limits, 13 with a 0.6 hold margin. The grips' physical limits (a hand's pull,

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -118,8 +118,11 @@ class ClimbSimulation:
         self._qacc = self.data.qacc  # live view
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
-        gains = None if config.grip_distribution is None else SupportGains(distribution=config.grip_distribution)
         self.route_holds: RouteHolds | None = None if config.route is None else RouteHolds(setup, config.control_dt_s)
+        gains = None
+        if config.grip_distribution is not None:  # the hold policy's gains (a route's leg weight), that split
+            policy_gains = self.route_holds.support_gains if self.route_holds is not None else None
+            gains = replace(policy_gains or SupportGains(), distribution=config.grip_distribution)
         """The route's hold policy (``config.route``), else ``None`` (the free wall)."""
         self.controller = ClimbController(
             self.climber,
