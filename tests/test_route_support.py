@@ -7,6 +7,7 @@ import mujoco
 import numpy as np
 
 from oracles.support import SupportOracle
+from test_route_mode import STILL
 from wallclimb.climbing.loader import load_strategy
 from wallclimb.routes import load_route
 from wallclimb.simulation.config import SimulationConfig
@@ -95,8 +96,6 @@ def test_on_a_route_the_feet_carry_the_body_and_the_hands_little_more_than_its_b
     MuJoCo's own grip constraint and contact forces hold at least 90 % of the body's weight up at the feet,
     on a vertical wall and on a +25 degree overhang (with the free wall's weight of 3 the hands carried 28 %
     and 18 %)."""
-    from test_route_mode import STILL
-
     for angle_deg in (0.0, 25.0):
         config = SimulationConfig(
             strategy=STILL, route=load_route("random:2000"), wall_angle_deg=angle_deg, duration_s=3.0

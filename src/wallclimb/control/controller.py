@@ -44,7 +44,6 @@ One control tick (at the simulation's control period):
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import replace
 from functools import partial
 
 import mujoco
@@ -128,10 +127,8 @@ class ClimbController:
         self.grips = Grips(climber)
         self.touch = self.holds.touch_law(climber, touch_gains)
         """The reaching force law (the hold policy's)."""
-        if support_gains is None and self.config.grip_distribution is not None:  # the policy's gains, that split
-            support_gains = replace(
-                self.holds.support_gains or SupportGains(), distribution=self.config.grip_distribution
-            )
+        if support_gains is None and self.config.grip_distribution is not None:
+            support_gains = self.holds.split_gains(self.config.grip_distribution)
         self.support = GripSupport(climber, support_gains or self.holds.support_gains)
         if spring_bounds is None:
             spring_bounds = SPRING_BOUNDS if self.config.hip_spring_bounds else {}

@@ -46,6 +46,7 @@ before motion:
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from functools import partial
 from typing import TYPE_CHECKING, Any
 
@@ -146,6 +147,12 @@ class HoldPolicy:
     ten times as often (docs/effort.md); on a route it halved the grip breaks."""
     support_gains: SupportGains | None = None
     """The grip support this policy climbs with when none is asked for (``None``: the effort solve)."""
+
+    @classmethod
+    def split_gains(cls, distribution: str) -> SupportGains:
+        """This policy's grip support with the ``distribution`` split asked for (a route keeps its leg weight)."""
+        return replace(cls.support_gains or SupportGains(), distribution=distribution)
+
     arrives_on_wall_contact = False
     """Whether :meth:`observe_reaching` says a reaching effector has arrived exactly when its geom touches the
     wall's (the stepping loop then watches that contact in C)."""

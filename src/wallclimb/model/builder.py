@@ -118,7 +118,7 @@ START_WALL_DEPTH_M = 0.005
 """The deepest any part of the body may lie inside the wall in a route's start pose (MuJoCo's contact
 distance at the keyframe): a part pressed into the face is pushed out by the wall's contact while the
 grips hold the effectors on their holds, and the two fight from the first step. 5 mm is the gap within
-which a grip forms by contact (issue 22's point 1): a body resting on the face, not sunk into it."""
+which a hand's grip is taken as touching its hold: a body resting on the face, not sunk into it."""
 OUT_STEP_M = 0.03
 """Step by which :func:`_out_of_the_wall` moves the root out from the face."""
 OUT_STEPS = 6
@@ -153,18 +153,24 @@ def _out_of_the_wall(
     return best
 
 
-def wall_depth_m(model: mujoco.MjModel, qpos: np.ndarray) -> float:
-    """How deep the deepest part of the body lies inside the wall at ``qpos`` (m; 0: none does), from
-    MuJoCo's contacts (``mj_forward``)."""
+def sunk_into(model: mujoco.MjModel, qpos: np.ndarray, geom: str) -> list[tuple[str, float]]:
+    """The body's geoms inside the geom named ``geom`` (the wall, the floor) at ``qpos``: ``(geom name, depth m)``
+    of each of MuJoCo's contacts with it below zero distance (``mj_forward``)."""
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
-    wall = model.geom("wall").id
-    depth = 0.0
+    g = model.geom(geom).id
+    out = []
     for c in data.contact[: data.ncon]:
-        if wall in (c.geom1, c.geom2):
-            depth = max(depth, -float(c.dist))
-    return depth
+        if g in (c.geom1, c.geom2) and c.dist < 0.0:
+            other = c.geom2 if c.geom1 == g else c.geom1
+            out.append((model.geom(other).name, -float(c.dist)))
+    return out
+
+
+def wall_depth_m(model: mujoco.MjModel, qpos: np.ndarray) -> float:
+    """How deep the deepest part of the body lies inside the wall at ``qpos`` (m; 0: none does)."""
+    return max((depth for _, depth in sunk_into(model, qpos, "wall")), default=0.0)
 
 
 def _turned(quat: tuple[float, float, float, float], v: np.ndarray) -> np.ndarray:
@@ -218,4 +224,4 @@ def build_scene(
     return BuiltScene(spec, climber, scene, model, qpos, targets)
 
 
-__all__ = ["A", "BuiltScene", "SceneSpec", "build_scene", "compile_scene"]
+__all__ = ["A", "BuiltScene", "SceneSpec", "build_scene", "compile_scene", "sunk_into"]

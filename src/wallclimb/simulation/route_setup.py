@@ -16,7 +16,7 @@ import numpy as np
 
 from wallclimb.errors import RouteError
 from wallclimb.model import anthropometry as A
-from wallclimb.model.builder import SceneSpec
+from wallclimb.model.builder import SceneSpec, sunk_into
 from wallclimb.model.keyframe import StartPoseError, grip_targets
 from wallclimb.model.mjcf import StartLayout
 from wallclimb.model.skeleton import EFFECTORS, HINGES, limb_chain
@@ -131,16 +131,7 @@ def route_scene(config: SimulationConfig) -> tuple[SceneSpec, RouteSetup]:
 
 def floor_contacts(model: mujoco.MjModel, start_qpos: np.ndarray) -> list[tuple[str, float]]:
     """The body's geoms under the floor in the start pose: ``(geom name, depth m)``, from MuJoCo's contacts."""
-    data = mujoco.MjData(model)
-    data.qpos[:] = start_qpos
-    mujoco.mj_forward(model, data)
-    floor = model.geom("floor").id
-    out = []
-    for c in data.contact[: data.ncon]:
-        if floor in (c.geom1, c.geom2) and c.dist < 0.0:
-            other = c.geom2 if c.geom1 == floor else c.geom1
-            out.append((model.geom(other).name, -float(c.dist)))
-    return out
+    return sunk_into(model, start_qpos, "floor")
 
 
 def refuse_start_in_floor(setup: RouteSetup, model: mujoco.MjModel, start_qpos: np.ndarray) -> None:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -23,9 +23,8 @@ import numpy as np
 
 from wallclimb.control.controller import ClimbController
 from wallclimb.control.grip_strength import GripStrength
-from wallclimb.control.holds import RouteHolds
+from wallclimb.control.holds import RouteHolds, WallHolds
 from wallclimb.control.pd import apply_gains, reference_scaled_gains, size_scaled_reference_gains
-from wallclimb.control.support import SupportGains
 from wallclimb.errors import OutputWriteError
 from wallclimb.model.builder import BuiltScene, SceneSpec
 from wallclimb.model.climber import ClimberModel
@@ -119,10 +118,8 @@ class ClimbSimulation:
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
         self.route_holds: RouteHolds | None = None if config.route is None else RouteHolds(setup, config.control_dt_s)
-        gains = None
-        if config.grip_distribution is not None:  # the hold policy's gains (a route's leg weight), that split
-            policy_gains = self.route_holds.support_gains if self.route_holds is not None else None
-            gains = replace(policy_gains or SupportGains(), distribution=config.grip_distribution)
+        policy = RouteHolds if self.route_holds is not None else WallHolds
+        gains = None if config.grip_distribution is None else policy.split_gains(config.grip_distribution)
         """The route's hold policy (``config.route``), else ``None`` (the free wall)."""
         self.controller = ClimbController(
             self.climber,
