@@ -31,7 +31,7 @@ def _hold_distance_m(sim: ClimbSimulation, i: int, j: int) -> float:
 
 def test_a_hand_grip_that_forms_in_front_of_its_hold_closes_onto_it_and_stays_on_it() -> None:
     for route, angle in (("ladder", None), ("random:7", 15.0)):  # routes no tuning looked at closely
-        sim = _sim(route, 8.0, angle)
+        sim = _sim(route, 10.0, angle)
         holds = sim.route_holds
         assert holds is not None
         formed_s = np.full(4, -np.inf)

@@ -610,7 +610,12 @@ class RouteHolds(HoldPolicy):
             self._plan(i, float(c.data.time))
 
     def after_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
-        """A new grip closes onto its hold; a reach aims at its hold; an aimed swing (a hand) aims in front of it."""
+        """A new grip closes onto its hold; a reach aims at its hold; an aimed swing (a hand) aims in front of it;
+        the arms pulling towards the bent-arm pose take their spring bounds (without effort shaping, whose compliant
+        Holding bounds the arms itself)."""
+        c = self._c
+        if not c.shaping.springs:
+            self.fitted.bound_bent_arms(c.pd, c.holding, [f.state is S.MOVING for f in c.fsms])
         j = self._forming[i]
         if j >= 0:
             self._forming[i] = -1

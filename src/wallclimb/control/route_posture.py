@@ -10,15 +10,16 @@ limbs entering Moving within :data:`POSTURE_SHARED_S` of each other share one ro
 (back towards the centre of mass's start distance :math:`d_0` from the face, up it by the largest
 rise :math:`r` for which every holding foot still reaches its grip), and each ramps to the pose that
 keeps its effector on its grip with the root at :math:`s(r)`. The arms keep the strategy's bent-arm
-pose except on a slab (:data:`ARMS_FITTED_BELOW_DEG`). Every route-mode Moving approaches its goal
-along a linear ramp of :data:`MOVING_RAMP_S` and ends :data:`SETTLE_S` after it at the latest
-(:class:`FittedSensor`).
+pose except on a slab (:data:`ARMS_FITTED_BELOW_DEG`); that pose, which the closed chain of the grips
+cannot reach, is pulled towards with a bounded spring (:data:`BENT_ARM_SPRING`,
+:meth:`FittedHolding.bound_bent_arms`). Every route-mode Moving approaches its goal along a linear ramp
+of :data:`MOVING_RAMP_S` and ends :data:`SETTLE_S` after it at the latest (:class:`FittedSensor`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import partial
 
 import mujoco
@@ -26,7 +27,7 @@ import numpy as np
 
 from wallclimb.control.holding_posture import HoldingPosture
 from wallclimb.control.limb_sensor import LimbObserver
-from wallclimb.control.pd import PoseTarget
+from wallclimb.control.pd import PdTargets, PoseTarget
 from wallclimb.control.reach_pose import ReachPose
 from wallclimb.model.climber import ClimberModel, EffectorIndex
 from wallclimb.routes.geometry import WallFrame
@@ -40,6 +41,18 @@ ARMS_FITTED_BELOW_DEG = 0.0
 or overhanging wall they keep the strategy's bent-arm holding pose, which pulls the chest in to the
 hands. Measured on the route matrix (docs/routes.md): the arms fitted everywhere passed 14 / 11 / 10 of
 20 runs at -20 / 0 / +15 degrees, the bent arms everywhere 8 / 15 / 12."""
+BENT_ARM_SPRING = 0.3
+"""Spring bound :math:`\\alpha_i` (fraction of each joint's strength, ``control/pd.py``) of every DOF of an arm
+in Moving towards the strategy's bent-arm holding pose while its hand and at least one other effector
+grip. The grips close a loop through the body, so the arm cannot reach that pose, and its unbounded
+spring pulled with 60-90 % of the shoulder's, elbow's and wrist's strength (traced on ``random-hard:2000``,
+1.55 m, vertical wall): the pull lifted the body off the legs, a standing foot was pulled up off its
+ledge while the split asked it for 0.9 body weights, and the hands took the load. **A fit**, like the
+free wall's ``moving_arm_spring``: on the development seeds (``random:2000-2005``, ``random-hard:2000-2005``,
+three bodies, crosswise and frog, 90 s) +25 and +30 degrees top out 59 of 144 climbs unbounded, 63 at 0.5,
+68 at 0.3, 60 at 0.2 (66 at 0.3 with the Fixed arms bounded too), and 0 / +15 degrees 112 of 144 unbounded,
+132 at 0.3; the benchmark seeds, run once after the choice, top out 255 of 324 climbs (254 unbounded) and
+34 fall (39) (docs/history/routes.md)."""
 POSTURE_SHARED_S = 0.25
 """Limbs entering Moving within this long of each other share one root placement (their poses fit together)."""
 
@@ -78,12 +91,26 @@ class FittedHolding:
         frame: WallFrame,
     ) -> None:
         self.posture = HoldingPosture(climber, reach_pose)
+        self._effectors = climber.effectors
         self._frame = frame
         self._arms_fitted = frame.angle_deg < ARMS_FITTED_BELOW_DEG
         self._shift = np.zeros(3)
         self._shift_s = -math.inf
         self.sensors = [FittedSensor(data, partial(pose_error_now, i)) for i in range(len(climber.effectors))]
         """Each limb's sensor (its Moving ends on time)."""
+
+    def bound_bent_arms(self, pd: PdTargets, holding: np.ndarray, moving: Sequence[bool]) -> None:
+        """Bound at :data:`BENT_ARM_SPRING` the springs of each arm in Moving towards the strategy's bent-arm pose
+        (``moving``) whose hand holds while another effector holds too; every other such arm's springs are
+        its constructor's (``pd.unbound_springs``). Call after every state change."""
+        loop = int(np.count_nonzero(holding)) >= 2
+        for i, e in enumerate(self._effectors):
+            if not e.name.endswith("hand") or self.applies(e):
+                continue
+            if loop and holding[i] and moving[i]:
+                pd.bound_springs(e.chain, np.full(len(e.chain), BENT_ARM_SPRING))
+            else:
+                pd.unbound_springs(e.chain)
 
     def applies(self, e: EffectorIndex) -> bool:
         """Whether limb ``e``'s Moving goes to the fitted pose (the legs; the arms too on a slab)."""
