@@ -47,7 +47,7 @@ class ControllerConfig:
     effort_shaping: bool | None = None
     """Compliant Holding, the touch-wall bound, the release ramp and the hang settings below; ``None``:
     on with the effort split, off with the least-norm split (a route's constants were tuned on the
-    paper's springs and step)."""
+    paper's springs and step; a route bounds only its bent-arm pull, ``control/route_posture.py``)."""
     ramps: bool = True
     """Whether Moving and Swinging follow the strategy's ``move_ramp`` and ``swing_ramp`` (Swinging's
     only with effort shaping); ``False``: the paper's step to each new target."""

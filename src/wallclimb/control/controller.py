@@ -109,7 +109,8 @@ class ClimbController:
         :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_BOUNDS`, with ``trunk_damping_bounds``, default
         :data:`~wallclimb.control.pd.TWO_GRIP_TRUNK_DAMPING_BOUNDS`; ``{}``: none) and the strategy's
         ``swing_ramp``; ``None``: on with the effort-optimal grip support, off with the least-norm
-        split (route mode, whose constants were tuned on the paper's springs and step).
+        split (route mode, whose constants were tuned on the paper's springs and step; its own bound on the
+        bent-arm pull: :data:`~wallclimb.control.route_posture.BENT_ARM_SPRING`).
         Effort shaping also turns on the configuration's release ramp, arm and trunk bounds and hang
         settings (:class:`~wallclimb.control.effort_shaping.EffortShaping`).
         """
@@ -295,7 +296,8 @@ class ClimbController:
 
     @property
     def effort_shaping(self) -> bool:
-        """Compliant Holding and Swinging's ramp on (free wall); off: the paper's springs and step (route mode)."""
+        """Compliant Holding and Swinging's ramp on (free wall); off: the paper's springs and step (route mode, but
+        for its bounded bent-arm pull, :data:`~wallclimb.control.route_posture.BENT_ARM_SPRING`)."""
         return self.shaping.enabled
 
     def _on_enter(self, i: int, e: EffectorIndex, state: EndEffectorState) -> None:
