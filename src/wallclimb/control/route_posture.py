@@ -44,10 +44,10 @@ hands. Measured on the route matrix (docs/routes.md): the arms fitted everywhere
 BENT_ARM_SPRING = 0.3
 """Spring bound :math:`\\alpha_i` (fraction of each joint's strength, ``control/pd.py``) of every DOF of an arm
 in Moving towards the strategy's bent-arm holding pose while its hand and at least one other effector
-grip. The grips close a loop through the body, so the arm cannot reach that pose, and its unbounded
-spring pulled with 60-90 % of the shoulder's, elbow's and wrist's strength (traced on ``random-hard:2000``,
-1.55 m, vertical wall): the pull lifted the body off the legs, a standing foot was pulled up off its
-ledge while the split asked it for 0.9 body weights, and the hands took the load. **A fit**, like the
+grip. The grips close a loop through the body, so the arm cannot reach that pose, and an unbounded
+spring pulls with 60-90 % of the shoulder's, elbow's and wrist's strength (traced on ``random-hard:2000``,
+1.55 m, vertical wall): the pull lifts the body off the legs, a standing foot is pulled up off its
+ledge while the split asks it for 0.9 body weights, and the hands take the load. **A fit**, like the
 free wall's ``moving_arm_spring``: on the development seeds (``random:2000-2005``, ``random-hard:2000-2005``,
 three bodies, crosswise and frog, 90 s) +25 and +30 degrees top out 59 of 144 climbs unbounded, 63 at 0.5,
 68 at 0.3, 60 at 0.2 (66 at 0.3 with the Fixed arms bounded too), and 0 / +15 degrees 112 of 144 unbounded,

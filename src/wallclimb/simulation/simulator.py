@@ -118,9 +118,9 @@ class ClimbSimulation:
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("start").id)
         self.climber = ClimberModel(self.model)
         self.route_holds: RouteHolds | None = None if config.route is None else RouteHolds(setup, config.control_dt_s)
+        """The route's hold policy (``config.route``), else ``None`` (the free wall)."""
         policy = RouteHolds if self.route_holds is not None else WallHolds
         gains = None if config.grip_distribution is None else policy.split_gains(config.grip_distribution)
-        """The route's hold policy (``config.route``), else ``None`` (the free wall)."""
         self.controller = ClimbController(
             self.climber,
             self.data,
