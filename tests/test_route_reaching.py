@@ -43,6 +43,35 @@ def test_the_pose_aimed_at_a_point_puts_the_effector_there_and_moves_only_its_li
         assert lo - 1e-9 <= check.qpos[m.jnt_qposadr[m.actuator_trnid[act, 0]]] <= hi + 1e-9
 
 
+@pytest.mark.parametrize("effector", [1, 2])
+def test_a_straight_limb_aimed_nearer_its_root_bends_to_the_point(effector: int) -> None:
+    """A straight limb is singular for shortening it: no first-order step moves the effector along the limb,
+    and the hinge in its middle sits at its straight limit. Aimed at a point on the line from the limb's
+    root to its effector, 15 cm nearer the root, the solve still puts the effector there (MuJoCo's kinematics)."""
+    sim = _sim(duration_s=0.1)
+    m, d = sim.model, sim.data
+    e = sim.climber.effectors[effector]
+    middle = next(
+        int(sim.climber.dof_joint[a])
+        for a in e.chain
+        if m.jnt_type[sim.climber.dof_joint[a]] == mujoco.mjtJoint.mjJNT_HINGE
+    )
+    d.qpos[m.jnt_qposadr[middle]] = m.jnt_range[middle][0]  # the elbow / knee straight
+    mujoco.mj_forward(m, d)
+    root = d.xanchor[int(sim.climber.dof_joint[e.chain[0]])].copy()
+    tip = d.site_xpos[e.site].copy()
+    aim = tip + 0.15 * (root - tip) / np.linalg.norm(root - tip)
+    hinges, balls, miss = ReachPose(sim.climber).solve(d, effector, aim)
+    check = mujoco.MjData(m)
+    check.qpos[:] = d.qpos
+    write_limb_pose(m, check.qpos, hinges, balls, [b.qposadr for b in sim.climber.ball_joints])
+    mujoco.mj_kinematics(m, check)
+    assert np.linalg.norm(check.site_xpos[e.site] - aim) < 3e-3
+    assert miss < 3e-3
+    assert check.qpos[m.jnt_qposadr[middle]] > 0.3  # bent, within its range
+    assert check.qpos[m.jnt_qposadr[middle]] <= m.jnt_range[middle][1] + 1e-9
+
+
 def test_a_limb_lets_go_only_while_three_others_hold() -> None:
     for strategy in ("crosswise", "frog"):
         sim = _sim(strategy=strategy, duration_s=5.0)

@@ -11,10 +11,22 @@ with hinge angles kept within their joint ranges. The rest of the body stays whe
 Jacobian-transpose force alone is weak when the limb is nearly straight and the hold lies along it
 (a straight arm above a hold cannot be pulled down by a force along the arm); the PD springs of the
 pose carry the limb there.
+
+A straight limb is a singular point of this descent too: with its middle hinge (elbow, knee) at its
+straight limit, no first-order step moves the effector along the limb, and a step that would
+over-extend the hinge is clipped back to the limit. A solve that ends there, short of its aim,
+starts again from the current pose with the middle hinge bent to the angle the law of cosines gives
+for the aim's distance :math:`r` from the limb's root (upper and lower segment lengths :math:`l_1, l_2`),
+
+.. math:: \\theta = \\pi - \\arccos \\frac{l_1^2 + l_2^2 - r^2}{2 l_1 l_2},
+
+and keeps whichever solve misses less. (Without it a foot released from a start hold below its reach
+stands on the wall with its knee straight, 12 cm below the hold it aims at, for the rest of the climb.)
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -40,6 +52,10 @@ class _Chain:
     """(actuator, qpos address, lower, upper, limited) of each hinge."""
     balls: tuple[tuple[int, int], ...]
     """(ball index in ``ClimberModel.ball_joints``, qpos address) of each ball joint."""
+    root_joint: int
+    """The chain's first joint (shoulder, hip): the limb's root."""
+    middle: tuple[int, int, float, float]
+    """(joint id, qpos address, lower, upper) of the chain's first hinge (elbow, knee)."""
 
 
 class ReachPose:
@@ -66,7 +82,10 @@ class ReachPose:
                     act = int(next(a for a in e.chain if int(climber.dof_joint[a]) == j))
                     lo, hi = (float(v) for v in m.jnt_range[j])
                     hinges.append((act, int(m.jnt_qposadr[j]), lo, hi, bool(m.jnt_limited[j])))
-            self._chains.append(_Chain(np.array(dofs), tuple(hinges), tuple(balls)))
+            mid = next(j for j in joints if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE)
+            lo, hi = (float(v) for v in m.jnt_range[mid])
+            middle = (mid, int(m.jnt_qposadr[mid]), lo, hi)
+            self._chains.append(_Chain(np.array(dofs), tuple(hinges), tuple(balls), joints[0], middle))
         self._sites = [e.site for e in climber.effectors]
 
     def solve(
@@ -82,12 +101,42 @@ class ReachPose:
             ``(hinges, balls, miss_m)``: (actuator, angle rad) of each hinge, (ball index,
             quaternion w x y z) of each ball joint, and how far from ``aim_m`` the solved site is.
         """
-        m, d, jac = self._m, self._d, self._jac
         chain = self._chains[effector]
-        site = self._sites[effector]
-        d.qpos[:] = data.qpos
+        self._d.qpos[:] = data.qpos
         if root_shift_m is not None:
-            d.qpos[:3] += root_shift_m
+            self._d.qpos[:3] += root_shift_m
+        start = self._d.qpos.copy()
+        miss = self._descend(chain, self._sites[effector], aim_m)
+        mid, adr, lo, hi = chain.middle
+        if miss >= IK_TOLERANCE_M and self._d.qpos[adr] <= lo + 1e-9:
+            # Stopped at the straight limit: the straight chain is singular for shortening it (a step along the
+            # limb needs the middle hinge to bend, which no first-order step does). Start again from the middle
+            # hinge bent as far as the law of cosines says the aim's distance from the root needs.
+            d = self._d
+            first = (d.qpos.copy(), miss)
+            d.qpos[:] = start
+            mujoco.mj_kinematics(self._m, d)
+            root, joint = d.xanchor[chain.root_joint], d.xanchor[mid]
+            upper = float(np.linalg.norm(joint - root))
+            lower = float(np.linalg.norm(d.site_xpos[self._sites[effector]] - joint))
+            reach = float(np.linalg.norm(np.asarray(aim_m) - root))
+            cos_inner = (upper**2 + lower**2 - reach**2) / (2.0 * upper * lower)
+            bend = math.pi - math.acos(min(1.0, max(-1.0, cos_inner)))
+            d.qpos[:] = first[0]
+            if bend > lo + 1e-6:
+                d.qpos[:] = start
+                d.qpos[adr] = min(bend, hi)
+                miss = self._descend(chain, self._sites[effector], aim_m)
+                if miss >= first[1]:
+                    d.qpos[:], miss = first
+        d = self._d
+        hinges = [(act, float(d.qpos[adr])) for act, adr, _, _, _ in chain.hinges]
+        balls = [(k, d.qpos[adr : adr + 4].copy()) for k, adr in chain.balls]
+        return hinges, balls, miss
+
+    def _descend(self, chain: _Chain, site: int, aim_m: np.ndarray) -> float:
+        """Damped least squares from the pose in the solver's data towards ``aim_m``; the miss (m)."""
+        m, d, jac = self._m, self._d, self._jac
         dq = self._dq
         miss = np.inf
         for k in range(IK_ITERATIONS + 1):
@@ -109,6 +158,4 @@ class ReachPose:
             for _, adr, lo, hi, limited in chain.hinges:
                 if limited:
                     d.qpos[adr] = min(max(d.qpos[adr], lo), hi)
-        hinges = [(act, float(d.qpos[adr])) for act, adr, _, _, _ in chain.hinges]
-        balls = [(k, d.qpos[adr : adr + 4].copy()) for k, adr in chain.balls]
-        return hinges, balls, miss
+        return miss
