@@ -101,38 +101,37 @@ class ReachPose:
             ``(hinges, balls, miss_m)``: (actuator, angle rad) of each hinge, (ball index,
             quaternion w x y z) of each ball joint, and how far from ``aim_m`` the solved site is.
         """
-        chain = self._chains[effector]
-        self._d.qpos[:] = data.qpos
+        chain, site, d = self._chains[effector], self._sites[effector], self._d
+        d.qpos[:] = data.qpos
         if root_shift_m is not None:
-            self._d.qpos[:3] += root_shift_m
-        start = self._d.qpos.copy()
-        miss = self._descend(chain, self._sites[effector], aim_m)
-        mid, adr, lo, hi = chain.middle
-        if miss >= IK_TOLERANCE_M and self._d.qpos[adr] <= lo + 1e-9:
-            # Stopped at the straight limit: the straight chain is singular for shortening it (a step along the
-            # limb needs the middle hinge to bend, which no first-order step does). Start again from the middle
-            # hinge bent as far as the law of cosines says the aim's distance from the root needs.
-            d = self._d
-            first = (d.qpos.copy(), miss)
+            d.qpos[:3] += root_shift_m
+        start = d.qpos.copy()
+        miss = self._descend(chain, site, aim_m)
+        _, adr, lo, hi = chain.middle
+        if miss >= IK_TOLERANCE_M and d.qpos[adr] <= lo + 1e-9:  # stopped at the straight limit: restart bent
+            solved, solved_miss = d.qpos.copy(), miss
             d.qpos[:] = start
-            mujoco.mj_kinematics(self._m, d)
-            root, joint = d.xanchor[chain.root_joint], d.xanchor[mid]
-            upper = float(np.linalg.norm(joint - root))
-            lower = float(np.linalg.norm(d.site_xpos[self._sites[effector]] - joint))
-            reach = float(np.linalg.norm(np.asarray(aim_m) - root))
-            cos_inner = (upper**2 + lower**2 - reach**2) / (2.0 * upper * lower)
-            bend = math.pi - math.acos(min(1.0, max(-1.0, cos_inner)))
-            d.qpos[:] = first[0]
+            bend = self._bend_for(chain, site, aim_m)
             if bend > lo + 1e-6:
-                d.qpos[:] = start
                 d.qpos[adr] = min(bend, hi)
-                miss = self._descend(chain, self._sites[effector], aim_m)
-                if miss >= first[1]:
-                    d.qpos[:], miss = first
-        d = self._d
+                miss = self._descend(chain, site, aim_m)
+            if bend <= lo + 1e-6 or miss >= solved_miss:
+                d.qpos[:], miss = solved, solved_miss
         hinges = [(act, float(d.qpos[adr])) for act, adr, _, _, _ in chain.hinges]
         balls = [(k, d.qpos[adr : adr + 4].copy()) for k, adr in chain.balls]
         return hinges, balls, miss
+
+    def _bend_for(self, chain: _Chain, site: int, aim_m: np.ndarray) -> float:
+        """The middle hinge's bend (rad) that puts the site at ``aim_m``'s distance from the limb's root, by the
+        law of cosines on the segment lengths of the pose in the solver's data (see the module docstring)."""
+        d = self._d
+        mujoco.mj_kinematics(self._m, d)
+        root, joint = d.xanchor[chain.root_joint], d.xanchor[chain.middle[0]]
+        upper = float(np.linalg.norm(joint - root))
+        lower = float(np.linalg.norm(d.site_xpos[site] - joint))
+        reach = float(np.linalg.norm(np.asarray(aim_m) - root))
+        cos_inner = (upper**2 + lower**2 - reach**2) / (2.0 * upper * lower)
+        return math.pi - math.acos(min(1.0, max(-1.0, cos_inner)))
 
     def _descend(self, chain: _Chain, site: int, aim_m: np.ndarray) -> float:
         """Damped least squares from the pose in the solver's data towards ``aim_m``; the miss (m)."""
