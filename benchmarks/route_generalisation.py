@@ -12,8 +12,11 @@ seeds 1-3). Each climb is ``wallclimb run --route R --wall-angle-deg A --strateg
 --mass-kg M --duration 180 --no-video`` (the same code through the Python API).
 
 For every climb it reports: topped out, fell, time to top, each effector's peak grip force (body
-weights; the 99th percentile where ``summary.json`` reports it) and the farthest grip-to-hold
-distance: at every recorded sample (100 Hz) where an effector holds a hold and its grip has closed
+weights; the 99th percentile where ``summary.json`` reports it), the 20 ms grip force's peak over the
+effector's bound (``grip_force_peak_20ms_over_bound``: within the bound when at most
+:data:`~wallclimb.control.grip_windows.HAND_BOUND_FACTOR` for a hand, whose bound is its hold's pull, and at
+most 1 for a foot, whose bound is 2 body weights), each effector's grip breaks, and the farthest
+grip-to-hold distance: at every recorded sample (100 Hz) where an effector holds a hold and its grip has closed
 onto it (:mod:`wallclimb.control.grip_closing`: from 0.15 s after the grip formed), the signed distance
 between the effector's collision geom and the hold's geom, from MuJoCo's ``mj_geomDistance`` on the
 scene rebuilt from ``trajectory.npz`` (an independent check of where the grip stayed).
@@ -33,6 +36,7 @@ import numpy as np
 from route_matrix import route_config
 
 from wallclimb.control.grip_closing import GRIP_CLOSE_S
+from wallclimb.control.grip_windows import HAND_BOUND_FACTOR
 from wallclimb.model.climber import ClimberModel
 from wallclimb.outputs.trajectory import load_trajectory, rebuild_model
 from wallclimb.simulation.simulator import ClimbSimulation
@@ -153,21 +157,24 @@ def main(argv: list[str] | None = None) -> int:
     print("\n## Every climb\n")
     print(
         "| route | wall (deg) | strategy | climber | result | simulated (s) | peak grip (bw, RH LH RF LF) | "
-        "p99 grip (bw) | farthest grip from hold (cm, RH LH RF LF) |"
+        "p99 grip (bw) | 20 ms peak / bound | grip breaks | farthest grip from hold (cm, RH LH RF LF) |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for (route, a, strategy, h, m, _), s in zip(jobs, results, strict=True):
         who = f"{h:g} m / {m:g} kg"
         if "error" in s:
-            print(f"| {route} | {a:+g} | {strategy} | {who} | refused: {s['error']} | - | - | - | - |")
+            print(f"| {route} | {a:+g} | {strategy} | {who} | refused: {s['error']} | - | - | - | - | - | - |")
             continue
         result = "fell" if s["fell"] else ("top" if s["topped_out"] else "out of time")
         peaks = " ".join(f"{v:.2f}" for v in s["peak_grip_force_bw"].values())
         p99 = s.get("grip_force_p99_bw")
         p99s = " ".join(f"{v:.2f}" for v in p99.values()) if isinstance(p99, dict) else "-"
         dist = " ".join("-" if not np.isfinite(v) else f"{100 * v:.1f}" for v in s["grip_distance_m"].values())
+        over = " ".join(f"{v:.2f}" for v in s["grip_force_peak_20ms_over_bound"].values())
+        breaks = " ".join(str(v) for v in s["grip_breaks"].values())
         print(
-            f"| {route} | {a:+g} | {strategy} | {who} | {result} | {s['duration_s']:.1f} | {peaks} | {p99s} | {dist} |"
+            f"| {route} | {a:+g} | {strategy} | {who} | {result} | {s['duration_s']:.1f} | {peaks} | {p99s} | "
+            f"{over} | {breaks} | {dist} |"
         )
     worst = [v for s in results if "error" not in s for v in s["grip_distance_m"].values() if np.isfinite(v)]
     peak_hand = [
@@ -182,7 +189,21 @@ def main(argv: list[str] | None = None) -> int:
         if worst
         else "\nNo grips recorded."
     )
+    climbed = [s for s in results if "error" not in s]
+    print(
+        f"\nThe 20 ms grip force stays within its bound for every effector (hands at most {HAND_BOUND_FACTOR:g} "
+        f"times their hold's pull, feet at most 2 body weights) in {sum(map(within_bounds, climbed))} of "
+        f"{len(climbed)} climbs."
+    )
     return 0
+
+
+def within_bounds(summary: dict[str, Any]) -> bool:
+    """Whether every effector's 20 ms grip-force peak stays within its bound (issue 22's point 2)."""
+    return all(
+        v <= (HAND_BOUND_FACTOR if name.endswith("hand") else 1.0) + 1e-9
+        for name, v in summary["grip_force_peak_20ms_over_bound"].items()
+    )
 
 
 if __name__ == "__main__":
