@@ -36,7 +36,7 @@ import numpy as np
 from route_matrix import route_config
 
 from wallclimb.control.grip_closing import GRIP_CLOSE_S
-from wallclimb.control.grip_windows import HAND_BOUND_FACTOR
+from wallclimb.control.grip_windows import FOOT_BOUND_BW, HAND_BOUND_FACTOR
 from wallclimb.model.climber import ClimberModel
 from wallclimb.outputs.trajectory import load_trajectory, rebuild_model
 from wallclimb.simulation.simulator import ClimbSimulation
@@ -190,16 +190,18 @@ def main(argv: list[str] | None = None) -> int:
         else "\nNo grips recorded."
     )
     climbed = [s for s in results if "error" not in s]
+    within = sum(map(within_bounds, climbed))
     print(
         f"\nThe 20 ms grip force stays within its bound for every effector (hands at most {HAND_BOUND_FACTOR:g} "
-        f"times their hold's pull, feet at most 2 body weights) in {sum(map(within_bounds, climbed))} of "
-        f"{len(climbed)} climbs."
+        f"times their hold's pull, feet at most {FOOT_BOUND_BW:g} body weights) in {within} of {len(climbed)} climbs."
     )
     return 0
 
 
 def within_bounds(summary: dict[str, Any]) -> bool:
-    """Whether every effector's 20 ms grip-force peak stays within its bound (issue 22's point 2)."""
+    """Whether every effector's 20 ms grip-force peak stays within its bound: a hand's at most
+    :data:`HAND_BOUND_FACTOR` times its hold's pull, a foot's at most its bound (``grip_force_peak_20ms_over_bound``
+    is the peak over the bound: the hold's pull for a hand, :data:`FOOT_BOUND_BW` body weights for a foot)."""
     return all(
         v <= (HAND_BOUND_FACTOR if name.endswith("hand") else 1.0) + 1e-9
         for name, v in summary["grip_force_peak_20ms_over_bound"].items()
